@@ -1,0 +1,2 @@
+//! The `dexhand` command-line tool.
+fn main() {}

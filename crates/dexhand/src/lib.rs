@@ -1,0 +1,2 @@
+//! dexhand: whole-hand kinematics, SDLS-family inverse kinematics and tendon-driven joint
+//! control for dexterous robot hands.
