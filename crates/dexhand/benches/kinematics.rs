@@ -1,1 +1,73 @@
-fn main(){}
+//! FK + full whole-hand Jacobian of the 24-joint Shadow Hand (STYLE.md practice 15): the
+//! fixture builds the model, the data and seeded configurations outside the timed closure.
+
+use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
+use dexhand::kinematics::{compute_jacobians, forward_kinematics, jacobian_derivative};
+use dexhand::model::builtin::shadow_hand;
+use dexhand::HandData;
+use nalgebra::DMatrix;
+use std::hint::black_box;
+
+fn configurations(model: &dexhand::HandModel, count: usize) -> Vec<Vec<f64>> {
+    let mut s: u64 = 42;
+    let mut uniform = move || {
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    };
+    (0..count)
+        .map(|_| {
+            model
+                .lower()
+                .iter()
+                .zip(model.upper())
+                .map(|(l, u)| l + (u - l) * uniform())
+                .collect()
+        })
+        .collect()
+}
+
+fn bench(c: &mut Criterion) {
+    let model = shadow_hand();
+    let qs = configurations(&model, 64);
+    let mut data = HandData::new(&model);
+    let mut g = c.benchmark_group("kinematics");
+    let mut k = 0;
+    g.bench_function("fk", |b| {
+        b.iter(|| {
+            k = (k + 1) % qs.len();
+            forward_kinematics(&model, &mut data, black_box(&qs[k])).unwrap();
+        })
+    });
+    g.bench_function("fk+jacobian", |b| {
+        b.iter(|| {
+            k = (k + 1) % qs.len();
+            forward_kinematics(&model, &mut data, black_box(&qs[k])).unwrap();
+            compute_jacobians(&model, &mut data);
+            black_box(&data.jacobian_position);
+        })
+    });
+    let mut dj = DMatrix::zeros(15, 24);
+    g.bench_function("dJ/dq all 24 joints", |b| {
+        b.iter_batched_ref(
+            || {
+                let mut d = HandData::new(&model);
+                forward_kinematics(&model, &mut d, &qs[3]).unwrap();
+                compute_jacobians(&model, &mut d);
+                d
+            },
+            |d| {
+                for j in 0..24 {
+                    jacobian_derivative(&model, d, j, &mut dj, None);
+                }
+                black_box(&dj);
+            },
+            BatchSize::SmallInput,
+        )
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,2 +1,11 @@
-//! dexhand: whole-hand kinematics, SDLS-family inverse kinematics and tendon-driven joint
-//! control for dexterous robot hands.
+#![doc = include_str!("../README.md")]
+#![warn(missing_docs)]
+
+pub mod data;
+pub mod error;
+pub mod kinematics;
+pub mod model;
+
+pub use data::HandData;
+pub use error::{InputError, ModelError};
+pub use model::{HandBuilder, HandModel};

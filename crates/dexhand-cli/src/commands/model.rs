@@ -1,0 +1,126 @@
+//! `dexhand model info`.
+
+use super::ModelArg;
+use dexhand::model::Coupling;
+use serde_json::json;
+
+/// Arguments of `dexhand model`.
+#[derive(clap::Args, Debug)]
+pub struct ModelArgs {
+    #[command(subcommand)]
+    action: ModelAction,
+}
+
+#[derive(clap::Subcommand, Debug)]
+enum ModelAction {
+    /// List joints (name, lower, upper, parent), fingertips and couplings.
+    Info {
+        #[command(flatten)]
+        model: ModelArg,
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+/// Runs `dexhand model ...`.
+pub fn run(args: ModelArgs) -> anyhow::Result<()> {
+    let ModelAction::Info { model, json } = args.action;
+    let m = model.load()?;
+    let name = |j: Option<usize>| j.map(|p| m.joint_names()[p].clone());
+    let couplings: Vec<serde_json::Value> = m
+        .couplings()
+        .iter()
+        .map(|c| match *c {
+            Coupling::Underactuated { distal, middle } => json!({
+                "kind": "underactuated",
+                "distal": m.joint_names()[distal],
+                "middle": m.joint_names()[middle],
+                "relation": format!("{} <= {}, one motor drives their sum", m.joint_names()[distal], m.joint_names()[middle]),
+            }),
+            Coupling::Mimic { follower, leader, multiplier, offset } => json!({
+                "kind": "mimic",
+                "follower": m.joint_names()[follower],
+                "leader": m.joint_names()[leader],
+                "multiplier": multiplier,
+                "offset": offset,
+            }),
+        })
+        .collect();
+    if json {
+        let joints: Vec<_> = (0..m.dof())
+            .map(|j| {
+                json!({
+                    "name": m.joint_names()[j],
+                    "type": if m.kinds()[j].is_revolute() { "revolute" } else { "prismatic" },
+                    "lower": m.lower()[j],
+                    "upper": m.upper()[j],
+                    "parent": name(m.parent(j)),
+                })
+            })
+            .collect();
+        let tips: Vec<_> = (0..m.n_tips())
+            .map(|t| {
+                json!({
+                    "name": m.tip_names()[t],
+                    "parent": name(m.tip_parent(t)),
+                    "support": m.support(t).iter().map(|&j| m.joint_names()[j].clone()).collect::<Vec<_>>(),
+                })
+            })
+            .collect();
+        let out = json!({
+            "name": m.name(),
+            "dof": m.dof(),
+            "joints": joints,
+            "tips": tips,
+            "couplings": couplings,
+        });
+        println!("{}", serde_json::to_string_pretty(&out)?);
+        return Ok(());
+    }
+    println!(
+        "model {}: {} joints, {} fingertips",
+        m.name(),
+        m.dof(),
+        m.n_tips()
+    );
+    println!(
+        "{:<4} {:<10} {:>10} {:>10}  {:<10}",
+        "#", "joint", "lower", "upper", "parent"
+    );
+    for j in 0..m.dof() {
+        let unit = if m.kinds()[j].is_revolute() {
+            "rad"
+        } else {
+            "m"
+        };
+        println!(
+            "{:<4} {:<10} {:>10.4} {:>10.4}  {:<10} {}",
+            j,
+            m.joint_names()[j],
+            m.lower()[j],
+            m.upper()[j],
+            name(m.parent(j)).unwrap_or_else(|| "(base)".into()),
+            unit
+        );
+    }
+    println!("fingertips:");
+    for t in 0..m.n_tips() {
+        let support: Vec<&str> = m
+            .support(t)
+            .iter()
+            .map(|&j| m.joint_names()[j].as_str())
+            .collect();
+        println!("  {:<10} on {}", m.tip_names()[t], support.join(" "));
+    }
+    if !couplings.is_empty() {
+        println!("couplings:");
+        for c in &couplings {
+            match c.get("relation") {
+                Some(r) => println!("  {}", r.as_str().unwrap_or_default()),
+                None => println!("  {c}"),
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,169 @@
+//! Error enums at the library's boundaries.
+//!
+//! Two channels (STYLE.md practice 9): invalid *input* is one of these typed errors, carrying the
+//! offending file, name or value; numerical *outcomes* (an IK that stalls, say) are reported in
+//! the result structs of the algorithms, never as an error.
+
+use std::path::PathBuf;
+
+/// A hand model could not be read or built.
+#[derive(Debug, thiserror::Error)]
+pub enum ModelError {
+    /// The model file could not be read.
+    #[error("cannot read model file {path}")]
+    Io {
+        /// File that was read.
+        path: PathBuf,
+        /// Underlying error.
+        source: std::io::Error,
+    },
+    /// The model file is not well formed (XML/TOML syntax or schema).
+    #[error("malformed model file {path}: {message}")]
+    Malformed {
+        /// File that was parsed (`<string>` for in-memory input).
+        path: PathBuf,
+        /// What is wrong, from the parser.
+        message: String,
+    },
+    /// The file's extension does not name a format dexhand reads.
+    #[error("unknown model format for {path} (expected .urdf, .toml DH table, or a built-in name: {builtins})")]
+    UnknownFormat {
+        /// The path or name given.
+        path: PathBuf,
+        /// The built-in model names.
+        builtins: String,
+    },
+    /// Two joints, links or tips share one name.
+    #[error("duplicate {what} name '{name}'")]
+    DuplicateName {
+        /// "joint", "tip" or "link".
+        what: &'static str,
+        /// The repeated name.
+        name: String,
+    },
+    /// A name refers to nothing in the model.
+    #[error("unknown {what} '{name}'")]
+    UnknownName {
+        /// "joint", "link", "tip", "parent" or "chain".
+        what: &'static str,
+        /// The missing name.
+        name: String,
+    },
+    /// A joint's parent does not come before it (the tree must be in topological order).
+    #[error("joint '{joint}' has parent index {parent}, which does not precede it")]
+    NotTopological {
+        /// Joint name.
+        joint: String,
+        /// Parent index given.
+        parent: usize,
+    },
+    /// A joint limit pair is not `lower <= upper`, or not finite.
+    #[error("joint '{joint}': invalid limits [{lower}, {upper}] (need finite lower <= upper)")]
+    InvalidLimits {
+        /// Joint name.
+        joint: String,
+        /// Lower limit given.
+        lower: f64,
+        /// Upper limit given.
+        upper: f64,
+    },
+    /// A number in the model is NaN or infinite, or an axis has zero length.
+    #[error("{context}: invalid value {value}")]
+    InvalidValue {
+        /// Where the value is (e.g. "joint 'FFJ3' axis").
+        context: String,
+        /// The value.
+        value: f64,
+    },
+    /// A joint type dexhand does not model (floating, planar, spherical).
+    #[error("joint '{joint}' has unsupported type '{kind}' (revolute, continuous, prismatic and fixed are supported)")]
+    UnsupportedJoint {
+        /// Joint name.
+        joint: String,
+        /// The type read.
+        kind: String,
+    },
+    /// The link graph is not one tree (several roots, a cycle, a link with two parents).
+    #[error("the link graph is not a tree: {0}")]
+    NotATree(String),
+    /// A joint shared by several DH chains is placed differently in two of them.
+    #[error("joint '{joint}' is shared by chains '{first}' and '{second}' but placed differently in them (max difference {difference:.3e}); a tree needs one placement per joint")]
+    InconsistentSharedJoint {
+        /// Joint name.
+        joint: String,
+        /// Chain that defined it first.
+        first: String,
+        /// Chain that disagrees.
+        second: String,
+        /// Largest entry-wise difference of the two placements.
+        difference: f64,
+    },
+    /// A coupling refers to joints that cannot be coupled.
+    #[error("invalid coupling: {0}")]
+    InvalidCoupling(String),
+    /// The model has no joint or no fingertip.
+    #[error("the model has no {0}")]
+    Empty(&'static str),
+}
+
+/// A joint configuration, target or option given by the user is invalid.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum InputError {
+    /// Wrong number of values.
+    #[error("{what}: expected {expected} values, got {got}")]
+    WrongLength {
+        /// What was given (e.g. "joint configuration").
+        what: &'static str,
+        /// Expected count.
+        expected: usize,
+        /// Given count.
+        got: usize,
+    },
+    /// A value is NaN or infinite.
+    #[error("{name}: value {value} is not finite")]
+    NotFinite {
+        /// Name of the entry (joint name, tip name, "q[3]").
+        name: String,
+        /// The value.
+        value: f64,
+    },
+    /// A joint name that the model does not have.
+    #[error("unknown joint '{name}' (joints: {known})")]
+    UnknownJoint {
+        /// The name given.
+        name: String,
+        /// The model's joint names.
+        known: String,
+    },
+    /// A fingertip name that the model does not have.
+    #[error("unknown fingertip '{name}' (tips: {known})")]
+    UnknownTip {
+        /// The name given.
+        name: String,
+        /// The model's tip names.
+        known: String,
+    },
+    /// A value given twice.
+    #[error("'{0}' is given more than once")]
+    Repeated(String),
+    /// A text could not be parsed.
+    #[error("cannot parse {what} '{text}': {reason}")]
+    Parse {
+        /// What was being parsed.
+        what: &'static str,
+        /// The text.
+        text: String,
+        /// Why.
+        reason: String,
+    },
+    /// A setting lies outside its documented range.
+    #[error("{name} = {value} is out of range: {range}")]
+    OutOfRange {
+        /// Setting name.
+        name: &'static str,
+        /// Value given.
+        value: f64,
+        /// The allowed range, in words.
+        range: &'static str,
+    },
+}

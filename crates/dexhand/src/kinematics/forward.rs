@@ -1,0 +1,54 @@
+//! Forward kinematics of every joint and fingertip frame in one pass.
+
+use crate::data::HandData;
+use crate::error::InputError;
+use crate::model::{HandModel, JointKind};
+use nalgebra::{IsometryMatrix3, Rotation3, Translation3};
+
+/// Computes every joint frame and fingertip frame for configuration `q` (`(n)`, rad or m,
+/// model joint order) and stores them, and `q`, in `data`.
+///
+/// For joint `i` with parent `p`: `X_i = X_p * placement_i * motion_i(q_i)`, with
+/// `motion = Rot(axis, q)` (revolute) or `Trans(q axis)` (prismatic); tip `t` on joint `j`:
+/// `X_t = X_j * offset_t`. For a DH model this is the product of the textbook DH matrices
+/// (DESIGN.md section 0). Allocation-free.
+///
+/// # Errors
+/// [`InputError::WrongLength`] if `q.len() != model.dof()`, [`InputError::NotFinite`] for a NaN
+/// or infinite entry (named by joint). `data` is unchanged on error.
+pub fn forward_kinematics(
+    model: &HandModel,
+    data: &mut HandData,
+    q: &[f64],
+) -> Result<(), InputError> {
+    super::configuration::check_configuration(model, q)?;
+    for (i, &qi) in q.iter().enumerate() {
+        let motion = match model.kinds[i] {
+            JointKind::Revolute { axis } => IsometryMatrix3::from_parts(
+                Translation3::identity(),
+                Rotation3::from_axis_angle(&axis, qi),
+            ),
+            JointKind::Prismatic { axis } => IsometryMatrix3::from_parts(
+                Translation3::from(axis.into_inner() * qi),
+                Rotation3::identity(),
+            ),
+        };
+        let parent = match model.parents[i] {
+            Some(p) => data.joint_poses[p],
+            None => model.base,
+        };
+        let pose = parent * model.placements[i] * motion;
+        data.joint_axes[i] = pose.rotation * model.kinds[i].axis().into_inner();
+        data.joint_origins[i] = pose.translation.vector;
+        data.joint_poses[i] = pose;
+        data.q[i] = qi;
+    }
+    for t in 0..model.n_tips() {
+        let parent = match model.tip_parents[t] {
+            Some(p) => data.joint_poses[p],
+            None => model.base,
+        };
+        data.tip_poses[t] = parent * model.tip_offsets[t];
+    }
+    Ok(())
+}

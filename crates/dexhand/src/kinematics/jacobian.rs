@@ -1,0 +1,139 @@
+//! The analytic whole-tree Jacobian and its derivative along one joint.
+
+use super::Frame;
+use crate::data::HandData;
+use crate::model::HandModel;
+use nalgebra::{DMatrix, Vector3};
+
+/// Fills `data.jacobian_position` and `data.jacobian_orientation` (each `3 n_tips x n`,
+/// world-aligned) for the configuration of the last `forward_kinematics` call.
+///
+/// Column `j` of tip `t`'s block (DESIGN.md section 2): for a revolute joint on the tip's
+/// path, `z_j x (p_t - o_j)` (linear) and `z_j` (angular); for a prismatic one, `z_j` and 0;
+/// zero for a joint not on the path. The wrist joints are on every tip's path, so they appear
+/// in every block: this is the whole-hand Jacobian (15 x 24 for the Shadow Hand's positions).
+/// Allocation-free.
+pub fn compute_jacobians(model: &HandModel, data: &mut HandData) {
+    let n = model.dof();
+    for t in 0..model.n_tips() {
+        let p = data.tip_poses[t].translation.vector;
+        for j in 0..n {
+            let (lin, ang) = if model.tip_depends_on(t, j) {
+                let z = data.joint_axes[j];
+                if model.kinds[j].is_revolute() {
+                    (z.cross(&(p - data.joint_origins[j])), z)
+                } else {
+                    (z, Vector3::zeros())
+                }
+            } else {
+                (Vector3::zeros(), Vector3::zeros())
+            };
+            for r in 0..3 {
+                data.jacobian_position[(3 * t + r, j)] = lin[r];
+                data.jacobian_orientation[(3 * t + r, j)] = ang[r];
+            }
+        }
+    }
+}
+
+/// Copies tip `t`'s 6-row Jacobian (rows 0-2 linear, 3-5 angular) into `out` (`6 x n`),
+/// expressed in `frame`. Call [`compute_jacobians`] first.
+///
+/// # Panics
+/// If `out` is not `6 x n` or `t` is out of range (a programming error, not input).
+pub fn tip_jacobian(
+    model: &HandModel,
+    data: &HandData,
+    t: usize,
+    frame: Frame,
+    out: &mut DMatrix<f64>,
+) {
+    assert_eq!(
+        out.shape(),
+        (6, model.dof()),
+        "tip_jacobian: out must be 6 x n"
+    );
+    let r_t = data.tip_poses[t].rotation.matrix().transpose();
+    for j in 0..model.dof() {
+        let mut lin = Vector3::zeros();
+        let mut ang = Vector3::zeros();
+        for r in 0..3 {
+            lin[r] = data.jacobian_position[(3 * t + r, j)];
+            ang[r] = data.jacobian_orientation[(3 * t + r, j)];
+        }
+        if frame == Frame::Local {
+            lin = r_t * lin;
+            ang = r_t * ang;
+        }
+        for r in 0..3 {
+            out[(r, j)] = lin[r];
+            out[(3 + r, j)] = ang[r];
+        }
+    }
+}
+
+/// Writes `dJ/dq_j`, the derivative of the whole-hand Jacobian along joint `j`, into
+/// `out_position` (and `out_orientation` if given), each `3 n_tips x n`. Needed by the
+/// joint-limit task of the extended SDLS (DESIGN.md section 2: `J_add` from `dJ/dtheta`).
+/// Call [`compute_jacobians`] first.
+///
+/// With `w_k = z_k` for a revolute joint and 0 for a prismatic one, for joints `k`, `j` on
+/// tip `t`'s path: if `k` is `j` or an ancestor of `j`, `dJ_k/dq_j = w_k x J_j` (only the tip
+/// moves) and the angular part is 0; if `j` is an ancestor of `k`, `dJ_k/dq_j = w_j x J_k`
+/// (the subtree turns rigidly) and the angular part is `w_j x w_k`. Zero elsewhere.
+/// Allocation-free.
+///
+/// # Panics
+/// If an output is not `3 n_tips x n` or `j >= n` (programming errors).
+pub fn jacobian_derivative(
+    model: &HandModel,
+    data: &HandData,
+    j: usize,
+    out_position: &mut DMatrix<f64>,
+    mut out_orientation: Option<&mut DMatrix<f64>>,
+) {
+    let n = model.dof();
+    let m = 3 * model.n_tips();
+    assert!(j < n, "jacobian_derivative: joint index out of range");
+    assert_eq!(
+        out_position.shape(),
+        (m, n),
+        "jacobian_derivative: out must be 3 n_tips x n"
+    );
+    let w = |k: usize| {
+        if model.kinds[k].is_revolute() {
+            data.joint_axes[k]
+        } else {
+            Vector3::zeros()
+        }
+    };
+    let col = |t: usize, k: usize| {
+        Vector3::new(
+            data.jacobian_position[(3 * t, k)],
+            data.jacobian_position[(3 * t + 1, k)],
+            data.jacobian_position[(3 * t + 2, k)],
+        )
+    };
+    let w_j = w(j);
+    for t in 0..model.n_tips() {
+        let on_path = model.tip_depends_on(t, j);
+        let j_j = col(t, j);
+        for k in 0..n {
+            let (lin, ang) = if !on_path || !model.tip_depends_on(t, k) {
+                (Vector3::zeros(), Vector3::zeros())
+            } else if model.is_ancestor_or_self(k, j) {
+                (w(k).cross(&j_j), Vector3::zeros())
+            } else {
+                (w_j.cross(&col(t, k)), w_j.cross(&w(k)))
+            };
+            for r in 0..3 {
+                out_position[(3 * t + r, k)] = lin[r];
+            }
+            if let Some(o) = out_orientation.as_deref_mut() {
+                for r in 0..3 {
+                    o[(3 * t + r, k)] = ang[r];
+                }
+            }
+        }
+    }
+}

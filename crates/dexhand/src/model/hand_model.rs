@@ -1,0 +1,204 @@
+//! The immutable, checked kinematic tree.
+
+use nalgebra::{IsometryMatrix3, Unit, Vector3};
+
+/// The motion of one joint about or along its axis, expressed in the joint's own frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum JointKind {
+    /// Rotation by `q` rad about `axis` (right-hand rule).
+    Revolute {
+        /// Unit axis in the joint frame.
+        axis: Unit<Vector3<f64>>,
+    },
+    /// Translation by `q` m along `axis`.
+    Prismatic {
+        /// Unit axis in the joint frame.
+        axis: Unit<Vector3<f64>>,
+    },
+}
+
+impl JointKind {
+    /// The unit axis in the joint frame.
+    pub fn axis(&self) -> &Unit<Vector3<f64>> {
+        match self {
+            JointKind::Revolute { axis } | JointKind::Prismatic { axis } => axis,
+        }
+    }
+
+    /// True for a revolute joint.
+    pub fn is_revolute(&self) -> bool {
+        matches!(self, JointKind::Revolute { .. })
+    }
+}
+
+/// A relation between joint coordinates that the mechanism imposes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Coupling {
+    /// The Shadow Hand's distal pair: `q[distal] <= q[middle]`, both driven by one motor
+    /// through `J0 = q[distal] + q[middle]` (DESIGN.md section 1). The IK treats the pair as
+    /// independent unless asked to honour the inequality.
+    Underactuated {
+        /// Index of J1 (the distal joint).
+        distal: usize,
+        /// Index of J2 (the middle joint) it is tied to.
+        middle: usize,
+    },
+    /// `q[follower] = multiplier * q[leader] + offset` (a URDF `<mimic>` tag).
+    Mimic {
+        /// Index of the mimicking joint.
+        follower: usize,
+        /// Index of the joint it follows.
+        leader: usize,
+        /// Ratio.
+        multiplier: f64,
+        /// Offset, in the follower's unit.
+        offset: f64,
+    },
+}
+
+/// An immutable, checked hand model: a tree of one-coordinate joints with fingertip frames.
+///
+/// Built only through [`crate::model::HandBuilder::build`], which guarantees: at least one joint
+/// and one tip; `parent(i) < i`; unit axes; finite placements; finite `lower <= upper`; unique
+/// names; couplings between distinct, existing joints.
+#[derive(Debug, Clone)]
+pub struct HandModel {
+    pub(crate) name: String,
+    /// Placement of the tree's root frame in the model's world frame.
+    pub(crate) base: IsometryMatrix3<f64>,
+    pub(crate) joint_names: Vec<String>,
+    /// `(n)`: parent joint index, `None` for joints attached to the base.
+    pub(crate) parents: Vec<Option<usize>>,
+    /// `(n)`: joint frame at `q = 0` in the parent joint's moving frame (or the base frame).
+    pub(crate) placements: Vec<IsometryMatrix3<f64>>,
+    /// `(n)`: motion type and axis.
+    pub(crate) kinds: Vec<JointKind>,
+    /// `(n)`: lower limit (rad or m).
+    pub(crate) lower: Vec<f64>,
+    /// `(n)`: upper limit (rad or m).
+    pub(crate) upper: Vec<f64>,
+    pub(crate) tip_names: Vec<String>,
+    /// `(n_tips)`: the joint that carries the tip, `None` if attached to the base.
+    pub(crate) tip_parents: Vec<Option<usize>>,
+    /// `(n_tips)`: tip frame in its parent joint's moving frame.
+    pub(crate) tip_offsets: Vec<IsometryMatrix3<f64>>,
+    /// Flat list of the joints each tip depends on, ascending; `support_ranges[t]` indexes it.
+    pub(crate) support: Vec<usize>,
+    /// `(n_tips)`: `(start, len)` into `support`.
+    pub(crate) support_ranges: Vec<(usize, usize)>,
+    /// `(n_tips x n)` row-major: does tip `t` move with joint `j`.
+    pub(crate) support_mask: Vec<bool>,
+    /// `(n x n)` row-major: `ancestor_mask[a * n + j]` is true when joint `a` is `j` or one of
+    /// its ancestors.
+    pub(crate) ancestor_mask: Vec<bool>,
+    pub(crate) couplings: Vec<Coupling>,
+}
+
+impl HandModel {
+    /// Model name (e.g. `shadow-e3m5-right`).
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+    /// Number of joint coordinates.
+    pub fn dof(&self) -> usize {
+        self.joint_names.len()
+    }
+    /// Number of fingertips.
+    pub fn n_tips(&self) -> usize {
+        self.tip_names.len()
+    }
+    /// Placement of the root frame in the world frame.
+    pub fn base(&self) -> &IsometryMatrix3<f64> {
+        &self.base
+    }
+    /// Joint names, in coordinate order.
+    pub fn joint_names(&self) -> &[String] {
+        &self.joint_names
+    }
+    /// Fingertip names, in tip order.
+    pub fn tip_names(&self) -> &[String] {
+        &self.tip_names
+    }
+    /// Parent of joint `j` (`None`: attached to the base).
+    pub fn parent(&self, j: usize) -> Option<usize> {
+        self.parents[j]
+    }
+    /// Joint placements at `q = 0`, each in its parent's moving frame.
+    pub fn placements(&self) -> &[IsometryMatrix3<f64>] {
+        &self.placements
+    }
+    /// Joint kinds (motion and axis).
+    pub fn kinds(&self) -> &[JointKind] {
+        &self.kinds
+    }
+    /// Lower limits, `(n)`.
+    pub fn lower(&self) -> &[f64] {
+        &self.lower
+    }
+    /// Upper limits, `(n)`.
+    pub fn upper(&self) -> &[f64] {
+        &self.upper
+    }
+    /// The middle of each joint's range, `(lower + upper) / 2`.
+    pub fn mid_range(&self) -> Vec<f64> {
+        self.lower
+            .iter()
+            .zip(&self.upper)
+            .map(|(l, u)| 0.5 * (l + u))
+            .collect()
+    }
+    /// The joint that carries tip `t`.
+    pub fn tip_parent(&self, t: usize) -> Option<usize> {
+        self.tip_parents[t]
+    }
+    /// Tip `t`'s frame in its parent joint's moving frame.
+    pub fn tip_offset(&self, t: usize) -> &IsometryMatrix3<f64> {
+        &self.tip_offsets[t]
+    }
+    /// The joints tip `t` depends on (its path to the root), ascending.
+    pub fn support(&self, t: usize) -> &[usize] {
+        let (s, l) = self.support_ranges[t];
+        &self.support[s..s + l]
+    }
+    /// Does tip `t` move with joint `j`?
+    pub fn tip_depends_on(&self, t: usize, j: usize) -> bool {
+        self.support_mask[t * self.dof() + j]
+    }
+    /// Is joint `a` equal to joint `j` or one of its ancestors?
+    pub fn is_ancestor_or_self(&self, a: usize, j: usize) -> bool {
+        self.ancestor_mask[a * self.dof() + j]
+    }
+    /// The mechanism's couplings.
+    pub fn couplings(&self) -> &[Coupling] {
+        &self.couplings
+    }
+
+    /// Index of a joint by name: exact match first, then a unique match of the name after a
+    /// prefix ending in `_` (so `FFJ3` finds `rh_FFJ3`).
+    pub fn joint_index(&self, name: &str) -> Option<usize> {
+        find_name(&self.joint_names, name)
+    }
+
+    /// Index of a tip by name, with the same prefix rule as [`HandModel::joint_index`].
+    pub fn tip_index(&self, name: &str) -> Option<usize> {
+        find_name(&self.tip_names, name)
+    }
+}
+
+fn find_name(names: &[String], name: &str) -> Option<usize> {
+    if let Some(i) = names.iter().position(|n| n == name) {
+        return Some(i);
+    }
+    let mut found = None;
+    for (i, n) in names.iter().enumerate() {
+        if let Some(stripped) = n.strip_suffix(name) {
+            if stripped.ends_with('_') {
+                if found.is_some() {
+                    return None;
+                }
+                found = Some(i);
+            }
+        }
+    }
+    found
+}

@@ -1,0 +1,4 @@
+//! Model loaders. Each produces a [`crate::model::HandBuilder`]; `build()` checks the result.
+
+pub mod dh;
+pub mod urdf;
