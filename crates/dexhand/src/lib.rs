@@ -3,7 +3,9 @@
 
 pub mod data;
 pub mod error;
+pub mod ik;
 pub mod kinematics;
+pub mod linalg;
 pub mod model;
 
 pub use data::HandData;

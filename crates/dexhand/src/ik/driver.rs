@@ -1,0 +1,393 @@
+//! The IK driver: one loop shared by every method.
+
+use super::{
+    AnySolver, IkError, IkMethod, IkSettings, IkSolver, LimitHandling, StepContext, StepInfo,
+    Targets,
+};
+use crate::data::HandData;
+use crate::error::InputError;
+use crate::kinematics::{check_configuration, compute_jacobians, forward_kinematics};
+use crate::model::{Coupling, HandModel};
+use nalgebra::DMatrix;
+
+/// How a solve ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum IkStatus {
+    /// Every targeted tip is within the tolerance.
+    Converged,
+    /// The error stopped improving (an unreachable target, or joints blocked at limits).
+    Stalled,
+    /// The iteration cap was reached while still improving.
+    MaxIterations,
+}
+
+impl IkStatus {
+    /// `converged`, `stalled` or `max_iterations`.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Self::Converged => "converged",
+            Self::Stalled => "stalled",
+            Self::MaxIterations => "max_iterations",
+        }
+    }
+}
+
+/// One iterate, recorded when [`IkSettings::record_trace`] is on.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IterationRecord {
+    /// `(n)` rad: the configuration at the start of the iteration.
+    pub q: Vec<f64>,
+    /// `(n_tips)` m: distance of each targeted tip to its target (`NaN`-free: 0 for free tips).
+    pub tip_errors: Vec<f64>,
+    /// m: the largest of `tip_errors`.
+    pub max_error: f64,
+    /// What the step reported.
+    pub step: StepInfo,
+}
+
+/// The result of [`IkSolve::solve`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct IkReport {
+    /// How the solve ended.
+    pub status: IkStatus,
+    /// Steps taken.
+    pub iterations: usize,
+    /// m: the best iterate's largest tip error (over targeted tips).
+    pub max_error: f64,
+    /// `(n_tips)`: the best iterate's error per tip (`None` for free tips).
+    pub tip_errors: Vec<Option<f64>>,
+    /// `(n)` rad: the best iterate.
+    pub q: Vec<f64>,
+    /// The best iterate is inside the joint limits (and `J1 <= J2` if asked).
+    pub limits_ok: bool,
+    /// Mean flops of the method's solve per step.
+    pub mean_step_flops: f64,
+    /// Every iterate, if recorded.
+    pub trace: Vec<IterationRecord>,
+}
+
+/// The IK driver and its workspace; re-solving reuses every buffer (and the solver's warm
+/// starts) as long as the same tips are targeted.
+#[derive(Debug, Clone)]
+pub struct IkSolve {
+    /// Driver settings.
+    pub settings: IkSettings,
+    method: IkMethod,
+    solver: AnySolver,
+    data: HandData,
+    q: Vec<f64>,
+    dq: Vec<f64>,
+    best_q: Vec<f64>,
+    tip_err: Vec<f64>,
+    task_j: DMatrix<f64>,
+    task_e: Vec<f64>,
+    task_tips: Vec<usize>,
+    task_w: Vec<f64>,
+    active: Vec<bool>,
+}
+
+impl IkSolve {
+    /// A driver for `model` with a method and settings.
+    ///
+    /// # Errors
+    /// [`InputError::OutOfRange`] for invalid settings or method parameters.
+    pub fn new(
+        model: &HandModel,
+        method: IkMethod,
+        settings: IkSettings,
+    ) -> Result<Self, InputError> {
+        settings.validate()?;
+        let n = model.dof();
+        Ok(Self {
+            settings,
+            method,
+            solver: method.build()?,
+            data: HandData::new(model),
+            q: vec![0.0; n],
+            dq: vec![0.0; n],
+            best_q: vec![0.0; n],
+            tip_err: vec![0.0; model.n_tips()],
+            task_j: DMatrix::zeros(0, n),
+            task_e: Vec::new(),
+            task_tips: Vec::new(),
+            task_w: Vec::new(),
+            active: vec![true; n],
+        })
+    }
+
+    /// The method.
+    pub fn method(&self) -> &IkMethod {
+        &self.method
+    }
+
+    /// The kinematic data of the last iterate.
+    pub fn data(&self) -> &HandData {
+        &self.data
+    }
+
+    /// Solves for `targets` from `q0` (`None`: the middle of the joint ranges). A `q0` outside
+    /// the limits is clamped into them first when limits are enforced.
+    ///
+    /// # Errors
+    /// [`IkError::Input`] for targets made for another model, no targeted tip, or an invalid
+    /// `q0`; [`IkError::Numerical`] only for non-finite data.
+    pub fn solve(
+        &mut self,
+        model: &HandModel,
+        targets: &Targets,
+        q0: Option<&[f64]>,
+    ) -> Result<IkReport, IkError> {
+        let n = model.dof();
+        if targets.n_tips() != model.n_tips() || self.q.len() != n {
+            return Err(InputError::WrongLength {
+                what: "targets (made for another model)",
+                expected: model.n_tips(),
+                got: targets.n_tips(),
+            }
+            .into());
+        }
+        if targets.count() == 0 {
+            return Err(InputError::Parse {
+                what: "targets",
+                text: String::new(),
+                reason: "no tip is targeted".into(),
+            }
+            .into());
+        }
+        match q0 {
+            Some(q0) => {
+                check_configuration(model, q0)?;
+                self.q.copy_from_slice(q0);
+            }
+            None => {
+                for j in 0..n {
+                    self.q[j] = 0.5 * (model.lower()[j] + model.upper()[j]);
+                }
+            }
+        }
+        let enforce = self.settings.limits == LimitHandling::Enforce;
+        if enforce {
+            crate::kinematics::clamp_to_limits(model, &mut self.q);
+        }
+        self.prepare_task(model, targets);
+
+        let s = self.settings;
+        let mut best = f64::INFINITY;
+        let mut best_since = 0usize;
+        let mut stall_reference = f64::INFINITY;
+        let status;
+        let mut iterations = 0usize;
+        let mut flops_total = 0u64;
+        let mut steps = 0u64;
+        let mut trace = Vec::new();
+        loop {
+            forward_kinematics(model, &mut self.data, &self.q)?;
+            let max_error = self.tip_errors(targets);
+            if max_error < best {
+                best = max_error;
+                self.best_q.copy_from_slice(&self.q);
+            }
+            if max_error <= s.tolerance {
+                status = IkStatus::Converged;
+                break;
+            }
+            if best < stall_reference * (1.0 - s.stall_ratio) {
+                stall_reference = best;
+                best_since = iterations;
+            } else if iterations - best_since >= s.stall_window {
+                status = IkStatus::Stalled;
+                break;
+            }
+            if iterations >= s.max_iterations {
+                status = IkStatus::MaxIterations;
+                break;
+            }
+            compute_jacobians(model, &mut self.data);
+            let info = self.step(model, targets)?;
+            if s.record_trace {
+                trace.push(IterationRecord {
+                    q: self.q.clone(),
+                    tip_errors: self.tip_err.clone(),
+                    max_error,
+                    step: info,
+                });
+            }
+            flops_total += info.flops;
+            steps += 1;
+            let moved = self.dq.iter().any(|v| v.abs() > 1e-15);
+            for j in 0..n {
+                self.q[j] += self.dq[j];
+            }
+            if s.honour_couplings {
+                project_couplings(model, &mut self.q);
+            }
+            iterations += 1;
+            if !moved {
+                // every joint is blocked: nothing can improve
+                forward_kinematics(model, &mut self.data, &self.q)?;
+                let e = self.tip_errors(targets);
+                if e < best {
+                    self.best_q.copy_from_slice(&self.q);
+                }
+                status = if e <= s.tolerance {
+                    IkStatus::Converged
+                } else {
+                    IkStatus::Stalled
+                };
+                break;
+            }
+        }
+        // report the best iterate
+        let q = self.best_q.clone();
+        forward_kinematics(model, &mut self.data, &q)?;
+        let max_error = self.tip_errors(targets);
+        let tip_errors = (0..model.n_tips())
+            .map(|t| targets.position(t).map(|_| self.tip_err[t]))
+            .collect();
+        let mut limits_ok = crate::kinematics::within_limits(model, &q, 1e-12);
+        if s.honour_couplings {
+            limits_ok &= couplings_ok(model, &q);
+        }
+        Ok(IkReport {
+            status,
+            iterations,
+            max_error,
+            tip_errors,
+            q,
+            limits_ok,
+            mean_step_flops: if steps > 0 {
+                flops_total as f64 / steps as f64
+            } else {
+                0.0
+            },
+            trace,
+        })
+    }
+
+    /// Sizes the task buffers for the targeted tips (allocates only when the set changes).
+    fn prepare_task(&mut self, model: &HandModel, targets: &Targets) {
+        let tips: Vec<usize> = targets.targeted().collect();
+        if tips != self.task_tips {
+            self.task_tips = tips;
+            let m = 3 * self.task_tips.len();
+            self.task_j = DMatrix::zeros(m, model.dof());
+            self.task_e = vec![0.0; m];
+            self.task_w = vec![1.0; self.task_tips.len()];
+        }
+        for (b, &t) in self.task_tips.iter().enumerate() {
+            self.task_w[b] = targets.weight(t);
+        }
+    }
+
+    /// Per-tip distances into `tip_err` (0 for free tips); returns the largest.
+    fn tip_errors(&mut self, targets: &Targets) -> f64 {
+        let mut worst: f64 = 0.0;
+        for t in 0..self.tip_err.len() {
+            self.tip_err[t] = match targets.position(t) {
+                Some(p) => (p - self.data.tip_position(t)).norm(),
+                None => 0.0,
+            };
+            worst = worst.max(self.tip_err[t]);
+        }
+        worst
+    }
+
+    /// Builds the task and computes `dq`, keeping every iterate inside the limits.
+    fn step(&mut self, model: &HandModel, targets: &Targets) -> Result<StepInfo, IkError> {
+        let n = model.dof();
+        let s = self.settings;
+        // task rows: weighted Jacobian rows and clamped, weighted errors
+        for (b, &t) in self.task_tips.iter().enumerate() {
+            let w = self.task_w[b];
+            let target = targets.position(t).expect("targeted tip");
+            let mut e = target - self.data.tip_position(t);
+            let len = e.norm();
+            if len > s.dx_max {
+                e *= s.dx_max / len;
+            }
+            for r in 0..3 {
+                self.task_e[3 * b + r] = w * e[r];
+                for j in 0..n {
+                    self.task_j[(3 * b + r, j)] = w * self.data.jacobian_position[(3 * t + r, j)];
+                }
+            }
+        }
+        self.active.fill(true);
+        let enforce = s.limits == LimitHandling::Enforce;
+        let (lower, upper) = (model.lower(), model.upper());
+        let mut total = StepInfo::default();
+        // active set: a joint at a limit whose step points outward leaves this step's solve
+        for _ in 0..=n {
+            let ctx = StepContext {
+                model,
+                data: &self.data,
+                q: &self.q,
+                jacobian: &self.task_j,
+                error: &self.task_e,
+                tips: &self.task_tips,
+                weights: &self.task_w,
+                active: &self.active,
+                gamma_max: s.gamma_max,
+            };
+            let info = self.solver.step(&ctx, &mut self.dq)?;
+            total = StepInfo {
+                flops: total.flops + info.flops,
+                ..info
+            };
+            if !enforce {
+                break;
+            }
+            let mut changed = false;
+            for j in 0..n {
+                if !self.active[j] {
+                    self.dq[j] = 0.0;
+                    continue;
+                }
+                let at_lower = self.q[j] <= lower[j] + 1e-12 && self.dq[j] < 0.0;
+                let at_upper = self.q[j] >= upper[j] - 1e-12 && self.dq[j] > 0.0;
+                if at_lower || at_upper {
+                    self.active[j] = false;
+                    changed = true;
+                    for r in 0..self.task_j.nrows() {
+                        self.task_j[(r, j)] = 0.0;
+                    }
+                }
+            }
+            if !changed {
+                break;
+            }
+            if !self.active.iter().any(|a| *a) {
+                self.dq.fill(0.0);
+                break;
+            }
+        }
+        if enforce {
+            // a joint that would cross its limit during the step stops on it
+            for j in 0..n {
+                let next = self.q[j] + self.dq[j];
+                self.dq[j] = next.clamp(lower[j], upper[j]) - self.q[j];
+            }
+        }
+        Ok(total)
+    }
+}
+
+/// Projects every violated `J1 <= J2` pair onto `J1 = J2` (both to their mean).
+fn project_couplings(model: &HandModel, q: &mut [f64]) {
+    for c in model.couplings() {
+        if let Coupling::Underactuated { distal, middle } = *c {
+            if q[distal] > q[middle] {
+                let mean = 0.5 * (q[distal] + q[middle]);
+                q[distal] = mean;
+                q[middle] = mean;
+            }
+        }
+    }
+}
+
+fn couplings_ok(model: &HandModel, q: &[f64]) -> bool {
+    model.couplings().iter().all(|c| match *c {
+        Coupling::Underactuated { distal, middle } => q[distal] <= q[middle] + 1e-12,
+        Coupling::Mimic { .. } => true,
+    })
+}

@@ -1,0 +1,462 @@
+//! Extended SDLS with joint-limit avoidance (thesis sec. 3.4.2, Eq. 3.84-3.86).
+
+use super::reduced_sdls::{ReducedCore, ReducedVariant};
+use super::{sdls_combine, IkError, IkSolver, StepContext, StepInfo};
+use crate::error::InputError;
+use crate::kinematics::jacobian_derivative;
+use crate::linalg::{mul, GramSvd, LinalgError, SvdEstimate, SvdEstimateSettings, SymmetricEigen};
+use nalgebra::DMatrix;
+
+/// The joint-limit-avoidance task (Eq. 3.85, 3.86).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JlaSettings {
+    /// Norm order `p` of `psi` (thesis: 2; 4 and 6 in the norm study). `>= 2`.
+    pub p: f64,
+    /// Margin `tau` (rad) inside each limit where the weight ramps up. Default 6 deg.
+    pub tau: f64,
+    /// Largest weight `K_max`. Default 10.
+    pub k_max: f64,
+    /// Gain `c` of the extra rows' target `J_add dq = -c g` (the thesis never states the
+    /// right-hand side). Default 0.3.
+    pub gain: f64,
+}
+
+impl Default for JlaSettings {
+    fn default() -> Self {
+        Self {
+            p: 2.0,
+            tau: 6f64.to_radians(),
+            k_max: 10.0,
+            gain: 0.3,
+        }
+    }
+}
+
+impl JlaSettings {
+    /// Checks the ranges.
+    ///
+    /// # Errors
+    /// [`InputError::OutOfRange`] naming the field.
+    pub fn validate(&self) -> Result<(), InputError> {
+        let ok = |name, v: f64, good: bool, range| {
+            if good {
+                Ok(())
+            } else {
+                Err(InputError::OutOfRange {
+                    name,
+                    value: v,
+                    range,
+                })
+            }
+        };
+        ok(
+            "p",
+            self.p,
+            self.p.is_finite() && self.p >= 2.0,
+            "finite, >= 2",
+        )?;
+        ok(
+            "tau",
+            self.tau,
+            self.tau.is_finite() && self.tau > 0.0,
+            "finite, > 0 (rad)",
+        )?;
+        ok(
+            "k_max",
+            self.k_max,
+            self.k_max.is_finite() && self.k_max >= 0.0,
+            "finite, >= 0",
+        )?;
+        ok(
+            "gain",
+            self.gain,
+            self.gain.is_finite() && self.gain >= 0.0,
+            "finite, >= 0",
+        )
+    }
+
+    /// The weight `K_i` of Eq. 3.86 (its third case read `lower <= theta <= lower + tau`):
+    /// 0 in the middle, a cosine ramp over the last `tau` before each limit, `K_max` beyond.
+    pub fn weight(&self, theta: f64, lower: f64, upper: f64) -> f64 {
+        let ramp = |d: f64| 0.5 * self.k_max * (1.0 + (std::f64::consts::PI * d / self.tau).cos());
+        if theta > upper || theta < lower {
+            self.k_max
+        } else if theta >= upper - self.tau {
+            ramp(upper - theta).max(if theta <= lower + self.tau {
+                ramp(theta - lower)
+            } else {
+                0.0
+            })
+        } else if theta <= lower + self.tau {
+            ramp(theta - lower)
+        } else {
+            0.0
+        }
+    }
+
+    /// `psi = sum_i K_i |(theta_i - mid_i) / (upper_i - lower_i)|^p` (Eq. 3.85).
+    pub fn objective(&self, q: &[f64], lower: &[f64], upper: &[f64]) -> f64 {
+        (0..q.len())
+            .map(|i| {
+                let range = upper[i] - lower[i];
+                if range <= 0.0 {
+                    return 0.0;
+                }
+                let x = (q[i] - 0.5 * (lower[i] + upper[i])) / range;
+                self.weight(q[i], lower[i], upper[i]) * x.abs().powf(self.p)
+            })
+            .sum()
+    }
+}
+
+/// How the extended system is decomposed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ExtendedSvd {
+    /// Full SVD (eigenpairs of `J_e J_e^T`), then SDLS.
+    Full,
+    /// Alg. 3 estimates of every singular triple with `iterations` inverse iterations, then
+    /// SDLS on the estimates (the thesis's "ESDLS with Alg. 3 for k = ...").
+    Estimated {
+        /// `k`.
+        iterations: usize,
+    },
+    /// The reduced solve (Alg. 4) on the extended system.
+    Reduced {
+        /// Stopping rule.
+        variant: ReducedVariant,
+        /// `k`.
+        iterations: usize,
+    },
+}
+
+/// Extended SDLS (Eq. 3.84-3.86) as DESIGN.md reads it. With `Ne` (`n x r`, `r = n - m`) an
+/// orthonormal basis of the null space of `J` (the last `r` eigenvectors of `J^T J`),
+/// `psi` of Eq. 3.85 with `K_i` treated as a weight (not differentiated), the optimality
+/// condition `g = Ne^T grad psi` (`r` values) and the extra rows `J_add = dg/dq`, where the
+/// basis moves by the minimal rotation `dNe/dq_j = -J^+ (dJ/dq_j) Ne`:
+/// `J_add[:, j] = -Ne^T (dJ/dq_j)^T (J^+)^T grad psi + h_j Ne[j, :]^T`, `h = diag(hess psi)`.
+/// The extended system `[J; J_add] dq = [e; -c g]` is solved by SDLS with the extra rows as
+/// one more block. `g` and `J_add` come from the same `Ne` in the same iteration, so the step
+/// does not depend on the choice of basis. JLA alone does not keep joints inside their
+/// limits: the driver enforces them (see [`super::LimitHandling`]).
+#[derive(Debug, Clone)]
+pub struct ExtendedSdlsSolver {
+    jla: JlaSettings,
+    svd_mode: ExtendedSvd,
+    dims: (usize, usize),
+    jtj: DMatrix<f64>,
+    eigen: SymmetricEigen,
+    ne: DMatrix<f64>,
+    grad: Vec<f64>,
+    hess: Vec<f64>,
+    g: Vec<f64>,
+    y: Vec<f64>,
+    w: Vec<f64>,
+    c: Vec<f64>,
+    dj_full: DMatrix<f64>,
+    je: DMatrix<f64>,
+    ee: Vec<f64>,
+    blocks: Vec<(usize, usize)>,
+    svd: GramSvd,
+    estimate: SvdEstimate,
+    reduced: ReducedCore,
+    rho: Vec<f64>,
+    phi: Vec<f64>,
+}
+
+impl ExtendedSdlsSolver {
+    /// See [`super::IkMethod::ExtendedSdls`].
+    pub fn new(jla: JlaSettings, svd: ExtendedSvd) -> Self {
+        Self {
+            jla,
+            svd_mode: svd,
+            dims: (usize::MAX, 0),
+            jtj: DMatrix::zeros(0, 0),
+            eigen: SymmetricEigen::new(0),
+            ne: DMatrix::zeros(0, 0),
+            grad: Vec::new(),
+            hess: Vec::new(),
+            g: Vec::new(),
+            y: Vec::new(),
+            w: Vec::new(),
+            c: Vec::new(),
+            dj_full: DMatrix::zeros(0, 0),
+            je: DMatrix::zeros(0, 0),
+            ee: Vec::new(),
+            blocks: Vec::new(),
+            svd: GramSvd::new(0, 0),
+            estimate: SvdEstimate::new(0, 0, SvdEstimateSettings::default()),
+            reduced: ReducedCore::new(0, 0),
+            rho: Vec::new(),
+            phi: Vec::new(),
+        }
+    }
+
+    fn ensure(&mut self, m: usize, n: usize, n_tips: usize) {
+        if self.dims == (m, n) {
+            return;
+        }
+        self.dims = (m, n);
+        let r = n.saturating_sub(m);
+        let me = m + r;
+        self.jtj = DMatrix::zeros(n, n);
+        self.eigen = SymmetricEigen::new(n);
+        self.ne = DMatrix::zeros(n, r);
+        self.grad = vec![0.0; n];
+        self.hess = vec![0.0; n];
+        self.g = vec![0.0; r];
+        self.y = vec![0.0; n];
+        self.w = vec![0.0; m];
+        self.c = vec![0.0; n];
+        self.dj_full = DMatrix::zeros(3 * n_tips, n);
+        self.je = DMatrix::zeros(me, n);
+        self.ee = vec![0.0; me];
+        self.blocks = (0..m / 3).map(|b| (3 * b, 3)).collect();
+        if r > 0 {
+            self.blocks.push((m, r));
+        }
+        self.svd = GramSvd::new(me, n);
+        let iterations = match self.svd_mode {
+            ExtendedSvd::Estimated { iterations } => iterations,
+            _ => 3,
+        };
+        self.estimate = SvdEstimate::new(
+            me,
+            n,
+            SvdEstimateSettings {
+                iterations,
+                warm_start: false,
+            },
+        );
+        self.reduced = ReducedCore::new(me, n);
+        self.rho = vec![0.0; n];
+        self.phi = vec![0.0; n];
+    }
+
+    /// The extended system of the last step: `[J; J_add]` and `[e; -c g]`.
+    pub fn extended_system(&self) -> (&DMatrix<f64>, &[f64]) {
+        (&self.je, &self.ee)
+    }
+
+    /// The null-space basis `Ne` of the last step.
+    pub fn null_space(&self) -> &DMatrix<f64> {
+        &self.ne
+    }
+
+    /// Builds `[J; J_add]`, `[e; -c g]` for the step from `ctx`; `rotation` (if given, `r x r`
+    /// orthogonal) replaces `Ne` by `Ne R` (to test basis independence).
+    ///
+    /// # Errors
+    /// [`LinalgError`] only for non-finite data.
+    pub fn build_extended(
+        &mut self,
+        ctx: &StepContext,
+        rotation: Option<&DMatrix<f64>>,
+    ) -> Result<u64, LinalgError> {
+        let (m, n) = ctx.jacobian.shape();
+        self.ensure(m, n, ctx.model.n_tips());
+        let r = n.saturating_sub(m);
+        let j = ctx.jacobian;
+        // null space of J: the r smallest eigenvectors of J^T J
+        self.jtj.gemm_tr(1.0, j, j, 0.0);
+        let mut flops = (2 * m * n * n) as u64;
+        self.eigen.compute(&self.jtj)?;
+        flops += self.eigen.flops();
+        for k in 0..r {
+            self.ne.set_column(k, &self.eigen.vectors.column(m + k));
+        }
+        if let Some(rot) = rotation {
+            let rotated = &self.ne * rot;
+            self.ne.copy_from(&rotated);
+        }
+        // grad and diagonal Hessian of psi, K_i as a weight
+        let (lower, upper) = (ctx.model.lower(), ctx.model.upper());
+        let p = self.jla.p;
+        for i in 0..n {
+            let range = upper[i] - lower[i];
+            if !ctx.active[i] || range <= 0.0 {
+                self.grad[i] = 0.0;
+                self.hess[i] = 0.0;
+                continue;
+            }
+            let x = (ctx.q[i] - 0.5 * (lower[i] + upper[i])) / range;
+            let k = self.jla.weight(ctx.q[i], lower[i], upper[i]);
+            self.grad[i] = k * p * x.abs().powf(p - 1.0) * x.signum() / range;
+            self.hess[i] = k * p * (p - 1.0) * x.abs().powf(p - 2.0) / (range * range);
+        }
+        flops += (12 * n) as u64;
+        // g = Ne^T grad
+        for k in 0..r {
+            self.g[k] = self
+                .ne
+                .column(k)
+                .iter()
+                .zip(&self.grad)
+                .map(|(a, b)| a * b)
+                .sum();
+        }
+        flops += (2 * n * r) as u64;
+        // w = (J^+)^T grad = J y, y = sum_i (v_i . grad) / lambda_i v_i over the range of J^T
+        self.y.fill(0.0);
+        let lmax = self.eigen.values[0].max(0.0);
+        for i in 0..m.min(n) {
+            let l = self.eigen.values[i];
+            if l <= 1e-14 * lmax || l <= 0.0 {
+                continue;
+            }
+            let vi = self.eigen.vectors.column(i);
+            let a = vi.iter().zip(&self.grad).map(|(a, b)| a * b).sum::<f64>() / l;
+            for (yj, v) in self.y.iter_mut().zip(vi.iter()) {
+                *yj += a * v;
+            }
+            flops += (4 * n + 1) as u64;
+        }
+        flops += mul(j, &self.y, &mut self.w);
+        // extended rows
+        self.je.fill(0.0);
+        for jj in 0..n {
+            for rr in 0..m {
+                self.je[(rr, jj)] = j[(rr, jj)];
+            }
+        }
+        for jj in 0..n {
+            if !ctx.active[jj] || r == 0 {
+                continue;
+            }
+            jacobian_derivative(ctx.model, ctx.data, jj, &mut self.dj_full, None);
+            // c = (dJ/dq_j)^T w over the task rows (weighted, inactive columns zero)
+            for col in 0..n {
+                if !ctx.active[col] {
+                    self.c[col] = 0.0;
+                    continue;
+                }
+                let mut s = 0.0;
+                for (b, &t) in ctx.tips.iter().enumerate() {
+                    let wb = ctx.weights[b];
+                    for k in 0..3 {
+                        s += wb * self.dj_full[(3 * t + k, col)] * self.w[3 * b + k];
+                    }
+                }
+                self.c[col] = s;
+            }
+            flops += (n * 3 * ctx.tips.len() * 3) as u64;
+            for k in 0..r {
+                let nk = self.ne.column(k);
+                let dot: f64 = nk.iter().zip(&self.c).map(|(a, b)| a * b).sum();
+                self.je[(m + k, jj)] = -dot + self.hess[jj] * nk[jj];
+            }
+            flops += (r * (2 * n + 2)) as u64;
+        }
+        self.ee[..m].copy_from_slice(ctx.error);
+        for k in 0..r {
+            self.ee[m + k] = -self.jla.gain * self.g[k];
+        }
+        Ok(flops + r as u64)
+    }
+
+    fn solve_extended(&mut self, gamma_max: f64, dq: &mut [f64]) -> Result<StepInfo, LinalgError> {
+        let count;
+        let mut info = StepInfo::default();
+        match self.svd_mode {
+            ExtendedSvd::Full => {
+                self.svd.compute(&self.je)?;
+                count = self.svd.sigma.len();
+                let (f, d) = sdls_combine(
+                    &self.svd.sigma,
+                    &self.svd.u,
+                    &self.svd.v,
+                    count,
+                    &self.je,
+                    &self.ee,
+                    &self.blocks,
+                    gamma_max,
+                    &mut self.rho,
+                    &mut self.phi,
+                    dq,
+                );
+                info.flops = f + self.svd.flops();
+                info.damped_values = d;
+                info.sigma_min = self.svd.sigma.last().copied();
+            }
+            ExtendedSvd::Estimated { .. } => {
+                self.estimate.compute(&self.je, None)?;
+                count = self.estimate.count();
+                let (f, d) = sdls_combine(
+                    &self.estimate.sigma,
+                    &self.estimate.u,
+                    &self.estimate.v,
+                    count,
+                    &self.je,
+                    &self.ee,
+                    &self.blocks,
+                    gamma_max,
+                    &mut self.rho,
+                    &mut self.phi,
+                    dq,
+                );
+                info.flops = f + self.estimate.flops();
+                info.damped_values = d;
+                info.estimated_values = count;
+                info.sigma_min = self.estimate.sigma.first().copied();
+            }
+            ExtendedSvd::Reduced {
+                variant,
+                iterations,
+            } => {
+                info = self.reduced.step(
+                    variant,
+                    iterations,
+                    &self.je,
+                    &self.ee,
+                    &self.blocks,
+                    gamma_max,
+                    dq,
+                )?;
+            }
+        }
+        Ok(info)
+    }
+}
+
+impl IkSolver for ExtendedSdlsSolver {
+    fn name(&self) -> &'static str {
+        match self.svd_mode {
+            ExtendedSvd::Full => "esdls",
+            ExtendedSvd::Estimated { .. } => "esdls-estimate",
+            ExtendedSvd::Reduced { .. } => "reduced-esdls",
+        }
+    }
+
+    fn step(&mut self, ctx: &StepContext, dq: &mut [f64]) -> Result<StepInfo, IkError> {
+        let numerical = |source| IkError::Numerical {
+            method: "esdls",
+            source,
+        };
+        let build = self.build_extended(ctx, None).map_err(numerical)?;
+        let mut info = self.solve_extended(ctx.gamma_max, dq).map_err(numerical)?;
+        info.flops += build;
+        Ok(info)
+    }
+}
+
+impl ExtendedSdlsSolver {
+    /// One step with the null-space basis rotated by `rotation` (`r x r` orthogonal): for
+    /// testing that the step does not depend on the basis.
+    ///
+    /// # Errors
+    /// As [`IkSolver::step`].
+    pub fn step_with_rotation(
+        &mut self,
+        ctx: &StepContext,
+        rotation: &DMatrix<f64>,
+        dq: &mut [f64],
+    ) -> Result<StepInfo, IkError> {
+        let numerical = |source| IkError::Numerical {
+            method: "esdls",
+            source,
+        };
+        self.build_extended(ctx, Some(rotation))
+            .map_err(numerical)?;
+        self.solve_extended(ctx.gamma_max, dq).map_err(numerical)
+    }
+}

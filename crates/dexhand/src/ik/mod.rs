@@ -1,0 +1,364 @@
+//! Whole-hand inverse kinematics: the SDLS family of the thesis's chapter 3, every method on
+//! the whole tree (all targeted fingertips' rows at once; the wrist columns are shared).
+//!
+//! - [`IkMethod`] is the user-facing descriptor of a method and its parameters;
+//! - each method is one file with one stateful solver implementing [`IkSolver`], owning its
+//!   preallocated workspace;
+//! - [`IkSolve`] is the driver: it iterates FK -> task -> step -> limits -> update, stops on
+//!   convergence, stall or the iteration cap, and returns an [`IkReport`] with the best iterate.
+
+mod damping;
+mod dls;
+mod dls_per_value;
+mod driver;
+mod extended_sdls;
+mod pinv;
+mod reduced_sdls;
+mod sdls;
+mod settings;
+mod targets;
+mod transpose;
+
+pub use damping::{manipulability_from_cholesky, DampingRule};
+pub use dls::DlsSolver;
+pub use dls_per_value::DlsPerValueSolver;
+pub use driver::{IkReport, IkSolve, IkStatus, IterationRecord};
+pub use extended_sdls::{ExtendedSdlsSolver, ExtendedSvd, JlaSettings};
+pub use pinv::PseudoinverseSolver;
+pub use reduced_sdls::{ReducedSdlsSolver, ReducedVariant};
+pub use sdls::{sdls_combine, SdlsSolver};
+pub use settings::{IkSettings, LimitHandling};
+pub use targets::Targets;
+pub use transpose::TransposeSolver;
+
+use crate::data::HandData;
+use crate::error::InputError;
+use crate::model::HandModel;
+use nalgebra::DMatrix;
+
+/// A method of chapter 3 and its parameters (the descriptor; [`IkMethod::build`] makes the
+/// stateful solver).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum IkMethod {
+    /// Jacobian transpose, `dq = alpha J^T e` with the step length
+    /// `alpha = <e, J J^T e> / ||J J^T e||^2` (Buss 2004), clamped to `gamma_max`.
+    Transpose,
+    /// Pseudoinverse by SVD, components with `sigma_i < truncation * sigma_max` dropped.
+    Pseudoinverse {
+        /// Relative truncation threshold. Default 1e-3.
+        truncation: f64,
+    },
+    /// Damped least squares (Eq. 3.18-3.24) by Cholesky of `J J^T + lambda^2 I`, with a
+    /// damping rule.
+    Dls {
+        /// How `lambda` is chosen each step.
+        rule: DampingRule,
+        /// Inverse iterations of the smallest-singular-value estimate (Alg. 1), warm-started
+        /// from the previous step's vector. Default 2.
+        iterations: usize,
+    },
+    /// DLS with per-value damping of all small singular values (sec. 3.3.2, Eq. 3.56-3.64).
+    DlsPerValue {
+        /// Rule giving each estimated small value its damping `mu_i`.
+        rule: DampingRule,
+        /// The uniform base damping `lambda` (m). Default 1e-3.
+        lambda: f64,
+        /// At most this many values get their own damping. Default 6.
+        max_values: usize,
+        /// Inverse iterations per estimate. Default 3.
+        iterations: usize,
+    },
+    /// Selectively damped least squares, exactly as Buss & Kim (2005).
+    Sdls,
+    /// Reduced SDLS (Alg. 4): estimates only the smallest values that need damping.
+    ReducedSdls {
+        /// Thesis (stop at the first undamped value) or exact (stop when certified).
+        variant: ReducedVariant,
+        /// Inverse iterations per value (`k`). Default 3 (the exact variant iterates to
+        /// convergence and takes this as its minimum).
+        iterations: usize,
+    },
+    /// Extended SDLS with joint-limit avoidance (Eq. 3.84-3.86).
+    ExtendedSdls {
+        /// The joint-limit task.
+        jla: JlaSettings,
+        /// How the extended system is decomposed.
+        svd: ExtendedSvd,
+    },
+}
+
+impl IkMethod {
+    /// The CLI names: `transpose`, `pinv`, `dls`, `dls-values`, `sdls`, `reduced-sdls`,
+    /// `reduced-sdls-exact`, `esdls`, `esdls-estimate`, `reduced-esdls`.
+    pub const NAMES: [&'static str; 10] = [
+        "transpose",
+        "pinv",
+        "dls",
+        "dls-values",
+        "sdls",
+        "reduced-sdls",
+        "reduced-sdls-exact",
+        "esdls",
+        "esdls-estimate",
+        "reduced-esdls",
+    ];
+
+    /// The method of a CLI name, with default parameters.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Some(match name {
+            "transpose" => Self::Transpose,
+            "pinv" => Self::Pseudoinverse { truncation: 1e-3 },
+            "dls" => Self::Dls {
+                rule: DampingRule::default(),
+                iterations: 2,
+            },
+            "dls-values" => Self::DlsPerValue {
+                rule: DampingRule::SmallestSingular {
+                    max_joint_change: 0.2,
+                },
+                lambda: 1e-3,
+                max_values: 6,
+                iterations: 3,
+            },
+            "sdls" => Self::Sdls,
+            "reduced-sdls" => Self::ReducedSdls {
+                variant: ReducedVariant::Thesis,
+                iterations: 3,
+            },
+            "reduced-sdls-exact" => Self::ReducedSdls {
+                variant: ReducedVariant::Exact,
+                iterations: 3,
+            },
+            "esdls" => Self::ExtendedSdls {
+                jla: JlaSettings::default(),
+                svd: ExtendedSvd::Full,
+            },
+            "esdls-estimate" => Self::ExtendedSdls {
+                jla: JlaSettings::default(),
+                svd: ExtendedSvd::Estimated { iterations: 3 },
+            },
+            "reduced-esdls" => Self::ExtendedSdls {
+                jla: JlaSettings::default(),
+                svd: ExtendedSvd::Reduced {
+                    variant: ReducedVariant::Thesis,
+                    iterations: 3,
+                },
+            },
+            _ => return None,
+        })
+    }
+
+    /// Checks the parameters.
+    ///
+    /// # Errors
+    /// [`InputError::OutOfRange`] naming the parameter.
+    pub fn validate(&self) -> Result<(), InputError> {
+        let positive = |name, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(InputError::OutOfRange {
+                    name,
+                    value: v,
+                    range: "finite, > 0",
+                })
+            }
+        };
+        let at_least_one = |name, v: usize| {
+            if v >= 1 {
+                Ok(())
+            } else {
+                Err(InputError::OutOfRange {
+                    name,
+                    value: v as f64,
+                    range: ">= 1",
+                })
+            }
+        };
+        match *self {
+            Self::Transpose | Self::Sdls => Ok(()),
+            Self::Pseudoinverse { truncation } => {
+                if truncation.is_finite() && (0.0..1.0).contains(&truncation) {
+                    Ok(())
+                } else {
+                    Err(InputError::OutOfRange {
+                        name: "truncation",
+                        value: truncation,
+                        range: "in [0, 1)",
+                    })
+                }
+            }
+            Self::Dls { rule, iterations } => {
+                rule.validate()?;
+                at_least_one("iterations", iterations)
+            }
+            Self::DlsPerValue {
+                rule,
+                lambda,
+                max_values,
+                iterations,
+            } => {
+                rule.validate()?;
+                positive("lambda", lambda)?;
+                at_least_one("max_values", max_values)?;
+                at_least_one("iterations", iterations)
+            }
+            Self::ReducedSdls { iterations, .. } => at_least_one("iterations", iterations),
+            Self::ExtendedSdls { jla, svd } => {
+                jla.validate()?;
+                match svd {
+                    ExtendedSvd::Full => Ok(()),
+                    ExtendedSvd::Estimated { iterations }
+                    | ExtendedSvd::Reduced { iterations, .. } => {
+                        at_least_one("iterations", iterations)
+                    }
+                }
+            }
+        }
+    }
+
+    /// Builds the stateful solver (its workspace is sized on the first step).
+    ///
+    /// # Errors
+    /// As [`IkMethod::validate`].
+    pub fn build(&self) -> Result<AnySolver, InputError> {
+        self.validate()?;
+        Ok(match *self {
+            Self::Transpose => AnySolver::Transpose(TransposeSolver::default()),
+            Self::Pseudoinverse { truncation } => {
+                AnySolver::Pseudoinverse(PseudoinverseSolver::new(truncation))
+            }
+            Self::Dls { rule, iterations } => AnySolver::Dls(DlsSolver::new(rule, iterations)),
+            Self::DlsPerValue {
+                rule,
+                lambda,
+                max_values,
+                iterations,
+            } => {
+                AnySolver::DlsPerValue(DlsPerValueSolver::new(rule, lambda, max_values, iterations))
+            }
+            Self::Sdls => AnySolver::Sdls(SdlsSolver::default()),
+            Self::ReducedSdls {
+                variant,
+                iterations,
+            } => AnySolver::ReducedSdls(ReducedSdlsSolver::new(variant, iterations)),
+            Self::ExtendedSdls { jla, svd } => {
+                AnySolver::ExtendedSdls(Box::new(ExtendedSdlsSolver::new(jla, svd)))
+            }
+        })
+    }
+}
+
+/// What a solver sees of one iteration: the task built by the driver.
+pub struct StepContext<'a> {
+    /// The model.
+    pub model: &'a HandModel,
+    /// FK and full Jacobians at `q`.
+    pub data: &'a HandData,
+    /// `(n)`: the current configuration.
+    pub q: &'a [f64],
+    /// `(m x n)`: task Jacobian: the rows of the targeted tips (3 each, in tip order),
+    /// scaled by their weights, with the columns of joints out of this step's solve zeroed.
+    pub jacobian: &'a DMatrix<f64>,
+    /// `(m)` m: the clamped, weighted tip errors `target - position`.
+    pub error: &'a [f64],
+    /// `(m / 3)`: the model tip of each 3-row block.
+    pub tips: &'a [usize],
+    /// `(m / 3)`: the weight of each block.
+    pub weights: &'a [f64],
+    /// `(n)`: joints taking part in this step's solve.
+    pub active: &'a [bool],
+    /// `gamma_max` (rad).
+    pub gamma_max: f64,
+}
+
+/// What a solver reports about one step.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StepInfo {
+    /// Flops of the method's solve (FK and Jacobian excluded), one `+ - x / sqrt` = 1.
+    pub flops: u64,
+    /// The damping factor `lambda` used (DLS family).
+    pub damping: Option<f64>,
+    /// Singular components that were damped or clamped (SDLS family, per-value DLS).
+    pub damped_values: usize,
+    /// Singular values estimated (reduced methods), including the one that certified the stop.
+    pub estimated_values: usize,
+    /// Smallest singular value, exact or estimated, when the method knows it.
+    pub sigma_min: Option<f64>,
+    /// Manipulability `sqrt(det(J J^T))` (Eq. 3.37), when the method has a factor to read it
+    /// from.
+    pub manipulability: Option<f64>,
+}
+
+/// A numerical failure inside a step (only possible for non-finite data; reported, never a
+/// panic).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum IkError {
+    /// Invalid targets, configuration or settings.
+    #[error(transparent)]
+    Input(#[from] InputError),
+    /// A decomposition failed.
+    #[error("numerical failure in {method}: {source}")]
+    Numerical {
+        /// Method name.
+        method: &'static str,
+        /// The linear-algebra error.
+        source: crate::linalg::LinalgError,
+    },
+}
+
+/// One IK method's stateful solver: computes the joint step of one iteration.
+pub trait IkSolver {
+    /// Method name.
+    fn name(&self) -> &'static str;
+    /// Writes the step `dq` (`n`, rad) for the task in `ctx`. Allocation-free after the first
+    /// call with a given task size.
+    ///
+    /// # Errors
+    /// [`IkError::Numerical`] only for non-finite data.
+    fn step(&mut self, ctx: &StepContext, dq: &mut [f64]) -> Result<StepInfo, IkError>;
+}
+
+/// The closed set of solvers, dispatched by `match` (STYLE.md practice 7).
+#[allow(missing_docs)]
+#[derive(Debug, Clone)]
+pub enum AnySolver {
+    Transpose(TransposeSolver),
+    Pseudoinverse(PseudoinverseSolver),
+    Dls(DlsSolver),
+    DlsPerValue(DlsPerValueSolver),
+    Sdls(SdlsSolver),
+    ReducedSdls(ReducedSdlsSolver),
+    ExtendedSdls(Box<ExtendedSdlsSolver>),
+}
+
+impl IkSolver for AnySolver {
+    fn name(&self) -> &'static str {
+        match self {
+            Self::Transpose(s) => s.name(),
+            Self::Pseudoinverse(s) => s.name(),
+            Self::Dls(s) => s.name(),
+            Self::DlsPerValue(s) => s.name(),
+            Self::Sdls(s) => s.name(),
+            Self::ReducedSdls(s) => s.name(),
+            Self::ExtendedSdls(s) => s.name(),
+        }
+    }
+    fn step(&mut self, ctx: &StepContext, dq: &mut [f64]) -> Result<StepInfo, IkError> {
+        match self {
+            Self::Transpose(s) => s.step(ctx, dq),
+            Self::Pseudoinverse(s) => s.step(ctx, dq),
+            Self::Dls(s) => s.step(ctx, dq),
+            Self::DlsPerValue(s) => s.step(ctx, dq),
+            Self::Sdls(s) => s.step(ctx, dq),
+            Self::ReducedSdls(s) => s.step(ctx, dq),
+            Self::ExtendedSdls(s) => s.step(ctx, dq),
+        }
+    }
+}
+
+/// Row blocks `(start, len)` of a task with `m / 3` tips of 3 rows.
+pub(crate) fn tip_blocks(m: usize, out: &mut Vec<(usize, usize)>) {
+    out.clear();
+    out.extend((0..m / 3).map(|b| (3 * b, 3)));
+}

@@ -1,0 +1,116 @@
+//! Settings of the IK driver, with documented defaults and validation.
+
+use crate::error::InputError;
+
+/// How the driver treats joint limits.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LimitHandling {
+    /// Every iterate stays inside the limits (default): a joint at a limit whose step points
+    /// outward leaves the solve for that step (its column is zeroed and the step re-solved);
+    /// a joint that would cross its limit during the step stops on it.
+    #[default]
+    Enforce,
+    /// Limits are ignored (the thesis's plain methods).
+    Ignore,
+}
+
+/// Settings of [`crate::ik::IkSolve`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IkSettings {
+    /// Stop when every targeted tip is within this distance (m). Default 1e-4 (0.1 mm).
+    pub tolerance: f64,
+    /// Iteration cap. Default 500.
+    pub max_iterations: usize,
+    /// Per-tip error clamp `dx_max` (m): each tip's error vector is shortened to this length
+    /// before the solve (Buss & Kim; thesis: 3.5 mm). `f64::INFINITY` disables. Default 3.5e-3.
+    pub dx_max: f64,
+    /// Largest joint change per step, `gamma_max` (rad), used by the SDLS family and as a
+    /// safety clamp of the transpose method. Default 45 deg.
+    pub gamma_max: f64,
+    /// Joint limit handling. Default [`LimitHandling::Enforce`].
+    pub limits: LimitHandling,
+    /// Keep `J1 <= J2` on the coupled distal pairs: after each step a pair that violates it is
+    /// projected onto `J1 = J2` (both set to their mean). Default `false` (the thesis treats
+    /// the 24 joints as independent).
+    pub honour_couplings: bool,
+    /// The solve has stalled when the best error has not dropped by `stall_ratio` (relative)
+    /// for `stall_window` iterations. Defaults 20 and 1e-3.
+    pub stall_window: usize,
+    /// See `stall_window`.
+    pub stall_ratio: f64,
+    /// Record every iterate (joint values, tip errors) in the report. Allocates; default off.
+    pub record_trace: bool,
+}
+
+impl Default for IkSettings {
+    fn default() -> Self {
+        Self {
+            tolerance: 1e-4,
+            max_iterations: 500,
+            dx_max: 3.5e-3,
+            gamma_max: std::f64::consts::FRAC_PI_4,
+            limits: LimitHandling::Enforce,
+            honour_couplings: false,
+            stall_window: 20,
+            stall_ratio: 1e-3,
+            record_trace: false,
+        }
+    }
+}
+
+impl IkSettings {
+    /// Checks every field's range.
+    ///
+    /// # Errors
+    /// [`InputError::OutOfRange`] naming the field.
+    pub fn validate(&self) -> Result<(), InputError> {
+        let check = |name, v: f64, ok: bool, range| {
+            if ok {
+                Ok(())
+            } else {
+                Err(InputError::OutOfRange {
+                    name,
+                    value: v,
+                    range,
+                })
+            }
+        };
+        check(
+            "tolerance",
+            self.tolerance,
+            self.tolerance.is_finite() && self.tolerance > 0.0,
+            "finite, > 0 (m)",
+        )?;
+        check(
+            "max_iterations",
+            self.max_iterations as f64,
+            self.max_iterations >= 1,
+            ">= 1",
+        )?;
+        check(
+            "dx_max",
+            self.dx_max,
+            self.dx_max > 0.0 && !self.dx_max.is_nan(),
+            "> 0 (m), or infinity",
+        )?;
+        check(
+            "gamma_max",
+            self.gamma_max,
+            self.gamma_max.is_finite() && self.gamma_max > 0.0,
+            "finite, > 0 (rad)",
+        )?;
+        check(
+            "stall_window",
+            self.stall_window as f64,
+            self.stall_window >= 1,
+            ">= 1",
+        )?;
+        check(
+            "stall_ratio",
+            self.stall_ratio,
+            self.stall_ratio.is_finite() && (0.0..1.0).contains(&self.stall_ratio),
+            "in [0, 1)",
+        )?;
+        Ok(())
+    }
+}

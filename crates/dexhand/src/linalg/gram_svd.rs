@@ -1,0 +1,144 @@
+//! Thin SVD of a small dense matrix through the eigendecomposition of its smaller Gram
+//! matrix: `J J^T = U diag(sigma^2) U^T` (when `m <= n`), `sigma_i = sqrt(lambda_i)`,
+//! `v_i = J^T u_i / sigma_i` (Eq. 3.78, which also fixes the signs of `v` to those of `u`).
+//! For `m > n`, `J^T J` is decomposed instead and `u_i = J v_i / sigma_i` (Eq. 3.79).
+//!
+//! Squaring costs accuracy only for singular values below about `sqrt(eps) sigma_max`; such
+//! components are treated as null (their `v` or `u` is set to zero), which is what every
+//! SDLS-family solver does with them anyway.
+
+use super::{LinalgError, SymmetricEigen};
+use nalgebra::DMatrix;
+
+/// A preallocated thin SVD `J = U diag(sigma) V^T` of an `m x n` matrix, `k = min(m, n)`.
+#[derive(Debug, Clone)]
+pub struct GramSvd {
+    /// `(k)`: singular values, descending.
+    pub sigma: Vec<f64>,
+    /// `(m x k)`: left singular vectors as columns.
+    pub u: DMatrix<f64>,
+    /// `(n x k)`: right singular vectors as columns (zero for null components).
+    pub v: DMatrix<f64>,
+    gram: DMatrix<f64>,
+    eigen: SymmetricEigen,
+    flops: u64,
+}
+
+impl GramSvd {
+    /// A workspace for `m x n` matrices.
+    pub fn new(m: usize, n: usize) -> Self {
+        let k = m.min(n);
+        Self {
+            sigma: vec![0.0; k],
+            u: DMatrix::zeros(m, k),
+            v: DMatrix::zeros(n, k),
+            gram: DMatrix::zeros(k, k),
+            eigen: SymmetricEigen::new(k),
+            flops: 0,
+        }
+    }
+
+    /// The shape `(m, n)` this workspace is for.
+    pub fn shape(&self) -> (usize, usize) {
+        (self.u.nrows(), self.v.nrows())
+    }
+
+    /// Flops of the last [`GramSvd::compute`].
+    pub fn flops(&self) -> u64 {
+        self.flops
+    }
+
+    /// Decomposes `j`. Components with `sigma_i <= 1e-7 sigma_max` (where squaring has lost
+    /// their accuracy) get zero singular vectors on the far side. Allocation-free.
+    ///
+    /// # Errors
+    /// [`LinalgError::Dimension`] for a wrong shape, [`LinalgError::NotConverged`] for
+    /// non-finite entries.
+    pub fn compute(&mut self, j: &DMatrix<f64>) -> Result<(), LinalgError> {
+        let (m, n) = self.shape();
+        if j.shape() != (m, n) {
+            return Err(LinalgError::Dimension {
+                expected: (m, n),
+                got: j.shape(),
+            });
+        }
+        let wide = m <= n;
+        let mut flops = if wide {
+            super::gram_rows(j, &mut self.gram)
+        } else {
+            self.gram.gemm_tr(1.0, j, j, 0.0);
+            (2 * m * n * n) as u64
+        };
+        self.eigen.compute(&self.gram)?;
+        flops += self.eigen.flops();
+        let k = m.min(n);
+        let smax = self.eigen.values[0].max(0.0).sqrt();
+        let cutoff = 1e-7 * smax;
+        for i in 0..k {
+            let s = self.eigen.values[i].max(0.0).sqrt();
+            self.sigma[i] = s;
+            let (near, far) = if wide {
+                (&mut self.u, &mut self.v)
+            } else {
+                (&mut self.v, &mut self.u)
+            };
+            near.set_column(i, &self.eigen.vectors.column(i));
+            let mut far_col = far.column_mut(i);
+            if s > cutoff && s > 0.0 {
+                let inv = 1.0 / s;
+                if wide {
+                    // v_i = J^T u_i / sigma_i
+                    for c in 0..n {
+                        far_col[c] = j.column(c).dot(&near.column(i)) * inv;
+                    }
+                } else {
+                    far_col.fill(0.0);
+                    for c in 0..n {
+                        let w = near[(c, i)] * inv;
+                        far_col.axpy(w, &j.column(c), 1.0);
+                    }
+                }
+                flops += (2 * m * n + n) as u64;
+            } else {
+                far_col.fill(0.0);
+            }
+            flops += 1;
+        }
+        self.flops = flops;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn random(m: usize, n: usize, seed: u64) -> DMatrix<f64> {
+        let mut s = seed;
+        DMatrix::from_fn(m, n, |_, _| {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        })
+    }
+
+    #[test]
+    fn matches_nalgebra_svd_wide_and_tall() {
+        for (m, n) in [(15, 24), (6, 6), (24, 9), (3, 7)] {
+            let a = random(m, n, (m * 31 + n) as u64);
+            let mut g = GramSvd::new(m, n);
+            g.compute(&a).unwrap();
+            let reference = a.clone().svd(false, false).singular_values;
+            let mut sorted: Vec<f64> = reference.iter().copied().collect();
+            sorted.sort_by(|x, y| y.partial_cmp(x).unwrap());
+            for (x, y) in g.sigma.iter().zip(&sorted) {
+                assert!((x - y).abs() < 1e-10, "{m}x{n}: {x} vs {y}");
+            }
+            let r = &g.u
+                * DMatrix::from_diagonal(&nalgebra::DVector::from_vec(g.sigma.clone()))
+                * g.v.transpose();
+            assert!((r - &a).norm() < 1e-10, "{m}x{n} reconstruction");
+        }
+    }
+}

@@ -1,0 +1,326 @@
+//! Algorithm 3 of the thesis: estimate the smallest `d` (or all) singular triples of a matrix
+//! by repeated inverse iteration on its Gram matrix, each found value deflated to the top.
+//!
+//! Read as DESIGN.md section 2 prescribes:
+//! - `H_0 = J J^T + eps I` with a tiny `eps = 1e-13 tr(J J^T)` keeps the Cholesky factor
+//!   defined when `J` is singular; `eps` is subtracted from each estimate.
+//! - Each value `i` starts from a fixed dense vector with the earlier `u`'s projected out
+//!   (`e_m` fails when it is an exact eigenvector, e.g. for zero rows); with `warm_start`, from
+//!   the `u_i` of the previous call instead (along a trajectory).
+//! - `k` inverse iterations per value (lines 4-8): `H u' = u` by Cholesky,
+//!   `sigma^2 = 1 / ||u'||` (Eq. 3.77), `u = u' / ||u'||`.
+//! - Deflation (line 9) `H += beta u u^T` with `beta >= ||J||_2^2` (here `beta = tr(J J^T)`),
+//!   which moves the found value above `sigma_max^2`. The print's `beta >> ||J||` and
+//!   `beta + sigma` mix units. Done as a rank-one update of the Cholesky factor, `O(m^2)`.
+//! - `v = J^T u / sigma` (Eq. 3.78), which fixes the signs; `v` is never estimated apart.
+//!
+//! For a tall matrix (`m > n`) the same runs on `J^T J` and `u = J v / sigma` (Eq. 3.79).
+
+use super::{Cholesky, LinalgError};
+use nalgebra::DMatrix;
+
+/// Settings of [`SvdEstimate`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SvdEstimateSettings {
+    /// Inverse iterations per value (`k` of Alg. 3), `>= 1`. Default 3.
+    pub iterations: usize,
+    /// Start each value from the previous call's vector. Default `false`.
+    pub warm_start: bool,
+}
+
+impl Default for SvdEstimateSettings {
+    fn default() -> Self {
+        Self {
+            iterations: 3,
+            warm_start: false,
+        }
+    }
+}
+
+/// Workspace and results of Alg. 3 for `m x n` matrices.
+#[derive(Debug, Clone)]
+pub struct SvdEstimate {
+    /// Settings.
+    pub settings: SvdEstimateSettings,
+    /// `(count)`: estimated singular values, smallest first (`sigma[0]` estimates `sigma_min`).
+    pub sigma: Vec<f64>,
+    /// `(m x k)`: estimated left singular vectors (column `i` goes with `sigma[i]`).
+    pub u: DMatrix<f64>,
+    /// `(n x k)`: right singular vectors `J^T u_i / sigma_i`.
+    pub v: DMatrix<f64>,
+    count: usize,
+    gram: DMatrix<f64>,
+    chol: Cholesky,
+    x: Vec<f64>,
+    y: Vec<f64>,
+    warm: bool,
+    flops: u64,
+}
+
+impl SvdEstimate {
+    /// A workspace for `m x n` matrices.
+    pub fn new(m: usize, n: usize, settings: SvdEstimateSettings) -> Self {
+        let k = m.min(n);
+        Self {
+            settings,
+            sigma: vec![0.0; k],
+            u: DMatrix::zeros(m, k),
+            v: DMatrix::zeros(n, k),
+            count: 0,
+            gram: DMatrix::zeros(k, k),
+            chol: Cholesky::new(k),
+            x: vec![0.0; k],
+            y: vec![0.0; k],
+            warm: false,
+            flops: 0,
+        }
+    }
+
+    /// Number of values estimated by the last call.
+    pub fn count(&self) -> usize {
+        self.count
+    }
+
+    /// Flops of the last call.
+    pub fn flops(&self) -> u64 {
+        self.flops
+    }
+
+    /// Estimates the `count` smallest singular triples of `j` (`count = None`: all
+    /// `min(m, n)`). Allocation-free.
+    ///
+    /// # Errors
+    /// [`LinalgError::Dimension`] for a wrong shape or count, and
+    /// [`LinalgError::NotPositiveDefinite`] only for non-finite input.
+    pub fn compute(&mut self, j: &DMatrix<f64>, count: Option<usize>) -> Result<(), LinalgError> {
+        let (m, n) = (self.u.nrows(), self.v.nrows());
+        let k = m.min(n);
+        if j.shape() != (m, n) {
+            return Err(LinalgError::Dimension {
+                expected: (m, n),
+                got: j.shape(),
+            });
+        }
+        let count = count.unwrap_or(k);
+        if count > k {
+            return Err(LinalgError::Dimension {
+                expected: (k, 1),
+                got: (count, 1),
+            });
+        }
+        let wide = m <= n;
+        let mut flops = if wide {
+            super::gram_rows(j, &mut self.gram)
+        } else {
+            self.gram.gemm_tr(1.0, j, j, 0.0);
+            (2 * m * n * n) as u64
+        };
+        let trace: f64 = (0..k).map(|i| self.gram[(i, i)]).sum();
+        let eps = 1e-13 * trace.max(f64::MIN_POSITIVE);
+        let beta = trace.max(f64::MIN_POSITIVE);
+        for i in 0..k {
+            self.gram[(i, i)] += eps;
+        }
+        self.chol.factor(&self.gram)?;
+        flops += self.chol.flops();
+        let iterations = self.settings.iterations.max(1);
+        let warm = self.settings.warm_start && self.warm;
+        {
+            let near = if wide { &mut self.u } else { &mut self.v };
+            for i in 0..count {
+                // start vector: previous u_i, or a fixed dense vector; earlier u's out
+                for r in 0..k {
+                    self.x[r] = if warm {
+                        near[(r, i)]
+                    } else {
+                        1.0 + (r as f64 + 1.0) / (k as f64 + 1.0)
+                    };
+                }
+                for p in 0..i {
+                    let d: f64 = (0..k).map(|r| near[(r, p)] * self.x[r]).sum();
+                    for r in 0..k {
+                        self.x[r] -= d * near[(r, p)];
+                    }
+                }
+                normalize_or_unit(&mut self.x, i);
+                flops += (4 * k * i + 3 * k) as u64;
+                let mut s2 = 0.0;
+                for _ in 0..iterations {
+                    flops += self.chol.solve_in_place(&mut self.x);
+                    let norm = self.x.iter().map(|v| v * v).sum::<f64>().sqrt();
+                    s2 = 1.0 / norm;
+                    let inv = s2;
+                    self.x.iter_mut().for_each(|v| *v *= inv);
+                    flops += (3 * k + 2) as u64;
+                }
+                self.sigma[i] = (s2 - eps).max(0.0).sqrt();
+                for r in 0..k {
+                    near[(r, i)] = self.x[r];
+                }
+                if i + 1 < count {
+                    self.y.copy_from_slice(&self.x);
+                    flops += self.chol.rank_one_update(beta, &mut self.y);
+                }
+            }
+        }
+        // far side: v = J^T u / sigma (or u = J v / sigma)
+        let smax = beta.sqrt();
+        for i in 0..count {
+            let s = self.sigma[i];
+            let ok = s > 1e-7 * smax;
+            for c in 0..if wide { n } else { m } {
+                let val = if !ok {
+                    0.0
+                } else if wide {
+                    j.column(c).dot(&self.u.column(i)) / s
+                } else {
+                    j.row(c).transpose().dot(&self.v.column(i)) / s
+                };
+                if wide {
+                    self.v[(c, i)] = val;
+                } else {
+                    self.u[(c, i)] = val;
+                }
+            }
+            flops += (2 * m * n) as u64;
+        }
+        self.count = count;
+        self.warm = true;
+        self.flops = flops;
+        Ok(())
+    }
+}
+
+fn normalize_or_unit(x: &mut [f64], i: usize) {
+    let norm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
+    if norm > 1e-8 {
+        x.iter_mut().for_each(|v| *v /= norm);
+    } else {
+        x.fill(0.0);
+        let len = x.len();
+        x[i % len] = 1.0;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A matrix with a known spectrum: `U diag(s) V^T` from seeded orthogonal factors.
+    fn with_spectrum(m: usize, n: usize, s: &[f64], seed: u64) -> DMatrix<f64> {
+        let mut st = seed;
+        let mut rnd = |r: usize, c: usize| {
+            DMatrix::from_fn(r, c, |_, _| {
+                st = st
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                (st >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+            })
+        };
+        let u = rnd(m, m).qr().q();
+        let v = rnd(n, n).qr().q();
+        let mut d = DMatrix::zeros(m, n);
+        for (i, x) in s.iter().enumerate() {
+            d[(i, i)] = *x;
+        }
+        u * d * v.transpose()
+    }
+
+    #[test]
+    fn recovers_known_spectra_with_enough_iterations() {
+        let s = [3.0, 1.5, 1.0, 0.4, 0.1, 0.01];
+        let a = with_spectrum(6, 9, &s, 4);
+        let mut e = SvdEstimate::new(
+            6,
+            9,
+            SvdEstimateSettings {
+                iterations: 60,
+                warm_start: false,
+            },
+        );
+        e.compute(&a, None).unwrap();
+        for (i, want) in s.iter().rev().enumerate() {
+            assert!(
+                (e.sigma[i] - want).abs() < 1e-8 * s[0],
+                "sigma {i}: {} vs {want}",
+                e.sigma[i]
+            );
+            // J v = sigma u
+            let r = &a * e.v.column(i) - e.u.column(i) * e.sigma[i];
+            assert!(r.norm() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn more_iterations_are_more_accurate() {
+        let s = [2.0, 1.9, 1.0, 0.9, 0.5, 0.45];
+        let a = with_spectrum(6, 6, &s, 9);
+        let err = |k: usize| {
+            let mut e = SvdEstimate::new(
+                6,
+                6,
+                SvdEstimateSettings {
+                    iterations: k,
+                    warm_start: false,
+                },
+            );
+            e.compute(&a, None).unwrap();
+            s.iter()
+                .rev()
+                .zip(&e.sigma)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max)
+        };
+        assert!(err(10) < err(1));
+        assert!(err(40) < err(10));
+        assert!(err(80) < 1e-7);
+    }
+
+    #[test]
+    fn smallest_only_and_singular_and_tall() {
+        let s = [1.0, 0.5, 0.0];
+        let a = with_spectrum(3, 5, &s, 2);
+        let mut e = SvdEstimate::new(
+            3,
+            5,
+            SvdEstimateSettings {
+                iterations: 30,
+                warm_start: false,
+            },
+        );
+        e.compute(&a, Some(1)).unwrap();
+        assert_eq!(e.count(), 1);
+        assert!(e.sigma[0] < 1e-6, "{}", e.sigma[0]);
+        assert!(e.sigma[0].is_finite());
+        let t = with_spectrum(7, 4, &[2.0, 1.0, 0.5, 0.25], 3);
+        let mut e = SvdEstimate::new(
+            7,
+            4,
+            SvdEstimateSettings {
+                iterations: 60,
+                warm_start: false,
+            },
+        );
+        e.compute(&t, None).unwrap();
+        assert!((e.sigma[0] - 0.25).abs() < 1e-8 && (e.sigma[3] - 2.0).abs() < 1e-8);
+        // a zero-row matrix: e_m would be an exact eigenvector; the dense start copes
+        let mut z = with_spectrum(4, 6, &[1.0, 0.7, 0.3, 0.2], 5);
+        z.row_mut(3).fill(0.0);
+        let mut e = SvdEstimate::new(
+            4,
+            6,
+            SvdEstimateSettings {
+                iterations: 40,
+                warm_start: false,
+            },
+        );
+        e.compute(&z, None).unwrap();
+        assert!(e.sigma[0] < 1e-6);
+        let reference = z.clone().svd(false, false).singular_values;
+        let mut sorted: Vec<f64> = reference.iter().copied().collect();
+        sorted.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        for (x, y) in e.sigma.iter().zip(&sorted) {
+            assert!((x - y).abs() < 1e-6, "{x} vs {y}");
+        }
+    }
+}

@@ -1,0 +1,456 @@
+//! Each IK step against an independent reference built on nalgebra's dense SVD, SDLS's
+//! invariants, the exact reduced variant against SDLS, and the extended method's rows
+//! against finite differences and its basis independence.
+
+mod common;
+
+use common::Rng;
+use dexhand::ik::*;
+use dexhand::kinematics::{compute_jacobians, forward_kinematics};
+use dexhand::model::builtin::shadow_hand;
+use dexhand::{HandData, HandModel};
+use nalgebra::{DMatrix, DVector};
+
+/// A task as the driver builds it: every tip targeted at `offset` m from where it is.
+struct Task {
+    model: HandModel,
+    data: HandData,
+    q: Vec<f64>,
+    j: DMatrix<f64>,
+    e: Vec<f64>,
+    tips: Vec<usize>,
+    weights: Vec<f64>,
+    active: Vec<bool>,
+}
+
+impl Task {
+    fn new(q: Vec<f64>, seed: u64, error_size: f64) -> Self {
+        let model = shadow_hand();
+        let mut data = HandData::new(&model);
+        forward_kinematics(&model, &mut data, &q).unwrap();
+        compute_jacobians(&model, &mut data);
+        let j = data.jacobian_position.clone();
+        let mut rng = Rng(seed);
+        let e: Vec<f64> = (0..15)
+            .map(|_| (rng.uniform() - 0.5) * 2.0 * error_size)
+            .collect();
+        Self {
+            model,
+            data,
+            q,
+            j,
+            e,
+            tips: (0..5).collect(),
+            weights: vec![1.0; 5],
+            active: vec![true; 24],
+        }
+    }
+    fn ctx(&self) -> StepContext<'_> {
+        StepContext {
+            model: &self.model,
+            data: &self.data,
+            q: &self.q,
+            jacobian: &self.j,
+            error: &self.e,
+            tips: &self.tips,
+            weights: &self.weights,
+            active: &self.active,
+            gamma_max: std::f64::consts::FRAC_PI_4,
+        }
+    }
+}
+
+fn step(method: IkMethod, task: &Task) -> (Vec<f64>, StepInfo) {
+    let mut solver = method.build().unwrap();
+    let mut dq = vec![0.0; 24];
+    let info = solver.step(&task.ctx(), &mut dq).unwrap();
+    (dq, info)
+}
+
+/// Reference SVD triples from nalgebra (sorted descending).
+fn reference_svd(j: &DMatrix<f64>) -> (Vec<f64>, DMatrix<f64>, DMatrix<f64>) {
+    let svd = j.clone().svd(true, true);
+    let u = svd.u.unwrap();
+    let vt = svd.v_t.unwrap();
+    let mut order: Vec<usize> = (0..svd.singular_values.len()).collect();
+    order.sort_by(|a, b| {
+        svd.singular_values[*b]
+            .partial_cmp(&svd.singular_values[*a])
+            .unwrap()
+    });
+    let s: Vec<f64> = order.iter().map(|&i| svd.singular_values[i]).collect();
+    let u = DMatrix::from_fn(u.nrows(), s.len(), |r, c| u[(r, order[c])]);
+    let v = DMatrix::from_fn(vt.ncols(), s.len(), |r, c| vt[(order[c], r)]);
+    (s, u, v)
+}
+
+fn clamp_max_abs(x: &mut DVector<f64>, limit: f64) {
+    let m = x.amax();
+    if m > limit {
+        *x *= limit / m;
+    }
+}
+
+/// Buss & Kim's SDLS written directly on nalgebra's SVD (the reference).
+fn reference_sdls(
+    j: &DMatrix<f64>,
+    e: &[f64],
+    gamma_max: f64,
+) -> (DVector<f64>, Vec<(f64, f64, f64, f64)>) {
+    let (s, u, v) = reference_svd(j);
+    let e = DVector::from_column_slice(e);
+    let n = j.ncols();
+    let rho: Vec<f64> = (0..n)
+        .map(|c| {
+            (0..j.nrows() / 3)
+                .map(|b| j.view((3 * b, c), (3, 1)).norm())
+                .sum()
+        })
+        .collect();
+    let mut dq = DVector::zeros(n);
+    let mut stats = Vec::new();
+    for i in 0..s.len() {
+        if s[i] < 1e-10 * s[0] {
+            continue;
+        }
+        let ui = u.column(i);
+        let vi = v.column(i);
+        let big_n: f64 = (0..j.nrows() / 3).map(|b| ui.rows(3 * b, 3).norm()).sum();
+        let big_m: f64 = (0..n).map(|c| vi[c].abs() * rho[c]).sum::<f64>() / s[i];
+        let gamma = gamma_max * (big_n / big_m).min(1.0);
+        let mut phi: DVector<f64> = vi * (ui.dot(&e) / s[i]);
+        clamp_max_abs(&mut phi, gamma);
+        stats.push((big_n, big_m, gamma, phi.amax()));
+        dq += phi;
+    }
+    clamp_max_abs(&mut dq, gamma_max);
+    (dq, stats)
+}
+
+fn random_q(seed: u64) -> Vec<f64> {
+    Rng(seed).configuration(&shadow_hand())
+}
+
+fn assert_close(a: &[f64], b: &[f64], tol: f64, what: &str) {
+    let d = a
+        .iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
+    assert!(d < tol, "{what}: max difference {d:e}");
+}
+
+#[test]
+fn pinv_and_dls_steps_equal_the_dense_svd_formulas() {
+    for seed in 0..20 {
+        let task = Task::new(random_q(seed), seed, 3e-3);
+        let (s, u, v) = reference_svd(&task.j);
+        let e = DVector::from_column_slice(&task.e);
+        // pseudoinverse, truncated at 1e-3 sigma_max
+        let mut reference = DVector::zeros(24);
+        for i in 0..s.len() {
+            if s[i] > 1e-3 * s[0] {
+                reference += v.column(i) * (u.column(i).dot(&e) / s[i]);
+            }
+        }
+        let (dq, _) = step(IkMethod::Pseudoinverse { truncation: 1e-3 }, &task);
+        assert_close(&dq, reference.as_slice(), 1e-8, "pinv");
+        // DLS, fixed lambda: sum sigma / (sigma^2 + lambda^2) (u.e) v
+        let lambda = 0.01;
+        let mut reference = DVector::zeros(24);
+        for i in 0..s.len() {
+            reference +=
+                v.column(i) * (s[i] / (s[i] * s[i] + lambda * lambda) * u.column(i).dot(&e));
+        }
+        let (dq, info) = step(
+            IkMethod::Dls {
+                rule: DampingRule::Fixed { lambda },
+                iterations: 2,
+            },
+            &task,
+        );
+        assert_close(&dq, reference.as_slice(), 1e-10, "dls");
+        assert_eq!(info.damping, Some(lambda));
+        // transpose: alpha J^T e with the optimal alpha
+        let jte = task.j.transpose() * &e;
+        let jjte = &task.j * &jte;
+        let mut reference = jte * (e.dot(&jjte) / jjte.norm_squared());
+        clamp_max_abs(&mut reference, std::f64::consts::FRAC_PI_4);
+        let (dq, _) = step(IkMethod::Transpose, &task);
+        assert_close(&dq, reference.as_slice(), 1e-12, "transpose");
+    }
+}
+
+#[test]
+fn damping_rules_use_the_smallest_singular_value() {
+    // many inverse iterations: the estimate equals the exact sigma_min, so lambda follows
+    for seed in 0..10 {
+        let task = Task::new(random_q(100 + seed), seed, 3e-3);
+        let (s, _, _) = reference_svd(&task.j);
+        let smin = *s.last().unwrap();
+        let dx = task.e.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let rules = [
+            DampingRule::SmallestSingular {
+                max_joint_change: 0.05,
+            },
+            DampingRule::MaxRelativeError {
+                max_relative_error: 0.1,
+            },
+            DampingRule::NakamuraChiaverini {
+                epsilon: 0.05,
+                lambda_max: 0.02,
+            },
+            DampingRule::MaxCondition { kappa_max: 50.0 },
+            DampingRule::MaxJointChange {
+                max_joint_change: 0.05,
+            },
+        ];
+        for rule in rules {
+            let (_, info) = step(
+                IkMethod::Dls {
+                    rule,
+                    iterations: 200,
+                },
+                &task,
+            );
+            let want = rule.lambda(dx, smin, s[0]);
+            let got = info.damping.unwrap();
+            assert!(
+                (got - want).abs() < 1e-6 * (1.0 + want),
+                "{rule:?}: {got} vs {want}"
+            );
+            if rule.needs_sigma_min() {
+                assert!((info.sigma_min.unwrap() - smin).abs() < 1e-6 * s[0]);
+                // manipulability = product of singular values
+                let mu: f64 = s.iter().product();
+                assert!((info.manipulability.unwrap() - mu).abs() < 1e-6 * mu.max(1e-30));
+            }
+        }
+    }
+    // the formulas themselves
+    let r = DampingRule::SmallestSingular {
+        max_joint_change: 0.1,
+    };
+    assert_eq!(r.lambda(0.01, 0.2, 1.0), 0.0);
+    assert!((r.lambda(0.01, 0.05, 1.0).powi(2) - (0.01 * 0.05 / 0.1 - 0.0025)).abs() < 1e-15);
+    let r = DampingRule::MaxJointChange {
+        max_joint_change: 0.1,
+    };
+    assert!((r.lambda(0.01, 0.0, 0.0) - 0.05).abs() < 1e-15);
+    let r = DampingRule::NakamuraChiaverini {
+        epsilon: 0.1,
+        lambda_max: 0.02,
+    };
+    assert_eq!(r.lambda(1.0, 0.2, 1.0), 0.0);
+    assert!((r.lambda(1.0, 0.0, 1.0) - 0.02).abs() < 1e-15);
+}
+
+#[test]
+fn per_value_damping_damps_the_small_values_alone() {
+    // the per-value step equals sum over components with sigma/(sigma^2 + mu_i^2), mu_i for
+    // the damped small values and lambda for the rest
+    let task = Task::new(random_q(7), 3, 3e-3);
+    let (s, u, v) = reference_svd(&task.j);
+    let e = DVector::from_column_slice(&task.e);
+    let lambda = 1e-3;
+    let rule = DampingRule::SmallestSingular {
+        max_joint_change: 0.02,
+    };
+    let method = IkMethod::DlsPerValue {
+        rule,
+        lambda,
+        max_values: 15,
+        iterations: 300,
+    };
+    let (dq, info) = step(method, &task);
+    let dx = e.norm();
+    let mut reference = DVector::zeros(24);
+    let mut damped = 0;
+    let mut still_damping = true;
+    for i in (0..s.len()).rev() {
+        let mu = rule.lambda(dx, s[i], 0.0);
+        let d = if still_damping && mu > lambda {
+            damped += 1;
+            mu
+        } else {
+            still_damping = false;
+            lambda
+        };
+        reference += v.column(i) * (s[i] / (s[i] * s[i] + d * d) * u.column(i).dot(&e));
+    }
+    assert_eq!(info.damped_values, damped);
+    assert!(damped >= 1, "the test needs damped values");
+    assert_close(&dq, reference.as_slice(), 1e-7, "dls-values");
+}
+
+#[test]
+fn sdls_equals_buss_kim_on_a_dense_svd_and_keeps_its_invariants() {
+    for seed in 0..30 {
+        let task = Task::new(random_q(200 + seed), seed, 3.5e-3);
+        let (dq, info) = step(IkMethod::Sdls, &task);
+        let (reference, stats) = reference_sdls(&task.j, &task.e, std::f64::consts::FRAC_PI_4);
+        assert_close(&dq, reference.as_slice(), 1e-9, "sdls");
+        assert!(dq
+            .iter()
+            .all(|v| v.abs() <= std::f64::consts::FRAC_PI_4 + 1e-15));
+        for (n, m, gamma, phi_inf) in stats {
+            assert!(m >= n * (1.0 - 1e-12), "M_i >= N_i");
+            assert!(phi_inf <= gamma * (1.0 + 1e-12));
+        }
+        let clamped = info.damped_values;
+        assert!(clamped <= 15);
+    }
+}
+
+#[test]
+fn no_nan_at_exactly_singular_configurations() {
+    // straight fingers and the wrist at zero: every finger is at a singularity
+    let mut q = vec![0.0; 24];
+    q[20] = 0.0;
+    let task = Task::new(q, 1, 3.5e-3);
+    let (s, _, _) = reference_svd(&task.j);
+    assert!(*s.last().unwrap() < 1e-9, "the configuration is singular");
+    for name in IkMethod::NAMES {
+        let (dq, _) = step(IkMethod::from_name(name).unwrap(), &task);
+        assert!(
+            dq.iter().all(|v| v.is_finite()),
+            "{name} gave a non-finite step"
+        );
+        if name != "pinv" {
+            assert!(
+                dq.iter()
+                    .all(|v| v.abs() <= std::f64::consts::FRAC_PI_4 + 1e-12),
+                "{name}"
+            );
+        }
+    }
+    // a zero Jacobian (no joint active)
+    let mut task = Task::new(random_q(3), 1, 3.5e-3);
+    task.j.fill(0.0);
+    task.active.fill(false);
+    for name in IkMethod::NAMES {
+        let (dq, _) = step(IkMethod::from_name(name).unwrap(), &task);
+        assert!(
+            dq.iter().all(|v| v.is_finite() && v.abs() < 1e-6),
+            "{name}: {dq:?}"
+        );
+    }
+}
+
+#[test]
+fn exact_reduced_sdls_equals_sdls_and_the_thesis_variant_gap_is_measured() {
+    let mut thesis_equal = 0;
+    let mut thesis_gap: f64 = 0.0;
+    let cases = 40;
+    for seed in 0..cases {
+        let task = Task::new(random_q(300 + seed), seed, 3.5e-3);
+        let (sdls, _) = step(IkMethod::Sdls, &task);
+        let exact = IkMethod::ReducedSdls {
+            variant: ReducedVariant::Exact,
+            iterations: 3,
+        };
+        let (dq, _) = step(exact, &task);
+        assert_close(&dq, &sdls, 1e-9, "reduced exact vs sdls");
+        let thesis = IkMethod::ReducedSdls {
+            variant: ReducedVariant::Thesis,
+            iterations: 3,
+        };
+        let (dq, _) = step(thesis, &task);
+        let gap = dq
+            .iter()
+            .zip(&sdls)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        if gap < 1e-6 {
+            thesis_equal += 1;
+        }
+        thesis_gap = thesis_gap.max(gap);
+    }
+    eprintln!("thesis reduced SDLS equals SDLS (1e-6 rad) in {thesis_equal}/{cases} steps; worst gap {thesis_gap:.3e} rad");
+}
+
+/// Procrustes-aligned finite differences of `g = Ne^T grad psi` (K frozen) equal `J_add`.
+#[test]
+fn extended_rows_equal_finite_differences_of_the_optimality_condition() {
+    let jla = JlaSettings::default();
+    let model = shadow_hand();
+    for seed in 0..6 {
+        let mut q = random_q(400 + seed);
+        // put a few joints inside the ramp so K != 0
+        q[3] = model.upper()[3] - 0.04;
+        q[8] = model.lower()[8] + 0.03;
+        q[20] = model.upper()[20] - 0.05;
+        let task = Task::new(q.clone(), seed, 3.5e-3);
+        let mut solver = ExtendedSdlsSolver::new(jla, ExtendedSvd::Full);
+        let mut dq = vec![0.0; 24];
+        solver.step(&task.ctx(), &mut dq).unwrap();
+        let (je, _) = solver.extended_system();
+        let je = je.clone();
+        let ne0 = solver.null_space().clone();
+        let k: Vec<f64> = (0..24)
+            .map(|i| jla.weight(q[i], model.lower()[i], model.upper()[i]))
+            .collect();
+        let grad = |q: &[f64]| -> DVector<f64> {
+            DVector::from_fn(24, |i, _| {
+                let range = model.upper()[i] - model.lower()[i];
+                let x = (q[i] - 0.5 * (model.lower()[i] + model.upper()[i])) / range;
+                k[i] * 2.0 * x / range
+            })
+        };
+        let g_aligned = |q: &[f64]| -> DVector<f64> {
+            let t = Task::new(q.to_vec(), seed, 3.5e-3);
+            let mut s = ExtendedSdlsSolver::new(jla, ExtendedSvd::Full);
+            let mut d = vec![0.0; 24];
+            s.step(&t.ctx(), &mut d).unwrap();
+            let ne = s.null_space().clone();
+            // R = polar factor of ne^T ne0: ne R is the basis closest to ne0
+            let svd = (ne.transpose() * &ne0).svd(true, true);
+            let r = svd.u.unwrap() * svd.v_t.unwrap();
+            (ne * r).transpose() * grad(q)
+        };
+        let h = 1e-6;
+        for j in [0usize, 1, 3, 8, 12, 20, 23] {
+            let mut qp = q.clone();
+            qp[j] += h;
+            let mut qm = q.clone();
+            qm[j] -= h;
+            let fd = (g_aligned(&qp) - g_aligned(&qm)) / (2.0 * h);
+            let col: Vec<f64> = (15..24).map(|r| je[(r, j)]).collect();
+            let err = (DVector::from_vec(col.clone()) - &fd).norm();
+            assert!(
+                err < 1e-5 * (1.0 + fd.norm()),
+                "J_add column {j}: {col:?} vs {fd:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn extended_step_is_independent_of_the_null_space_basis() {
+    let jla = JlaSettings::default();
+    let model = shadow_hand();
+    let mut q = random_q(500);
+    q[4] = model.upper()[4] - 0.02;
+    q[19] = model.lower()[19] + 0.03;
+    let task = Task::new(q, 5, 3.5e-3);
+    let mut rng = Rng(9);
+    let rot = DMatrix::from_fn(9, 9, |_, _| rng.uniform() - 0.5).qr().q();
+    for svd in [
+        ExtendedSvd::Full,
+        ExtendedSvd::Reduced {
+            variant: ReducedVariant::Exact,
+            iterations: 3,
+        },
+    ] {
+        let mut a = ExtendedSdlsSolver::new(jla, svd);
+        let mut b = ExtendedSdlsSolver::new(jla, svd);
+        let (mut dq_a, mut dq_b) = (vec![0.0; 24], vec![0.0; 24]);
+        a.step(&task.ctx(), &mut dq_a).unwrap();
+        b.step_with_rotation(&task.ctx(), &rot, &mut dq_b).unwrap();
+        // exact with a full SVD; the reduced solve is as exact as its inverse iterations,
+        // which converge slowly on the clustered values of the extended system
+        let tol = if svd == ExtendedSvd::Full { 1e-9 } else { 1e-5 };
+        assert_close(&dq_a, &dq_b, tol, "rotated null-space basis");
+        assert!(dq_a.iter().any(|v| v.abs() > 1e-6));
+    }
+}
