@@ -1,0 +1,381 @@
+//! The composed joint actuator and its integrator (thesis Eq. 4.1-4.16, 4.37).
+//!
+//! State `(i, w, th)` plus the backlash state and the joint-side angle ([`ActuatorState`]).
+//! Between mode changes the model is linear (Eq. 4.37 with the gear ratio, DESIGN.md):
+//!
+//! ```text
+//! di/dt  = a1 u - a2 i - a3 w,   a1 = 1/La, a2 = Ra/La, a3 = Kv N/La
+//! dw/dt  = b1 i - b2 T_l,        b1 = N eta Kt/J, b2 = 1/J,  J = Jm N^2 eta + JG
+//! dth/dt = w
+//! ```
+//!
+//! (the printed Eq. 4.37 has `a3 = Kv/La` and `b1 = Kt/J`, which drop the gear ratio and the
+//! efficiency). The electrical mode is stiff (`La/Ra` ~ 34 us against `tau_m` ~ 7 ms), so
+//! [`Actuator::step`] uses the **exact zero-order-hold discretisation** of this linear part:
+//! over a step `h` the voltage `u` and the load torque `T_l` are held, and
+//! `x+ = Phi x + Gamma (u, T_l)` with `Phi = exp(A h)`, computed once in [`Actuator::new`].
+//! The update is stable for any `h`; its accuracy is limited by holding `T_l` (friction,
+//! contact) and the controller output over the step. The nonlinear parts (the friction branch,
+//! sticking, the backlash) are resolved once per step by
+//! [`crate::actuation::backlash::resolve_mode`]: a sign change of `w` inside a sliding step
+//! means the joint stopped (Karnopp), and a gap that reaches `+-b` inside a free step
+//! engages the other side. While stuck, `w = 0` and only the current evolves (exact too).
+
+use super::backlash::{resolve_mode, Backlash, BacklashState, Side, TransmissionMode};
+use super::contact::ExternalLoad;
+use super::gearbox::Gearbox;
+use super::motor::DcMotor;
+use super::sheath_friction::{Direction, SheathFriction};
+use super::{check_range, ActuatorError};
+use nalgebra::{Matrix3, Matrix3x2, SMatrix, Vector2, Vector3};
+use serde::Serialize;
+
+/// Parameters of the composed actuator.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct ActuatorParams {
+    /// DC motor (Table 4.2).
+    pub motor: DcMotor,
+    /// Gearbox (Table 4.2).
+    pub gearbox: Gearbox,
+    /// Tendon-sheath friction (Table 4.1).
+    pub friction: SheathFriction,
+    /// Backlash play.
+    pub backlash: Backlash,
+}
+
+impl ActuatorParams {
+    /// Checks every part.
+    pub fn validate(&self) -> Result<(), ActuatorError> {
+        self.motor.validate()?;
+        self.gearbox.validate()?;
+        self.friction.validate()?;
+        self.backlash.validate()
+    }
+
+    /// Load-side inertia `J = Jm N^2 eta + JG`, kg m².
+    pub fn inertia(&self) -> f64 {
+        self.gearbox.reflected_inertia(&self.motor)
+    }
+
+    /// `N eta`, the torque factor from the motor shaft to the gearbox output.
+    pub fn n_eta(&self) -> f64 {
+        self.gearbox.ratio * self.gearbox.efficiency
+    }
+
+    /// Coefficient `b1 = N eta Kt / J` of Eq. 4.37 (with the gear ratio), rad/(s² A).
+    pub fn b1(&self) -> f64 {
+        self.n_eta() * self.motor.torque_constant / self.inertia()
+    }
+
+    /// Coefficient `b2 = 1/J` of Eq. 4.37, 1/(kg m²).
+    pub fn b2(&self) -> f64 {
+        1.0 / self.inertia()
+    }
+
+    /// Current that produces a load-side torque `tau`: `tau / (N eta Kt)`, A.
+    pub fn current_for_torque(&self, tau: f64) -> f64 {
+        tau / (self.n_eta() * self.motor.torque_constant)
+    }
+
+    /// Steady no-load gearbox speed for a voltage `u`: `u / (Kv N)`, rad/s.
+    pub fn no_load_speed(&self, u: f64) -> f64 {
+        u / (self.motor.speed_constant * self.gearbox.ratio)
+    }
+
+    /// Load-side friction magnitude at the joint angle, N m (Table 4.1, DESIGN.md units).
+    #[inline]
+    pub fn friction_torque(&self, theta_joint: f64, dir: Direction) -> f64 {
+        self.friction
+            .load_side_magnitude(theta_joint, dir, self.n_eta())
+    }
+}
+
+/// Mutable state of the actuator.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ActuatorState {
+    /// Motor current `i`, A.
+    pub current: f64,
+    /// Gearbox-output speed `w`, rad/s.
+    pub speed: f64,
+    /// Gearbox-output angle `th`, rad (what the motor encoder measures).
+    pub angle: f64,
+    /// Joint angle (joint side of the backlash), rad.
+    pub joint_angle: f64,
+    /// Backlash state.
+    pub backlash: BacklashState,
+    /// Stuck by friction (then `speed == 0`).
+    pub stuck: bool,
+}
+
+impl ActuatorState {
+    /// At rest at the angle `theta` with the play centred (joint angle = gearbox angle).
+    pub fn at_rest(theta: f64) -> Self {
+        Self {
+            current: 0.0,
+            speed: 0.0,
+            angle: theta,
+            joint_angle: theta,
+            backlash: BacklashState::Free,
+            stuck: false,
+        }
+    }
+
+    /// Selection variable `alpha` of Eq. 4.10: 1 while the play is crossed, else 0.
+    pub fn alpha(&self) -> f64 {
+        match self.backlash {
+            BacklashState::Free => 1.0,
+            BacklashState::Engaged(_) => 0.0,
+        }
+    }
+
+    /// Joint speed, rad/s (0 while free: the joint rests while the gearbox crosses the play).
+    pub fn joint_speed(&self) -> f64 {
+        match self.backlash {
+            BacklashState::Free => 0.0,
+            BacklashState::Engaged(_) => self.speed,
+        }
+    }
+
+    /// True when every field is finite.
+    pub fn is_finite(&self) -> bool {
+        self.current.is_finite()
+            && self.speed.is_finite()
+            && self.angle.is_finite()
+            && self.joint_angle.is_finite()
+    }
+}
+
+/// What one [`Actuator::step`] did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepMode {
+    /// The mode used over the step.
+    pub mode: TransmissionMode,
+    /// The load torque `T_l` held over the step, N m.
+    pub load_torque: f64,
+}
+
+/// The compiled actuator: parameters plus the exact-ZOH matrices for the step `dt`.
+#[derive(Debug, Clone)]
+pub struct Actuator {
+    params: ActuatorParams,
+    dt: f64,
+    phi: Matrix3<f64>,
+    gamma: Matrix3x2<f64>,
+    stuck_decay: f64,
+    n_eta_kt: f64,
+}
+
+impl Actuator {
+    /// Validates the parameters and discretises the linear part for the step `dt` (s,
+    /// range [1e-8, 1e-2]).
+    pub fn new(params: ActuatorParams, dt: f64) -> Result<Self, ActuatorError> {
+        params.validate()?;
+        check_range("dt", dt, 1e-8, 1e-2, false, "[1e-8, 1e-2] s")?;
+        let m = &params.motor;
+        let g = &params.gearbox;
+        let j = params.inertia();
+        let (ra, la) = (m.resistance, m.inductance);
+        // continuous-time A, B of x = (i, w, th), v = (u, T_l)
+        let mut aug = SMatrix::<f64, 5, 5>::zeros();
+        aug[(0, 0)] = -ra / la;
+        aug[(0, 1)] = -m.speed_constant * g.ratio / la;
+        aug[(1, 0)] = params.n_eta() * m.torque_constant / j;
+        aug[(2, 1)] = 1.0;
+        aug[(0, 3)] = 1.0 / la;
+        aug[(1, 4)] = -1.0 / j;
+        let e = (aug * dt).exp();
+        let phi = e.fixed_view::<3, 3>(0, 0).into_owned();
+        let gamma = e.fixed_view::<3, 2>(0, 3).into_owned();
+        if phi.iter().chain(gamma.iter()).any(|x| !x.is_finite()) {
+            return Err(ActuatorError::OutOfRange {
+                name: "dt",
+                value: dt,
+                expected: "a step whose discretisation is finite",
+            });
+        }
+        Ok(Self {
+            params,
+            dt,
+            phi,
+            gamma,
+            stuck_decay: (-dt * ra / la).exp(),
+            n_eta_kt: params.n_eta() * m.torque_constant,
+        })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &ActuatorParams {
+        &self.params
+    }
+
+    /// The integration step, s.
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// Gearbox-output drive torque `N eta Kt i`, N m.
+    #[inline]
+    pub fn drive_torque(&self, current: f64) -> f64 {
+        self.n_eta_kt * current
+    }
+
+    /// Advances the state by one step `dt` with the motor voltage `u` (V) held, the external
+    /// load `load` evaluated at time `t` (s, start of the step). Allocation-free.
+    pub fn step(&self, s: &mut ActuatorState, u: f64, load: &ExternalLoad, t: f64) -> StepMode {
+        let b = self.params.backlash.half_width;
+        // a free joint pushed harder than friction moves until it rests or meets the gearbox
+        if s.backlash == BacklashState::Free {
+            self.relax_joint(s, load, t);
+        }
+        let t_ext = load.torque(t, s.joint_angle, s.joint_speed());
+        let f_pos = self
+            .params
+            .friction_torque(s.joint_angle, Direction::Positive);
+        let f_neg = self
+            .params
+            .friction_torque(s.joint_angle, Direction::Negative);
+        let mode = resolve_mode(
+            s.backlash,
+            s.stuck,
+            s.speed,
+            self.drive_torque(s.current),
+            t_ext,
+            f_pos,
+            f_neg,
+        );
+        let load_torque = match mode {
+            TransmissionMode::Free => {
+                s.backlash = BacklashState::Free;
+                s.stuck = false;
+                0.0
+            }
+            TransmissionMode::Stuck => {
+                s.stuck = true;
+                s.speed = 0.0;
+                // the drive is balanced by the transmission
+                self.drive_torque(s.current)
+            }
+            TransmissionMode::Sliding { load_torque, .. } => {
+                s.stuck = false;
+                load_torque
+            }
+        };
+        // exact ZOH update of the linear part
+        if s.stuck {
+            s.current =
+                s.current * self.stuck_decay + (1.0 - self.stuck_decay) * u / self.params.motor.resistance;
+        } else {
+            let x = Vector3::new(s.current, s.speed, s.angle);
+            let x = self.phi * x + self.gamma * Vector2::new(u, load_torque);
+            s.current = x[0];
+            s.speed = x[1];
+            s.angle = x[2];
+        }
+        // events inside the step
+        match (mode, s.backlash) {
+            (TransmissionMode::Sliding { dir, .. }, _) if s.speed * dir <= 0.0 => {
+                // the speed changed sign: the joint stopped (Karnopp)
+                s.speed = 0.0;
+                s.stuck = true;
+            }
+            _ => {}
+        }
+        match s.backlash {
+            BacklashState::Engaged(side) => s.joint_angle = s.angle - side.sign() * b,
+            BacklashState::Free => {
+                let gap = s.angle - s.joint_angle;
+                if gap >= b {
+                    s.backlash = BacklashState::Engaged(Side::Positive);
+                    s.joint_angle = s.angle - b;
+                } else if gap <= -b {
+                    s.backlash = BacklashState::Engaged(Side::Negative);
+                    s.joint_angle = s.angle + b;
+                }
+            }
+        }
+        if s.backlash == BacklashState::Free && b == 0.0 {
+            // no play: engage on the side of motion at once
+            s.backlash = BacklashState::Engaged(if s.speed < 0.0 {
+                Side::Negative
+            } else {
+                Side::Positive
+            });
+        }
+        StepMode { mode, load_torque }
+    }
+
+    /// Quasi-static motion of the massless free joint: if the external load overcomes the
+    /// friction, the joint moves (towards the gearbox) until the load drops to the friction
+    /// level (a relaxing wall, found by bisection) or it meets the gearbox and engages.
+    fn relax_joint(&self, s: &mut ActuatorState, load: &ExternalLoad, t: f64) {
+        let b = self.params.backlash.half_width;
+        let p = &self.params;
+        let excess = |th: f64| {
+            let tau = load.torque(t, th, 0.0);
+            if tau > 0.0 {
+                tau - p.friction_torque(th, Direction::Negative)
+            } else {
+                -tau - p.friction_torque(th, Direction::Positive)
+            }
+        };
+        let tau0 = load.torque(t, s.joint_angle, 0.0);
+        if tau0 == 0.0 || excess(s.joint_angle) <= 0.0 {
+            return;
+        }
+        // pushed backwards (tau > 0) the joint meets the gearbox at th - (-b)... i.e. the gap +b
+        let (edge, side) = if tau0 > 0.0 {
+            (s.angle - b, Side::Positive)
+        } else {
+            (s.angle + b, Side::Negative)
+        };
+        let pushes_same_way = |th: f64| load.torque(t, th, 0.0) * tau0 > 0.0;
+        if pushes_same_way(edge) && excess(edge) > 0.0 {
+            s.joint_angle = edge;
+            s.backlash = BacklashState::Engaged(side);
+            return;
+        }
+        // bisection between the edge (load at or below friction) and the current angle
+        let (mut lo, mut hi) = (edge, s.joint_angle);
+        for _ in 0..50 {
+            let mid = 0.5 * (lo + hi);
+            if pushes_same_way(mid) && excess(mid) > 0.0 {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        s.joint_angle = hi;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn zoh_matches_a_fine_euler_reference_without_friction() {
+        let mut p = ActuatorParams::default();
+        p.friction.scale = 0.0;
+        p.backlash.half_width = 0.0;
+        let act = Actuator::new(p, 1e-4).unwrap();
+        let mut s = ActuatorState::at_rest(0.0);
+        let load = ExternalLoad::default();
+        for k in 0..100 {
+            act.step(&mut s, 5.0, &load, k as f64 * 1e-4);
+        }
+        // reference: explicit Euler at 1e-8
+        let (mut i, mut w, mut th) = (0.0f64, 0.0f64, 0.0f64);
+        let m = p.motor;
+        let h = 1e-8;
+        for _ in 0..1_000_000 {
+            let di = (5.0 - m.resistance * i - m.speed_constant * 67.0 * w) / m.inductance;
+            let dw = p.b1() * i;
+            i += h * di;
+            th += h * w;
+            w += h * dw;
+        }
+        assert!((s.current - i).abs() < 1e-4 * i.abs().max(1e-3), "{} {}", s.current, i);
+        assert!((s.speed - w).abs() < 1e-4 * w.abs(), "{} {}", s.speed, w);
+        assert!((s.angle - th).abs() < 1e-4 * th.abs());
+    }
+}

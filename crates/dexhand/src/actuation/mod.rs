@@ -1,0 +1,79 @@
+//! Actuator model of one tendon-driven joint of the Shadow Hand (thesis ch. 4, sec. 4.1).
+//!
+//! The joint (FFJ3) is driven by a DC motor ([`motor`]) through a gearbox ([`gearbox`]) and a
+//! tendon-sheath transmission with friction ([`sheath_friction`]) and backlash ([`backlash`]);
+//! the fingertip may press on a wall ([`contact`]). [`actuator`] composes the parts and
+//! integrates them; [`pwm`] models the H-bridge that applies the voltage.
+//!
+//! Units are SI everywhere (V, A, Ω, H, rad, rad/s, N m, kg m², s). The state is
+//! `(i, w, th, backlash state)`: motor current, gearbox-output (load-side) speed and angle,
+//! and the engaged/free state of the backlash together with the joint-side angle.
+//!
+//! Departures from the printed thesis follow `shared/DESIGN.md` section 3 and are stated in
+//! the doc comment of the item that makes them.
+#![warn(missing_docs)]
+
+pub mod actuator;
+pub mod backlash;
+pub mod contact;
+pub mod gearbox;
+pub mod motor;
+pub mod pwm;
+pub mod sheath_friction;
+
+pub use actuator::{Actuator, ActuatorParams, ActuatorState, StepMode};
+pub use backlash::{Backlash, BacklashState, Side, TransmissionMode};
+pub use contact::{joint_torques_from_force, ExternalLoad, TrapezoidLoad, Wall};
+pub use gearbox::Gearbox;
+pub use motor::DcMotor;
+pub use pwm::{Pwm, PwmMode, PwmState};
+pub use sheath_friction::{Direction, SheathFriction};
+
+use thiserror::Error;
+
+/// Invalid actuator or contact parameter, returned by the `validate()` methods and constructors.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum ActuatorError {
+    /// A parameter is NaN, infinite or outside its documented range.
+    #[error("parameter `{name}` = {value} is invalid: expected {expected}")]
+    OutOfRange {
+        /// Parameter name, as in the struct field.
+        name: &'static str,
+        /// The offending value.
+        value: f64,
+        /// The documented range.
+        expected: &'static str,
+    },
+    /// Two arrays that must agree in size do not.
+    #[error("dimension mismatch for `{name}`: expected {expected}, got {got}")]
+    Dimension {
+        /// Argument name.
+        name: &'static str,
+        /// Expected size.
+        expected: usize,
+        /// Actual size.
+        got: usize,
+    },
+}
+
+/// Checks that `value` is finite and lies in `[lo, hi]` (closed), or `(lo, hi]` when
+/// `open_low` is true.
+pub(crate) fn check_range(
+    name: &'static str,
+    value: f64,
+    lo: f64,
+    hi: f64,
+    open_low: bool,
+    expected: &'static str,
+) -> Result<(), ActuatorError> {
+    let low_ok = if open_low { value > lo } else { value >= lo };
+    if value.is_finite() && low_ok && value <= hi {
+        Ok(())
+    } else {
+        Err(ActuatorError::OutOfRange {
+            name,
+            value,
+            expected,
+        })
+    }
+}
