@@ -2,8 +2,12 @@
 //!
 //! The controller's voltage `u` in `[-U0, U0]` becomes the duty `(u + U0) / (2 U0)` (Eq. 4.51)
 //! of a bipolar switching bridge at `f_PWM` (40 kHz, U0 = 10 V): the motor sees `+U0` for
-//! `duty T` then `-U0` for the rest of each period `T`. The duty is latched at the start of
-//! each period, as a PWM peripheral does. [`PwmMode::Averaged`] applies `u` itself (the
+//! `duty T` and `-U0` for the rest of each period `T`. dexhand uses centre-aligned
+//! (symmetric) PWM, the `+U0` pulse centred in the period, and latches the duty at the
+//! period start, as a PWM peripheral does. The period start is then the middle of the `-U0`
+//! phase, where the current ripple crosses its mean, which is where motor drivers sample the
+//! current. (Latching at the ripple valley, as edge-aligned PWM would, biases the measured
+//! current by half the ripple; the current SMC's `Ra i` term turns that bias into a runaway.) [`PwmMode::Averaged`] applies `u` itself (the
 //! period average, the default); [`PwmMode::Switched`] applies the exact mean of the switched
 //! waveform over each integration step, so the step must be much shorter than the period to
 //! resolve the ripple.
@@ -88,8 +92,9 @@ impl Pwm {
         let mut high = 0.0;
         let mut start = state.period_start;
         while start < end {
-            let on_end = start + state.duty * period;
-            high += (on_end.min(end) - start.max(t)).max(0.0);
+            let on = start + 0.5 * (1.0 - state.duty) * period;
+            let off = on + state.duty * period;
+            high += (off.min(end) - on.max(t)).max(0.0);
             start += period;
         }
         self.supply * (2.0 * high / h - 1.0)

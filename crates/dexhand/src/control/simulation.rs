@@ -6,7 +6,9 @@
 //! 1. evaluate the references at `t` (with `w* = dth*/dt`, `dw* = d²th*/dt²` when
 //!    feed-forward is on);
 //! 2. measure: `local` = (th, w, i, F) without delay, `feedback` = (th, w) through the delay
-//!    line; the force sensor is ideal (the wall's normal force);
+//!    line; the force sensor is ideal (the wall's normal force); with the switched PWM the
+//!    current sensor averages over the last PWM period (a boxcar, as drivers measure the
+//!    mean current: the cancelled-resistance current law cannot tolerate a ripple-phase bias);
 //! 3. [`Cascade::step`] -> saturated voltage; the PWM bridge -> motor voltage over the step;
 //! 4. record every `record_dt` (state at `t`, before the step);
 //! 5. [`Actuator::step`].
@@ -15,7 +17,7 @@
 //! controllers of the thesis's Simulink model are emulated at the integration step.
 
 use super::{Cascade, CascadeSpec, ControlError, DelayModel, FeedbackDelay, Measurement, MotionMode, OuterMode, Waveform, check, CascadeReference};
-use crate::actuation::{Actuator, ActuatorParams, ActuatorState, ExternalLoad, Pwm, PwmState};
+use crate::actuation::{Actuator, ActuatorParams, ActuatorState, ExternalLoad, Pwm, PwmMode, PwmState};
 use serde::Serialize;
 
 /// Names of the recorded columns, in order. SI units: s, rad, rad/s, A, V, N.
@@ -238,6 +240,15 @@ pub fn simulate_with_progress(
     let mut acc_n = 0u64;
     let mut lp_started = false;
     let progress_every = (n_steps / 100).max(1);
+    // boxcar current sensor over one PWM period (switched bridge only)
+    let box_len = if setup.pwm.mode == PwmMode::Switched {
+        ((1.0 / (setup.pwm.frequency * dt)).round() as usize).max(1)
+    } else {
+        1
+    };
+    let mut boxcar = vec![0.0f64; box_len];
+    let mut box_sum = 0.0f64;
+    let mut box_idx = 0usize;
     for k in 0..=n_steps {
         let t = k as f64 * dt;
         let r = CascadeReference {
@@ -261,10 +272,18 @@ pub fn simulate_with_progress(
             torque: setup.torque_ref.value(t),
         };
         let force = setup.load.force(s.joint_angle, s.joint_speed());
+        let measured_current = if box_len > 1 {
+            box_sum += s.current - boxcar[box_idx];
+            boxcar[box_idx] = s.current;
+            box_idx = (box_idx + 1) % box_len;
+            box_sum / box_len as f64
+        } else {
+            s.current
+        };
         let local = Measurement {
             theta: s.angle,
             omega: s.speed,
-            current: s.current,
+            current: measured_current,
             force,
         };
         let feedback = Measurement {

@@ -1,0 +1,2 @@
+//! Subcommands of the `dexhand` tool.
+pub mod control;
