@@ -116,7 +116,10 @@ pub fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> Result<(), Rep
 
 /// CSV text of named columns: a header line, then one line per row. Numbers are written with
 /// Rust's shortest round-trip formatting. All columns must have the same length.
-pub fn csv_string<S: AsRef<str>, C: AsRef<[f64]>>(names: &[S], columns: &[C]) -> Result<String, ReportError> {
+pub fn csv_string<S: AsRef<str>, C: AsRef<[f64]>>(
+    names: &[S],
+    columns: &[C],
+) -> Result<String, ReportError> {
     if names.len() != columns.len() {
         return Err(ReportError::Table(format!(
             "{} names for {} columns",
@@ -125,7 +128,11 @@ pub fn csv_string<S: AsRef<str>, C: AsRef<[f64]>>(names: &[S], columns: &[C]) ->
         )));
     }
     let rows = columns.first().map_or(0, |c| c.as_ref().len());
-    if let Some((k, _)) = columns.iter().enumerate().find(|(_, c)| c.as_ref().len() != rows) {
+    if let Some((k, _)) = columns
+        .iter()
+        .enumerate()
+        .find(|(_, c)| c.as_ref().len() != rows)
+    {
         return Err(ReportError::Table(format!(
             "column `{}` has {} rows, expected {rows}",
             names[k].as_ref(),
@@ -135,11 +142,19 @@ pub fn csv_string<S: AsRef<str>, C: AsRef<[f64]>>(names: &[S], columns: &[C]) ->
     for n in names {
         let n = n.as_ref();
         if n.contains([',', '"', '\n']) {
-            return Err(ReportError::Table(format!("column name `{n}` needs quoting")));
+            return Err(ReportError::Table(format!(
+                "column name `{n}` needs quoting"
+            )));
         }
     }
     let mut out = String::with_capacity(rows * columns.len() * 12 + 64);
-    out.push_str(&names.iter().map(|n| n.as_ref()).collect::<Vec<_>>().join(","));
+    out.push_str(
+        &names
+            .iter()
+            .map(|n| n.as_ref())
+            .collect::<Vec<_>>()
+            .join(","),
+    );
     out.push('\n');
     for r in 0..rows {
         for (k, c) in columns.iter().enumerate() {
@@ -159,7 +174,11 @@ pub fn csv_string<S: AsRef<str>, C: AsRef<[f64]>>(names: &[S], columns: &[C]) ->
 }
 
 /// Writes named columns as CSV atomically.
-pub fn write_csv<S: AsRef<str>, C: AsRef<[f64]>>(path: &Path, names: &[S], columns: &[C]) -> Result<(), ReportError> {
+pub fn write_csv<S: AsRef<str>, C: AsRef<[f64]>>(
+    path: &Path,
+    names: &[S],
+    columns: &[C],
+) -> Result<(), ReportError> {
     write_text(path, &csv_string(names, columns)?)
 }
 

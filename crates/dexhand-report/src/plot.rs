@@ -103,7 +103,10 @@ impl Figure {
 
     fn size(&self) -> (u32, u32) {
         let title = if self.title.is_empty() { 0 } else { 40 };
-        (self.width, title + self.panel_height * self.panels.len().max(1) as u32)
+        (
+            self.width,
+            title + self.panel_height * self.panels.len().max(1) as u32,
+        )
     }
 
     /// Writes `stem.png` and `stem.svg` atomically. Returns both paths.
@@ -128,7 +131,9 @@ impl Figure {
         let tmp = temp_sibling(&png);
         {
             let root = BitMapBackend::new(&tmp, self.size()).into_drawing_area();
-            let r = self.draw(&root).and_then(|_| root.present().map_err(|e| e.to_string().into()));
+            let r = self
+                .draw(&root)
+                .and_then(|_| root.present().map_err(|e| e.to_string().into()));
             if let Err(e) = r {
                 let _ = std::fs::remove_file(&tmp);
                 return Err(err(&png)(e));
@@ -146,7 +151,10 @@ impl Figure {
         Ok((png, svg))
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, plotters::coord::Shift>) -> Result<(), Box<dyn std::error::Error>>
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, plotters::coord::Shift>,
+    ) -> Result<(), Box<dyn std::error::Error>>
     where
         DB::ErrorType: 'static,
     {
@@ -154,12 +162,16 @@ impl Figure {
         let area = if self.title.is_empty() {
             root.clone()
         } else {
-            root.titled(&self.title, (FONT, 24).into_font().style(FontStyle::Bold))?
+            root.titled(&self.title, (FONT, 18).into_font().style(FontStyle::Bold))?
         };
         let n = self.panels.len().max(1);
         let areas = area.split_evenly((n, 1));
         // shared x range
-        let xs = self.panels.iter().flat_map(|p| p.series.iter()).flat_map(|s| s.x.iter().copied());
+        let xs = self
+            .panels
+            .iter()
+            .flat_map(|p| p.series.iter())
+            .flat_map(|s| s.x.iter().copied());
         let (x0, x1) = range(xs);
         for (panel, a) in self.panels.iter().zip(areas.iter()) {
             draw_panel(panel, a, (x0, x1))?;
@@ -178,7 +190,11 @@ fn range(v: impl Iterator<Item = f64>) -> (f64, f64) {
         return (0.0, 1.0);
     }
     if hi - lo < 1e-12 {
-        let pad = if lo.abs() > 1e-12 { 0.05 * lo.abs() } else { 1.0 };
+        let pad = if lo.abs() > 1e-12 {
+            0.05 * lo.abs()
+        } else {
+            1.0
+        };
         return (lo - pad, hi + pad);
     }
     (lo, hi)
@@ -207,7 +223,11 @@ fn decimate(x: &[f64], y: &[f64]) -> Vec<(f64, f64)> {
                 imax = k;
             }
         }
-        let (a, b) = if imin < imax { (imin, imax) } else { (imax, imin) };
+        let (a, b) = if imin < imax {
+            (imin, imax)
+        } else {
+            (imax, imin)
+        };
         out.push(chunk[a]);
         if b != a {
             out.push(chunk[b]);
@@ -259,12 +279,16 @@ where
             chart
                 .draw_series(DashedLineSeries::new(pts, 8, 5, style))?
                 .label(&s.name)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                });
         } else {
             chart
                 .draw_series(LineSeries::new(pts, style))?
                 .label(&s.name)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                });
         }
     }
     if p.series.iter().any(|s| !s.name.is_empty()) {
@@ -295,7 +319,10 @@ mod tests {
                     title: "sine".into(),
                     x_label: "t (s)".into(),
                     y_label: "y (1)".into(),
-                    series: vec![Series::new("y", x.clone(), y.clone()), Series::new("ref", x.clone(), vec![0.5; x.len()]).dashed()],
+                    series: vec![
+                        Series::new("y", x.clone(), y.clone()),
+                        Series::new("ref", x.clone(), vec![0.5; x.len()]).dashed(),
+                    ],
                 },
                 LinePlot {
                     title: String::new(),

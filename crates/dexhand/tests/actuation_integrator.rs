@@ -77,13 +77,26 @@ fn halving_the_default_step_changes_the_position_response_by_less_than_3_percent
     let h = Scenario::Position.default_settings().dt;
     let a = run_with_dt(Scenario::Position, h, 0.6);
     let b = run_with_dt(Scenario::Position, h / 2.0, 0.6);
-    let (ta, tb) = (a.trace.column("theta").unwrap(), b.trace.column("theta").unwrap());
+    let (ta, tb) = (
+        a.trace.column("theta").unwrap(),
+        b.trace.column("theta").unwrap(),
+    );
     assert_eq!(ta.len(), tb.len());
-    let max_d = ta.iter().zip(tb).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    let max_d = ta
+        .iter()
+        .zip(tb)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
     assert!(max_d < 0.03 * 1.0, "max |dtheta| = {max_d}");
-    let di = rel_rms_diff(a.trace.column("current").unwrap(), b.trace.column("current").unwrap());
+    let di = rel_rms_diff(
+        a.trace.column("current").unwrap(),
+        b.trace.column("current").unwrap(),
+    );
     assert!(di < 0.03, "relative RMS current difference {di}");
-    let dw = rel_rms_diff(a.trace.column("omega").unwrap(), b.trace.column("omega").unwrap());
+    let dw = rel_rms_diff(
+        a.trace.column("omega").unwrap(),
+        b.trace.column("omega").unwrap(),
+    );
     assert!(dw < 0.03, "relative RMS speed difference {dw}");
     for key in ["rise_time", "settling_time_5pct"] {
         let (x, y) = (a.metric(key).unwrap(), b.metric(key).unwrap());

@@ -28,8 +28,20 @@ fn poly(a: [f64; 5], x: f64) -> f64 {
 #[test]
 fn friction_values_at_0_and_90_degrees() {
     let f = SheathFriction::default();
-    let pos = [1.4554e-8, -3.297202e-6, 1.51229149e-5, 6.930741273e-4, -1.376147477];
-    let neg = [-1.52716e-8, 1.6828153e-6, -3.58629942e-5, -6.03088395e-4, 0.9542918409];
+    let pos = [
+        1.4554e-8,
+        -3.297202e-6,
+        1.51229149e-5,
+        6.930741273e-4,
+        -1.376147477,
+    ];
+    let neg = [
+        -1.52716e-8,
+        1.6828153e-6,
+        -3.58629942e-5,
+        -6.03088395e-4,
+        0.9542918409,
+    ];
     assert!((f.motor_side_mnm(0.0, Direction::Positive) + 1.376147477).abs() < 1e-12);
     assert!((f.motor_side_mnm(0.0, Direction::Negative) - 0.9542918409).abs() < 1e-12);
     let ninety = std::f64::consts::FRAC_PI_2;
@@ -46,7 +58,10 @@ fn friction_values_at_0_and_90_degrees() {
     );
     // load side: N eta |Fc| 1e-3 N m, ~0.069 N m at 0 deg for positive motion
     let n_eta = 67.0 * 0.75;
-    assert!((f.load_side_magnitude(0.0, Direction::Positive, n_eta) - n_eta * 1.376147477e-3).abs() < 1e-12);
+    assert!(
+        (f.load_side_magnitude(0.0, Direction::Positive, n_eta) - n_eta * 1.376147477e-3).abs()
+            < 1e-12
+    );
     // the figure: peak over 0.15..0.5 rad ~ 0.071 N m
     let peak = f.peak_load_side(0.15, 0.5, n_eta);
     assert!((peak - 0.071).abs() < 1e-3, "{peak}");
@@ -58,7 +73,11 @@ fn engaged_moving(w: f64) -> ActuatorState {
         speed: w,
         angle: 0.5,
         joint_angle: 0.5 - w.signum() * 0.03,
-        backlash: BacklashState::Engaged(if w > 0.0 { Side::Positive } else { Side::Negative }),
+        backlash: BacklashState::Engaged(if w > 0.0 {
+            Side::Positive
+        } else {
+            Side::Negative
+        }),
         stuck: false,
     }
 }
@@ -93,7 +112,10 @@ fn friction_opposes_motion_and_stops_the_joint_without_reversing_it() {
         s.joint_angle = rest;
         s.angle = rest + w0.signum() * 0.03;
         // a drive below the friction keeps it stuck
-        let hold = 0.5 * act.params().friction_torque(s.joint_angle, Direction::of(w0));
+        let hold = 0.5
+            * act
+                .params()
+                .friction_torque(s.joint_angle, Direction::of(w0));
         let i = act.params().current_for_torque(hold) * w0.signum();
         let u = i * act.params().motor.resistance;
         for k in 0..20_000 {
@@ -127,7 +149,10 @@ fn invalid_parameters_are_errors_naming_the_parameter() {
         other => panic!("{other:?}"),
     }
     let p = ActuatorParams::default();
-    assert!(matches!(Actuator::new(p, 0.0), Err(ActuatorError::OutOfRange { name: "dt", .. })));
+    assert!(matches!(
+        Actuator::new(p, 0.0),
+        Err(ActuatorError::OutOfRange { name: "dt", .. })
+    ));
     let mut p = ActuatorParams::default();
     p.gearbox.efficiency = f64::NAN;
     assert!(p.validate().is_err());

@@ -14,7 +14,11 @@ fn every_scenario_runs_briefly_with_finite_output() {
         assert!(!r.trace.is_empty());
         assert_eq!(r.trace.names[0], "t");
         for (n, c) in r.trace.names.iter().zip(&r.trace.columns) {
-            assert!(c.iter().all(|v| v.is_finite()), "{}: column {n} not finite", sc.name());
+            assert!(
+                c.iter().all(|v| v.is_finite()),
+                "{}: column {n} not finite",
+                sc.name()
+            );
         }
         assert!(!r.metrics.is_empty());
     }
@@ -30,17 +34,35 @@ fn bad_input_is_a_typed_error_naming_the_key() {
         other => panic!("{other:?}"),
     };
     assert_eq!(key_of(s.set("la", "-0.001").unwrap_err()), "la");
-    assert_eq!(key_of(s.set("voltage_period", "0").unwrap_err()), "voltage_period");
-    assert_eq!(key_of(s.set("omega_period", "0").unwrap_err()), "omega_period");
+    assert_eq!(
+        key_of(s.set("voltage_period", "0").unwrap_err()),
+        "voltage_period"
+    );
+    assert_eq!(
+        key_of(s.set("omega_period", "0").unwrap_err()),
+        "omega_period"
+    );
     assert_eq!(key_of(s.set("pwm_freq", "0").unwrap_err()), "pwm_freq");
     assert_eq!(key_of(s.set("not_a_key", "1").unwrap_err()), "not_a_key");
     assert_eq!(key_of(s.set("lambda", "fast").unwrap_err()), "lambda");
     assert_eq!(key_of(s.set("dt", "NaN").unwrap_err()), "dt");
-    assert_eq!(key_of(s.set("delay_model", "magic").unwrap_err()), "delay_model");
-    assert!(matches!(s.apply_overrides(&["lambda"]), Err(ScenarioError::Malformed { .. })));
-    assert!(matches!(Scenario::from_name("nope"), Err(ScenarioError::UnknownScenario { .. })));
+    assert_eq!(
+        key_of(s.set("delay_model", "magic").unwrap_err()),
+        "delay_model"
+    );
+    assert!(matches!(
+        s.apply_overrides(&["lambda"]),
+        Err(ScenarioError::Malformed { .. })
+    ));
+    assert!(matches!(
+        Scenario::from_name("nope"),
+        Err(ScenarioError::UnknownScenario { .. })
+    ));
     // error messages carry the key and the value
-    let msg = ScenarioSettings::default().set("la", "-1").unwrap_err().to_string();
+    let msg = ScenarioSettings::default()
+        .set("la", "-1")
+        .unwrap_err()
+        .to_string();
     assert!(msg.contains("la") && msg.contains("-1"), "{msg}");
     // a sample period shorter than the step is a consistency error
     let mut s = ScenarioSettings::default();

@@ -15,16 +15,27 @@ fn corrected_current_law_converges_and_the_printed_sign_would_diverge() {
     let mut printed = 0.0f64;
     let (xi, gamma) = (5.0, 20.0);
     for _ in 0..200_000 {
-        let u = smc.step(i_ref, &Measurement { current: i, ..Default::default() }, h);
+        let u = smc.step(
+            i_ref,
+            &Measurement {
+                current: i,
+                ..Default::default()
+            },
+            h,
+        );
         i += h * (u - m.resistance * i) / m.inductance;
         // Eq. 4.44 as printed, with the 1/a1 fixed but the reaching-law sign as printed
         let s = i_ref - printed;
-        let u_p = (m.inductance * (-xi * s.signum() - gamma * s) + m.resistance * printed).clamp(-10.0, 10.0);
+        let u_p = (m.inductance * (-xi * s.signum() - gamma * s) + m.resistance * printed)
+            .clamp(-10.0, 10.0);
         printed += h * (u_p - m.resistance * printed) / m.inductance;
     }
     // 0.2 s with gamma = 20 1/s: s decays as exp(-gamma t) plus the xi slope
     assert!((i - i_ref).abs() < 0.02, "{i}");
-    assert!((printed - i_ref).abs() > 0.3, "the printed sign should run away: {printed}");
+    assert!(
+        (printed - i_ref).abs() > 0.3,
+        "the printed sign should run away: {printed}"
+    );
 }
 
 #[test]
@@ -43,8 +54,15 @@ fn voltage_never_exceeds_the_saturation() {
         let r = run_scenario(scenario, &s).unwrap();
         let v = r.trace.column("voltage").unwrap();
         let peak = v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-        assert!(peak <= s.u_max + 1e-12, "{scenario:?} {extra:?}: {peak} > {}", s.u_max);
-        assert!(peak > 0.5 * s.u_max.min(5.0), "{scenario:?}: the loop should use the voltage");
+        assert!(
+            peak <= s.u_max + 1e-12,
+            "{scenario:?} {extra:?}: {peak} > {}",
+            s.u_max
+        );
+        assert!(
+            peak > 0.5 * s.u_max.min(5.0),
+            "{scenario:?}: the loop should use the voltage"
+        );
     }
 }
 
@@ -54,13 +72,20 @@ fn reaching_time_falls_and_chattering_rises_with_lambda() {
     let mut chatter = vec![];
     for lambda in [8.0, 30.0, 80.0] {
         let mut s = Scenario::Position.default_settings();
-        s.apply_overrides(&["duration=0.8", &format!("lambda={lambda}")]).unwrap();
+        s.apply_overrides(&["duration=0.8", &format!("lambda={lambda}")])
+            .unwrap();
         let r = run_scenario(Scenario::Position, &s).unwrap();
         rise.push(r.metric("rise_time").unwrap());
         chatter.push(r.metric("chatter_current_rms_after_step").unwrap());
     }
-    assert!(rise[0] > rise[1] && rise[1] > rise[2], "rise times {rise:?}");
-    assert!(chatter[0] < chatter[1] && chatter[1] < chatter[2], "chattering {chatter:?}");
+    assert!(
+        rise[0] > rise[1] && rise[1] > rise[2],
+        "rise times {rise:?}"
+    );
+    assert!(
+        chatter[0] < chatter[1] && chatter[1] < chatter[2],
+        "chattering {chatter:?}"
+    );
 }
 
 #[test]
@@ -91,7 +116,10 @@ fn torque_pi_is_clamped_with_anti_windup() {
     }
     assert!((out - 10f64.to_radians()).abs() < 1e-12);
     // once the error reverses, the output leaves the clamp at once (no wound-up integral)
-    let m2 = Measurement { current: 1.2, ..Default::default() };
+    let m2 = Measurement {
+        current: 1.2,
+        ..Default::default()
+    };
     let back = pi.step(1.0, &m2, 0.02);
     assert!(back < 10f64.to_radians() - 1e-3, "{back}");
 }
@@ -99,11 +127,17 @@ fn torque_pi_is_clamped_with_anti_windup() {
 #[test]
 fn force_pid_adds_displacement_when_the_force_is_short() {
     let mut pid = ForcePid::new(ForcePidParams::default()).unwrap();
-    let m = Measurement { force: 0.5, ..Default::default() };
+    let m = Measurement {
+        force: 0.5,
+        ..Default::default()
+    };
     let a = pid.step(1.0, &m, 0.02);
     let b = pid.step(1.0, &m, 0.02);
     assert!(a > 0.0 && b > a, "{a} {b}");
-    let m = Measurement { force: 1.5, ..Default::default() };
+    let m = Measurement {
+        force: 1.5,
+        ..Default::default()
+    };
     assert!(pid.step(1.0, &m, 0.02) < b);
 }
 
@@ -111,7 +145,10 @@ fn force_pid_adds_displacement_when_the_force_is_short() {
 fn zoh_sampler_fires_every_period() {
     let mut s = ZohSampler::new(0.02, 5e-3).unwrap();
     let fired: Vec<bool> = (0..9).map(|_| s.due()).collect();
-    assert_eq!(fired, [true, false, false, false, true, false, false, false, true]);
+    assert_eq!(
+        fired,
+        [true, false, false, false, true, false, false, false, true]
+    );
     assert!((s.period() - 0.02).abs() < 1e-15);
     assert!(ZohSampler::new(1e-4, 1e-3).is_err());
     assert!(ZohSampler::new(0.0, 1e-3).unwrap().due());

@@ -262,8 +262,8 @@ impl Actuator {
         };
         // exact ZOH update of the linear part
         if s.stuck {
-            s.current =
-                s.current * self.stuck_decay + (1.0 - self.stuck_decay) * u / self.params.motor.resistance;
+            s.current = s.current * self.stuck_decay
+                + (1.0 - self.stuck_decay) * u / self.params.motor.resistance;
         } else {
             let x = Vector3::new(s.current, s.speed, s.angle);
             let x = self.phi * x + self.gamma * Vector2::new(u, load_torque);
@@ -374,7 +374,12 @@ mod tests {
             th += h * w;
             w += h * dw;
         }
-        assert!((s.current - i).abs() < 1e-4 * i.abs().max(1e-3), "{} {}", s.current, i);
+        assert!(
+            (s.current - i).abs() < 1e-4 * i.abs().max(1e-3),
+            "{} {}",
+            s.current,
+            i
+        );
         assert!((s.speed - w).abs() < 1e-4 * w.abs(), "{} {}", s.speed, w);
         assert!((s.angle - th).abs() < 1e-4 * th.abs());
     }

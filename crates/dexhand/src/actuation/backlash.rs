@@ -143,25 +143,43 @@ mod tests {
     #[test]
     fn sticks_below_friction_and_breaks_away_above() {
         let e = BacklashState::Engaged(Side::Positive);
-        assert_eq!(resolve_mode(e, true, 0.0, 0.05, 0.0, F, F), TransmissionMode::Stuck);
+        assert_eq!(
+            resolve_mode(e, true, 0.0, 0.05, 0.0, F, F),
+            TransmissionMode::Stuck
+        );
         assert_eq!(
             resolve_mode(e, true, 0.0, 0.08, 0.0, F, F),
-            TransmissionMode::Sliding { load_torque: F, dir: 1.0 }
+            TransmissionMode::Sliding {
+                load_torque: F,
+                dir: 1.0
+            }
         );
     }
 
     #[test]
     fn pulling_away_frees_the_gearbox() {
         let e = BacklashState::Engaged(Side::Positive);
-        assert_eq!(resolve_mode(e, true, 0.0, -0.01, 0.0, F, F), TransmissionMode::Free);
+        assert_eq!(
+            resolve_mode(e, true, 0.0, -0.01, 0.0, F, F),
+            TransmissionMode::Free
+        );
         // moving backwards on the positive side without a pushing load: free
-        assert_eq!(resolve_mode(e, false, -1.0, 0.0, 0.0, F, F), TransmissionMode::Free);
+        assert_eq!(
+            resolve_mode(e, false, -1.0, 0.0, 0.0, F, F),
+            TransmissionMode::Free
+        );
     }
 
     #[test]
     fn a_strong_wall_back_drives_the_gearbox() {
         let e = BacklashState::Engaged(Side::Positive);
         let m = resolve_mode(e, true, 0.0, 0.1, 0.3, F, F);
-        assert_eq!(m, TransmissionMode::Sliding { load_torque: 0.3 - F, dir: -1.0 });
+        assert_eq!(
+            m,
+            TransmissionMode::Sliding {
+                load_torque: 0.3 - F,
+                dir: -1.0
+            }
+        );
     }
 }

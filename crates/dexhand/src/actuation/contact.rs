@@ -39,7 +39,14 @@ impl Default for Wall {
 impl Wall {
     /// Checks every parameter against its documented range.
     pub fn validate(&self) -> Result<(), ActuatorError> {
-        check_range("wall_angle", self.angle, -3.2, 3.2, false, "[-3.2, 3.2] rad")?;
+        check_range(
+            "wall_angle",
+            self.angle,
+            -3.2,
+            3.2,
+            false,
+            "[-3.2, 3.2] rad",
+        )?;
         check_range("wall_k", self.stiffness, 0.0, 1e7, false, "[0, 1e7] N/m")?;
         check_range("wall_d", self.damping, 0.0, 1e4, false, "[0, 1e4] N s/m")?;
         check_range("lever", self.lever, 0.0, 1.0, true, "(0, 1] m")?;
@@ -87,10 +94,24 @@ pub struct TrapezoidLoad {
 impl TrapezoidLoad {
     /// Checks the timing and amplitude.
     pub fn validate(&self) -> Result<(), ActuatorError> {
-        check_range("disturbance amplitude", self.amplitude, -100.0, 100.0, false, "[-100, 100] N m")?;
+        check_range(
+            "disturbance amplitude",
+            self.amplitude,
+            -100.0,
+            100.0,
+            false,
+            "[-100, 100] N m",
+        )?;
         check_range("dist_ramp", self.ramp, 0.0, 1e3, false, "[0, 1e3] s")?;
         check_range("dist_t_on", self.t_on, 0.0, 1e4, false, "[0, 1e4] s")?;
-        check_range("dist_t_off", self.t_off, self.t_on + self.ramp, 1e4, false, ">= dist_t_on + dist_ramp")?;
+        check_range(
+            "dist_t_off",
+            self.t_off,
+            self.t_on + self.ramp,
+            1e4,
+            false,
+            ">= dist_t_on + dist_ramp",
+        )?;
         Ok(())
     }
 

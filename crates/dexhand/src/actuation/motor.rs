@@ -37,11 +37,39 @@ impl Default for DcMotor {
 impl DcMotor {
     /// Checks every parameter against its documented range.
     pub fn validate(&self) -> Result<(), ActuatorError> {
-        check_range("resistance", self.resistance, 0.0, 1e4, true, "(0, 1e4] ohm")?;
+        check_range(
+            "resistance",
+            self.resistance,
+            0.0,
+            1e4,
+            true,
+            "(0, 1e4] ohm",
+        )?;
         check_range("inductance", self.inductance, 0.0, 10.0, true, "(0, 10] H")?;
-        check_range("speed_constant", self.speed_constant, 0.0, 10.0, true, "(0, 10] V s/rad")?;
-        check_range("torque_constant", self.torque_constant, 0.0, 10.0, true, "(0, 10] N m/A")?;
-        check_range("rotor_inertia", self.rotor_inertia, 0.0, 1.0, true, "(0, 1] kg m^2")?;
+        check_range(
+            "speed_constant",
+            self.speed_constant,
+            0.0,
+            10.0,
+            true,
+            "(0, 10] V s/rad",
+        )?;
+        check_range(
+            "torque_constant",
+            self.torque_constant,
+            0.0,
+            10.0,
+            true,
+            "(0, 10] N m/A",
+        )?;
+        check_range(
+            "rotor_inertia",
+            self.rotor_inertia,
+            0.0,
+            1.0,
+            true,
+            "(0, 1] kg m^2",
+        )?;
         Ok(())
     }
 

@@ -85,9 +85,23 @@ impl SheathFriction {
     /// Checks the coefficients and ranges.
     pub fn validate(&self) -> Result<(), ActuatorError> {
         for a in self.positive.iter().chain(self.negative.iter()) {
-            check_range("friction coefficient", *a, -1e6, 1e6, false, "finite, |a| <= 1e6")?;
+            check_range(
+                "friction coefficient",
+                *a,
+                -1e6,
+                1e6,
+                false,
+                "finite, |a| <= 1e6",
+            )?;
         }
-        check_range("min_angle_deg", self.min_angle_deg, -360.0, 360.0, false, "[-360, 360] deg")?;
+        check_range(
+            "min_angle_deg",
+            self.min_angle_deg,
+            -360.0,
+            360.0,
+            false,
+            "[-360, 360] deg",
+        )?;
         check_range(
             "max_angle_deg",
             self.max_angle_deg,

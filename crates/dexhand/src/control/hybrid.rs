@@ -8,8 +8,8 @@
 
 use super::{
     ControlError, CurrentSmc, CurrentSmcParams, ForcePid, ForcePidParams, Measurement,
-    PositionReference, PositionSmc, PositionSmcParams, SpeedReference, SpeedSmc,
-    SpeedSmcParams, TorquePi, TorquePiParams, ZohSampler,
+    PositionReference, PositionSmc, PositionSmcParams, SpeedReference, SpeedSmc, SpeedSmcParams,
+    TorquePi, TorquePiParams, ZohSampler,
 };
 use crate::actuation::ActuatorParams;
 use serde::Serialize;
@@ -126,7 +126,11 @@ pub struct Cascade {
 
 impl Cascade {
     /// Builds the cascade for the nominal actuator parameters and the integration step `dt`.
-    pub fn new(spec: &CascadeSpec, actuator: &ActuatorParams, dt: f64) -> Result<Self, ControlError> {
+    pub fn new(
+        spec: &CascadeSpec,
+        actuator: &ActuatorParams,
+        dt: f64,
+    ) -> Result<Self, ControlError> {
         let motion = match spec.motion {
             MotionMode::OpenLoop => Motion::OpenLoop,
             MotionMode::Speed(p) => Motion::Speed(SpeedSmc::new(p, actuator)?),

@@ -21,9 +21,18 @@ pub struct StepMetrics {
 }
 
 /// Step metrics in the window `[t_step, t_end]`.
-pub fn step_metrics(t: &[f64], y: &[f64], t_step: f64, t_end: f64, y0: f64, y1: f64) -> StepMetrics {
+pub fn step_metrics(
+    t: &[f64],
+    y: &[f64],
+    t_step: f64,
+    t_end: f64,
+    y0: f64,
+    y1: f64,
+) -> StepMetrics {
     let amp = y1 - y0;
-    let idx: Vec<usize> = (0..t.len()).filter(|&k| t[k] >= t_step && t[k] <= t_end).collect();
+    let idx: Vec<usize> = (0..t.len())
+        .filter(|&k| t[k] >= t_step && t[k] <= t_end)
+        .collect();
     if idx.is_empty() || amp == 0.0 {
         return StepMetrics {
             rise_time: None,
@@ -33,13 +42,22 @@ pub fn step_metrics(t: &[f64], y: &[f64], t_step: f64, t_end: f64, y0: f64, y1: 
         };
     }
     let frac = |k: usize| (y[k] - y0) / amp;
-    let first = |level: f64| idx.iter().copied().find(|&k| frac(k) >= level).map(|k| t[k]);
+    let first = |level: f64| {
+        idx.iter()
+            .copied()
+            .find(|&k| frac(k) >= level)
+            .map(|k| t[k])
+    };
     let rise_time = match (first(0.1), first(0.9)) {
         (Some(a), Some(b)) => Some(b - a),
         _ => None,
     };
     let band = 0.05 * amp.abs();
-    let last_out = idx.iter().copied().rev().find(|&k| (y[k] - y1).abs() > band);
+    let last_out = idx
+        .iter()
+        .copied()
+        .rev()
+        .find(|&k| (y[k] - y1).abs() > band);
     let settling_time_5pct = match last_out {
         None => Some(0.0),
         Some(k) if k == *idx.last().unwrap() => None,
@@ -72,7 +90,10 @@ fn mean(v: &[f64]) -> Option<f64> {
 }
 
 fn window<'a>(t: &'a [f64], y: &'a [f64], a: f64, b: f64) -> impl Iterator<Item = f64> + 'a {
-    t.iter().zip(y).filter(move |(tk, _)| **tk >= a && **tk <= b).map(|(_, v)| *v)
+    t.iter()
+        .zip(y)
+        .filter(move |(tk, _)| **tk >= a && **tk <= b)
+        .map(|(_, v)| *v)
 }
 
 /// Root mean square of `y` over `[a, b]`.

@@ -58,10 +58,7 @@ pub struct PositionSmc {
 
 impl PositionSmc {
     /// Builds the controller from its settings and the nominal actuator parameters.
-    pub fn new(
-        params: PositionSmcParams,
-        actuator: &ActuatorParams,
-    ) -> Result<Self, ControlError> {
+    pub fn new(params: PositionSmcParams, actuator: &ActuatorParams) -> Result<Self, ControlError> {
         check("lambda", params.lambda, 0.0, 1e5, true)?;
         check("c", params.c, 0.0, 1e7, false)?;
         actuator.validate()?;

@@ -27,7 +27,11 @@ impl ZohSampler {
         } else {
             ((period / dt).round() as u64).max(1)
         };
-        Ok(Self { every, count: 0, dt })
+        Ok(Self {
+            every,
+            count: 0,
+            dt,
+        })
     }
 
     /// Call once per integration step: true when the controller must be evaluated.

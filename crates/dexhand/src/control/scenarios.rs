@@ -9,8 +9,8 @@
 use super::metrics::{self, StepMetrics};
 use super::simulation::{simulate_with_progress, SimOutput, SimulationSetup, Trace};
 use super::{
-    CascadeSpec, ControlError, CurrentSmcParams, DelayModel, ForcePidParams, MotionMode,
-    OuterMode, PositionSmcParams, SpeedSmcParams, SwitchLaw, TorquePiParams, Waveform,
+    CascadeSpec, ControlError, CurrentSmcParams, DelayModel, ForcePidParams, MotionMode, OuterMode,
+    PositionSmcParams, SpeedSmcParams, SwitchLaw, TorquePiParams, Waveform,
 };
 use crate::actuation::{
     ActuatorError, ActuatorParams, Backlash, DcMotor, ExternalLoad, Gearbox, Pwm, PwmMode,
@@ -134,16 +134,30 @@ impl Scenario {
     /// One-line description.
     pub fn description(self) -> &'static str {
         match self {
-            Scenario::OpenLoop => "open loop, +-5 V square voltage, 0.2 s period, from 0.6 rad (Fig. 4.14)",
+            Scenario::OpenLoop => {
+                "open loop, +-5 V square voltage, 0.2 s period, from 0.6 rad (Fig. 4.14)"
+            }
             Scenario::Speed => "speed/current SMC, +-5 rad/s square, 0.5 s period (Fig. 4.25-4.27)",
-            Scenario::Position => "position/speed/current SMC, step 0.15 -> 1.15 rad at 0.1 s (Fig. 4.28-4.30)",
-            Scenario::Disturbance => "position hold at 0.5 rad against 5x the peak friction torque (Fig. 4.31)",
+            Scenario::Position => {
+                "position/speed/current SMC, step 0.15 -> 1.15 rad at 0.1 s (Fig. 4.28-4.30)"
+            }
+            Scenario::Disturbance => {
+                "position hold at 0.5 rad against 5x the peak friction torque (Fig. 4.31)"
+            }
             Scenario::Sine => "position SMC on 0.65 + 0.5 sin(2 pi 0.8 t) rad (Fig. 4.36)",
-            Scenario::Sampled => "position step with 20 ms zero-order-hold sampling of the outer loop",
-            Scenario::Delay => "position step with a 0.4 s feedback delay, exact or Pade (Eq. 4.50)",
+            Scenario::Sampled => {
+                "position step with 20 ms zero-order-hold sampling of the outer loop"
+            }
+            Scenario::Delay => {
+                "position step with a 0.4 s feedback delay, exact or Pade (Eq. 4.50)"
+            }
             Scenario::Pwm => "position step, 40 kHz switched PWM against the averaged model",
-            Scenario::HybridForce => "hybrid position/speed/force control, 1 N then 0.6 N on a wall (Fig. 4.41-4.42)",
-            Scenario::HybridTorque => "hybrid position/speed/torque control, 0.10/0.06 N m square (Fig. 4.44-4.45)",
+            Scenario::HybridForce => {
+                "hybrid position/speed/force control, 1 N then 0.6 N on a wall (Fig. 4.41-4.42)"
+            }
+            Scenario::HybridTorque => {
+                "hybrid position/speed/torque control, 0.10/0.06 N m square (Fig. 4.44-4.45)"
+            }
         }
     }
 
@@ -477,7 +491,10 @@ pub const KEYS: &[(&str, &str)] = &[
     ("lambda", "position SMC slope, 1/s, (0, 1e5]"),
     ("c", "SMC gain on |s|, 1/s, [0, 1e7]"),
     ("law", "switching function, tanh|sign"),
-    ("feedforward", "position feed-forward w* = dth*/dt, true|false"),
+    (
+        "feedforward",
+        "position feed-forward w* = dth*/dt, true|false",
+    ),
     ("voltage_amp", "open-loop voltage amplitude, V, [0, 1000]"),
     ("voltage_period", "open-loop voltage period, s, (0, 1e4]"),
     ("omega_amp", "speed square amplitude, rad/s, [0, 1e3]"),
@@ -488,13 +505,25 @@ pub const KEYS: &[(&str, &str)] = &[
     ("sine_offset", "sine reference offset, rad, [-10, 10]"),
     ("sine_amp", "sine reference amplitude, rad, [0, 10]"),
     ("sine_freq", "sine reference frequency, Hz, [0, 1e3]"),
-    ("disturbance_factor", "load torque / peak friction, [-100, 100]"),
+    (
+        "disturbance_factor",
+        "load torque / peak friction, [-100, 100]",
+    ),
     ("dist_t_on", "disturbance ramp-in start, s, [0, 1e4]"),
     ("dist_ramp", "disturbance ramp duration, s, [0, 1e3]"),
     ("dist_t_off", "disturbance ramp-out start, s, [0, 1e4]"),
-    ("sample_outer", "ZOH period of the position/speed loop, s, 0 or [dt, 1e3]"),
-    ("sample_inner", "ZOH period of the current loop, s, 0 or [dt, 1e3]"),
-    ("sample_hybrid", "ZOH period of the force/torque loop, s, 0 or [dt, 1e3]"),
+    (
+        "sample_outer",
+        "ZOH period of the position/speed loop, s, 0 or [dt, 1e3]",
+    ),
+    (
+        "sample_inner",
+        "ZOH period of the current loop, s, 0 or [dt, 1e3]",
+    ),
+    (
+        "sample_hybrid",
+        "ZOH period of the force/torque loop, s, 0 or [dt, 1e3]",
+    ),
     ("delay", "feedback delay, s, [0, 100]"),
     ("delay_model", "delay model, none|exact|pade"),
     ("pwm", "PWM bridge, averaged|switched"),
@@ -522,14 +551,23 @@ pub const KEYS: &[(&str, &str)] = &[
     ("torque_wave", "torque reference shape, square|sine"),
     ("torque_high", "torque square first level, N m, [-10, 10]"),
     ("torque_low", "torque square second level, N m, [-10, 10]"),
-    ("torque_half_period", "torque square level duration, s, (0, 1e4]"),
+    (
+        "torque_half_period",
+        "torque square level duration, s, (0, 1e4]",
+    ),
     ("torque_t_on", "torque reference start, s, [0, 1e4]"),
     ("torque_sine_offset", "torque sine offset, N m, [-10, 10]"),
     ("torque_sine_amp", "torque sine amplitude, N m, [0, 10]"),
     ("torque_sine_freq", "torque sine frequency, Hz, [0, 1e3]"),
 ];
 
-fn parse_f64(key: &str, value: &str, lo: f64, hi: f64, open_low: bool) -> Result<f64, ScenarioError> {
+fn parse_f64(
+    key: &str,
+    value: &str,
+    lo: f64,
+    hi: f64,
+    open_low: bool,
+) -> Result<f64, ScenarioError> {
     let v: f64 = value.trim().parse().map_err(|_| ScenarioError::BadValue {
         key: key.to_string(),
         value: value.to_string(),
@@ -547,7 +585,11 @@ fn parse_f64(key: &str, value: &str, lo: f64, hi: f64, open_low: bool) -> Result
     }
 }
 
-fn parse_choice<T: Copy>(key: &str, value: &str, choices: &[(&str, T)]) -> Result<T, ScenarioError> {
+fn parse_choice<T: Copy>(
+    key: &str,
+    value: &str,
+    choices: &[(&str, T)],
+) -> Result<T, ScenarioError> {
     choices
         .iter()
         .find(|(n, _)| n.eq_ignore_ascii_case(value.trim()))
@@ -597,9 +639,15 @@ impl ScenarioSettings {
             "lambda" => num!(lambda, 0.0, 1e5, open),
             "c" => num!(c, 0.0, 1e7),
             "law" => {
-                self.law = parse_choice(k, v, &[("tanh", SwitchLaw::Tanh), ("sign", SwitchLaw::Sign)])?
+                self.law = parse_choice(
+                    k,
+                    v,
+                    &[("tanh", SwitchLaw::Tanh), ("sign", SwitchLaw::Sign)],
+                )?
             }
-            "feedforward" => self.feedforward = parse_choice(k, v, &[("true", true), ("false", false)])?,
+            "feedforward" => {
+                self.feedforward = parse_choice(k, v, &[("true", true), ("false", false)])?
+            }
             "voltage_amp" => num!(voltage_amp, 0.0, 1000.0),
             "voltage_period" => num!(voltage_period, 0.0, 1e4, open),
             "omega_amp" => num!(omega_amp, 0.0, 1e3),
@@ -622,11 +670,22 @@ impl ScenarioSettings {
                 self.delay_model = parse_choice(
                     k,
                     v,
-                    &[("none", DelayModel::None), ("exact", DelayModel::Exact), ("pade", DelayModel::Pade)],
+                    &[
+                        ("none", DelayModel::None),
+                        ("exact", DelayModel::Exact),
+                        ("pade", DelayModel::Pade),
+                    ],
                 )?
             }
             "pwm" => {
-                self.pwm = parse_choice(k, v, &[("averaged", PwmMode::Averaged), ("switched", PwmMode::Switched)])?
+                self.pwm = parse_choice(
+                    k,
+                    v,
+                    &[
+                        ("averaged", PwmMode::Averaged),
+                        ("switched", PwmMode::Switched),
+                    ],
+                )?
             }
             "pwm_freq" => num!(pwm_freq, 1.0, 1e7),
             "wall_angle" => num!(wall_angle, -3.2, 3.2),
@@ -638,7 +697,10 @@ impl ScenarioSettings {
             "force_kd" => num!(force_kd, 0.0, 1e4),
             "force_filter" => num!(force_filter, 0.0, 10.0),
             "force_limit_deg" => num!(force_limit_deg, 0.0, 180.0, open),
-            "force_wave" => self.force_wave = parse_choice(k, v, &[("square", Wave::Square), ("sine", Wave::Sine)])?,
+            "force_wave" => {
+                self.force_wave =
+                    parse_choice(k, v, &[("square", Wave::Square), ("sine", Wave::Sine)])?
+            }
             "force_high" => num!(force_high, 0.0, 100.0),
             "force_low" => num!(force_low, 0.0, 100.0),
             "force_t_on" => num!(force_t_on, 0.0, 1e4),
@@ -649,7 +711,10 @@ impl ScenarioSettings {
             "torque_kp" => num!(torque_kp, 0.0, 1e5),
             "torque_ki" => num!(torque_ki, 0.0, 1e5),
             "torque_limit_deg" => num!(torque_limit_deg, 0.0, 180.0, open),
-            "torque_wave" => self.torque_wave = parse_choice(k, v, &[("square", Wave::Square), ("sine", Wave::Sine)])?,
+            "torque_wave" => {
+                self.torque_wave =
+                    parse_choice(k, v, &[("square", Wave::Square), ("sine", Wave::Sine)])?
+            }
             "torque_high" => num!(torque_high, -10.0, 10.0),
             "torque_low" => num!(torque_low, -10.0, 10.0),
             "torque_half_period" => num!(torque_half_period, 0.0, 1e4, open),
@@ -671,7 +736,9 @@ impl ScenarioSettings {
     pub fn apply_overrides<S: AsRef<str>>(&mut self, args: &[S]) -> Result<(), ScenarioError> {
         for a in args {
             let a = a.as_ref();
-            let (k, v) = a.split_once('=').ok_or_else(|| ScenarioError::Malformed { arg: a.to_string() })?;
+            let (k, v) = a
+                .split_once('=')
+                .ok_or_else(|| ScenarioError::Malformed { arg: a.to_string() })?;
             self.set(k.trim(), v.trim())?;
         }
         Ok(())
@@ -714,7 +781,10 @@ impl ScenarioSettings {
     /// Peak load-side friction over the position step `[theta_from, theta_to]`, N m.
     pub fn peak_friction(&self) -> f64 {
         let p = self.actuator();
-        let (lo, hi) = (self.theta_from.min(self.theta_to), self.theta_from.max(self.theta_to));
+        let (lo, hi) = (
+            self.theta_from.min(self.theta_to),
+            self.theta_from.max(self.theta_to),
+        );
         p.friction.peak_load_side(lo, hi, p.n_eta())
     }
 
@@ -724,7 +794,10 @@ impl ScenarioSettings {
         actuator.validate()?;
         let motion = match scenario {
             Scenario::OpenLoop => MotionMode::OpenLoop,
-            Scenario::Speed => MotionMode::Speed(SpeedSmcParams { c: self.c, law: self.law }),
+            Scenario::Speed => MotionMode::Speed(SpeedSmcParams {
+                c: self.c,
+                law: self.law,
+            }),
             _ => MotionMode::Position(PositionSmcParams {
                 lambda: self.lambda,
                 c: self.c,
@@ -793,7 +866,10 @@ impl ScenarioSettings {
         let force_ref = match (scenario, self.force_wave) {
             (Scenario::HybridForce, Wave::Square) => Waveform::Piecewise {
                 initial: 0.0,
-                points: vec![(self.force_t_on, self.force_high), (self.force_t_switch, self.force_low)],
+                points: vec![
+                    (self.force_t_on, self.force_high),
+                    (self.force_t_switch, self.force_low),
+                ],
             },
             (Scenario::HybridForce, Wave::Sine) => Waveform::Sine {
                 before: 0.0,
@@ -898,7 +974,10 @@ pub struct ScenarioResult {
 impl ScenarioResult {
     /// The value of the metric `name`.
     pub fn metric(&self, name: &str) -> Option<f64> {
-        self.metrics.iter().find(|m| m.name == name).and_then(|m| m.value)
+        self.metrics
+            .iter()
+            .find(|m| m.name == name)
+            .and_then(|m| m.value)
     }
 }
 
@@ -915,14 +994,24 @@ impl Metrics {
     }
 
     fn step(&mut self, prefix: &str, m: &StepMetrics, unit: &str, what: &str) {
-        self.add(&format!("{prefix}rise_time"), m.rise_time, "s", &format!("{what}: 10-90 % rise time"));
+        self.add(
+            &format!("{prefix}rise_time"),
+            m.rise_time,
+            "s",
+            &format!("{what}: 10-90 % rise time"),
+        );
         self.add(
             &format!("{prefix}settling_time_5pct"),
             m.settling_time_5pct,
             "s",
             &format!("{what}: time from the step to stay within the 5 % band (none: never)"),
         );
-        self.add(&format!("{prefix}overshoot"), m.overshoot_pct, "%", &format!("{what}: overshoot"));
+        self.add(
+            &format!("{prefix}overshoot"),
+            m.overshoot_pct,
+            "%",
+            &format!("{what}: overshoot"),
+        );
         self.add(
             &format!("{prefix}steady_state_error"),
             m.steady_state_error,
@@ -933,11 +1022,22 @@ impl Metrics {
 }
 
 const POSITION_COLUMNS: &[&str] = &[
-    "t", "theta_ref", "theta", "theta_joint", "omega", "current_ref", "current", "voltage", "alpha",
+    "t",
+    "theta_ref",
+    "theta",
+    "theta_joint",
+    "omega",
+    "current_ref",
+    "current",
+    "voltage",
+    "alpha",
 ];
 
 /// Runs a scenario with its settings. See [`run_scenario_with_progress`].
-pub fn run_scenario(scenario: Scenario, settings: &ScenarioSettings) -> Result<ScenarioResult, ScenarioError> {
+pub fn run_scenario(
+    scenario: Scenario,
+    settings: &ScenarioSettings,
+) -> Result<ScenarioResult, ScenarioError> {
     run_scenario_with_progress(scenario, settings, &mut |_| {})
 }
 
@@ -978,7 +1078,9 @@ pub fn run_scenario_with_progress(
     let runs = if baseline.is_some() { 2.0 } else { 1.0 };
     let main = simulate_with_progress(&setup, &mut |f| progress(f / runs))?;
     let base = match &baseline {
-        Some(b) => Some(simulate_with_progress(b, &mut |f| progress((1.0 + f) / runs))?),
+        Some(b) => Some(simulate_with_progress(b, &mut |f| {
+            progress((1.0 + f) / runs)
+        })?),
         None => None,
     };
     let mut steps = main.steps;
@@ -1004,7 +1106,13 @@ fn col<'a>(tr: &'a Trace, name: &str) -> &'a [f64] {
     tr.column(name).unwrap_or(&[])
 }
 
-fn position_step_metrics(m: &mut Metrics, s: &ScenarioSettings, out: &SimOutput, prefix: &str, what: &str) {
+fn position_step_metrics(
+    m: &mut Metrics,
+    s: &ScenarioSettings,
+    out: &SimOutput,
+    prefix: &str,
+    what: &str,
+) {
     let tr = &out.trace;
     let t = col(tr, "t");
     let end = s.duration;
@@ -1017,7 +1125,9 @@ fn position_step_metrics(m: &mut Metrics, s: &ScenarioSettings, out: &SimOutput,
         &format!("{prefix}chatter_current_rms"),
         metrics::chatter_rms(ct, col(ch, "current"), hold, end),
         "A",
-        &format!("{what}: RMS of the high-passed (5 ms) current over the last 40 % of the step window"),
+        &format!(
+            "{what}: RMS of the high-passed (5 ms) current over the last 40 % of the step window"
+        ),
     );
     m.add(
         &format!("{prefix}chatter_current_ref_rms"),
@@ -1037,9 +1147,24 @@ fn position_step_metrics(m: &mut Metrics, s: &ScenarioSettings, out: &SimOutput,
         "rad",
         &format!("{what}: peak-to-peak gearbox angle over the hold window (limit cycles)"),
     );
-    m.add(&format!("{prefix}peak_current"), metrics::peak_abs(t, col(tr, "current"), 0.0, end), "A", "largest |current|");
-    m.add(&format!("{prefix}peak_voltage"), metrics::peak_abs(t, col(tr, "voltage"), 0.0, end), "V", "largest |voltage|");
-    m.add(&format!("{prefix}peak_speed"), metrics::peak_abs(t, col(tr, "omega"), 0.0, end), "rad/s", "largest |speed|");
+    m.add(
+        &format!("{prefix}peak_current"),
+        metrics::peak_abs(t, col(tr, "current"), 0.0, end),
+        "A",
+        "largest |current|",
+    );
+    m.add(
+        &format!("{prefix}peak_voltage"),
+        metrics::peak_abs(t, col(tr, "voltage"), 0.0, end),
+        "V",
+        "largest |voltage|",
+    );
+    m.add(
+        &format!("{prefix}peak_speed"),
+        metrics::peak_abs(t, col(tr, "omega"), 0.0, end),
+        "rad/s",
+        "largest |speed|",
+    );
     m.add(
         &format!("{prefix}backlash_time"),
         Some(metrics::time_with_flag(t, col(tr, "alpha"), s.t_step, end)),
@@ -1070,16 +1195,51 @@ fn scenario_metrics(
                 let a = k as f64 * half + 0.7 * half;
                 let b = (k as f64 + 1.0) * half;
                 if let Some(v) = metrics::mean_in(t, omega, a, b) {
-                    if k % 2 == 0 { pos.push(v) } else { neg.push(v) }
+                    if k % 2 == 0 {
+                        pos.push(v)
+                    } else {
+                        neg.push(v)
+                    }
                 }
                 k += 1;
             }
-            let avg = |v: &[f64]| if v.is_empty() { None } else { Some(v.iter().sum::<f64>() / v.len() as f64) };
-            m.add("steady_speed_positive", avg(&pos), "rad/s", "mean speed over the last 30 % of the +U half periods");
-            m.add("steady_speed_negative", avg(&neg), "rad/s", "mean speed over the last 30 % of the -U half periods");
-            m.add("no_load_speed", Some(act.no_load_speed(s.voltage_amp)), "rad/s", "U/(Kv N), the speed without any load");
-            m.add("peak_speed", metrics::peak_abs(t, omega, 0.0, end), "rad/s", "largest |speed| (crossing the play unloaded)");
-            m.add("peak_current", metrics::peak_abs(t, col(tr, "current"), 0.0, end), "A", "largest |current|");
+            let avg = |v: &[f64]| {
+                if v.is_empty() {
+                    None
+                } else {
+                    Some(v.iter().sum::<f64>() / v.len() as f64)
+                }
+            };
+            m.add(
+                "steady_speed_positive",
+                avg(&pos),
+                "rad/s",
+                "mean speed over the last 30 % of the +U half periods",
+            );
+            m.add(
+                "steady_speed_negative",
+                avg(&neg),
+                "rad/s",
+                "mean speed over the last 30 % of the -U half periods",
+            );
+            m.add(
+                "no_load_speed",
+                Some(act.no_load_speed(s.voltage_amp)),
+                "rad/s",
+                "U/(Kv N), the speed without any load",
+            );
+            m.add(
+                "peak_speed",
+                metrics::peak_abs(t, omega, 0.0, end),
+                "rad/s",
+                "largest |speed| (crossing the play unloaded)",
+            );
+            m.add(
+                "peak_current",
+                metrics::peak_abs(t, col(tr, "current"), 0.0, end),
+                "A",
+                "largest |current|",
+            );
             let n_rev = (end / half).floor().max(1.0);
             m.add(
                 "backlash_time_per_half_period",
@@ -1087,7 +1247,15 @@ fn scenario_metrics(
                 "s",
                 "mean time with alpha = 1 per half period",
             );
-            tr.select(&["t", "voltage", "current", "omega", "theta", "theta_joint", "alpha"])
+            tr.select(&[
+                "t",
+                "voltage",
+                "current",
+                "omega",
+                "theta",
+                "theta_joint",
+                "alpha",
+            ])
         }
         Scenario::Speed => {
             let half = s.omega_period / 2.0;
@@ -1102,27 +1270,95 @@ fn scenario_metrics(
             while (k as f64) * half < end - 1e-9 {
                 let a = k as f64 * half;
                 let b = ((k as f64 + 1.0) * half).min(end);
-                let target = if k % 2 == 0 { s.omega_amp } else { -s.omega_amp };
+                let target = if k % 2 == 0 {
+                    s.omega_amp
+                } else {
+                    -s.omega_amp
+                };
                 let sm = metrics::step_metrics(t, omega, a, b - 1e-9, prev, target);
-                if let Some(r) = sm.rise_time { rise.push(r) }
-                match sm.settling_time_5pct { Some(v) => settle.push(v), None => never += 1.0 }
-                if let Some(o) = sm.overshoot_pct { over.push(o) }
-                if let Some(e) = sm.steady_state_error { sse.push(e.abs()) }
+                if let Some(r) = sm.rise_time {
+                    rise.push(r)
+                }
+                match sm.settling_time_5pct {
+                    Some(v) => settle.push(v),
+                    None => never += 1.0,
+                }
+                if let Some(o) = sm.overshoot_pct {
+                    over.push(o)
+                }
+                if let Some(e) = sm.steady_state_error {
+                    sse.push(e.abs())
+                }
                 prev = target;
                 k += 1;
             }
-            let avg = |v: &[f64]| if v.is_empty() { None } else { Some(v.iter().sum::<f64>() / v.len() as f64) };
-            m.add("rise_time", avg(&rise), "s", "mean 10-90 % rise time of the speed over the half periods");
-            m.add("settling_time_5pct", avg(&settle), "s", "mean time to stay in the 5 % band (half periods that settle)");
-            m.add("half_periods_not_settled", Some(never), "", "half periods that never enter their 5 % band for good");
+            let avg = |v: &[f64]| {
+                if v.is_empty() {
+                    None
+                } else {
+                    Some(v.iter().sum::<f64>() / v.len() as f64)
+                }
+            };
+            m.add(
+                "rise_time",
+                avg(&rise),
+                "s",
+                "mean 10-90 % rise time of the speed over the half periods",
+            );
+            m.add(
+                "settling_time_5pct",
+                avg(&settle),
+                "s",
+                "mean time to stay in the 5 % band (half periods that settle)",
+            );
+            m.add(
+                "half_periods_not_settled",
+                Some(never),
+                "",
+                "half periods that never enter their 5 % band for good",
+            );
             m.add("overshoot", avg(&over), "%", "mean speed overshoot");
-            m.add("steady_state_error", avg(&sse), "rad/s", "mean |w* - w| over the last 10 % of each half period");
+            m.add(
+                "steady_state_error",
+                avg(&sse),
+                "rad/s",
+                "mean |w* - w| over the last 10 % of each half period",
+            );
             let ch = &out.chatter;
-            m.add("chatter_current_rms", metrics::chatter_rms(col(ch, "t"), col(ch, "current"), 0.0, end), "A", "RMS of the high-passed (5 ms) current");
-            m.add("chatter_voltage_rms", metrics::chatter_rms(col(ch, "t"), col(ch, "voltage"), 0.0, end), "V", "RMS of the high-passed voltage");
-            m.add("peak_current", metrics::peak_abs(t, col(tr, "current"), 0.0, end), "A", "largest |current|");
-            m.add("peak_voltage", metrics::peak_abs(t, col(tr, "voltage"), 0.0, end), "V", "largest |voltage|");
-            tr.select(&["t", "omega_ref", "omega", "current_ref", "current", "voltage", "theta", "alpha"])
+            m.add(
+                "chatter_current_rms",
+                metrics::chatter_rms(col(ch, "t"), col(ch, "current"), 0.0, end),
+                "A",
+                "RMS of the high-passed (5 ms) current",
+            );
+            m.add(
+                "chatter_voltage_rms",
+                metrics::chatter_rms(col(ch, "t"), col(ch, "voltage"), 0.0, end),
+                "V",
+                "RMS of the high-passed voltage",
+            );
+            m.add(
+                "peak_current",
+                metrics::peak_abs(t, col(tr, "current"), 0.0, end),
+                "A",
+                "largest |current|",
+            );
+            m.add(
+                "peak_voltage",
+                metrics::peak_abs(t, col(tr, "voltage"), 0.0, end),
+                "V",
+                "largest |voltage|",
+            );
+            tr.select(&[
+                "t",
+                "omega_ref",
+                "omega",
+                "current_ref",
+                "current",
+                "voltage",
+                "theta",
+                "alpha",
+            ])
         }
         Scenario::Position => {
             position_step_metrics(m, s, out, "", "position step");
@@ -1130,43 +1366,123 @@ fn scenario_metrics(
         }
         Scenario::Disturbance => {
             let amp = s.disturbance_factor * s.peak_friction();
-            m.add("peak_friction", Some(s.peak_friction()), "N m", "largest load-side friction over the step range");
-            m.add("disturbance_torque", Some(amp), "N m", "load torque amplitude");
+            m.add(
+                "peak_friction",
+                Some(s.peak_friction()),
+                "N m",
+                "largest load-side friction over the step range",
+            );
+            m.add(
+                "disturbance_torque",
+                Some(amp),
+                "N m",
+                "load torque amplitude",
+            );
             m.add(
                 "stall_torque",
                 Some(act.n_eta() * act.motor.torque_constant * s.u_max / act.motor.resistance),
                 "N m",
                 "N eta Kt u_max / Ra",
             );
-            let sm = metrics::step_metrics(t, col(tr, "theta"), s.t_step, s.dist_t_on, s.theta_from, s.theta_to);
+            let sm = metrics::step_metrics(
+                t,
+                col(tr, "theta"),
+                s.t_step,
+                s.dist_t_on,
+                s.theta_from,
+                s.theta_to,
+            );
             m.step("", &sm, "rad", "step before the disturbance");
-            let err: Vec<f64> = col(tr, "theta").iter().zip(col(tr, "theta_ref")).map(|(y, r)| r - y).collect();
+            let err: Vec<f64> = col(tr, "theta")
+                .iter()
+                .zip(col(tr, "theta_ref"))
+                .map(|(y, r)| r - y)
+                .collect();
             let tail = (s.dist_t_off + s.dist_ramp + 0.3).min(end);
-            m.add("max_deviation_disturbed", metrics::peak_abs(t, &err, s.dist_t_on, tail), "rad", "largest |th* - th| from the load onset to 0.3 s after its removal");
-            m.add("mean_error_under_load", metrics::mean_in(t, &err, s.dist_t_on + s.dist_ramp + 0.3, s.dist_t_off), "rad", "mean th* - th while the load is held (after 0.3 s)");
-            m.add("final_error", metrics::mean_in(t, &err, end - 0.2, end), "rad", "mean th* - th over the last 0.2 s");
-            m.add("peak_current", metrics::peak_abs(t, col(tr, "current"), 0.0, end), "A", "largest |current|");
-            m.add("peak_voltage", metrics::peak_abs(t, col(tr, "voltage"), 0.0, end), "V", "largest |voltage|");
+            m.add(
+                "max_deviation_disturbed",
+                metrics::peak_abs(t, &err, s.dist_t_on, tail),
+                "rad",
+                "largest |th* - th| from the load onset to 0.3 s after its removal",
+            );
+            m.add(
+                "mean_error_under_load",
+                metrics::mean_in(t, &err, s.dist_t_on + s.dist_ramp + 0.3, s.dist_t_off),
+                "rad",
+                "mean th* - th while the load is held (after 0.3 s)",
+            );
+            m.add(
+                "final_error",
+                metrics::mean_in(t, &err, end - 0.2, end),
+                "rad",
+                "mean th* - th over the last 0.2 s",
+            );
+            m.add(
+                "peak_current",
+                metrics::peak_abs(t, col(tr, "current"), 0.0, end),
+                "A",
+                "largest |current|",
+            );
+            m.add(
+                "peak_voltage",
+                metrics::peak_abs(t, col(tr, "voltage"), 0.0, end),
+                "V",
+                "largest |voltage|",
+            );
             tr.select(POSITION_COLUMNS)
         }
         Scenario::Sine => {
             let th = col(tr, "theta");
             let r = col(tr, "theta_ref");
             let a = 1.0f64.min(end / 2.0);
-            m.add("rms_error", metrics::rms_error(t, th, r, a, end), "rad", "RMS of th* - th after 1 s");
+            m.add(
+                "rms_error",
+                metrics::rms_error(t, th, r, a, end),
+                "rad",
+                "RMS of th* - th after 1 s",
+            );
             let err: Vec<f64> = th.iter().zip(r).map(|(y, r)| r - y).collect();
-            m.add("max_error", metrics::peak_abs(t, &err, a, end), "rad", "largest |th* - th| after 1 s");
-            m.add("lag", metrics::lag(t, th, r, a, end, 0.5), "s", "time shift of the reference that best matches the response");
-            m.add("peak_voltage", metrics::peak_abs(t, col(tr, "voltage"), 0.0, end), "V", "largest |voltage|");
-            m.add("peak_current", metrics::peak_abs(t, col(tr, "current"), 0.0, end), "A", "largest |current|");
+            m.add(
+                "max_error",
+                metrics::peak_abs(t, &err, a, end),
+                "rad",
+                "largest |th* - th| after 1 s",
+            );
+            m.add(
+                "lag",
+                metrics::lag(t, th, r, a, end, 0.5),
+                "s",
+                "time shift of the reference that best matches the response",
+            );
+            m.add(
+                "peak_voltage",
+                metrics::peak_abs(t, col(tr, "voltage"), 0.0, end),
+                "V",
+                "largest |voltage|",
+            );
+            m.add(
+                "peak_current",
+                metrics::peak_abs(t, col(tr, "current"), 0.0, end),
+                "A",
+                "largest |current|",
+            );
             let ch = &out.chatter;
-            m.add("chatter_current_rms", metrics::chatter_rms(col(ch, "t"), col(ch, "current"), a, end), "A", "RMS of the high-passed current after 1 s");
+            m.add(
+                "chatter_current_rms",
+                metrics::chatter_rms(col(ch, "t"), col(ch, "current"), a, end),
+                "A",
+                "RMS of the high-passed current after 1 s",
+            );
             tr.select(POSITION_COLUMNS)
         }
         Scenario::Sampled | Scenario::Delay => {
             position_step_metrics(m, s, out, "", "this configuration");
             if let Some(b) = base {
-                let what = if scenario == Scenario::Sampled { "continuous baseline" } else { "baseline without delay" };
+                let what = if scenario == Scenario::Sampled {
+                    "continuous baseline"
+                } else {
+                    "baseline without delay"
+                };
                 position_step_metrics(m, s, b, "baseline_", what);
             }
             tr.select(POSITION_COLUMNS)
@@ -1180,10 +1496,28 @@ fn scenario_metrics(
             position_step_metrics(m, s, sw, "switched_", "switched PWM");
             position_step_metrics(m, s, avg, "averaged_", "averaged PWM");
             let st = col(&sw.trace, "t");
-            let d_th: Vec<f64> = col(&sw.trace, "theta").iter().zip(col(&avg.trace, "theta")).map(|(a, b)| a - b).collect();
-            let d_i: Vec<f64> = col(&sw.trace, "current").iter().zip(col(&avg.trace, "current")).map(|(a, b)| a - b).collect();
-            m.add("max_theta_difference", metrics::peak_abs(st, &d_th, 0.0, end), "rad", "largest |th_switched - th_averaged|");
-            m.add("current_difference_rms", metrics::rms(st, &d_i, s.t_step, end), "A", "RMS of i_switched - i_averaged after the step (ripple and drift)");
+            let d_th: Vec<f64> = col(&sw.trace, "theta")
+                .iter()
+                .zip(col(&avg.trace, "theta"))
+                .map(|(a, b)| a - b)
+                .collect();
+            let d_i: Vec<f64> = col(&sw.trace, "current")
+                .iter()
+                .zip(col(&avg.trace, "current"))
+                .map(|(a, b)| a - b)
+                .collect();
+            m.add(
+                "max_theta_difference",
+                metrics::peak_abs(st, &d_th, 0.0, end),
+                "rad",
+                "largest |th_switched - th_averaged|",
+            );
+            m.add(
+                "current_difference_rms",
+                metrics::rms(st, &d_i, s.t_step, end),
+                "A",
+                "RMS of i_switched - i_averaged after the step (ripple and drift)",
+            );
             let mut trace = sw.trace.select(POSITION_COLUMNS);
             trace.set_column("theta_averaged", col(&avg.trace, "theta").to_vec());
             trace.set_column("current_averaged", col(&avg.trace, "current").to_vec());
@@ -1200,31 +1534,97 @@ fn scenario_metrics(
                     let sm = metrics::step_metrics(t, f, t1, end, s.force_high, s.force_low);
                     m.step("low_", &sm, "N", "force step high -> low");
                     let err: Vec<f64> = f.iter().zip(fr).map(|(y, r)| (r - y).abs()).collect();
-                    m.add("high_mean_abs_error", metrics::mean_in(t, &err, t1 - 2.0, t1), "N", "mean |F* - F| over the last 2 s at the high level");
-                    m.add("low_mean_abs_error", metrics::mean_in(t, &err, end - 2.0, end), "N", "mean |F* - F| over the last 2 s at the low level");
+                    m.add(
+                        "high_mean_abs_error",
+                        metrics::mean_in(t, &err, t1 - 2.0, t1),
+                        "N",
+                        "mean |F* - F| over the last 2 s at the high level",
+                    );
+                    m.add(
+                        "low_mean_abs_error",
+                        metrics::mean_in(t, &err, end - 2.0, end),
+                        "N",
+                        "mean |F* - F| over the last 2 s at the low level",
+                    );
                 }
                 Wave::Sine => {
                     let a = (s.force_t_on + 2.0).min(end);
-                    m.add("rms_error", metrics::rms_error(t, f, fr, a, end), "N", "RMS of F* - F from 2 s after the start");
+                    m.add(
+                        "rms_error",
+                        metrics::rms_error(t, f, fr, a, end),
+                        "N",
+                        "RMS of F* - F from 2 s after the start",
+                    );
                     let err: Vec<f64> = f.iter().zip(fr).map(|(y, r)| r - y).collect();
-                    m.add("max_error", metrics::peak_abs(t, &err, a, end), "N", "largest |F* - F| from 2 s after the start");
-                    m.add("lag", metrics::lag(t, f, fr, a, end, 2.0), "s", "time shift of the reference that best matches the force");
+                    m.add(
+                        "max_error",
+                        metrics::peak_abs(t, &err, a, end),
+                        "N",
+                        "largest |F* - F| from 2 s after the start",
+                    );
+                    m.add(
+                        "lag",
+                        metrics::lag(t, f, fr, a, end, 2.0),
+                        "s",
+                        "time shift of the reference that best matches the force",
+                    );
                 }
             }
-            m.add("peak_force", metrics::peak_abs(t, f, 0.0, end), "N", "largest fingertip force");
-            let off: Vec<f64> = col(tr, "theta_ref").iter().map(|r| r - s.wall_angle).collect();
-            m.add("peak_reference_offset", metrics::peak_abs(t, &off, 0.0, end), "rad", "largest position-reference offset from the force PID");
-            m.add("peak_current", metrics::peak_abs(t, col(tr, "current"), 0.0, end), "A", "largest |current|");
-            tr.select(&["t", "force_ref", "force", "theta_ref", "theta", "theta_joint", "current_ref", "current", "voltage", "alpha"])
+            m.add(
+                "peak_force",
+                metrics::peak_abs(t, f, 0.0, end),
+                "N",
+                "largest fingertip force",
+            );
+            let off: Vec<f64> = col(tr, "theta_ref")
+                .iter()
+                .map(|r| r - s.wall_angle)
+                .collect();
+            m.add(
+                "peak_reference_offset",
+                metrics::peak_abs(t, &off, 0.0, end),
+                "rad",
+                "largest position-reference offset from the force PID",
+            );
+            m.add(
+                "peak_current",
+                metrics::peak_abs(t, col(tr, "current"), 0.0, end),
+                "A",
+                "largest |current|",
+            );
+            tr.select(&[
+                "t",
+                "force_ref",
+                "force",
+                "theta_ref",
+                "theta",
+                "theta_joint",
+                "current_ref",
+                "current",
+                "voltage",
+                "alpha",
+            ])
         }
         Scenario::HybridTorque => {
             let i = col(tr, "current");
             let ir = col(tr, "current_ref");
             let k = act.n_eta() * act.motor.torque_constant;
-            m.add("amps_per_newton_metre", Some(1.0 / k), "A/(N m)", "1/(N eta Kt): current per joint torque");
+            m.add(
+                "amps_per_newton_metre",
+                Some(1.0 / k),
+                "A/(N m)",
+                "1/(N eta Kt): current per joint torque",
+            );
             match s.torque_wave {
                 Wave::Square => {
-                    let sm = metrics::step_metrics(t, i, s.torque_t_on, (s.torque_t_on + s.torque_half_period).min(end), 0.0, s.torque_high / k);
+                    let sm = metrics::step_metrics(
+                        t,
+                        i,
+                        s.torque_t_on,
+                        (s.torque_t_on + s.torque_half_period).min(end),
+                        0.0,
+                        s.torque_high / k,
+                    );
                     m.step("first_", &sm, "A", "current for the first torque level");
                     let err: Vec<f64> = i.iter().zip(ir).map(|(y, r)| r - y).collect();
                     let mut levels = vec![];
@@ -1236,23 +1636,85 @@ fn scenario_metrics(
                         }
                         a = b;
                     }
-                    let avg = if levels.is_empty() { None } else { Some(levels.iter().sum::<f64>() / levels.len() as f64) };
-                    m.add("mean_level_current_error", avg, "A", "mean over the levels of |mean(i* - i)| over each level's last 1 s");
-                    m.add("mean_level_torque_error", avg.map(|e| e * k), "N m", "the same as a joint torque");
+                    let avg = if levels.is_empty() {
+                        None
+                    } else {
+                        Some(levels.iter().sum::<f64>() / levels.len() as f64)
+                    };
+                    m.add(
+                        "mean_level_current_error",
+                        avg,
+                        "A",
+                        "mean over the levels of |mean(i* - i)| over each level's last 1 s",
+                    );
+                    m.add(
+                        "mean_level_torque_error",
+                        avg.map(|e| e * k),
+                        "N m",
+                        "the same as a joint torque",
+                    );
                 }
                 Wave::Sine => {
                     let a = (s.torque_t_on + 1.0).min(end);
-                    m.add("rms_current_error", metrics::rms_error(t, i, ir, a, end), "A", "RMS of i* - i from 1 s after the start");
-                    m.add("lag", metrics::lag(t, i, ir, a, end, 1.0), "s", "time shift of the reference that best matches the current");
+                    m.add(
+                        "rms_current_error",
+                        metrics::rms_error(t, i, ir, a, end),
+                        "A",
+                        "RMS of i* - i from 1 s after the start",
+                    );
+                    m.add(
+                        "lag",
+                        metrics::lag(t, i, ir, a, end, 1.0),
+                        "s",
+                        "time shift of the reference that best matches the current",
+                    );
                 }
             }
-            m.add("rms_current_error_all", metrics::rms_error(t, i, ir, s.torque_t_on, end), "A", "RMS of i* - i after the start");
-            m.add("peak_force", metrics::peak_abs(t, col(tr, "force"), 0.0, end), "N", "largest fingertip force");
-            m.add("mean_force", metrics::mean_in(t, col(tr, "force"), s.torque_t_on + 1.0, end), "N", "mean fingertip force after the start + 1 s");
-            let off: Vec<f64> = col(tr, "theta_ref").iter().map(|r| r - s.wall_angle).collect();
-            m.add("peak_reference_offset", metrics::peak_abs(t, &off, 0.0, end), "rad", "largest position-reference offset from the torque PI");
-            m.add("peak_voltage", metrics::peak_abs(t, col(tr, "voltage"), 0.0, end), "V", "largest |voltage|");
-            tr.select(&["t", "current_ref", "current", "voltage", "theta_ref", "theta", "theta_joint", "force", "alpha"])
+            m.add(
+                "rms_current_error_all",
+                metrics::rms_error(t, i, ir, s.torque_t_on, end),
+                "A",
+                "RMS of i* - i after the start",
+            );
+            m.add(
+                "peak_force",
+                metrics::peak_abs(t, col(tr, "force"), 0.0, end),
+                "N",
+                "largest fingertip force",
+            );
+            m.add(
+                "mean_force",
+                metrics::mean_in(t, col(tr, "force"), s.torque_t_on + 1.0, end),
+                "N",
+                "mean fingertip force after the start + 1 s",
+            );
+            let off: Vec<f64> = col(tr, "theta_ref")
+                .iter()
+                .map(|r| r - s.wall_angle)
+                .collect();
+            m.add(
+                "peak_reference_offset",
+                metrics::peak_abs(t, &off, 0.0, end),
+                "rad",
+                "largest position-reference offset from the torque PI",
+            );
+            m.add(
+                "peak_voltage",
+                metrics::peak_abs(t, col(tr, "voltage"), 0.0, end),
+                "V",
+                "largest |voltage|",
+            );
+            tr.select(&[
+                "t",
+                "current_ref",
+                "current",
+                "voltage",
+                "theta_ref",
+                "theta",
+                "theta_joint",
+                "force",
+                "alpha",
+            ])
         }
     }
 }

@@ -16,8 +16,13 @@
 //! The controllers are evaluated at every step unless sampled, i.e. the continuous-time
 //! controllers of the thesis's Simulink model are emulated at the integration step.
 
-use super::{Cascade, CascadeSpec, ControlError, DelayModel, FeedbackDelay, Measurement, MotionMode, OuterMode, Waveform, check, CascadeReference};
-use crate::actuation::{Actuator, ActuatorParams, ActuatorState, ExternalLoad, Pwm, PwmMode, PwmState};
+use super::{
+    check, Cascade, CascadeReference, CascadeSpec, ControlError, DelayModel, FeedbackDelay,
+    Measurement, MotionMode, OuterMode, Waveform,
+};
+use crate::actuation::{
+    Actuator, ActuatorParams, ActuatorState, ExternalLoad, Pwm, PwmMode, PwmState,
+};
 use serde::Serialize;
 
 /// Names of the recorded columns, in order. SI units: s, rad, rad/s, A, V, N.
@@ -176,7 +181,13 @@ impl SimulationSetup {
     pub fn validate(&self) -> Result<(), ControlError> {
         check("dt", self.dt, 1e-8, 1e-3, false)?;
         check("duration", self.duration, 0.0, 1e4, true)?;
-        check("record_dt", self.record_dt, self.dt * (1.0 - 1e-9), 10.0, false)?;
+        check(
+            "record_dt",
+            self.record_dt,
+            self.dt * (1.0 - 1e-9),
+            10.0,
+            false,
+        )?;
         check("theta0", self.initial_theta, -10.0, 10.0, false)?;
         check("delay", self.delay, 0.0, 100.0, false)?;
         check("chatter_filter", self.chatter_filter, 0.0, 10.0, true)?;
