@@ -453,7 +453,7 @@ fn report_markdown(done: &[Done]) -> String {
         "- steady-state speed error present (> 1 % of 5 rad/s) at the default gains: {}.\n",
         verdict(sse("speed").map(|e| e > 0.05))
     ));
-    r.push_str("\nWhy: with the corrected law the current obeys `di/dt = xi sgn(s_i) + gamma s_i` exactly while the voltage is not saturated, so xi only adds a constant slope of a few A/s to the reaching; it cannot raise chattering much. The speed-loop error comes from the friction: `i*` has the magnitude `(|b2 T_l_hat| + c|s|)/b1` times `tanh(s)`, which balances friction only at a finite `s`.\n");
+    r.push_str("\nNote: with the corrected law the current obeys `di/dt = xi sgn(s_i) + gamma s_i` while the voltage is not saturated; the speed-loop error comes from the friction: `i*` has the magnitude `(|b2 T_l_hat| + c|s|)/b1` times `tanh(s)`, which balances the friction only at a finite `s`.\n");
 
     // position
     r.push_str("\n## Position/speed/current SMC (Fig. 4.28-4.30)\n\n");
@@ -481,23 +481,31 @@ fn report_markdown(done: &[Done]) -> String {
         ],
     ));
     let lam = ["position_lambda8", "position", "position_lambda80"];
-    let reach: Vec<Option<f64>> = lam
-        .iter()
-        .map(|d| m(done, d, "settling_time_5pct"))
-        .collect();
+    let reach: Vec<Option<f64>> = lam.iter().map(|d| m(done, d, "rise_time")).collect();
     let reach_neg: Vec<Option<f64>> = reach.iter().map(|v| v.map(|x| -x)).collect();
     let chat: Vec<Option<f64>> = lam
         .iter()
         .map(|d| m(done, d, "chatter_current_rms_after_step"))
         .collect();
     r.push_str(&format!(
-        "\n- reaching time (5 % band) falls with lambda: {}.\n",
+        "\n- reaching time (10-90 % rise) falls with lambda: {}.\n",
         verdict(increasing(&reach_neg))
     ));
     r.push_str(&format!(
         "- chattering (current, after the step) rises with lambda: {}.\n",
         verdict(increasing(&chat))
     ));
+    let smooth = m(done, "position_lambda8", "overshoot").zip(m(
+        done,
+        "position_lambda8",
+        "steady_state_error",
+    ));
+    if let Some((o, e)) = smooth {
+        r.push_str(&format!(
+            "- lambda = 8 is smooth (overshoot {o:.2} %) but stops {e:.4} rad short of the reference: \
+             the friction band of the position loop shrinks as 1/lambda.\n"
+        ));
+    }
 
     // disturbance
     r.push_str("\n## Robustness to a load torque (Fig. 4.31)\n\n");
