@@ -1,5 +1,4 @@
 //! The `dexhand` command-line tool.
-
 mod commands;
 
 use clap::{Parser, Subcommand};
@@ -18,6 +17,8 @@ enum Command {
     Model(commands::model::ModelArgs),
     /// Forward kinematics: fingertip positions for a configuration.
     Fk(commands::fk::FkArgs),
+    /// Chapter-4 joint control scenarios (actuator model, sliding-mode hybrid control).
+    Control(commands::control::ControlArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -25,6 +26,7 @@ fn main() -> std::process::ExitCode {
     let result = match cli.command {
         Command::Model(a) => commands::model::run(a),
         Command::Fk(a) => commands::fk::run(a),
+        Command::Control(args) => commands::control::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

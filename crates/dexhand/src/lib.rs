@@ -1,6 +1,8 @@
 #![doc = include_str!("../README.md")]
 #![warn(missing_docs)]
 
+pub mod actuation;
+pub mod control;
 pub mod data;
 pub mod error;
 pub mod ik;

@@ -1,5 +1,6 @@
 //! One file per subcommand.
 
+pub mod control;
 pub mod fk;
 pub mod model;
 
