@@ -1,5 +1,8 @@
 #![doc = include_str!("../README.md")]
 #![warn(missing_docs)]
+// numerical kernels index several arrays by one loop variable, and `!(x > 0.0)` is the
+// NaN-rejecting test they mean
+#![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod actuation;
 pub mod control;

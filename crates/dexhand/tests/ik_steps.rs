@@ -1,6 +1,7 @@
 //! Each IK step against an independent reference built on nalgebra's dense SVD, SDLS's
 //! invariants, the exact reduced variant against SDLS, and the extended method's rows
 //! against finite differences and its basis independence.
+#![allow(clippy::needless_range_loop, clippy::type_complexity)]
 
 mod common;
 
