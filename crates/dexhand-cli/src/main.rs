@@ -17,6 +17,14 @@ enum Command {
     Model(commands::model::ModelArgs),
     /// Forward kinematics: fingertip positions for a configuration.
     Fk(commands::fk::FkArgs),
+    /// Inverse kinematics of the whole hand (one problem, or a JSONL batch in parallel).
+    Ik(commands::ik::IkArgs),
+    /// Seeded reachable IK problems as JSON lines.
+    Problems(commands::problems::ProblemsArgs),
+    /// Singular values of a CSV matrix (full SVD or the thesis's Alg. 3).
+    Svd(commands::svd::SvdArgs),
+    /// Speed of the IK methods on this machine.
+    Bench(commands::bench::BenchArgs),
     /// Chapter-4 joint control scenarios (actuator model, sliding-mode hybrid control).
     Control(commands::control::ControlArgs),
 }
@@ -26,6 +34,10 @@ fn main() -> std::process::ExitCode {
     let result = match cli.command {
         Command::Model(a) => commands::model::run(a),
         Command::Fk(a) => commands::fk::run(a),
+        Command::Ik(a) => commands::ik::run(a),
+        Command::Problems(a) => commands::problems::run(a),
+        Command::Svd(a) => commands::svd::run(a),
+        Command::Bench(a) => commands::bench::run(a),
         Command::Control(args) => commands::control::run(args),
     };
     match result {

@@ -6,21 +6,34 @@ use dexhand::model::builtin::shadow_hand;
 use dexhand::HandData;
 use nalgebra::DMatrix;
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 struct Counting;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+thread_local! {
+    /// Allocations made by this thread (tests run on parallel threads).
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn allocations() -> usize {
+    ALLOCATIONS.with(|c| c.get())
+}
+
+fn count() {
+    // try_with: the thread-local may be gone while a thread shuts down
+    let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count();
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count();
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -38,7 +51,7 @@ fn fk_jacobian_and_derivative_allocate_nothing() {
     // warm up
     forward_kinematics(&model, &mut data, &q).unwrap();
     compute_jacobians(&model, &mut data);
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = allocations();
     for _ in 0..10 {
         forward_kinematics(&model, &mut data, &q).unwrap();
         compute_jacobians(&model, &mut data);
@@ -46,6 +59,35 @@ fn fk_jacobian_and_derivative_allocate_nothing() {
             jacobian_derivative(&model, &data, j, &mut dj, Some(&mut djr));
         }
     }
-    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    let after = allocations();
     assert_eq!(after - before, 0, "the kinematic hot path allocated");
+}
+
+#[test]
+fn ik_iterations_allocate_nothing() {
+    use dexhand::ik::problems::reachable_problems;
+    use dexhand::ik::{IkMethod, IkSettings, IkSolve};
+    let model = shadow_hand();
+    let problems = reachable_problems(&model, 4, 3);
+    for name in dexhand::ik::IkMethod::NAMES {
+        let mut ik = IkSolve::new(
+            &model,
+            IkMethod::from_name(name).unwrap(),
+            IkSettings::default(),
+        )
+        .unwrap();
+        let mut q = model.mid_range();
+        // the first iteration sizes the workspaces
+        ik.iterate(&model, &problems[0].targets, &mut q).unwrap();
+        let mid = model.mid_range();
+        let before = allocations();
+        for p in &problems {
+            q.copy_from_slice(&mid);
+            for _ in 0..5 {
+                ik.iterate(&model, &p.targets, &mut q).unwrap();
+            }
+        }
+        let after = allocations();
+        assert_eq!(after - before, 0, "{name}: an IK iteration allocated");
+    }
 }

@@ -1,8 +1,12 @@
 //! One file per subcommand.
 
+pub mod bench;
 pub mod control;
 pub mod fk;
+pub mod ik;
 pub mod model;
+pub mod problems;
+pub mod svd;
 
 use anyhow::Context;
 use dexhand::HandModel;

@@ -103,7 +103,10 @@ impl IkSolver for DlsSolver {
             self.warm = true;
         }
         if self.rule.needs_sigma_min() {
-            self.chol.factor.copy_from(&self.gram);
+            self.chol
+                .factor
+                .as_mut_slice()
+                .copy_from_slice(self.gram.as_slice());
             for i in 0..m {
                 self.chol.factor[(i, i)] += eps;
             }
@@ -141,7 +144,10 @@ impl IkSolver for DlsSolver {
         }
         let lambda = self.rule.lambda(dx_norm, sigma_min, sigma_max);
         info.damping = Some(lambda);
-        self.chol.factor.copy_from(&self.gram);
+        self.chol
+            .factor
+            .as_mut_slice()
+            .copy_from_slice(self.gram.as_slice());
         for i in 0..m {
             self.chol.factor[(i, i)] += lambda * lambda + eps;
         }

@@ -75,13 +75,19 @@ impl IkSolver for DlsPerValueSolver {
             });
         }
         let l2 = self.lambda * self.lambda;
-        self.h.factor.copy_from(&self.gram);
+        self.h
+            .factor
+            .as_mut_slice()
+            .copy_from_slice(self.gram.as_slice());
         for i in 0..m {
             self.h.factor[(i, i)] += l2;
         }
         self.h.factor_in_place().map_err(numerical)?;
         flops += self.h.flops();
-        self.g.factor.copy_from(&self.h.factor);
+        self.g
+            .factor
+            .as_mut_slice()
+            .copy_from_slice(self.h.factor.as_slice());
         let dx_norm = ctx.error.iter().map(|v| v * v).sum::<f64>().sqrt();
         let mut damped = 0;
         let mut sigma_min = None;

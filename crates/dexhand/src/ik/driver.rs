@@ -10,6 +10,9 @@ use crate::kinematics::{check_configuration, compute_jacobians, forward_kinemati
 use crate::model::{Coupling, HandModel};
 use nalgebra::DMatrix;
 
+/// Perturbation of restart `k` (fraction of each joint's range): small first, then wider.
+const RESTART_AMPLITUDE: [f64; 4] = [0.15, 0.3, 0.5, 1.0];
+
 /// How a solve ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum IkStatus {
@@ -169,6 +172,9 @@ impl IkSolve {
         if enforce {
             crate::kinematics::clamp_to_limits(model, &mut self.q);
         }
+        if self.settings.honour_couplings {
+            project_couplings(model, &mut self.q);
+        }
         self.prepare_task(model, targets);
 
         let s = self.settings;
@@ -180,6 +186,11 @@ impl IkSolve {
         let mut flops_total = 0u64;
         let mut steps = 0u64;
         let mut trace = Vec::new();
+        let mut restarts_left = s.restarts;
+        let mut blocked = false;
+        // the best error of the current run (since the start or the last restart)
+        let mut run_best = f64::INFINITY;
+        let mut kicker = super::problems::SplitMix64(0x5EED);
         loop {
             forward_kinematics(model, &mut self.data, &self.q)?;
             let max_error = self.tip_errors(targets);
@@ -187,16 +198,38 @@ impl IkSolve {
                 best = max_error;
                 self.best_q.copy_from_slice(&self.q);
             }
+            run_best = run_best.min(max_error);
             if max_error <= s.tolerance {
                 status = IkStatus::Converged;
                 break;
             }
-            if best < stall_reference * (1.0 - s.stall_ratio) {
-                stall_reference = best;
+            if run_best < stall_reference * (1.0 - s.stall_ratio) {
+                stall_reference = run_best;
                 best_since = iterations;
-            } else if iterations - best_since >= s.stall_window {
-                status = IkStatus::Stalled;
-                break;
+            } else if blocked || iterations - best_since >= s.stall_window {
+                if restarts_left == 0 || best > s.restart_below || iterations >= s.max_iterations {
+                    status = IkStatus::Stalled;
+                    break;
+                }
+                // a local minimum near the target: restart from the best iterate, moved
+                restarts_left -= 1;
+                let amplitude = RESTART_AMPLITUDE
+                    [(s.restarts - restarts_left - 1).min(RESTART_AMPLITUDE.len() - 1)];
+                for j in 0..n {
+                    let range = model.upper()[j] - model.lower()[j];
+                    self.q[j] = self.best_q[j] + amplitude * range * (2.0 * kicker.uniform() - 1.0);
+                }
+                if enforce {
+                    crate::kinematics::clamp_to_limits(model, &mut self.q);
+                }
+                if s.honour_couplings {
+                    project_couplings(model, &mut self.q);
+                }
+                stall_reference = f64::INFINITY;
+                run_best = f64::INFINITY;
+                best_since = iterations;
+                blocked = false;
+                continue;
             }
             if iterations >= s.max_iterations {
                 status = IkStatus::MaxIterations;
@@ -223,18 +256,8 @@ impl IkSolve {
             }
             iterations += 1;
             if !moved {
-                // every joint is blocked: nothing can improve
-                forward_kinematics(model, &mut self.data, &self.q)?;
-                let e = self.tip_errors(targets);
-                if e < best {
-                    self.best_q.copy_from_slice(&self.q);
-                }
-                status = if e <= s.tolerance {
-                    IkStatus::Converged
-                } else {
-                    IkStatus::Stalled
-                };
-                break;
+                // every joint is blocked: only a restart can help
+                blocked = true;
             }
         }
         // report the best iterate
@@ -264,11 +287,51 @@ impl IkSolve {
         })
     }
 
+    /// One driver iteration at `q`: FK, Jacobian, task, the method's step with the limit
+    /// handling, then `q += dq` (and the coupling projection if asked). Allocation-free once
+    /// the same tips have been targeted before. For benchmarks, and for callers that run
+    /// their own loop (a control tick).
+    ///
+    /// # Errors
+    /// As [`IkSolve::solve`].
+    pub fn iterate(
+        &mut self,
+        model: &HandModel,
+        targets: &Targets,
+        q: &mut [f64],
+    ) -> Result<StepInfo, IkError> {
+        check_configuration(model, q)?;
+        if targets.n_tips() != model.n_tips() || targets.count() == 0 {
+            return Err(InputError::WrongLength {
+                what: "targeted tips",
+                expected: model.n_tips(),
+                got: targets.count(),
+            }
+            .into());
+        }
+        self.prepare_task(model, targets);
+        self.q.copy_from_slice(q);
+        forward_kinematics(model, &mut self.data, &self.q)?;
+        compute_jacobians(model, &mut self.data);
+        let info = self.step(model, targets)?;
+        for j in 0..q.len() {
+            q[j] += self.dq[j];
+        }
+        if self.settings.honour_couplings {
+            project_couplings(model, q);
+        }
+        Ok(info)
+    }
+
     /// Sizes the task buffers for the targeted tips (allocates only when the set changes).
     fn prepare_task(&mut self, model: &HandModel, targets: &Targets) {
-        let tips: Vec<usize> = targets.targeted().collect();
-        if tips != self.task_tips {
-            self.task_tips = tips;
+        let same = self.task_tips.len() == targets.count()
+            && targets
+                .targeted()
+                .zip(&self.task_tips)
+                .all(|(a, b)| a == *b);
+        if !same {
+            self.task_tips = targets.targeted().collect();
             let m = 3 * self.task_tips.len();
             self.task_j = DMatrix::zeros(m, model.dof());
             self.task_e = vec![0.0; m];
@@ -296,7 +359,25 @@ impl IkSolve {
     fn step(&mut self, model: &HandModel, targets: &Targets) -> Result<StepInfo, IkError> {
         let n = model.dof();
         let s = self.settings;
-        // task rows: weighted Jacobian rows and clamped, weighted errors
+        // task rows: weighted Jacobian rows and clamped, weighted errors (column-major copy)
+        let m = self.task_j.nrows();
+        let full_m = self.data.jacobian_position.nrows();
+        {
+            let src = self.data.jacobian_position.as_slice();
+            let dst = self.task_j.as_mut_slice();
+            for j in 0..n {
+                let (s_col, d_col) = (
+                    &src[j * full_m..(j + 1) * full_m],
+                    &mut dst[j * m..(j + 1) * m],
+                );
+                for (b, &t) in self.task_tips.iter().enumerate() {
+                    let w = self.task_w[b];
+                    for r in 0..3 {
+                        d_col[3 * b + r] = w * s_col[3 * t + r];
+                    }
+                }
+            }
+        }
         for (b, &t) in self.task_tips.iter().enumerate() {
             let w = self.task_w[b];
             let target = targets.position(t).expect("targeted tip");
@@ -307,9 +388,6 @@ impl IkSolve {
             }
             for r in 0..3 {
                 self.task_e[3 * b + r] = w * e[r];
-                for j in 0..n {
-                    self.task_j[(3 * b + r, j)] = w * self.data.jacobian_position[(3 * t + r, j)];
-                }
             }
         }
         self.active.fill(true);
@@ -348,9 +426,7 @@ impl IkSolve {
                 if at_lower || at_upper {
                     self.active[j] = false;
                     changed = true;
-                    for r in 0..self.task_j.nrows() {
-                        self.task_j[(r, j)] = 0.0;
-                    }
+                    self.task_j.as_mut_slice()[j * m..(j + 1) * m].fill(0.0);
                 }
             }
             if !changed {

@@ -13,6 +13,7 @@ mod dls_per_value;
 mod driver;
 mod extended_sdls;
 mod pinv;
+pub mod problems;
 mod reduced_sdls;
 mod sdls;
 mod settings;

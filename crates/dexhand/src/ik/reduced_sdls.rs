@@ -139,13 +139,19 @@ impl ReducedCore {
         }
         let eps = 1e-13 * trace;
         let beta = trace;
-        self.h.factor.copy_from(&self.gram);
+        self.h
+            .factor
+            .as_mut_slice()
+            .copy_from_slice(self.gram.as_slice());
         for i in 0..m {
             self.h.factor[(i, i)] += eps;
         }
         self.h.factor_in_place()?;
         flops += self.h.flops();
-        self.g.factor.copy_from(&self.h.factor);
+        self.g
+            .factor
+            .as_mut_slice()
+            .copy_from_slice(self.h.factor.as_slice());
         // rho_j = sum_l ||J_{l,j}||
         for j in 0..n {
             let col = jacobian.column(j);

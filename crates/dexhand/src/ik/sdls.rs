@@ -96,13 +96,22 @@ pub fn sdls_combine(
 ) -> (u64, usize) {
     let (m, n) = jacobian.shape();
     let mut flops = 0u64;
+    let js = jacobian.as_slice();
+    let us = u.as_slice();
+    let vs = v.as_slice();
+    let (um, vn) = (u.nrows(), v.nrows());
     // rho_j = sum_l ||J_{l,j}||
     for j in 0..n {
-        let col = jacobian.column(j);
-        rho[j] = blocks
-            .iter()
-            .map(|&(s, l)| (s..s + l).map(|r| col[r] * col[r]).sum::<f64>().sqrt())
-            .sum();
+        let col = &js[j * m..(j + 1) * m];
+        let mut total = 0.0;
+        for &(s, l) in blocks {
+            let mut sq = 0.0;
+            for x in &col[s..s + l] {
+                sq += x * x;
+            }
+            total += sq.sqrt();
+        }
+        rho[j] = total;
     }
     flops += (n * (2 * m + 2 * blocks.len())) as u64;
     let smax = sigma[..count].iter().fold(0.0f64, |a, s| a.max(*s));
@@ -113,26 +122,42 @@ pub fn sdls_combine(
         if !(s > 1e-10 * smax) {
             continue;
         }
-        let ui = u.column(i);
-        let vi = v.column(i);
-        let alpha: f64 = (0..m).map(|r| ui[r] * error[r]).sum();
-        let big_n: f64 = blocks
-            .iter()
-            .map(|&(st, l)| (st..st + l).map(|r| ui[r] * ui[r]).sum::<f64>().sqrt())
-            .sum();
-        let big_m: f64 = (0..n).map(|j| vi[j].abs() * rho[j]).sum::<f64>() / s;
+        let ui = &us[i * um..i * um + m];
+        let vi = &vs[i * vn..i * vn + n];
+        let mut alpha = 0.0;
+        for r in 0..m {
+            alpha += ui[r] * error[r];
+        }
+        let mut big_n = 0.0;
+        for &(st, l) in blocks {
+            let mut sq = 0.0;
+            for x in &ui[st..st + l] {
+                sq += x * x;
+            }
+            big_n += sq.sqrt();
+        }
+        let mut big_m = 0.0;
+        for j in 0..n {
+            big_m += vi[j].abs() * rho[j];
+        }
+        big_m /= s;
         let gamma_i = gamma_max * (big_n / big_m).min(1.0);
         let a = alpha / s;
+        let mut phi_inf: f64 = 0.0;
         for j in 0..n {
             phi[j] = a * vi[j];
+            phi_inf = phi_inf.max(phi[j].abs());
         }
-        if clamp_max_abs(phi, gamma_i) < 1.0 {
+        let scale = if phi_inf > gamma_i {
             clamped += 1;
-        }
+            gamma_i / phi_inf
+        } else {
+            1.0
+        };
         for j in 0..n {
-            dq[j] += phi[j];
+            dq[j] += scale * phi[j];
         }
-        flops += (2 * m + 2 * m + 2 * blocks.len() + 2 * n + 4 + n + n) as u64;
+        flops += (2 * m + 2 * m + 2 * blocks.len() + 2 * n + 4 + n + 2 * n) as u64;
     }
     clamp_max_abs(dq, gamma_max);
     (flops, clamped)

@@ -34,10 +34,19 @@ pub struct IkSettings {
     /// the 24 joints as independent).
     pub honour_couplings: bool,
     /// The solve has stalled when the best error has not dropped by `stall_ratio` (relative)
-    /// for `stall_window` iterations. Defaults 20 and 1e-3.
+    /// for `stall_window` iterations (or every joint is blocked). Defaults 10 and 5e-3.
     pub stall_window: usize,
     /// See `stall_window`.
     pub stall_ratio: f64,
+    /// Restarts after a stall whose residual is at most `restart_below` (m): such a small
+    /// residual on a target the tips nearly reach is typically a local minimum made by the
+    /// joint limits, not unreachability. Each restart continues from the best iterate with
+    /// every joint moved by a deterministic pseudo-random fraction of its range (15 %, 30 %,
+    /// 50 %, then the whole range; clamped into the limits), so the same input gives the same output. A stall with a larger residual ends
+    /// the solve at once. Defaults 4 restarts, 20 mm.
+    pub restarts: usize,
+    /// See `restarts`.
+    pub restart_below: f64,
     /// Record every iterate (joint values, tip errors) in the report. Allocates; default off.
     pub record_trace: bool,
 }
@@ -51,8 +60,10 @@ impl Default for IkSettings {
             gamma_max: std::f64::consts::FRAC_PI_4,
             limits: LimitHandling::Enforce,
             honour_couplings: false,
-            stall_window: 20,
-            stall_ratio: 1e-3,
+            stall_window: 10,
+            stall_ratio: 5e-3,
+            restarts: 4,
+            restart_below: 0.02,
             record_trace: false,
         }
     }

@@ -38,7 +38,7 @@ impl Cholesky {
                 got: a.shape(),
             });
         }
-        self.factor.copy_from(a);
+        self.factor.as_mut_slice().copy_from_slice(a.as_slice());
         self.factor_in_place()
     }
 
@@ -52,25 +52,28 @@ impl Cholesky {
         let mut flops = 0u64;
         // column-major, left-looking: column j from the columns before it
         for j in 0..n {
+            let (left, right) = l.split_at_mut(j * n);
+            let col_j = &mut right[j..n];
             for k in 0..j {
-                let ljk = l[k * n + j];
+                let col_k = &left[k * n + j..(k + 1) * n];
+                let ljk = col_k[0];
                 if ljk == 0.0 {
                     continue;
                 }
-                for i in j..n {
-                    l[j * n + i] -= l[k * n + i] * ljk;
+                for (a, b) in col_j.iter_mut().zip(col_k) {
+                    *a -= b * ljk;
                 }
                 flops += 2 * (n - j) as u64;
             }
-            let d = l[j * n + j];
+            let d = col_j[0];
             if !(d > 0.0) {
                 return Err(LinalgError::NotPositiveDefinite { pivot: j, value: d });
             }
             let s = d.sqrt();
-            l[j * n + j] = s;
+            col_j[0] = s;
             let inv = 1.0 / s;
-            for i in j + 1..n {
-                l[j * n + i] *= inv;
+            for x in &mut col_j[1..] {
+                *x *= inv;
             }
             flops += 2 + (n - j - 1) as u64;
         }
@@ -82,21 +85,24 @@ impl Cholesky {
     pub fn solve_in_place(&self, b: &mut [f64]) -> u64 {
         let n = self.dim();
         let l = self.factor.as_slice();
+        let b = &mut b[..n];
         // forward: L y = b
         for j in 0..n {
-            let yj = b[j] / l[j * n + j];
+            let col = &l[j * n + j..(j + 1) * n];
+            let yj = b[j] / col[0];
             b[j] = yj;
-            for i in j + 1..n {
-                b[i] -= l[j * n + i] * yj;
+            for (bi, lij) in b[j + 1..].iter_mut().zip(&col[1..]) {
+                *bi -= lij * yj;
             }
         }
         // backward: L^T x = y
         for j in (0..n).rev() {
+            let col = &l[j * n + j..(j + 1) * n];
             let mut s = b[j];
-            for i in j + 1..n {
-                s -= l[j * n + i] * b[i];
+            for (lij, bi) in col[1..].iter().zip(&b[j + 1..]) {
+                s -= lij * bi;
             }
-            b[j] = s / l[j * n + j];
+            b[j] = s / col[0];
         }
         (2 * n * n) as u64
     }
@@ -110,7 +116,7 @@ impl Cholesky {
         x.iter_mut().for_each(|v| *v *= s);
         for k in 0..n {
             let lkk = l[k * n + k];
-            let r = lkk.hypot(x[k]);
+            let r = (lkk * lkk + x[k] * x[k]).sqrt();
             let c = r / lkk;
             let sn = x[k] / lkk;
             l[k * n + k] = r;

@@ -75,34 +75,56 @@ impl GramSvd {
         let smax = self.eigen.values[0].max(0.0).sqrt();
         let cutoff = 1e-7 * smax;
         for i in 0..k {
-            let s = self.eigen.values[i].max(0.0).sqrt();
-            self.sigma[i] = s;
-            let (near, far) = if wide {
-                (&mut self.u, &mut self.v)
-            } else {
-                (&mut self.v, &mut self.u)
-            };
-            near.set_column(i, &self.eigen.vectors.column(i));
-            let mut far_col = far.column_mut(i);
-            if s > cutoff && s > 0.0 {
-                let inv = 1.0 / s;
-                if wide {
-                    // v_i = J^T u_i / sigma_i
-                    for c in 0..n {
-                        far_col[c] = j.column(c).dot(&near.column(i)) * inv;
+            self.sigma[i] = self.eigen.values[i].max(0.0).sqrt();
+        }
+        if wide {
+            self.u
+                .as_mut_slice()
+                .copy_from_slice(self.eigen.vectors.as_slice());
+            // V = J^T U diag(1/sigma), over each column's non-zero rows only
+            let js = j.as_slice();
+            let us = self.u.as_slice();
+            let vs = self.v.as_mut_slice();
+            for c in 0..n {
+                let col = &js[c * m..(c + 1) * m];
+                let (first, last) = match col.iter().position(|x| *x != 0.0) {
+                    Some(f) => (f, m - col.iter().rev().position(|x| *x != 0.0).unwrap_or(0)),
+                    None => (0, 0),
+                };
+                for i in 0..k {
+                    let ui = &us[i * m..(i + 1) * m];
+                    let mut dot = 0.0;
+                    for r in first..last {
+                        dot += col[r] * ui[r];
                     }
-                } else {
-                    far_col.fill(0.0);
+                    vs[i * n + c] = dot;
+                }
+                flops += (2 * k * (last - first)) as u64;
+            }
+            for i in 0..k {
+                let s = self.sigma[i];
+                let scale = if s > cutoff && s > 0.0 { 1.0 / s } else { 0.0 };
+                for x in &mut vs[i * n..(i + 1) * n] {
+                    *x *= scale;
+                }
+            }
+            flops += (k * n + k) as u64;
+        } else {
+            self.v
+                .as_mut_slice()
+                .copy_from_slice(self.eigen.vectors.as_slice());
+            for i in 0..k {
+                let s = self.sigma[i];
+                let mut far_col = self.u.column_mut(i);
+                far_col.fill(0.0);
+                if s > cutoff && s > 0.0 {
                     for c in 0..n {
-                        let w = near[(c, i)] * inv;
+                        let w = self.v[(c, i)] / s;
                         far_col.axpy(w, &j.column(c), 1.0);
                     }
+                    flops += (2 * m * n + n) as u64;
                 }
-                flops += (2 * m * n + n) as u64;
-            } else {
-                far_col.fill(0.0);
             }
-            flops += 1;
         }
         self.flops = flops;
         Ok(())

@@ -45,7 +45,7 @@ pub enum LinalgError {
 pub fn gram_rows(a: &nalgebra::DMatrix<f64>, out: &mut nalgebra::DMatrix<f64>) -> u64 {
     let (m, n) = a.shape();
     debug_assert_eq!(out.shape(), (m, m));
-    out.fill(0.0);
+    out.as_mut_slice().fill(0.0);
     let mut flops = 0u64;
     let src = a.as_slice();
     let dst = out.as_mut_slice();

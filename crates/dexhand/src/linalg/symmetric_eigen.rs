@@ -67,8 +67,30 @@ impl SymmetricEigen {
         if a.iter().any(|x| !x.is_finite()) {
             return Err(LinalgError::NotConverged);
         }
-        self.work.copy_from(a);
+        self.work.as_mut_slice().copy_from_slice(a.as_slice());
         self.flops = 0;
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2")
+                && std::arch::is_x86_feature_detected!("fma")
+            {
+                // SAFETY: the CPU supports AVX2 and FMA (checked just above)
+                return unsafe { self.decompose_avx2() };
+            }
+        }
+        self.decompose()
+    }
+
+    /// The same algorithm compiled for AVX2 + FMA (runtime-dispatched; results agree with the
+    /// portable path to rounding).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn decompose_avx2(&mut self) -> Result<(), LinalgError> {
+        self.decompose()
+    }
+
+    #[inline(always)]
+    fn decompose(&mut self) -> Result<(), LinalgError> {
         self.tridiagonalize();
         self.implicit_ql()?;
         self.sort_descending();
@@ -77,6 +99,7 @@ impl SymmetricEigen {
 
     /// Householder reduction: `work` becomes tridiagonal (diagonal in `values`, sub-diagonal
     /// in `off[0..n-1]`), `vectors` the accumulated orthogonal `Q` with `A = Q T Q^T`.
+    #[inline(always)]
     fn tridiagonalize(&mut self) {
         let n = self.dim();
         let a = self.work.as_mut_slice();
@@ -162,6 +185,7 @@ impl SymmetricEigen {
 
     /// Implicit symmetric QR sweeps with Wilkinson shifts on the tridiagonal `(values, off)`,
     /// rotations accumulated into `vectors` (Golub & Van Loan, Alg. 8.3.2/8.3.3).
+    #[inline(always)]
     fn implicit_ql(&mut self) -> Result<(), LinalgError> {
         let n = self.dim();
         if n < 2 {
@@ -202,7 +226,7 @@ impl SymmetricEigen {
             let mut z = e[l];
             flops += 10;
             for k in l..h {
-                let r = x.hypot(z);
+                let r = (x * x + z * z).sqrt();
                 let (c, s) = if r == 0.0 { (1.0, 0.0) } else { (x / r, z / r) };
                 if k > l {
                     e[k - 1] = r;
@@ -235,6 +259,7 @@ impl SymmetricEigen {
         Ok(())
     }
 
+    #[inline(always)]
     fn sort_descending(&mut self) {
         let n = self.dim();
         for i in 0..n {

@@ -1,0 +1,101 @@
+//! `dexhand bench ik`: the speed of every IK method on the built-in hand, with fixed seeds.
+
+use super::ik::percentile;
+use anyhow::Context;
+use dexhand::ik::problems::reachable_problems;
+use dexhand::ik::{IkMethod, IkSettings, IkSolve, IkStatus};
+use serde_json::{json, Map, Value};
+use std::time::Instant;
+
+/// Arguments of `dexhand bench`.
+#[derive(clap::Args, Debug)]
+pub struct BenchArgs {
+    #[command(subcommand)]
+    what: BenchWhat,
+}
+
+#[derive(clap::Subcommand, Debug)]
+enum BenchWhat {
+    /// Median time per step and per whole solve of each IK method.
+    Ik {
+        /// Problems per method for the whole solves.
+        #[arg(long, default_value_t = 200)]
+        problems: usize,
+        /// Seed of the problems.
+        #[arg(long, default_value_t = 7)]
+        seed: u64,
+        /// Only these methods (comma list; default all).
+        #[arg(long)]
+        methods: Option<String>,
+        /// Print JSON {"step_us": {...}, "solve_us": {...}}.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+/// Runs `dexhand bench ik`.
+pub fn run(args: BenchArgs) -> anyhow::Result<()> {
+    let BenchWhat::Ik {
+        problems,
+        seed,
+        methods,
+        json,
+    } = args.what;
+    let model = dexhand::model::builtin::shadow_hand();
+    let names: Vec<String> = match methods {
+        Some(m) => m.split(',').map(|s| s.trim().to_string()).collect(),
+        None => IkMethod::NAMES.iter().map(|s| s.to_string()).collect(),
+    };
+    let set = reachable_problems(&model, problems.max(1), seed);
+    let mut step_us = Map::new();
+    let mut solve_us = Map::new();
+    for name in &names {
+        let method =
+            IkMethod::from_name(name).with_context(|| format!("unknown method '{name}'"))?;
+        let mut ik = IkSolve::new(&model, method, IkSettings::default())?;
+        // steps: the first 5 iterations of each problem from mid-range, each timed alone
+        let mut steps = Vec::new();
+        for p in set.iter().take(200) {
+            let mut q = model.mid_range();
+            for _ in 0..5 {
+                let t0 = Instant::now();
+                ik.iterate(&model, &p.targets, &mut q)?;
+                steps.push(t0.elapsed().as_secs_f64() * 1e6);
+            }
+        }
+        // whole solves
+        let mut times = Vec::with_capacity(set.len());
+        let mut converged = 0usize;
+        let mut iterations = 0usize;
+        for p in &set {
+            let t0 = Instant::now();
+            let r = ik.solve(&model, &p.targets, None)?;
+            times.push(t0.elapsed().as_secs_f64() * 1e6);
+            converged += usize::from(r.status == IkStatus::Converged && r.limits_ok);
+            iterations += r.iterations;
+        }
+        let mean = times.iter().sum::<f64>() / times.len() as f64;
+        let step = percentile(&mut steps, 0.5);
+        let (median, p95) = (percentile(&mut times, 0.5), percentile(&mut times, 0.95));
+        let rate = converged as f64 / set.len() as f64;
+        if !json {
+            eprintln!(
+                "{name:<20} step {step:8.2} us   solve median {median:9.1} us  p95 {p95:9.1} us  mean {mean:9.1} us  converged {:.1} %  mean iterations {:.1}",
+                100.0 * rate,
+                iterations as f64 / set.len() as f64
+            );
+        }
+        step_us.insert(name.clone(), json!(step));
+        solve_us.insert(
+            name.clone(),
+            json!({"median": median, "p95": p95, "mean": mean, "success_rate": rate,
+                   "mean_iterations": iterations as f64 / set.len() as f64}),
+        );
+    }
+    let out: Value = json!({"step_us": step_us, "solve_us": solve_us, "problems": set.len(), "seed": seed,
+                            "model": model.name()});
+    if json {
+        println!("{}", serde_json::to_string_pretty(&out)?);
+    }
+    Ok(())
+}

@@ -1,0 +1,287 @@
+//! The IK driver on the whole hand: convergence on reachable targets, stalls on unreachable
+//! ones, joint limits at every iterate, couplings, subsets, weights, determinism.
+
+use dexhand::ik::problems::{reachable_problems, SplitMix64};
+use dexhand::ik::*;
+use dexhand::kinematics::within_limits;
+use dexhand::model::builtin::shadow_hand;
+use dexhand::model::Coupling;
+
+fn settings_with_trace() -> IkSettings {
+    IkSettings {
+        record_trace: true,
+        ..IkSettings::default()
+    }
+}
+
+#[test]
+fn reachable_targets_converge_inside_the_limits_for_every_method() {
+    let model = shadow_hand();
+    let problems = reachable_problems(&model, 60, 21);
+    for name in [
+        "pinv",
+        "dls",
+        "dls-values",
+        "sdls",
+        "reduced-sdls",
+        "esdls",
+        "reduced-esdls",
+    ] {
+        let mut ik = IkSolve::new(
+            &model,
+            IkMethod::from_name(name).unwrap(),
+            settings_with_trace(),
+        )
+        .unwrap();
+        let mut converged = 0;
+        for p in &problems {
+            let r = ik.solve(&model, &p.targets, None).unwrap();
+            assert!(r.limits_ok, "{name}: best iterate outside the limits");
+            for rec in &r.trace {
+                assert!(
+                    within_limits(&model, &rec.q, 1e-12),
+                    "{name}: an iterate left the limits"
+                );
+                assert!(rec.q.iter().all(|v| v.is_finite()));
+            }
+            if r.status == IkStatus::Converged {
+                assert!(r.max_error <= 1e-4);
+                converged += 1;
+            }
+        }
+        // ESDLS with the thesis's JLA gains (c = 0.3, K_max = 10, K not differentiated)
+        // oscillates where joints enter the weight ramps: measured ~25/60 here (see
+        // `esdls_lowers_the_joint_limit_objective` for what it buys)
+        let need = if name.contains("esdls") { 0.35 } else { 0.95 };
+        assert!(
+            converged as f64 >= need * problems.len() as f64,
+            "{name}: {converged}/{} converged",
+            problems.len()
+        );
+    }
+}
+
+#[test]
+fn sdls_batch_success_rate_on_500_seeded_problems() {
+    let model = shadow_hand();
+    let problems = reachable_problems(&model, 500, 1);
+    let mut ik = IkSolve::new(&model, IkMethod::Sdls, IkSettings::default()).unwrap();
+    let converged = problems
+        .iter()
+        .filter(|p| {
+            let r = ik.solve(&model, &p.targets, None).unwrap();
+            r.status == IkStatus::Converged && r.limits_ok
+        })
+        .count();
+    eprintln!("sdls: {converged}/500 converged");
+    assert!(converged >= 495, "{converged}/500");
+}
+
+#[test]
+fn unreachable_targets_stall_within_100_iterations_inside_the_limits() {
+    let model = shadow_hand();
+    let far = [
+        [0.5, 0.0, 0.0],
+        [0.0, 0.3, 0.3],
+        [0.0, -0.01, 0.7],
+        [0.2, -0.2, 0.1],
+    ];
+    for name in ["sdls", "dls", "reduced-sdls", "pinv", "esdls"] {
+        let mut ik = IkSolve::new(
+            &model,
+            IkMethod::from_name(name).unwrap(),
+            settings_with_trace(),
+        )
+        .unwrap();
+        for p in far {
+            let mut t = Targets::new(&model);
+            t.set(&model, "fftip", p).unwrap();
+            t.set(&model, "thtip", [p[0], p[1] - 0.05, p[2]]).unwrap();
+            let r = ik.solve(&model, &t, None).unwrap();
+            assert_eq!(r.status, IkStatus::Stalled, "{name} {p:?}");
+            assert!(
+                r.iterations <= 100,
+                "{name} {p:?}: {} iterations",
+                r.iterations
+            );
+            assert!(r.limits_ok && r.q.iter().all(|v| v.is_finite()));
+            assert!(r
+                .trace
+                .iter()
+                .all(|rec| within_limits(&model, &rec.q, 1e-12)));
+        }
+    }
+}
+
+#[test]
+fn clamped_steps_need_at_least_distance_over_dx_max_iterations() {
+    let model = shadow_hand();
+    let problems = reachable_problems(&model, 20, 4);
+    let mut ik = IkSolve::new(&model, IkMethod::Sdls, IkSettings::default()).unwrap();
+    let mid = model.mid_range();
+    let mut data = dexhand::HandData::new(&model);
+    dexhand::kinematics::forward_kinematics(&model, &mut data, &mid).unwrap();
+    for p in &problems {
+        let r = ik.solve(&model, &p.targets, None).unwrap();
+        if r.status != IkStatus::Converged {
+            continue;
+        }
+        let d = (0..5)
+            .map(|t| (p.targets.position(t).unwrap() - data.tip_position(t)).norm())
+            .fold(0.0, f64::max);
+        // each step aims the clamped error at <= 3.5 mm per tip; the real (nonlinear) motion
+        // can exceed the linear prediction slightly, so the bound holds to ~10 %
+        let lower_bound = ((d - 1e-4) / 3.5e-3).ceil();
+        assert!(
+            r.iterations as f64 >= 0.9 * lower_bound,
+            "{} iterations for {d} m",
+            r.iterations
+        );
+    }
+}
+
+#[test]
+fn subsets_weights_and_determinism() {
+    let model = shadow_hand();
+    let p = &reachable_problems(&model, 1, 99)[0];
+    let target = *p.targets.position(0).unwrap();
+    let mut t = Targets::new(&model);
+    t.set(&model, "fftip", target.into()).unwrap();
+    t.set_weight(&model, "fftip", 2.0).unwrap();
+    let mut ik = IkSolve::new(&model, IkMethod::Sdls, IkSettings::default()).unwrap();
+    let a = ik.solve(&model, &t, None).unwrap();
+    let b = ik.solve(&model, &t, None).unwrap();
+    assert_eq!(a, b, "same input, same output");
+    assert_eq!(a.status, IkStatus::Converged);
+    assert!(a.tip_errors[0].unwrap() <= 1e-4);
+    assert!(a.tip_errors[1..].iter().all(|e| e.is_none()));
+    // a fresh solver gives the same answer too (no hidden state changes the result)
+    let mut fresh = IkSolve::new(&model, IkMethod::Sdls, IkSettings::default()).unwrap();
+    assert_eq!(fresh.solve(&model, &t, None).unwrap(), a);
+    // a bad weight is refused
+    assert!(t.clone().set_weight(&model, "fftip", f64::NAN).is_err());
+    assert!(t.clone().set_weight(&model, "fftip", 0.0).is_err());
+}
+
+#[test]
+fn honoured_couplings_keep_j1_at_most_j2() {
+    let model = shadow_hand();
+    let settings = IkSettings {
+        honour_couplings: true,
+        record_trace: true,
+        ..IkSettings::default()
+    };
+    let mut ik = IkSolve::new(&model, IkMethod::Sdls, settings).unwrap();
+    let mut converged = 0;
+    for p in reachable_problems(&model, 20, 8) {
+        let r = ik.solve(&model, &p.targets, None).unwrap();
+        for rec in r.trace.iter().skip(1) {
+            for c in model.couplings() {
+                if let Coupling::Underactuated { distal, middle } = *c {
+                    assert!(rec.q[distal] <= rec.q[middle] + 1e-12);
+                }
+            }
+        }
+        assert!(r.limits_ok);
+        converged += usize::from(r.status == IkStatus::Converged);
+    }
+    // targets from uncoupled random configurations are often not reachable with J1 <= J2
+    eprintln!("coupled: {converged}/20 converged");
+}
+
+#[test]
+fn bad_input_is_a_typed_error() {
+    let model = shadow_hand();
+    let mut ik = IkSolve::new(&model, IkMethod::Sdls, IkSettings::default()).unwrap();
+    let empty = Targets::new(&model);
+    assert!(ik.solve(&model, &empty, None).is_err());
+    let mut t = Targets::new(&model);
+    assert!(t.set(&model, "fftip", [f64::NAN, 0.0, 0.0]).is_err());
+    assert!(t.set(&model, "nope", [0.0, 0.0, 0.0]).is_err());
+    t.set(&model, "fftip", [0.0, 0.0, 0.4]).unwrap();
+    assert!(ik.solve(&model, &t, Some(&[0.0; 3])).is_err());
+    let mut q = model.mid_range();
+    q[2] = f64::INFINITY;
+    assert!(ik.solve(&model, &t, Some(&q)).is_err());
+    assert!(Targets::parse(&model, "fftip=1,2").is_err());
+    assert!(Targets::parse(&model, "fftip=1,2,x").is_err());
+    assert!(Targets::parse(&model, "fftip=1,2,3;fftip=1,2,3").is_err());
+    assert!(Targets::parse(&model, "").is_err());
+    let bad = IkSettings {
+        tolerance: -1.0,
+        ..IkSettings::default()
+    };
+    assert!(IkSolve::new(&model, IkMethod::Sdls, bad).is_err());
+    let bad = IkSettings {
+        gamma_max: f64::NAN,
+        ..IkSettings::default()
+    };
+    assert!(IkSolve::new(&model, IkMethod::Sdls, bad).is_err());
+    assert!(IkMethod::Dls {
+        rule: DampingRule::MaxCondition { kappa_max: 0.5 },
+        iterations: 2
+    }
+    .build()
+    .is_err());
+    assert!(IkMethod::Pseudoinverse { truncation: 2.0 }.build().is_err());
+    // a start outside the limits is clamped into them
+    let mut q = model.mid_range();
+    q[3] = 10.0;
+    let r = ik.solve(&model, &t, Some(&q)).unwrap();
+    assert!(r.limits_ok);
+}
+
+#[test]
+fn random_starts_never_leave_the_limits() {
+    let model = shadow_hand();
+    let mut rng = SplitMix64(5);
+    let problems = reachable_problems(&model, 10, 77);
+    let mut ik = IkSolve::new(
+        &model,
+        IkMethod::ReducedSdls {
+            variant: ReducedVariant::Thesis,
+            iterations: 3,
+        },
+        settings_with_trace(),
+    )
+    .unwrap();
+    for p in &problems {
+        let q0 = rng.configuration(&model);
+        let r = ik.solve(&model, &p.targets, Some(&q0)).unwrap();
+        assert!(r
+            .trace
+            .iter()
+            .all(|rec| within_limits(&model, &rec.q, 1e-12)));
+    }
+}
+
+#[test]
+fn esdls_lowers_the_joint_limit_objective() {
+    // on targets both methods reach, ESDLS ends farther from the limits (lower psi, Eq. 3.85)
+    let model = shadow_hand();
+    let jla = JlaSettings::default();
+    let problems = reachable_problems(&model, 40, 21);
+    let mut sdls = IkSolve::new(&model, IkMethod::Sdls, IkSettings::default()).unwrap();
+    let mut esdls = IkSolve::new(
+        &model,
+        IkMethod::from_name("esdls").unwrap(),
+        IkSettings::default(),
+    )
+    .unwrap();
+    let (mut psi_sdls, mut psi_esdls, mut both) = (0.0, 0.0, 0);
+    for p in &problems {
+        let a = sdls.solve(&model, &p.targets, None).unwrap();
+        let b = esdls.solve(&model, &p.targets, None).unwrap();
+        if a.status == IkStatus::Converged && b.status == IkStatus::Converged {
+            both += 1;
+            psi_sdls += jla.objective(&a.q, model.lower(), model.upper());
+            psi_esdls += jla.objective(&b.q, model.lower(), model.upper());
+        }
+    }
+    eprintln!("psi over {both} problems: sdls {psi_sdls:.4}, esdls {psi_esdls:.4}");
+    assert!(both >= 10);
+    assert!(
+        psi_esdls < psi_sdls,
+        "ESDLS psi {psi_esdls} vs SDLS {psi_sdls}"
+    );
+}
