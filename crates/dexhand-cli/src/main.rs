@@ -30,6 +30,13 @@ enum Command {
 }
 
 fn main() -> std::process::ExitCode {
+    // a closed pipe (`dexhand ... | head`) ends the process quietly, as for C tools, instead
+    // of making `println!` panic
+    #[cfg(unix)]
+    // SAFETY: restoring the default action of SIGPIPE before any thread starts
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Model(a) => commands::model::run(a),
