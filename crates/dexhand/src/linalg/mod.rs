@@ -6,11 +6,13 @@
 
 pub mod cholesky;
 pub mod gram_svd;
+pub mod smallest_singular;
 pub mod svd_estimate;
 pub mod symmetric_eigen;
 
 pub use cholesky::Cholesky;
 pub use gram_svd::GramSvd;
+pub use smallest_singular::{GramSide, SmallestSingular};
 pub use svd_estimate::{SvdEstimate, SvdEstimateSettings};
 pub use symmetric_eigen::SymmetricEigen;
 
