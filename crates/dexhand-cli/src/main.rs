@@ -19,6 +19,10 @@ enum Command {
     Fk(commands::fk::FkArgs),
     /// Chapter-4 joint control scenarios (actuator model, sliding-mode hybrid control).
     Control(commands::control::ControlArgs),
+    /// Chapter-3 IK experiments of the thesis (list, run NAME|all with report.md).
+    Scenario(commands::scenario::ScenarioArgs),
+    /// A short representative run on the built-in hand (sphere grasp, knob turn, hybrid control) with a report.
+    Demo(commands::demo::DemoArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -27,6 +31,8 @@ fn main() -> std::process::ExitCode {
         Command::Model(a) => commands::model::run(a),
         Command::Fk(a) => commands::fk::run(a),
         Command::Control(args) => commands::control::run(args),
+        Command::Scenario(a) => commands::scenario::run(a),
+        Command::Demo(a) => commands::demo::run(a),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

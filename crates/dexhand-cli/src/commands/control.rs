@@ -134,7 +134,7 @@ impl Job {
     }
 }
 
-fn write_outputs(dir: &Path, r: &ScenarioResult, wall: f64, plots: bool) -> Result<()> {
+pub(crate) fn write_outputs(dir: &Path, r: &ScenarioResult, wall: f64, plots: bool) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     write_csv(&dir.join("trace.csv"), &r.trace.names, &r.trace.columns)?;
     let mut metrics = Map::new();
@@ -268,7 +268,8 @@ fn variants() -> Vec<(Scenario, Vec<&'static str>)> {
     ]
 }
 
-fn run_all(out: &Path, set: &[String], plots: bool) -> Result<()> {
+/// Runs every scenario and the thesis variants in parallel and writes `out/control_report.md`.
+pub fn run_all(out: &Path, set: &[String], plots: bool) -> Result<()> {
     let mut jobs: Vec<Job> = Scenario::ALL
         .into_iter()
         .map(|s| Job {

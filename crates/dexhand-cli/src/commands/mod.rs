@@ -1,8 +1,10 @@
 //! One file per subcommand.
 
 pub mod control;
+pub mod demo;
 pub mod fk;
 pub mod model;
+pub mod scenario;
 
 use anyhow::Context;
 use dexhand::HandModel;

@@ -1,0 +1,91 @@
+//! `dexhand demo`: a short, representative run on the built-in hand (the sphere grasp, a
+//! knob turn, and one hybrid force-control run of chapter 4), with a generated report.
+
+use super::scenario::{print_summary, report_markdown, run_one};
+use anyhow::{Context, Result};
+use clap::Args;
+use dexhand::control::scenarios::run_scenario;
+use dexhand::control::Scenario;
+use dexhand::scenarios::{Budget, ModelSource, ScenarioName};
+use dexhand_report::write_text;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Arguments of `dexhand demo`.
+#[derive(Debug, Args)]
+pub struct DemoArgs {
+    /// Output directory.
+    #[arg(long, default_value = "out/demo")]
+    out: PathBuf,
+    /// Smaller budget (tests).
+    #[arg(long)]
+    quick: bool,
+    /// Do not render PNG/SVG plots.
+    #[arg(long)]
+    no_plots: bool,
+}
+
+/// Runs `dexhand demo`.
+pub fn run(args: DemoArgs) -> Result<()> {
+    let start = Instant::now();
+    let mut budget = if args.quick {
+        Budget::quick()
+    } else {
+        Budget::default()
+    };
+    budget.knob_cycles = budget.knob_cycles.min(2);
+    let plots = !args.no_plots;
+    let mut outputs = Vec::new();
+    for s in [ScenarioName::HandGraspSphere, ScenarioName::KnobTurn] {
+        let o = run_one(s, Some(ModelSource::Official), &budget, &args.out, plots)?;
+        print_summary(&o);
+        outputs.push(o);
+    }
+    // chapter 4: one hybrid force-control run of FFJ3
+    let scenario = Scenario::HybridForce;
+    let mut settings = scenario.default_settings();
+    settings.apply_overrides(&super::scenario::control_overrides(args.quick))?;
+    let t = Instant::now();
+    let result = run_scenario(scenario, &settings).context("hybrid-force")?;
+    let wall = t.elapsed().as_secs_f64();
+    let control_dir = args.out.join("control");
+    let dir = control_dir.join(scenario.name());
+    super::control::write_outputs(&dir, &result, wall, plots)?;
+    println!(
+        "{} ({:.2} s simulated in {:.2} s)",
+        scenario.name(),
+        result.simulated_time,
+        wall
+    );
+    let mut section = format!(
+        "\n# Chapter 4: one hybrid force-control run (`{}`)\n\n{}. ![trace](control/{}/trace.png)\n\n| metric | value | unit |\n|---|---|---|\n",
+        scenario.name(),
+        result.description,
+        scenario.name()
+    );
+    for m in &result.metrics {
+        println!(
+            "  {:<36} {:>12} {}",
+            m.name,
+            m.value.map_or("n/a".into(), |v| format!("{v:.4}")),
+            m.unit
+        );
+        section.push_str(&format!(
+            "| {} | {} | {} |\n",
+            m.name,
+            m.value.map_or("n/a".into(), |v| format!("{v:.4}")),
+            m.unit
+        ));
+    }
+    let mut report = report_markdown(&outputs, None, &budget);
+    report.push_str(&section);
+    report.push_str("\nThe full set: `dexhand scenario run all` (chapter 3 and chapter 4, with the thesis's claims beside the measurements).\n");
+    let path = args.out.join("report.md");
+    write_text(&path, &report)?;
+    println!(
+        "demo done in {:.1} s; report: {}",
+        start.elapsed().as_secs_f64(),
+        path.display()
+    );
+    Ok(())
+}
