@@ -1,0 +1,79 @@
+//! `dexhand scenario list|run` and `dexhand demo` write what they promise.
+
+use assert_cmd::Command;
+
+#[test]
+fn scenario_list_names_every_scenario() {
+    let out = Command::cargo_bin("dexhand")
+        .unwrap()
+        .args(["scenario", "list"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    for n in [
+        "index-reach",
+        "index-unreachable",
+        "jla-norms",
+        "svd-k-study",
+        "hand-grasp-sphere",
+        "knob-turn",
+        "flops",
+    ] {
+        assert!(text.contains(n), "{n}");
+    }
+}
+
+#[test]
+fn scenario_run_index_reach_writes_files() {
+    let dir = tempfile::tempdir().unwrap();
+    Command::cargo_bin("dexhand")
+        .unwrap()
+        .args(["scenario", "run", "index-reach", "--quick", "--out"])
+        .arg(dir.path())
+        .assert()
+        .success();
+    let d = dir.path().join("index-reach");
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap();
+    let bound = s["min_iterations_ceil_d_over_dx"].as_u64().unwrap() + 3;
+    for r in s["runs"].as_array().unwrap() {
+        assert_eq!(r["limits_ok"], true);
+        assert_eq!(r["finite"], true);
+        if r["label"] == "ESDLS full SVD" {
+            assert!(r["iterations_to_0.1mm"].as_u64().unwrap() <= bound);
+        }
+    }
+    for f in [
+        "errors.png",
+        "errors.svg",
+        "esdls_full_svd.csv",
+        "esdls_full_svd.png",
+    ] {
+        assert!(d.join(f).exists(), "{f}");
+    }
+}
+
+#[test]
+fn demo_writes_a_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let t = std::time::Instant::now();
+    Command::cargo_bin("dexhand")
+        .unwrap()
+        .args(["demo", "--quick", "--out"])
+        .arg(dir.path())
+        .assert()
+        .success();
+    assert!(t.elapsed().as_secs() < 120);
+    let report = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
+    assert!(
+        report.contains("hand-grasp-sphere")
+            && report.contains("knob-turn")
+            && report.contains("hybrid")
+    );
+    assert!(dir.path().join("hand-grasp-sphere/summary.json").exists());
+    assert!(dir
+        .path()
+        .join("control/hybrid-force/summary.json")
+        .exists());
+}

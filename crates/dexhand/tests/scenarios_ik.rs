@@ -1,0 +1,108 @@
+//! Each chapter-3 scenario runs on a small budget and its figures are sane.
+
+use dexhand::scenarios::*;
+
+fn quiet() -> impl FnMut(f64) {
+    |_| {}
+}
+
+#[test]
+fn index_reach_converges_within_the_dx_max_bound() {
+    let r = index::run_index(ModelSource::Thesis, true, &Budget::quick(), &mut quiet()).unwrap();
+    let bound = r.task.min_iterations() + 3;
+    assert!(r.task.distance > 0.02 && r.task.distance < 0.12);
+    for t in &r.runs {
+        assert!(t.finite && t.limits_ok, "{}", t.label);
+        if ["SDLS", "ESDLS full SVD", "reduced ESDLS"].contains(&t.label.as_str()) {
+            let it = t.iterations_to_tolerance.expect("converges");
+            assert!(it <= bound, "{}: {it} > {bound}", t.label);
+        }
+    }
+}
+
+#[test]
+fn index_unreachable_never_converges_and_runs_the_budget() {
+    let b = Budget::quick();
+    let r = index::run_index(ModelSource::Thesis, false, &b, &mut quiet()).unwrap();
+    assert!(r.task.distance > 0.1);
+    for t in &r.runs {
+        assert!(t.iterations_to_tolerance.is_none() && t.finite && t.limits_ok);
+        assert_eq!(t.iterations, b.max_iterations);
+        assert!(t.oscillation.is_finite() && t.oscillation <= std::f64::consts::FRAC_PI_4 + 1e-12);
+    }
+}
+
+#[test]
+fn jla_norms_and_svd_k_study_are_sane() {
+    let b = Budget::quick();
+    let j = jla_norms::run_jla_norms(ModelSource::Thesis, &b, &mut quiet()).unwrap();
+    assert_eq!(j.reachable.1.len(), 3);
+    assert!(j
+        .reachable
+        .1
+        .iter()
+        .all(|t| t.iterations_to_tolerance.is_some() && t.limits_ok));
+    let s = svd_k_study::run_svd_k_study(ModelSource::Thesis, &b, &mut quiet()).unwrap();
+    assert_eq!(s.studies[0].matrix.shape(), (6, 6));
+    assert_eq!(s.studies[1].matrix.shape(), (24, 24));
+    for st in &s.studies {
+        let first = &st.rows[0];
+        let last = st.rows.last().unwrap();
+        // more iterations give better estimates
+        assert!(last.frobenius_of_difference < first.frobenius_of_difference);
+        assert!(st
+            .rows
+            .iter()
+            .all(|r| r.frobenius_norm_difference.is_finite()));
+    }
+}
+
+#[test]
+fn grasp_sphere_contacts_lie_on_the_sphere_and_a_method_grasps() {
+    let g = grasp_sphere::SphereGrasp::new(ModelSource::Official).unwrap();
+    for c in &g.contacts {
+        let d = (0..3)
+            .map(|k| (c[k] - g.centre[k]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        assert!((d - grasp_sphere::SPHERE_RADIUS).abs() < 1e-9);
+    }
+    assert!((g.fitted_radius - 0.035).abs() < 0.01);
+    let r =
+        grasp_sphere::run_grasp_sphere(&[ModelSource::Official], &Budget::default(), &mut quiet())
+            .unwrap();
+    let runs = &r[0].runs;
+    assert!(runs.iter().all(|t| t.finite && t.limits_ok));
+    assert!(runs.iter().any(|t| t.iterations_to_tolerance.is_some()));
+}
+
+#[test]
+fn knob_turn_tracks_the_path() {
+    let r =
+        knob_turn::run_knob_turn(ModelSource::Official, &Budget::quick(), &mut quiet()).unwrap();
+    assert!(r.knob.radius > 0.005 && r.knob.radius < 0.05);
+    let s = r.runs[0].summary(&r.model);
+    assert_eq!(s["limits_ok"], true);
+    assert_eq!(s["finite"], true);
+    assert!(s["turn_max_error_mm"].as_f64().unwrap() < 1.0);
+}
+
+#[test]
+fn flops_rows_are_consistent() {
+    let r = flops::run_flops(ModelSource::Official, &Budget::quick(), &mut quiet()).unwrap();
+    assert_eq!(r.tables[0].rows.len(), 4);
+    assert_eq!(r.tables[1].rows.len(), 12);
+    for t in &r.tables {
+        let d0 = &t.rows[0];
+        // nothing damped: the reduced method estimates one value and equals SDLS
+        assert_eq!(d0.sdls_damped, 0);
+        assert_eq!(d0.reduced_estimated, 1);
+        assert!(d0.step_difference[0] < 1e-9);
+        assert!(d0.gain_percent > 0.0);
+        for row in &t.rows {
+            assert!(row.sdls_flops > 0 && row.reduced_flops > 0);
+            assert!(row.times.iter().all(|x| x.is_finite() && *x >= 0.0));
+            assert!(row.sdls_damped.abs_diff(row.d) <= 1);
+        }
+    }
+}
