@@ -106,7 +106,8 @@ pub fn control_overrides(quick: bool) -> Vec<String> {
     }
 }
 
-/// The result of one scenario.
+/// The result of one scenario (built once per run; the size difference does not matter).
+#[allow(clippy::large_enum_variant)]
 pub enum Output {
     /// index-reach / index-unreachable.
     Index(ScenarioName, IndexResult, f64),
