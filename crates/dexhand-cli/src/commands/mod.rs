@@ -2,10 +2,12 @@
 
 pub mod bench;
 pub mod control;
+pub mod demo;
 pub mod fk;
 pub mod ik;
 pub mod model;
 pub mod problems;
+pub mod scenario;
 pub mod svd;
 
 use anyhow::Context;
