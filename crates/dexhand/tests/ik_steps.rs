@@ -455,3 +455,32 @@ fn extended_step_is_independent_of_the_null_space_basis() {
         assert!(dq_a.iter().any(|v| v.abs() > 1e-6));
     }
 }
+
+/// Regression: at an exactly singular configuration, null directions estimated at noise
+/// level (~1e-10) must not leak through `G^-1` into a large step.
+#[test]
+fn reduced_steps_at_a_singular_configuration_do_not_leak() {
+    let q = vec![0.0; 24];
+    for seed in 0..12 {
+        let task = Task::new(q.clone(), 900 + seed, 3.5e-3);
+        let (sdls, _) = step(IkMethod::Sdls, &task);
+        let exact = IkMethod::ReducedSdls {
+            variant: ReducedVariant::Exact,
+            iterations: 3,
+        };
+        let (dq, _) = step(exact, &task);
+        assert_close(&dq, &sdls, 1e-9, "reduced exact at a singularity");
+        let thesis = IkMethod::ReducedSdls {
+            variant: ReducedVariant::Thesis,
+            iterations: 3,
+        };
+        let (dq, _) = step(thesis, &task);
+        let big = |v: &[f64]| v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+        assert!(
+            big(&dq) <= 2.0 * big(&sdls) + 1e-9,
+            "seed {seed}: {} vs {}",
+            big(&dq),
+            big(&sdls)
+        );
+    }
+}

@@ -163,8 +163,14 @@ impl ReducedCore {
         let rho_norm = self.rho.iter().map(|r| r * r).sum::<f64>().sqrt();
         flops += (n * (2 * m + 2 * blocks.len()) + 2 * n) as u64;
         let mut residual2: f64 = error.iter().map(|e| e * e).sum();
-        // below ~sqrt(eps) sigma_max, squaring has lost the value: a null direction
-        let null_level = 1e-7 * trace.sqrt();
+        // a null direction: below 1e-10 of the whole scale (SDLS's skip level), or below the
+        // ~1e-8 relative precision that squaring leaves for the smallest block's scale (the
+        // extended system's joint-limit rows can be orders of magnitude larger than J's)
+        let min_block = blocks
+            .iter()
+            .map(|&(st, l)| (st..st + l).map(|r| self.gram[(r, r)]).sum::<f64>())
+            .fold(f64::INFINITY, f64::min);
+        let null_level = (1e-10 * trace.sqrt()).max(1e-8 * min_block.max(0.0).sqrt());
         let (mut estimated, mut damped) = (0usize, 0usize);
         let mut sigma_min = None;
         for i in 0..m {

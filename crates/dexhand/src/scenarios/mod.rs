@@ -291,15 +291,17 @@ pub(crate) fn mean(v: &[f64]) -> f64 {
 /// Settings of the scenarios' solves: the thesis's parameters (dx_max 3.5 mm, gamma_max
 /// 45 deg, tolerance 0.1 mm), limits enforced, the trace recorded; with `fixed_length` the
 /// stall test is off so the solve runs `max_iterations` steps unless it converges.
+///
+/// Thesis reproductions run the bare algorithms: no restarts (the thesis has none), and a
+/// patient stall test (30 iterations, 0.1 %), since the extended methods' error is not
+/// monotone and the driver's default (10 iterations, 0.5 %) would cut them short.
 pub fn scenario_settings(max_iterations: usize, fixed_length: bool) -> IkSettings {
     IkSettings {
         max_iterations,
         record_trace: true,
-        stall_window: if fixed_length {
-            max_iterations + 1
-        } else {
-            IkSettings::default().stall_window
-        },
+        stall_window: if fixed_length { max_iterations + 1 } else { 30 },
+        stall_ratio: 1e-3,
+        restarts: 0,
         ..IkSettings::default()
     }
 }
