@@ -1,0 +1,66 @@
+#!/usr/bin/env bash
+# Same-run speed comparison of dexhand's IK against Orocos KDL's tree IK on the official
+# Shadow Hand and the same seeded problems (the harness in shared/peers/kdl_bench).
+#
+#   scripts/compare-kdl.sh [ROUNDS]        # default 3 rounds; writes out/kdl-compare.json
+#
+# Needs the shared folder beside the checkout (or $DEXHAND_SHARED) and Debian's
+# liborocos-kdl-dev (installed here with apt-get when run as root). Each round measures
+# KDL's step and dexhand's steps back to back, so the ratios share the machine's state;
+# the figures reported are medians over rounds. Whole solves run single-threaded on both.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ROUNDS=${1:-3}
+SHARED=${DEXHAND_SHARED:-../shared}
+HARNESS="$SHARED/peers/kdl_bench"
+MODEL="$SHARED/models/shadow_hand_dh.toml"
+[ -d "$HARNESS" ] || { echo "no KDL harness at $HARNESS (set DEXHAND_SHARED)" >&2; exit 2; }
+if ! dpkg -s liborocos-kdl-dev >/dev/null 2>&1; then
+  if [ "$(id -u)" = 0 ]; then
+    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq liborocos-kdl-dev pkg-config >/dev/null
+  else
+    echo "install liborocos-kdl-dev first" >&2; exit 2
+  fi
+fi
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cp -r "$HARNESS" "$work/kdl" && chmod -R u+w "$work/kdl"
+make -s -C "$work/kdl" >/dev/null
+cargo build --release -q
+DEX=target/release/dexhand
+$DEX problems --count 1000 --seed 1 --out "$work/problems.jsonl"
+for r in $(seq "$ROUNDS"); do
+  echo "round $r/$ROUNDS" >&2
+  "$work/kdl/kdl_bench" --step-bench 1000 --model "$MODEL" > "$work/kdl_step_$r.json" 2>/dev/null
+  $DEX bench ik --problems 1 --methods dls,sdls,reduced-sdls,pinv,transpose --json > "$work/dex_step_$r.json"
+done
+"$work/kdl/kdl_bench" --solve "$work/problems.jsonl" --model "$MODEL" > "$work/kdl_solve.jsonl" 2>/dev/null
+for m in sdls reduced-sdls dls; do
+  RAYON_NUM_THREADS=1 $DEX ik --batch "$work/problems.jsonl" --method "$m" --out "$work/dex_solve_$m.jsonl" 2>/dev/null
+done
+mkdir -p out
+python3 - "$work" "$ROUNDS" <<'PY'
+import json, statistics, sys
+work, rounds = sys.argv[1], int(sys.argv[2])
+kdl_step = statistics.median(json.load(open(f"{work}/kdl_step_{r}.json"))["step_us_median"] for r in range(1, rounds + 1))
+methods = ["dls", "sdls", "reduced-sdls", "pinv", "transpose"]
+step = {m: statistics.median(json.load(open(f"{work}/dex_step_{r}.json"))["step_us"][m] for r in range(1, rounds + 1)) for m in methods}
+def solves(path):
+    rows = [json.loads(l) for l in open(path)]
+    ok = [r for r in rows if r["status"] == "converged" and r.get("limits_ok", False)]
+    t = [r["time_us"] for r in rows]
+    return {"n": len(rows), "success_rate": len(ok) / len(rows), "mean_us": sum(t) / len(t), "median_us": statistics.median(t)}
+kdl = solves(f"{work}/kdl_solve.jsonl")
+dex = {m: solves(f"{work}/dex_solve_{m}.jsonl") for m in ["sdls", "reduced-sdls", "dls"]}
+out = {"kdl_step_us": kdl_step, "step_us": step, "step_ratio_to_kdl": {m: step[m] / kdl_step for m in methods},
+       "kdl_solve": kdl, "solve": dex, "mean_solve_ratio_to_kdl": {m: dex[m]["mean_us"] / kdl["mean_us"] for m in dex},
+       "rounds": rounds}
+json.dump(out, open("out/kdl-compare.json", "w"), indent=2)
+print(f"KDL step (5 tip Jacobians + SVD + damped solve): {kdl_step:.1f} us (median of {rounds} rounds)")
+for m in methods:
+    print(f"  dexhand {m:<14} step (FK + Jacobian + solve) {step[m]:7.2f} us = {step[m] / kdl_step:.3f} x KDL")
+print(f"KDL solves: {100 * kdl['success_rate']:.1f} % converged, mean {kdl['mean_us']:.0f} us, median {kdl['median_us']:.0f} us")
+for m, d in dex.items():
+    print(f"  dexhand {m:<14} {100 * d['success_rate']:.1f} % converged, mean {d['mean_us']:.0f} us = {d['mean_us'] / kdl['mean_us']:.3f} x KDL, median {d['median_us']:.0f} us")
+print("written: out/kdl-compare.json")
+PY
