@@ -12,6 +12,7 @@ pub mod ik;
 pub mod kinematics;
 pub mod linalg;
 pub mod model;
+pub mod sim;
 
 pub use data::HandData;
 pub use error::{InputError, ModelError};
