@@ -222,14 +222,13 @@ impl HandActuation {
             file.default.apply(p);
         }
         for (name, o) in &file.motor {
-            let k = MOTOR_NAMES
-                .iter()
-                .position(|m| m == name)
-                .ok_or_else(|| SimError::UnknownName {
+            let k = MOTOR_NAMES.iter().position(|m| m == name).ok_or_else(|| {
+                SimError::UnknownName {
                     what: "motor",
                     name: name.clone(),
                     known: MOTOR_NAMES.join(", "),
-                })?;
+                }
+            })?;
             o.apply(&mut out.motors[k]);
         }
         if let Some(c) = file.coupling {
@@ -439,6 +438,23 @@ impl ActuatedHand {
         }
     }
 
+    /// Joint speeds (`(24)` rad/s) from the motors: the engaged joint speed of each actuator
+    /// (0 while its gearbox crosses the play: the massless joint side rests), split by
+    /// `dJ1/dJ0` for the pairs. Quasi-static jumps of a free joint side carry no speed.
+    pub fn joint_speeds(&self, qdot: &mut [f64]) {
+        for (m, spec) in self.motors.iter().enumerate() {
+            let w = self.states[m].joint_speed();
+            match spec.drive {
+                Drive::Single { joint } => qdot[joint] = w,
+                Drive::Coupled { distal, middle } => {
+                    let s = self.split_ratio[m];
+                    qdot[distal] = s * w;
+                    qdot[middle] = (1.0 - s) * w;
+                }
+            }
+        }
+    }
+
     /// One Newton step of every pair's split (see the module doc) for the joint load torques
     /// `tau_load` (`(24)` N m, opposing flexion) and, per motor, the contact stiffness along
     /// the split direction `split_stiffness` (`(20)` N m/rad; 0 without contact).
@@ -491,7 +507,8 @@ impl ActuatedHand {
                     let j0 = self.states[m].joint_angle;
                     let j1 = self.split[m];
                     let s = self.split_ratio[m];
-                    s * (kr * j1 + tau_load[distal]) + (1.0 - s) * (kr * (j0 - j1) + tau_load[middle])
+                    s * (kr * j1 + tau_load[distal])
+                        + (1.0 - s) * (kr * (j0 - j1) + tau_load[middle])
                 }
             };
         }

@@ -8,7 +8,8 @@
 //! `p_c = p_tip - tip_radius n`.
 //!
 //! **Normal force.** Penetration `delta = -gap`; `F_n = max(0, k delta + d delta')` while
-//! `delta > 0`, else 0 (DESIGN.md sec. 3: k = 1000 N/m, d = 0.5 N s/m). So there is no
+//! `delta > 0`, else 0 (k = 1000 N/m as DESIGN.md sec. 3; d = 5 N s/m, see
+//! [`ContactParams::damping`]). So there is no
 //! force without touching and a contact never pulls (the damper is cut at zero).
 //!
 //! **Friction.** Coulomb on the tangent, regularised below the slip speed `v_s`:
@@ -33,7 +34,9 @@ use serde::{Deserialize, Serialize};
 pub struct ContactParams {
     /// Normal stiffness `k`, N/m. Default 1000 (DESIGN.md sec. 3). Range (0, 1e6].
     pub stiffness: f64,
-    /// Normal damping `d`, N s/m. Default 0.5. Range [0, 1e3].
+    /// Normal damping `d`, N s/m. Default 5 (not DESIGN.md's single-joint 0.5: through the
+    /// reflected motor inertia, ~0.018 kg at the fingertip, 0.5 gives a damping ratio of
+    /// ~0.06 and the closed-loop grasp bounces; 5 gives ~0.6). Range [0, 1e3].
     pub damping: f64,
     /// Coulomb friction coefficient `mu`. Default 0.8. Range [0, 5].
     pub friction: f64,
@@ -47,7 +50,7 @@ impl Default for ContactParams {
     fn default() -> Self {
         Self {
             stiffness: 1000.0,
-            damping: 0.5,
+            damping: 5.0,
             friction: 0.8,
             slip_speed: 1e-3,
             tip_radius: 0.008,
@@ -76,7 +79,14 @@ impl ContactParams {
         )?;
         check("friction", self.friction, 0.0, 5.0, false, "[0, 5]")?;
         check("slip_speed", self.slip_speed, 0.0, 1.0, true, "(0, 1] m/s")?;
-        check("tip_radius", self.tip_radius, 0.0, 0.05, false, "[0, 0.05] m")
+        check(
+            "tip_radius",
+            self.tip_radius,
+            0.0,
+            0.05,
+            false,
+            "[0, 0.05] m",
+        )
     }
 }
 

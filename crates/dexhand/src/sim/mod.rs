@@ -32,7 +32,9 @@ pub mod object;
 pub mod scenarios;
 pub mod stages;
 
-pub use actuated_hand::{ActuatedHand, CouplingParams, Drive, HandActuation, MotorSpec, MOTOR_NAMES};
+pub use actuated_hand::{
+    ActuatedHand, CouplingParams, Drive, HandActuation, MotorSpec, MOTOR_NAMES,
+};
 pub use contact::{ContactParams, TipContact};
 pub use object::{Knob, Mount, Object, ObjectSpec, Sphere};
 pub use scenarios::{run_scenario, ScenarioKind, ScenarioOutput, ScenarioSettings};

@@ -116,14 +116,7 @@ impl ObjectSpec {
                     true,
                     "(0, 1] m",
                 )?;
-                check(
-                    "knob inertia",
-                    k.inertia,
-                    0.0,
-                    10.0,
-                    true,
-                    "(0, 10] kg m^2",
-                )?;
+                check("knob inertia", k.inertia, 0.0, 10.0, true, "(0, 10] kg m^2")?;
                 check(
                     "knob damping",
                     k.damping,

@@ -157,7 +157,14 @@ impl ScenarioSettings {
             false,
             "[1, 1e6]",
         )?;
-        check("grasp_force", self.grasp_force, 0.0, 20.0, false, "[0, 20] N")?;
+        check(
+            "grasp_force",
+            self.grasp_force,
+            0.0,
+            20.0,
+            false,
+            "[0, 20] N",
+        )?;
         check(
             "knob_angle",
             self.knob_angle,
@@ -226,13 +233,11 @@ fn tip_positions(model: &HandModel, q: &[f64]) -> Result<Vec<Vector3<f64>>, SimE
 }
 
 fn tip_index(model: &HandModel, name: &str) -> Result<usize, SimError> {
-    model
-        .tip_index(name)
-        .ok_or_else(|| SimError::UnknownName {
-            what: "fingertip",
-            name: name.to_string(),
-            known: model.tip_names().join(", "),
-        })
+    model.tip_index(name).ok_or_else(|| SimError::UnknownName {
+        what: "fingertip",
+        name: name.to_string(),
+        known: model.tip_names().join(", "),
+    })
 }
 
 /// Initial (open) posture shared by the scenarios: fingers slightly flexed, thumb open.
@@ -269,6 +274,7 @@ struct SphereGrasp {
     normals: Vec<Vector3<f64>>,
     start: Vec<Vector3<f64>>,
     sphere: Sphere,
+    stiffness: f64,
 }
 
 fn sphere_grasp(
@@ -304,7 +310,11 @@ fn sphere_grasp(
     let th = grasp[tips[3]];
     let fingers = (grasp[tips[0]] + grasp[tips[1]] + grasp[tips[2]]) / 3.0;
     let center = 0.5 * (th + fingers);
-    let rho = tips.iter().map(|&t| (grasp[t] - center).norm()).sum::<f64>() / tips.len() as f64;
+    let rho = tips
+        .iter()
+        .map(|&t| (grasp[t] - center).norm())
+        .sum::<f64>()
+        / tips.len() as f64;
     let normals = tips
         .iter()
         .map(|&t| (grasp[t] - center).normalize())
@@ -321,6 +331,7 @@ fn sphere_grasp(
             radius,
             mount,
         },
+        stiffness: contact.stiffness,
     })
 }
 
@@ -354,8 +365,10 @@ impl SphereGrasp {
                 let s = smooth((t - APPROACH) / TOUCH);
                 (pre + (self.rho - pre) * s, n)
             };
-            targets[tip] = center + r * dir;
-            forces[tip] = force * smooth((t - APPROACH - TOUCH) / SQUEEZE);
+            let f = force * smooth((t - APPROACH - TOUCH) / SQUEEZE);
+            // feed-forward: aim inside by the static penetration F*/k of the contact spring
+            targets[tip] = center + (r - f / self.stiffness) * dir;
+            forces[tip] = f;
         }
     }
 
@@ -449,13 +462,13 @@ impl KnobTask {
             // palm side of the straight finger: the direction flexion moves the tip
             flex_axis.cross(&straight).normalize()
         };
-        let rot = nalgebra::Rotation3::from_axis_angle(
-            &nalgebra::Unit::new_normalize(flex_axis),
-            theta,
-        );
+        let rot =
+            nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(flex_axis), theta);
         let e1 = -(rot * palm_side);
-        // a positive knob turn drags the rim the way the curling fingertips move
-        let axis = -flex_axis;
+        // the knob axis is the flexion axis; positive sweeps (about it) are the stroke
+        // direction that is reachable from the open hand (the other one was measured to
+        // leave the fingertips unable to re-touch after the first stroke)
+        let axis = flex_axis;
         let e2 = axis.cross(&e1);
         let radius = 0.02;
         let rho = radius + contact.tip_radius;
@@ -511,13 +524,7 @@ impl KnobTask {
     }
 
     /// Advances the state machine with the measured knob angle and writes the targets.
-    fn plan(
-        &mut self,
-        t: f64,
-        knob_angle: f64,
-        targets: &mut [Vector3<f64>],
-        forces: &mut [f64],
-    ) {
+    fn plan(&mut self, t: f64, knob_angle: f64, targets: &mut [Vector3<f64>], forces: &mut [f64]) {
         let tau = t - self.phase_t0;
         let pre = self.rho + CLEARANCE;
         let phi_start = -0.5 * self.stroke;
@@ -560,7 +567,7 @@ impl KnobTask {
                 }
             }
             KnobPhase::Unload => {
-                f = self.force * (1.0 - smooth(tau / UNLOAD));
+                f = (self.force * (1.0 - smooth(tau / UNLOAD))).max(0.0);
                 if tau >= UNLOAD {
                     self.enter(KnobPhase::Lift, t);
                 }
@@ -641,7 +648,9 @@ impl TimingStats {
             return Self::default();
         }
         samples.sort_by(|a, b| a.total_cmp(b));
-        let pick = |p: f64| samples[((p * (samples.len() - 1) as f64).round() as usize).min(samples.len() - 1)];
+        let pick = |p: f64| {
+            samples[((p * (samples.len() - 1) as f64).round() as usize).min(samples.len() - 1)]
+        };
         Self {
             median_s: pick(0.5),
             p99_s: pick(0.99),
@@ -811,7 +820,16 @@ pub fn run_scenario_with_progress(
     let mut tip_names = vec!["t".to_string()];
     for name in model.tip_names() {
         for c in [
-            "x_ref", "y_ref", "z_ref", "x", "y", "z", "error", "force_ref", "force", "gap",
+            "x_ref",
+            "y_ref",
+            "z_ref",
+            "x",
+            "y",
+            "z",
+            "error",
+            "force_ref",
+            "force",
+            "gap",
         ] {
             tip_names.push(format!("{name}_{c}"));
         }

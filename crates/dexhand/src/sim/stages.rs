@@ -36,7 +36,9 @@
 //! reflected inertia 1.8e-4 kg m^2) has a period of ~28 ms, 280 contact updates.
 
 use super::actuated_hand::{ActuatedHand, Drive, HandActuation};
-use super::contact::{compute_contacts, joint_load_torques, object_wrench, ContactParams, TipContact};
+use super::contact::{
+    compute_contacts, joint_load_torques, object_wrench, ContactParams, TipContact,
+};
 use super::object::{Object, ObjectSpec};
 use super::{check, SimError};
 use crate::control::{
@@ -202,10 +204,16 @@ pub struct LoopSettings {
     pub contact_every: usize,
     /// Position SMC of every motor (Eq. 4.45-4.48).
     pub position: PositionSmcParams,
-    /// The angle the position loop feeds back. Default [`PositionFeedback::Joint`].
+    /// The angle the position loop feeds back. Default [`PositionFeedback::Gearbox`].
     pub position_feedback: PositionFeedback,
     /// Current SMC of every motor (Eq. 4.42-4.44).
     pub current: CurrentSmcParams,
+    /// Gain of the joint-error integrator added to each motor reference, 1/s:
+    /// `c += k (ref - joint) / ik_rate` at the IK rate, clamped to +-0.1 rad, frozen while the
+    /// motor's fingertip is loaded (contact or `F* > 0`, where the force loop owns the
+    /// error). It removes the backlash offset and the friction dead band of the gearbox-fed
+    /// SMC. Default 20 (50 ms). Range [0, 1e3]; 0 disables it.
+    pub joint_correction_gain: f64,
     /// Outer loop. Default force PID with the Fig. 4.41 gains.
     pub hybrid: HybridMode,
     /// ZOH period of the outer force/torque loop, s. Default 1e-3 (the IK rate: one machine,
@@ -231,7 +239,8 @@ impl Default for LoopSettings {
             plant_dt: 2e-5,
             contact_every: 5,
             position: PositionSmcParams::default(),
-            position_feedback: PositionFeedback::Joint,
+            position_feedback: PositionFeedback::Gearbox,
+            joint_correction_gain: 20.0,
             current: CurrentSmcParams::default(),
             hybrid: HybridMode::Force(ForcePidParams::default()),
             outer_sample: 1e-3,
@@ -261,7 +270,14 @@ impl LoopSettings {
             "[1, 100]",
         )?;
         check("ik_dx_max", self.ik_dx_max, 0.0, 1.0, true, "(0, 1] m")?;
-        check("plant_dt", self.plant_dt, 1e-6, 1e-3, false, "[1e-6, 1e-3] s")?;
+        check(
+            "plant_dt",
+            self.plant_dt,
+            1e-6,
+            1e-3,
+            false,
+            "[1e-6, 1e-3] s",
+        )?;
         let n = self.substeps();
         let period = 1.0 / self.ik_rate;
         if ((n as f64) * self.plant_dt - period).abs() > 1e-6 * period || self.plant_dt > period {
@@ -286,6 +302,14 @@ impl LoopSettings {
             1.0,
             false,
             "[plant_dt, 1] s",
+        )?;
+        check(
+            "joint_correction_gain",
+            self.joint_correction_gain,
+            0.0,
+            1e3,
+            false,
+            "[0, 1e3] 1/s",
         )?;
         check("force_lever", self.force_lever, 0.0, 1.0, true, "(0, 1] m")?;
         self.contact.validate()?;
@@ -349,11 +373,12 @@ pub struct ClosedLoop {
     pub q_ref: Vec<f64>,
     /// `(n)` rad: measured joint angles, written by `contact_stage` / `kinematics_stage`.
     pub q: Vec<f64>,
-    /// `(n)` rad/s: joint speeds (finite difference over a contact update).
+    /// `(n)` rad/s: joint speeds from the actuators, written by `contact_stage`.
     pub qdot: Vec<f64>,
-    q_prev: Vec<f64>,
     /// `(20)` rad: motor references, written by `reference_stage`.
     pub motor_ref: Vec<f64>,
+    /// `(20)` rad: joint-error integrator added to the motor references (reference stage).
+    pub motor_correction: Vec<f64>,
     /// `(20)` N m: motor torque references `J^T F*`, written by `reference_stage`.
     pub motor_torque_ref: Vec<f64>,
     /// `(20)`: force-loop weights `w_m` (0 for the wrist), written by `reference_stage`.
@@ -433,10 +458,10 @@ impl ClosedLoop {
             force_ref: vec![0.0; nt],
             q: q_ref.clone(),
             qdot: vec![0.0; n],
-            q_prev: q_ref.clone(),
             q_ref,
             motor_ref: vec![0.0; m],
             motor_torque_ref: vec![0.0; m],
+            motor_correction: vec![0.0; m],
             motor_force_weight: vec![0.0; m],
             voltage: vec![0.0; m],
             offset: vec![0.0; m],
@@ -525,6 +550,23 @@ impl ClosedLoop {
     pub fn reference_stage(&mut self) {
         let start = Instant::now();
         self.hand.motor_references(&self.q_ref, &mut self.motor_ref);
+        // slow joint-error integrator (backlash and friction dead band), frozen under load
+        let k_c = self.settings.joint_correction_gain / self.settings.ik_rate;
+        if k_c > 0.0 {
+            for m in 0..self.hand.len() {
+                let loaded = match self.hand.motors[m].tip {
+                    Some(t) => self.contacts[t].active || self.force_ref[t] > 0.0,
+                    None => false,
+                };
+                if !loaded {
+                    let joint = self.hand.states[m].joint_angle;
+                    let e = self.motor_ref[m] - joint;
+                    self.motor_correction[m] =
+                        (self.motor_correction[m] + k_c * e).clamp(-0.1, 0.1);
+                }
+                self.motor_ref[m] += self.motor_correction[m];
+            }
+        }
         self.motor_torque_ref.fill(0.0);
         self.motor_force_weight.fill(0.0);
         let n = self.model.dof();
@@ -625,10 +667,7 @@ impl ClosedLoop {
         let start = Instant::now();
         self.hand.joint_angles(&mut self.q);
         let h = self.contact_dt;
-        for j in 0..self.q.len() {
-            self.qdot[j] = (self.q[j] - self.q_prev[j]) / h;
-        }
-        self.q_prev.copy_from_slice(&self.q);
+        self.hand.joint_speeds(&mut self.qdot);
         forward_kinematics(&self.model, &mut self.data, &self.q)?;
         compute_jacobians(&self.model, &mut self.data);
         compute_contacts(
@@ -656,7 +695,8 @@ impl ClosedLoop {
             }
         }
         self.hand.update_splits(&self.joint_load, &self.split_k);
-        self.hand.motor_loads(&self.joint_load, &mut self.motor_load);
+        self.hand
+            .motor_loads(&self.joint_load, &mut self.motor_load);
         let (force, torque) = object_wrench(&self.object, &self.contacts);
         self.object.step(h, &force, torque, &self.push);
         self.timer.record(Stage::Contact, start);
@@ -683,8 +723,7 @@ impl ClosedLoop {
                 what: "actuator state",
             });
         }
-        if !(self.object.angle.is_finite() && self.object.position.iter().all(|v| v.is_finite()))
-        {
+        if !(self.object.angle.is_finite() && self.object.position.iter().all(|v| v.is_finite())) {
             return Err(SimError::NonFinite {
                 time: self.time,
                 what: "object state",
