@@ -19,6 +19,9 @@ enum Command {
     Fk(commands::fk::FkArgs),
     /// Chapter-4 joint control scenarios (actuator model, sliding-mode hybrid control).
     Control(commands::control::ControlArgs),
+    /// Closed-loop whole-hand scenarios: IK + 20 tendon-driven actuators + contacts
+    /// (`dexhand run list`).
+    Run(commands::run::RunArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -27,6 +30,7 @@ fn main() -> std::process::ExitCode {
         Command::Model(a) => commands::model::run(a),
         Command::Fk(a) => commands::fk::run(a),
         Command::Control(args) => commands::control::run(args),
+        Command::Run(args) => commands::run::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -3,6 +3,7 @@
 pub mod control;
 pub mod fk;
 pub mod model;
+pub mod run;
 
 use anyhow::Context;
 use dexhand::HandModel;

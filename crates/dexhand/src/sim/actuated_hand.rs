@@ -431,8 +431,10 @@ impl ActuatedHand {
             match spec.drive {
                 Drive::Single { joint } => q[joint] = th,
                 Drive::Coupled { distal, middle } => {
-                    q[distal] = self.split[m];
-                    q[middle] = th - self.split[m];
+                    // J0 may have moved since the last split update: J1 <= J2 always
+                    let j1 = self.split[m].min(0.5 * th);
+                    q[distal] = j1;
+                    q[middle] = th - j1;
                 }
             }
         }
