@@ -1,0 +1,211 @@
+//! Closed-loop whole hand (sim): grasp, knob, contacts' passivity, the J0 coupling, NaN-free
+//! runs, real-time statistics from measured timestamps, parameter files.
+
+use dexhand::kinematics::{compute_jacobians, forward_kinematics};
+use dexhand::model::builtin::shadow_hand;
+use dexhand::sim::actuated_hand::HandActuation;
+use dexhand::sim::contact::{compute_contacts, ContactParams, TipContact};
+use dexhand::sim::object::{Object, ObjectSpec, Sphere};
+use dexhand::sim::{run_scenario, ActuatedHand, ScenarioKind, ScenarioSettings, SimError};
+use dexhand::HandData;
+use nalgebra::Vector3;
+use std::path::Path;
+
+#[test]
+fn grasp_reaches_and_holds_the_sphere() {
+    let model = shadow_hand();
+    let out = run_scenario(
+        &model,
+        ScenarioKind::GraspSphere,
+        &ScenarioSettings::default(),
+    )
+    .unwrap();
+    let s = &out.summary;
+    // every grasping tip is pressing on average over the hold window; the band is what the
+    // loop achieves today (see the report: the thumb bounces)
+    let pressing = s
+        .force
+        .iter()
+        .filter(|f| (f.mean_n - 1.0).abs() < 0.5)
+        .count();
+    assert!(pressing >= 3, "{:?}", s.force);
+    assert!(
+        s.force_mean_abs_error_n.unwrap() < 1.0,
+        "{:?}",
+        s.force_mean_abs_error_n
+    );
+    assert!(s.max_coupling_violation_rad <= 1e-12);
+}
+
+#[test]
+fn knob_turns_by_the_asked_angle_with_regrasps() {
+    let model = shadow_hand();
+    let out = run_scenario(&model, ScenarioKind::KnobTurn, &ScenarioSettings::default()).unwrap();
+    let s = &out.summary;
+    let err = s.knob_angle_error_rad.unwrap();
+    // stated band: 0.15 rad (8.6 deg) on 40 deg; measured 0.10 rad (see the report)
+    assert!(err.abs() < 0.15, "knob error {err} rad");
+    assert!(s.knob_strokes.unwrap() >= 2, "a re-grasp was needed");
+    assert!(s.max_coupling_violation_rad <= 1e-12);
+}
+
+fn sphere_data(center: Vector3<f64>) -> (dexhand::HandModel, HandData, Object, ContactParams) {
+    let model = shadow_hand();
+    let mut data = HandData::new(&model);
+    forward_kinematics(&model, &mut data, &vec![0.0; model.dof()]).unwrap();
+    compute_jacobians(&model, &mut data);
+    let params = ContactParams::default();
+    let object = Object::new(ObjectSpec::Sphere(Sphere {
+        center: center.into(),
+        radius: 0.02,
+        mount: None,
+    }))
+    .unwrap();
+    (model, data, object, params)
+}
+
+#[test]
+fn contacts_are_passive_no_force_apart_no_pull() {
+    let (model, data, _, params) = sphere_data(Vector3::zeros());
+    let tip = data.tip_position(0);
+    let n = model.dof();
+    // apart: a sphere 1 mm beyond touching distance
+    let dir = Vector3::new(0.0, -1.0, 0.0);
+    let apart = tip - (0.02 + params.tip_radius + 1e-3) * dir;
+    let (_, _, object, _) = sphere_data(apart);
+    let mut c = vec![TipContact::default(); model.n_tips()];
+    let mut qdot = vec![0.0; n];
+    for k in 0..n {
+        qdot[k] = if k % 2 == 0 { 3.0 } else { -3.0 };
+    }
+    compute_contacts(&params, &object, &data, &qdot, &mut c);
+    assert!(!c[0].active && c[0].normal_force == 0.0);
+    // touching (0.5 mm penetration), separating fast: the damper never pulls
+    let inside = tip - (0.02 + params.tip_radius - 5e-4) * dir;
+    let (_, _, object, _) = sphere_data(inside);
+    for speed in [-50.0, -5.0, 0.0, 5.0, 50.0] {
+        let qd: Vec<f64> = (0..n).map(|j| if j == 3 { speed } else { 0.0 }).collect();
+        compute_contacts(&params, &object, &data, &qd, &mut c);
+        assert!(c[0].normal_force >= 0.0);
+        // friction dissipates
+        assert!(c[0].friction_power() <= 1e-15, "{}", c[0].friction_power());
+    }
+}
+
+#[test]
+fn j0_split_free_motion_and_blocked_distal() {
+    let model = shadow_hand();
+    let mut hand = ActuatedHand::new(&model, &HandActuation::default(), 2e-5).unwrap();
+    let mut q = vec![0.0; model.dof()];
+    let ff1 = model.joint_index("FFJ1").unwrap();
+    let ff2 = model.joint_index("FFJ2").unwrap();
+    q[ff1] = 0.2;
+    q[ff2] = 0.8;
+    hand.reset(&q);
+    let m = dexhand::sim::MOTOR_NAMES
+        .iter()
+        .position(|n| *n == "FFJ0")
+        .unwrap();
+    let zero = vec![0.0; model.dof()];
+    let k0 = vec![0.0; hand.len()];
+    // free motion: the split relaxes to J1 = J2 = J0 / 2
+    for _ in 0..100 {
+        hand.update_splits(&zero, &k0);
+    }
+    hand.joint_angles(&mut q);
+    assert!(
+        (q[ff1] - 0.5).abs() < 1e-9 && (q[ff2] - 0.5).abs() < 1e-9,
+        "{} {}",
+        q[ff1],
+        q[ff2]
+    );
+    // a contact load opposing the distal joint holds it back: J1 < J2
+    let mut load = vec![0.0; model.dof()];
+    load[ff1] = 0.02;
+    let mut k = vec![0.0; hand.len()];
+    k[m] = 0.5;
+    for _ in 0..200 {
+        hand.update_splits(&load, &k);
+    }
+    hand.joint_angles(&mut q);
+    assert!(q[ff1] < q[ff2] - 1e-3, "{} {}", q[ff1], q[ff2]);
+    assert!((q[ff1] + q[ff2] - 1.0).abs() < 1e-12);
+    // a load on the middle joint alone would want J1 > J2: clamped to J1 = J2
+    let mut load = vec![0.0; model.dof()];
+    load[ff2] = 0.02;
+    for _ in 0..200 {
+        hand.update_splits(&load, &k);
+    }
+    hand.joint_angles(&mut q);
+    assert!(q[ff1] <= q[ff2] + 1e-12);
+}
+
+#[test]
+fn long_run_stays_finite_and_keeps_j1_le_j2() {
+    let model = shadow_hand();
+    let s = ScenarioSettings {
+        duration: Some(6.0),
+        record_every: 10,
+        ..ScenarioSettings::default()
+    };
+    let out = run_scenario(&model, ScenarioKind::SpherePush, &s).unwrap();
+    for c in out.motors.columns.iter().chain(&out.state.columns) {
+        assert!(c.iter().all(|v| v.is_finite()));
+    }
+    assert!(out.summary.max_coupling_violation_rad <= 1e-12);
+    assert!(
+        out.summary.object_max_displacement_m > 1e-3,
+        "the push moved the sphere"
+    );
+}
+
+#[test]
+fn realtime_stats_come_from_measured_timestamps() {
+    let model = shadow_hand();
+    let s = ScenarioSettings {
+        duration: Some(0.2),
+        realtime: true,
+        ..ScenarioSettings::default()
+    };
+    let t0 = std::time::Instant::now();
+    let out = run_scenario(&model, ScenarioKind::GraspSphere, &s).unwrap();
+    let wall = t0.elapsed().as_secs_f64();
+    let sm = &out.summary;
+    assert_eq!(sm.ticks, 200);
+    // paced: the run cannot finish before the last tick's slot
+    assert!(sm.wall_s >= 0.199 && wall >= sm.wall_s);
+    assert!(sm.latency.median_s > 0.0 && sm.latency.median_s <= sm.latency.p99_s);
+    assert!(sm.latency.p99_s <= sm.latency.max_s);
+    let latency = out.state.column("latency").unwrap();
+    assert!(latency.iter().all(|v| *v > 0.0));
+    let over = latency.iter().filter(|v| **v > 1e-3).count() as u64;
+    assert!(
+        sm.deadline_misses >= over,
+        "misses counted from the same timestamps"
+    );
+}
+
+#[test]
+fn parameter_file_overrides_and_errors_name_the_key() {
+    let p = Path::new("<string>");
+    let h = HandActuation::from_toml_str(
+        "[default]\nfriction_scale = 0.5\n[motor.THJ5]\nratio = 100.0\n",
+        p,
+    )
+    .unwrap();
+    assert_eq!(h.motors[0].friction.scale, 0.5);
+    assert_eq!(h.motors[15].gearbox.ratio, 100.0);
+    assert_eq!(h.motors[14].gearbox.ratio, 67.0);
+    match HandActuation::from_toml_str("[motor.XXJ9]\nratio = 2.0\n", p) {
+        Err(SimError::UnknownName { name, .. }) => assert_eq!(name, "XXJ9"),
+        other => panic!("{other:?}"),
+    }
+    match HandActuation::from_toml_str("[default]\nratoi = 2.0\n", p) {
+        Err(SimError::Toml { message, .. }) => assert!(message.contains("ratoi"), "{message}"),
+        other => panic!("{other:?}"),
+    }
+    match HandActuation::from_toml_str("[motor.FFJ3]\nresistance = -1.0\n", p) {
+        Err(SimError::Motor { motor, .. }) => assert_eq!(motor, "FFJ3"),
+        other => panic!("{other:?}"),
+    }
+}
