@@ -74,10 +74,9 @@ fn contacts_are_passive_no_force_apart_no_pull() {
     let apart = tip - (0.02 + params.tip_radius + 1e-3) * dir;
     let (_, _, object, _) = sphere_data(apart);
     let mut c = vec![TipContact::default(); model.n_tips()];
-    let mut qdot = vec![0.0; n];
-    for k in 0..n {
-        qdot[k] = if k % 2 == 0 { 3.0 } else { -3.0 };
-    }
+    let qdot: Vec<f64> = (0..n)
+        .map(|k| if k % 2 == 0 { 3.0 } else { -3.0 })
+        .collect();
     compute_contacts(&params, &object, &data, &qdot, &mut c);
     assert!(!c[0].active && c[0].normal_force == 0.0);
     // touching (0.5 mm penetration), separating fast: the damper never pulls

@@ -1,0 +1,44 @@
+//! `dexhand run` end to end.
+
+use assert_cmd::Command;
+
+#[test]
+fn run_grasp_writes_traces_summary_and_plots() {
+    let dir = tempfile::tempdir().unwrap();
+    Command::cargo_bin("dexhand")
+        .unwrap()
+        .args(["run", "grasp-sphere-closed", "--duration", "0.3", "--out"])
+        .arg(dir.path())
+        .assert()
+        .success();
+    let d = dir.path().join("grasp-sphere-closed");
+    for f in ["motors.csv", "fingertips.csv", "state.csv"] {
+        let csv = std::fs::read_to_string(d.join(f)).unwrap();
+        assert!(csv.lines().next().unwrap().starts_with("t,"), "{f}");
+        assert!(csv.lines().count() > 100);
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["scenario"], "grasp-sphere-closed");
+    assert!(summary["real_time_factor"].as_f64().unwrap() > 0.0);
+    assert!(d.join("closed_loop.png").exists() && d.join("closed_loop.svg").exists());
+}
+
+#[test]
+fn run_list_and_unknown_names() {
+    Command::cargo_bin("dexhand")
+        .unwrap()
+        .args(["run", "list"])
+        .assert()
+        .success();
+    Command::cargo_bin("dexhand")
+        .unwrap()
+        .args(["run", "nope", "--out", "/nonexistent-unused"])
+        .assert()
+        .failure();
+    Command::cargo_bin("dexhand")
+        .unwrap()
+        .args(["run", "grasp-sphere-closed", "--method", "nope"])
+        .assert()
+        .failure();
+}
