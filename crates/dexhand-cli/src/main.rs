@@ -31,6 +31,9 @@ enum Command {
     Scenario(commands::scenario::ScenarioArgs),
     /// A short representative run on the built-in hand (sphere grasp, knob turn, hybrid control) with a report.
     Demo(commands::demo::DemoArgs),
+    /// Closed-loop whole-hand scenarios: IK + 20 tendon-driven actuators + contacts
+    /// (`dexhand run list`).
+    Run(commands::run::RunArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -52,6 +55,7 @@ fn main() -> std::process::ExitCode {
         Command::Control(args) => commands::control::run(args),
         Command::Scenario(a) => commands::scenario::run(a),
         Command::Demo(a) => commands::demo::run(a),
+        Command::Run(args) => commands::run::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -13,6 +13,7 @@ pub mod kinematics;
 pub mod linalg;
 pub mod model;
 pub mod scenarios;
+pub mod sim;
 
 pub use data::HandData;
 pub use error::{InputError, ModelError};

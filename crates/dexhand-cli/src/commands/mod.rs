@@ -7,6 +7,7 @@ pub mod fk;
 pub mod ik;
 pub mod model;
 pub mod problems;
+pub mod run;
 pub mod scenario;
 pub mod svd;
 
