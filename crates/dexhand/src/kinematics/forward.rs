@@ -23,21 +23,25 @@ pub fn forward_kinematics(
 ) -> Result<(), InputError> {
     super::configuration::check_configuration(model, q)?;
     for (i, &qi) in q.iter().enumerate() {
-        let motion = match model.kinds[i] {
-            JointKind::Revolute { axis } => IsometryMatrix3::from_parts(
-                Translation3::identity(),
-                Rotation3::from_axis_angle(&axis, qi),
-            ),
-            JointKind::Prismatic { axis } => IsometryMatrix3::from_parts(
-                Translation3::from(axis.into_inner() * qi),
-                Rotation3::identity(),
-            ),
-        };
         let parent = match model.parents[i] {
             Some(p) => data.joint_poses[p],
             None => model.base,
         };
-        let pose = parent * model.placements[i] * motion;
+        let fixed = parent * model.placements[i];
+        let pose = match model.kinds[i] {
+            JointKind::Revolute { axis } if axis.x == 0.0 && axis.y == 0.0 && axis.z == 1.0 => {
+                // z axis (every DH joint): R Rz(q) mixes the first two columns only
+                let (s, c) = qi.sin_cos();
+                let r = fixed.rotation.matrix();
+                let (c0, c1) = (r.column(0).into_owned(), r.column(1).into_owned());
+                let mut m = *r;
+                m.set_column(0, &(c0 * c + c1 * s));
+                m.set_column(1, &(c1 * c - c0 * s));
+                IsometryMatrix3::from_parts(fixed.translation, Rotation3::from_matrix_unchecked(m))
+            }
+            JointKind::Revolute { axis } => fixed * Rotation3::from_axis_angle(&axis, qi),
+            JointKind::Prismatic { axis } => fixed * Translation3::from(axis.into_inner() * qi),
+        };
         data.joint_axes[i] = pose.rotation * model.kinds[i].axis().into_inner();
         data.joint_origins[i] = pose.translation.vector;
         data.joint_poses[i] = pose;

@@ -41,36 +41,66 @@ pub enum LinalgError {
     },
 }
 
-/// `out = a a^T` (full symmetric `m x m`) for `a` (`m x n`); skips zero entries, so the
-/// block-sparse whole-hand Jacobian (finger columns touch 3 rows) costs little.
-/// Returns the flops done (2 per multiply-add actually performed).
+/// `out = a a^T` (full symmetric `m x m`) for `a` (`m x n`). Returns the flops done (2 per
+/// multiply-add actually performed).
+///
+/// When `m` is a multiple of 3 the rows are taken as 3-row blocks (one per fingertip, as in
+/// every task Jacobian): each column adds `c_a c_b^T` only for the pairs of blocks where it is
+/// non-zero, so the whole-hand Jacobian's finger columns (one block each) cost one 3 x 3
+/// product and only the wrist columns couple blocks.
 pub fn gram_rows(a: &nalgebra::DMatrix<f64>, out: &mut nalgebra::DMatrix<f64>) -> u64 {
     let (m, n) = a.shape();
     debug_assert_eq!(out.shape(), (m, m));
-    out.as_mut_slice().fill(0.0);
-    let mut flops = 0u64;
     let src = a.as_slice();
     let dst = out.as_mut_slice();
-    for j in 0..n {
-        let col = &src[j * m..(j + 1) * m];
-        // rows [first, last] hold the non-zeros of this column
-        let Some(first) = col.iter().position(|v| *v != 0.0) else {
-            continue;
-        };
-        let last = m - 1 - col.iter().rev().position(|v| *v != 0.0).unwrap_or(0);
-        for k in first..=last {
-            let akj = col[k];
-            if akj == 0.0 {
-                continue;
+    dst.fill(0.0);
+    let mut flops = 0u64;
+    if m % 3 == 0 && m / 3 <= 64 {
+        let nb = m / 3;
+        let mut blocks = [0usize; 64];
+        for j in 0..n {
+            let col = &src[j * m..(j + 1) * m];
+            // the non-zero 3-row blocks of this column
+            let mut count = 0;
+            for b in 0..nb {
+                if col[3 * b] != 0.0 || col[3 * b + 1] != 0.0 || col[3 * b + 2] != 0.0 {
+                    blocks[count] = b;
+                    count += 1;
+                }
             }
-            let out_col = &mut dst[k * m + k..k * m + last + 1];
-            for (o, c) in out_col.iter_mut().zip(&col[k..=last]) {
-                *o += c * akj;
+            for x in 0..count {
+                let bx = blocks[x];
+                let cx = [col[3 * bx], col[3 * bx + 1], col[3 * bx + 2]];
+                for &by in &blocks[x..count] {
+                    let cy = [col[3 * by], col[3 * by + 1], col[3 * by + 2]];
+                    // lower block (by >= bx): rows of by, columns of bx
+                    for (k, ck) in cx.iter().enumerate() {
+                        let o = &mut dst[(3 * bx + k) * m + 3 * by..(3 * bx + k) * m + 3 * by + 3];
+                        o[0] += cy[0] * ck;
+                        o[1] += cy[1] * ck;
+                        o[2] += cy[2] * ck;
+                    }
+                }
+                flops += (18 * (count - x)) as u64;
             }
-            flops += 2 * (last + 1 - k) as u64;
+        }
+    } else {
+        for j in 0..n {
+            let col = &src[j * m..(j + 1) * m];
+            for k in 0..m {
+                let akj = col[k];
+                if akj == 0.0 {
+                    continue;
+                }
+                let out_col = &mut dst[k * m + k..(k + 1) * m];
+                for (o, c) in out_col.iter_mut().zip(&col[k..]) {
+                    *o += c * akj;
+                }
+                flops += 2 * (m - k) as u64;
+            }
         }
     }
-    // mirror the lower triangle
+    // mirror the lower triangle into the upper one
     for k in 0..m {
         for i in k + 1..m {
             dst[i * m + k] = dst[k * m + i];
@@ -121,5 +151,35 @@ pub fn clamp_max_abs(x: &mut [f64], limit: f64) -> f64 {
         s
     } else {
         1.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::DMatrix;
+
+    #[test]
+    fn gram_rows_equals_the_dense_product() {
+        let mut st = 3u64;
+        for (m, n) in [(15, 24), (6, 11), (7, 5), (3, 3), (24, 24)] {
+            let mut a = DMatrix::from_fn(m, n, |_, _| {
+                st = st
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                (st >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+            });
+            // block sparsity like a hand Jacobian: zero some 3-row blocks of some columns
+            for j in 0..n {
+                for r in 0..m {
+                    if (r / 3 + j) % 3 == 1 {
+                        a[(r, j)] = 0.0;
+                    }
+                }
+            }
+            let mut out = DMatrix::zeros(m, m);
+            gram_rows(&a, &mut out);
+            assert!((out - &a * a.transpose()).norm() < 1e-14, "{m}x{n}");
+        }
     }
 }
