@@ -4,7 +4,7 @@
 //! for a controlled number `d` of damped singular values.
 //!
 //! Tasks: a square, full-rank extended system `A = [J; s Ne^T]` (the task Jacobian stacked on
-//! its null-space basis scaled by `s` = the mean singular value of `J`): 6 x 6 for the index
+//! its null-space basis, row k scaled by `s (0.5 + k / r)` with `s` the mean singular value of `J`): 6 x 6 for the index
 //! finger with the wrist at its start configuration, 24 x 24 for the whole hand at the sphere
 //! grasp. The counts depend on the dimensions and on `d`, not on the entries, so a full-rank
 //! stand-in for `[J; J_add]` (whose joint-limit rows vanish when no joint is near a limit)
@@ -93,7 +93,7 @@ impl FlopsResult {
     /// Key figures.
     pub fn summary(&self) -> serde_json::Value {
         serde_json::json!({
-            "flop_convention": "one + - x / sqrt = 1 flop (StepInfo.flops); the SVD is the eigendecomposition of A A^T by Jacobi sweeps",
+            "flop_convention": "one + - x / sqrt = 1 flop (StepInfo.flops); the SVD is the eigendecomposition of A A^T (Householder tridiagonalisation + implicit QL)",
             "timing": "median of repeated calls with std::time::Instant; noisy on a shared machine",
             "tables": self.tables.iter().map(|t| serde_json::json!({
                 "label": t.label, "size": t.size, "k": t.k,
@@ -119,19 +119,21 @@ fn square_system(model: &HandModel, q: &[f64]) -> Result<(DMatrix<f64>, HandData
     compute_jacobians(model, &mut data);
     let j = data.jacobian_position.clone();
     let (m, n) = j.shape();
-    let svd = j.clone().svd(false, true);
-    let vt = svd.v_t.expect("v_t requested");
+    let svd = j.clone().svd(false, false);
     let s = svd.singular_values.iter().sum::<f64>() / svd.singular_values.len() as f64;
     // the null space: right singular vectors beyond the rank (full V from J^T J)
     let full = (j.transpose() * &j).symmetric_eigen();
     let mut order: Vec<usize> = (0..n).collect();
     order.sort_by(|a, b| full.eigenvalues[*a].total_cmp(&full.eigenvalues[*b]));
-    let _ = vt;
     let mut a = DMatrix::zeros(n, n);
     a.rows_mut(0, m).copy_from(&j);
-    for (k, &c) in order.iter().take(n - m).enumerate() {
+    // distinct scales s_k = s (0.5 + k / r): equal scales would make the extra singular values
+    // exactly degenerate, where SDLS depends on the basis and the damped count is ill-defined
+    let r = n - m;
+    for (k, &c) in order.iter().take(r).enumerate() {
+        let s_k = s * (0.5 + k as f64 / r as f64);
         for col in 0..n {
-            a[(m + k, col)] = s * full.eigenvectors[(col, c)];
+            a[(m + k, col)] = s_k * full.eigenvectors[(col, c)];
         }
     }
     Ok((a, data))
