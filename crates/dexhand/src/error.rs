@@ -25,8 +25,39 @@ pub enum ModelError {
         /// What is wrong, from the parser.
         message: String,
     },
+    /// An element of a model file lacks an attribute dexhand needs (MJCF).
+    #[error("{path}:{line}: <{element}> needs the attribute '{attribute}'{note}")]
+    MissingAttribute {
+        /// File that holds the element.
+        path: PathBuf,
+        /// Line of the element (1-based).
+        line: usize,
+        /// Element name (`joint`, `include`, ...).
+        element: String,
+        /// The missing attribute.
+        attribute: &'static str,
+        /// Why it is needed, or empty.
+        note: String,
+    },
+    /// An attribute's value cannot be used (MJCF): not a number, the wrong count of
+    /// numbers, not finite, or not one of the allowed words.
+    #[error("{path}:{line}: <{element}> attribute {attribute}=\"{value}\": {reason}")]
+    BadAttribute {
+        /// File that holds the element.
+        path: PathBuf,
+        /// Line of the element (1-based).
+        line: usize,
+        /// Element name.
+        element: String,
+        /// Attribute name.
+        attribute: String,
+        /// The value given.
+        value: String,
+        /// What is wrong with it.
+        reason: String,
+    },
     /// The file's extension does not name a format dexhand reads.
-    #[error("unknown model format for {path} (expected .urdf, .toml DH table, or a built-in name: {builtins})")]
+    #[error("unknown model format for {path} (expected .urdf, .xml MJCF, .toml DH table, or a built-in name: {builtins})")]
     UnknownFormat {
         /// The path or name given.
         path: PathBuf,
@@ -76,7 +107,7 @@ pub enum ModelError {
         value: f64,
     },
     /// A joint type dexhand does not model (floating, planar, spherical).
-    #[error("joint '{joint}' has unsupported type '{kind}' (revolute, continuous, prismatic and fixed are supported)")]
+    #[error("joint '{joint}' has unsupported type '{kind}' (one-coordinate joints are supported: URDF revolute, continuous, prismatic, fixed; MJCF hinge, slide)")]
     UnsupportedJoint {
         /// Joint name.
         joint: String,
@@ -146,6 +177,16 @@ pub enum InputError {
     /// A value given twice.
     #[error("'{0}' is given more than once")]
     Repeated(String),
+    /// A rotation given as a quaternion is not of unit norm, or a direction is zero.
+    #[error("{name}: norm {norm} (need {need})")]
+    NotUnit {
+        /// What was given (e.g. "orientation of fftip").
+        name: String,
+        /// Its norm.
+        norm: f64,
+        /// What is accepted, in words.
+        need: &'static str,
+    },
     /// A text could not be parsed.
     #[error("cannot parse {what} '{text}': {reason}")]
     Parse {

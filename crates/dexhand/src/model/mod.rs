@@ -1,6 +1,6 @@
 //! Hand models: an immutable kinematic tree ([`HandModel`]), built and checked by one
 //! [`HandBuilder`] from any source (the built-in tables in [`builtin`], DH table files in
-//! [`io::dh`], URDF files in [`io::urdf`]).
+//! [`io::dh`], URDF files in [`io::urdf`], MuJoCo MJCF files in [`io::mjcf`]).
 //!
 //! The tree is stored as flat index arrays in topological order (`parent[i] < i`), as in
 //! Pinocchio's `Model` and MuJoCo's `mjModel`. Each joint has one scalar coordinate.
@@ -23,7 +23,11 @@ use std::path::Path;
 /// - `FILE.urdf`: a URDF file; fingertips are the leaf links (see [`io::urdf`]);
 /// - `FILE.toml[#TABLE[:CHAINS]]`: a DH table file in the format of `shadow_hand_dh.toml`;
 ///   `TABLE` is `official` (default), `interpreted` or `printed`, `CHAINS` a comma list of
-///   chain names (`FF,MF,RF,LF,TH`; default all).
+///   chain names (`FF,MF,RF,LF,TH`; default all);
+/// - `FILE.xml[#TIPS]`: a MuJoCo MJCF file (see [`io::mjcf`]); `TIPS` names the fingertips as
+///   `NAME=SITE_OR_BODY[@x,y,z];...` (offset in m in that frame, see
+///   [`io::mjcf::MjcfOptions::parse`]); default: the sites of the finger ends, or their last
+///   bodies.
 ///
 /// # Errors
 /// A [`ModelError`] naming the file and what is wrong with it.
@@ -32,7 +36,12 @@ pub fn load_model(spec: &str) -> Result<HandModel, ModelError> {
         return model;
     }
     let (path_part, selector) = match spec.rsplit_once('#') {
-        Some((p, s)) if p.ends_with(".toml") => (p, Some(s)),
+        Some((p, s))
+            if p.to_ascii_lowercase().ends_with(".toml")
+                || p.to_ascii_lowercase().ends_with(".xml") =>
+        {
+            (p, Some(s))
+        }
         _ => (spec, None),
     };
     let path = Path::new(path_part);
@@ -42,6 +51,13 @@ pub fn load_model(spec: &str) -> Result<HandModel, ModelError> {
         .map(str::to_ascii_lowercase);
     match ext.as_deref() {
         Some("urdf") => io::urdf::load_urdf(path, None),
+        Some("xml") => {
+            let options = match selector {
+                None => io::mjcf::MjcfOptions::default(),
+                Some(tips) => io::mjcf::MjcfOptions::parse(tips, path)?,
+            };
+            io::mjcf::load_mjcf(path, &options)
+        }
         Some("toml") => {
             let (table, chains) = match selector {
                 None => (io::dh::DhTableKind::Official, None),
