@@ -19,8 +19,8 @@ struct Task {
     q: Vec<f64>,
     j: DMatrix<f64>,
     e: Vec<f64>,
-    tips: Vec<usize>,
-    weights: Vec<f64>,
+    blocks: Vec<TaskBlock>,
+    row_blocks: Vec<(usize, usize)>,
     active: Vec<bool>,
 }
 
@@ -35,14 +35,15 @@ impl Task {
         let e: Vec<f64> = (0..15)
             .map(|_| (rng.uniform() - 0.5) * 2.0 * error_size)
             .collect();
+        let (blocks, row_blocks) = position_blocks(&[0, 1, 2, 3, 4], &[1.0; 5]);
         Self {
             model,
             data,
             q,
             j,
             e,
-            tips: (0..5).collect(),
-            weights: vec![1.0; 5],
+            blocks,
+            row_blocks,
             active: vec![true; 24],
         }
     }
@@ -53,10 +54,11 @@ impl Task {
             q: &self.q,
             jacobian: &self.j,
             error: &self.e,
-            tips: &self.tips,
-            weights: &self.weights,
+            blocks: &self.blocks,
+            row_blocks: &self.row_blocks,
             active: &self.active,
             gamma_max: std::f64::consts::FRAC_PI_4,
+            orientation_scale: 0.05,
         }
     }
 }

@@ -1,14 +1,15 @@
 //! The IK driver: one loop shared by every method.
 
+use super::pose_error::{direction_error, rotation_error};
 use super::{
-    AnySolver, IkError, IkMethod, IkSettings, IkSolver, LimitHandling, StepContext, StepInfo,
-    Targets,
+    AnySolver, IkError, IkMethod, IkSettings, IkSolver, LimitHandling, OrientationTarget, StepInfo,
+    Targets, Task,
 };
 use crate::data::HandData;
 use crate::error::InputError;
 use crate::kinematics::{check_configuration, compute_jacobians, forward_kinematics};
 use crate::model::{Coupling, HandModel};
-use nalgebra::DMatrix;
+use nalgebra::Unit;
 
 /// Perturbation of restart `k` (fraction of each joint's range): small first, then wider.
 const RESTART_AMPLITUDE: [f64; 4] = [0.15, 0.3, 0.5, 1.0];
@@ -16,7 +17,8 @@ const RESTART_AMPLITUDE: [f64; 4] = [0.15, 0.3, 0.5, 1.0];
 /// How a solve ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum IkStatus {
-    /// Every targeted tip is within the tolerance.
+    /// Every targeted tip is within the tolerance (and every orientation target within the
+    /// orientation tolerance).
     Converged,
     /// The error stopped improving (an unreachable target, or joints blocked at limits).
     Stalled,
@@ -59,6 +61,12 @@ pub struct IkReport {
     pub max_error: f64,
     /// `(n_tips)`: the best iterate's error per tip (`None` for free tips).
     pub tip_errors: Vec<Option<f64>>,
+    /// rad: the best iterate's largest orientation error (0 without orientation targets).
+    pub max_orientation_error: f64,
+    /// `(n_tips)` rad: the best iterate's orientation error per tip (`None` for tips without
+    /// an orientation target): the log-map angle of `R_target R^T`, or the angle between the
+    /// tip's direction axis and its target direction.
+    pub tip_orientation_errors: Vec<Option<f64>>,
     /// `(n)` rad: the best iterate.
     pub q: Vec<f64>,
     /// The best iterate is inside the joint limits (and `J1 <= J2` if asked).
@@ -82,10 +90,8 @@ pub struct IkSolve {
     dq: Vec<f64>,
     best_q: Vec<f64>,
     tip_err: Vec<f64>,
-    task_j: DMatrix<f64>,
-    task_e: Vec<f64>,
-    task_tips: Vec<usize>,
-    task_w: Vec<f64>,
+    tip_orientation_err: Vec<f64>,
+    task: Task,
     active: Vec<bool>,
 }
 
@@ -110,10 +116,8 @@ impl IkSolve {
             dq: vec![0.0; n],
             best_q: vec![0.0; n],
             tip_err: vec![0.0; model.n_tips()],
-            task_j: DMatrix::zeros(0, n),
-            task_e: Vec::new(),
-            task_tips: Vec::new(),
-            task_w: Vec::new(),
+            tip_orientation_err: vec![0.0; model.n_tips()],
+            task: Task::new(n),
             active: vec![true; n],
         })
     }
@@ -175,7 +179,7 @@ impl IkSolve {
         if self.settings.honour_couplings {
             project_couplings(model, &mut self.q);
         }
-        self.prepare_task(model, targets);
+        self.task.prepare(model, targets);
 
         let s = self.settings;
         let mut best = f64::INFINITY;
@@ -193,13 +197,13 @@ impl IkSolve {
         let mut kicker = super::problems::SplitMix64(0x5EED);
         loop {
             forward_kinematics(model, &mut self.data, &self.q)?;
-            let max_error = self.tip_errors(targets);
-            if max_error < best {
-                best = max_error;
+            let (max_error, merit) = self.tip_errors(targets);
+            if merit < best {
+                best = merit;
                 self.best_q.copy_from_slice(&self.q);
             }
-            run_best = run_best.min(max_error);
-            if max_error <= s.tolerance {
+            run_best = run_best.min(merit);
+            if merit <= s.tolerance {
                 status = IkStatus::Converged;
                 break;
             }
@@ -263,10 +267,22 @@ impl IkSolve {
         // report the best iterate
         let q = self.best_q.clone();
         forward_kinematics(model, &mut self.data, &q)?;
-        let max_error = self.tip_errors(targets);
+        let (max_error, _) = self.tip_errors(targets);
         let tip_errors = (0..model.n_tips())
             .map(|t| targets.position(t).map(|_| self.tip_err[t]))
             .collect();
+        let tip_orientation_errors: Vec<Option<f64>> = (0..model.n_tips())
+            .map(|t| match (targets.position(t), targets.orientation(t)) {
+                (Some(_), OrientationTarget::Full(_) | OrientationTarget::Direction { .. }) => {
+                    Some(self.tip_orientation_err[t])
+                }
+                _ => None,
+            })
+            .collect();
+        let max_orientation_error = tip_orientation_errors
+            .iter()
+            .flatten()
+            .fold(0.0f64, |a, b| a.max(*b));
         let mut limits_ok = crate::kinematics::within_limits(model, &q, 1e-12);
         if s.honour_couplings {
             limits_ok &= couplings_ok(model, &q);
@@ -276,6 +292,8 @@ impl IkSolve {
             iterations,
             max_error,
             tip_errors,
+            max_orientation_error,
+            tip_orientation_errors,
             q,
             limits_ok,
             mean_step_flops: if steps > 0 {
@@ -309,7 +327,7 @@ impl IkSolve {
             }
             .into());
         }
-        self.prepare_task(model, targets);
+        self.task.prepare(model, targets);
         self.q.copy_from_slice(q);
         forward_kinematics(model, &mut self.data, &self.q)?;
         compute_jacobians(model, &mut self.data);
@@ -323,90 +341,57 @@ impl IkSolve {
         Ok(info)
     }
 
-    /// Sizes the task buffers for the targeted tips (allocates only when the set changes).
-    fn prepare_task(&mut self, model: &HandModel, targets: &Targets) {
-        let same = self.task_tips.len() == targets.count()
-            && targets
-                .targeted()
-                .zip(&self.task_tips)
-                .all(|(a, b)| a == *b);
-        if !same {
-            self.task_tips = targets.targeted().collect();
-            let m = 3 * self.task_tips.len();
-            self.task_j = DMatrix::zeros(m, model.dof());
-            self.task_e = vec![0.0; m];
-            self.task_w = vec![1.0; self.task_tips.len()];
-        }
-        for (b, &t) in self.task_tips.iter().enumerate() {
-            self.task_w[b] = targets.weight(t);
-        }
-    }
-
-    /// Per-tip distances into `tip_err` (0 for free tips); returns the largest.
-    fn tip_errors(&mut self, targets: &Targets) -> f64 {
+    /// Per-tip distances into `tip_err` and orientation errors into `tip_orientation_err` (0
+    /// for free tips); returns the largest distance (m) and the merit
+    /// `max_t max(|p_t - p*_t|, theta_t tolerance / orientation_tolerance)` (m), which is at
+    /// most `tolerance` exactly when every position and orientation is within its tolerance.
+    fn tip_errors(&mut self, targets: &Targets) -> (f64, f64) {
         let mut worst: f64 = 0.0;
+        let mut merit: f64 = 0.0;
+        let ratio = self.settings.tolerance / self.settings.orientation_tolerance;
         for t in 0..self.tip_err.len() {
             self.tip_err[t] = match targets.position(t) {
                 Some(p) => (p - self.data.tip_position(t)).norm(),
                 None => 0.0,
             };
             worst = worst.max(self.tip_err[t]);
+            let rotation = &self.data.tip_poses[t].rotation;
+            self.tip_orientation_err[t] = match targets.orientation(t) {
+                _ if targets.position(t).is_none() => 0.0,
+                OrientationTarget::Free => 0.0,
+                OrientationTarget::Full(q) => rotation_error(q, rotation).norm(),
+                OrientationTarget::Direction { direction, axis } => {
+                    let d = Unit::new_normalize(rotation * axis.into_inner());
+                    direction_error(direction, &d).norm()
+                }
+            };
+            merit = merit
+                .max(self.tip_err[t])
+                .max(self.tip_orientation_err[t] * ratio);
         }
-        worst
+        (worst, merit)
     }
 
     /// Builds the task and computes `dq`, keeping every iterate inside the limits.
     fn step(&mut self, model: &HandModel, targets: &Targets) -> Result<StepInfo, IkError> {
         let n = model.dof();
         let s = self.settings;
-        // task rows: weighted Jacobian rows and clamped, weighted errors (column-major copy)
-        let m = self.task_j.nrows();
-        let full_m = self.data.jacobian_position.nrows();
-        {
-            let src = self.data.jacobian_position.as_slice();
-            let dst = self.task_j.as_mut_slice();
-            for j in 0..n {
-                let (s_col, d_col) = (
-                    &src[j * full_m..(j + 1) * full_m],
-                    &mut dst[j * m..(j + 1) * m],
-                );
-                for (b, &t) in self.task_tips.iter().enumerate() {
-                    let w = self.task_w[b];
-                    for r in 0..3 {
-                        d_col[3 * b + r] = w * s_col[3 * t + r];
-                    }
-                }
-            }
-        }
-        for (b, &t) in self.task_tips.iter().enumerate() {
-            let w = self.task_w[b];
-            let target = targets.position(t).expect("targeted tip");
-            let mut e = target - self.data.tip_position(t);
-            let len = e.norm();
-            if len > s.dx_max {
-                e *= s.dx_max / len;
-            }
-            for r in 0..3 {
-                self.task_e[3 * b + r] = w * e[r];
-            }
-        }
+        // task rows: weighted (and scaled) Jacobian rows and clamped, weighted errors
+        self.task.fill(&self.data, targets, &s);
         self.active.fill(true);
         let enforce = s.limits == LimitHandling::Enforce;
         let (lower, upper) = (model.lower(), model.upper());
         let mut total = StepInfo::default();
         // active set: a joint at a limit whose step points outward leaves this step's solve
         for _ in 0..=n {
-            let ctx = StepContext {
+            let ctx = self.task.context(
                 model,
-                data: &self.data,
-                q: &self.q,
-                jacobian: &self.task_j,
-                error: &self.task_e,
-                tips: &self.task_tips,
-                weights: &self.task_w,
-                active: &self.active,
-                gamma_max: s.gamma_max,
-            };
+                &self.data,
+                &self.q,
+                &self.active,
+                s.gamma_max,
+                s.orientation_scale,
+            );
             let info = self.solver.step(&ctx, &mut self.dq)?;
             total = StepInfo {
                 flops: total.flops + info.flops,
@@ -426,7 +411,7 @@ impl IkSolve {
                 if at_lower || at_upper {
                     self.active[j] = false;
                     changed = true;
-                    self.task_j.as_mut_slice()[j * m..(j + 1) * m].fill(0.0);
+                    self.task.zero_column(j);
                 }
             }
             if !changed {

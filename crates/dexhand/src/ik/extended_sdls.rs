@@ -1,11 +1,11 @@
 //! Extended SDLS with joint-limit avoidance (thesis sec. 3.4.2, Eq. 3.84-3.86).
 
 use super::reduced_sdls::{ReducedCore, ReducedVariant};
-use super::{sdls_combine, IkError, IkSolver, StepContext, StepInfo};
+use super::{sdls_combine, BlockKind, IkError, IkSolver, StepContext, StepInfo};
 use crate::error::InputError;
 use crate::kinematics::jacobian_derivative;
 use crate::linalg::{mul, GramSvd, LinalgError, SvdEstimate, SvdEstimateSettings, SymmetricEigen};
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, Vector3};
 
 /// The joint-limit-avoidance task (Eq. 3.85, 3.86).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -154,6 +154,7 @@ pub struct ExtendedSdlsSolver {
     w: Vec<f64>,
     c: Vec<f64>,
     dj_full: DMatrix<f64>,
+    dj_orientation: DMatrix<f64>,
     je: DMatrix<f64>,
     ee: Vec<f64>,
     blocks: Vec<(usize, usize)>,
@@ -181,6 +182,7 @@ impl ExtendedSdlsSolver {
             w: Vec::new(),
             c: Vec::new(),
             dj_full: DMatrix::zeros(0, 0),
+            dj_orientation: DMatrix::zeros(0, 0),
             je: DMatrix::zeros(0, 0),
             ee: Vec::new(),
             blocks: Vec::new(),
@@ -192,12 +194,18 @@ impl ExtendedSdlsSolver {
         }
     }
 
-    fn ensure(&mut self, m: usize, n: usize, n_tips: usize) {
+    fn ensure(&mut self, m: usize, n: usize, n_tips: usize, row_blocks: &[(usize, usize)]) {
+        // the end-effector blocks, then the joint-limit rows as one more block
+        let r = n.saturating_sub(m);
+        self.blocks.clear();
+        self.blocks.extend_from_slice(row_blocks);
+        if r > 0 {
+            self.blocks.push((m, r));
+        }
         if self.dims == (m, n) {
             return;
         }
         self.dims = (m, n);
-        let r = n.saturating_sub(m);
         let me = m + r;
         self.jtj = DMatrix::zeros(n, n);
         self.eigen = SymmetricEigen::new(n);
@@ -209,12 +217,9 @@ impl ExtendedSdlsSolver {
         self.w = vec![0.0; m];
         self.c = vec![0.0; n];
         self.dj_full = DMatrix::zeros(3 * n_tips, n);
+        self.dj_orientation = DMatrix::zeros(3 * n_tips, n);
         self.je = DMatrix::zeros(me, n);
         self.ee = vec![0.0; me];
-        self.blocks = (0..m / 3).map(|b| (3 * b, 3)).collect();
-        if r > 0 {
-            self.blocks.push((m, r));
-        }
         self.svd = GramSvd::new(me, n);
         let iterations = match self.svd_mode {
             ExtendedSvd::Estimated { iterations } => iterations,
@@ -254,7 +259,7 @@ impl ExtendedSdlsSolver {
         rotation: Option<&DMatrix<f64>>,
     ) -> Result<u64, LinalgError> {
         let (m, n) = ctx.jacobian.shape();
-        self.ensure(m, n, ctx.model.n_tips());
+        self.ensure(m, n, ctx.model.n_tips(), ctx.row_blocks);
         let r = n.saturating_sub(m);
         let j = ctx.jacobian;
         // null space of J: the r smallest eigenvectors of J^T J
@@ -319,27 +324,61 @@ impl ExtendedSdlsSolver {
                 self.je[(rr, jj)] = j[(rr, jj)];
             }
         }
+        let oriented = ctx.blocks.iter().any(|b| b.kind != BlockKind::Position);
         for jj in 0..n {
             if !ctx.active[jj] || r == 0 {
                 continue;
             }
-            jacobian_derivative(ctx.model, ctx.data, jj, &mut self.dj_full, None);
-            // c = (dJ/dq_j)^T w over the task rows (weighted, inactive columns zero)
+            let orientation = if oriented {
+                Some(&mut self.dj_orientation)
+            } else {
+                None
+            };
+            jacobian_derivative(ctx.model, ctx.data, jj, &mut self.dj_full, orientation);
+            // c = (dJ_task/dq_j)^T w over the task rows (weighted, inactive columns zero)
             for col in 0..n {
                 if !ctx.active[col] {
                     self.c[col] = 0.0;
                     continue;
                 }
                 let mut s = 0.0;
-                for (b, &t) in ctx.tips.iter().enumerate() {
-                    let wb = ctx.weights[b];
+                for b in ctx.blocks {
+                    let (t, st, wb) = (b.tip, b.start, b.weight);
                     for k in 0..3 {
-                        s += wb * self.dj_full[(3 * t + k, col)] * self.w[3 * b + k];
+                        s += wb * self.dj_full[(3 * t + k, col)] * self.w[st + k];
+                    }
+                    let wl = wb * ctx.orientation_scale;
+                    match b.kind {
+                        BlockKind::Position => {}
+                        BlockKind::Pose => {
+                            for k in 0..3 {
+                                s +=
+                                    wl * self.dj_orientation[(3 * t + k, col)] * self.w[st + 3 + k];
+                            }
+                        }
+                        BlockKind::Direction { direction, basis } => {
+                            // rows b_k^T J_w with b_k orthogonal to d: d(b_k)/dq_j is
+                            // -(b_k . d') d (mod turns within the plane, which keep the row
+                            // space and so the null space), with d' = w_j x d
+                            let ww = basis[0] * self.w[st + 3] + basis[1] * self.w[st + 4];
+                            let jw = &ctx.data.jacobian_orientation;
+                            let col3 = |mat: &DMatrix<f64>, c: usize| {
+                                Vector3::new(
+                                    mat[(3 * t, c)],
+                                    mat[(3 * t + 1, c)],
+                                    mat[(3 * t + 2, c)],
+                                )
+                            };
+                            let d_dot = col3(jw, jj).cross(&direction);
+                            s += wl
+                                * (ww.dot(&col3(&self.dj_orientation, col))
+                                    - ww.dot(&d_dot) * direction.dot(&col3(jw, col)));
+                        }
                     }
                 }
                 self.c[col] = s;
             }
-            flops += (n * 3 * ctx.tips.len() * 3) as u64;
+            flops += (3 * n * m) as u64;
             for k in 0..r {
                 let nk = self.ne.column(k);
                 let dot: f64 = nk.iter().zip(&self.c).map(|(a, b)| a * b).sum();

@@ -13,11 +13,13 @@ mod dls_per_value;
 mod driver;
 mod extended_sdls;
 mod pinv;
+pub mod pose_error;
 pub mod problems;
 mod reduced_sdls;
 mod sdls;
 mod settings;
 mod targets;
+mod task;
 mod transpose;
 
 pub use damping::{manipulability_from_cholesky, DampingRule};
@@ -29,7 +31,8 @@ pub use pinv::PseudoinverseSolver;
 pub use reduced_sdls::{ReducedSdlsSolver, ReducedVariant};
 pub use sdls::{sdls_combine, SdlsSolver};
 pub use settings::{IkSettings, LimitHandling};
-pub use targets::Targets;
+pub use targets::{OrientationTarget, Targets, DEFAULT_DIRECTION_AXIS, QUATERNION_NORM_TOLERANCE};
+pub use task::{position_blocks, BlockKind, Task, TaskBlock};
 pub use transpose::TransposeSolver;
 
 use crate::data::HandData;
@@ -250,7 +253,7 @@ impl IkMethod {
     }
 }
 
-/// What a solver sees of one iteration: the task built by the driver.
+/// What a solver sees of one iteration: the task built by the driver ([`Task`]).
 pub struct StepContext<'a> {
     /// The model.
     pub model: &'a HandModel,
@@ -258,19 +261,23 @@ pub struct StepContext<'a> {
     pub data: &'a HandData,
     /// `(n)`: the current configuration.
     pub q: &'a [f64],
-    /// `(m x n)`: task Jacobian: the rows of the targeted tips (3 each, in tip order),
-    /// scaled by their weights, with the columns of joints out of this step's solve zeroed.
+    /// `(m x n)`: task Jacobian: the rows of the targeted tips (a block of 3, 6 or 5 rows
+    /// each, in tip order, see [`TaskBlock`]), scaled by their weights (and orientation rows
+    /// by the orientation scale), with the columns of joints out of this step's solve zeroed.
     pub jacobian: &'a DMatrix<f64>,
-    /// `(m)` m: the clamped, weighted tip errors `target - position`.
+    /// `(m)` m: the clamped, weighted tip errors (position `target - position`; orientation
+    /// rows as [`Task`] documents).
     pub error: &'a [f64],
-    /// `(m / 3)`: the model tip of each 3-row block.
-    pub tips: &'a [usize],
-    /// `(m / 3)`: the weight of each block.
-    pub weights: &'a [f64],
+    /// One block per targeted tip: its tip, weight, first row and kind.
+    pub blocks: &'a [TaskBlock],
+    /// `(start, len)` of each block's rows (the end-effector blocks of SDLS).
+    pub row_blocks: &'a [(usize, usize)],
     /// `(n)`: joints taking part in this step's solve.
     pub active: &'a [bool],
     /// `gamma_max` (rad).
     pub gamma_max: f64,
+    /// `L` (m/rad): the scale of the orientation rows ([`IkSettings::orientation_scale`]).
+    pub orientation_scale: f64,
 }
 
 /// What a solver reports about one step.
@@ -356,10 +363,4 @@ impl IkSolver for AnySolver {
             Self::ExtendedSdls(s) => s.step(ctx, dq),
         }
     }
-}
-
-/// Row blocks `(start, len)` of a task with `m / 3` tips of 3 rows.
-pub(crate) fn tip_blocks(m: usize, out: &mut Vec<(usize, usize)>) {
-    out.clear();
-    out.extend((0..m / 3).map(|b| (3 * b, 3)));
 }

@@ -2,7 +2,7 @@
 //! need damping, and solve the rest by Cholesky.
 
 use super::dls::dense_start;
-use super::{tip_blocks, IkError, IkSolver, StepContext, StepInfo};
+use super::{IkError, IkSolver, StepContext, StepInfo};
 use crate::linalg::{clamp_max_abs, gram_rows, mul_transpose, Cholesky, LinalgError};
 use nalgebra::DMatrix;
 
@@ -36,7 +36,6 @@ pub struct ReducedSdlsSolver {
     variant: ReducedVariant,
     iterations: usize,
     core: ReducedCore,
-    blocks: Vec<(usize, usize)>,
 }
 
 impl ReducedSdlsSolver {
@@ -46,7 +45,6 @@ impl ReducedSdlsSolver {
             variant,
             iterations,
             core: ReducedCore::new(0, 0),
-            blocks: Vec::new(),
         }
     }
 }
@@ -63,7 +61,6 @@ impl IkSolver for ReducedSdlsSolver {
         let (m, n) = ctx.jacobian.shape();
         if self.core.shape() != (m, n) {
             self.core = ReducedCore::new(m, n);
-            tip_blocks(m, &mut self.blocks);
         }
         self.core
             .step(
@@ -71,7 +68,7 @@ impl IkSolver for ReducedSdlsSolver {
                 self.iterations,
                 ctx.jacobian,
                 ctx.error,
-                &self.blocks,
+                ctx.row_blocks,
                 ctx.gamma_max,
                 dq,
             )

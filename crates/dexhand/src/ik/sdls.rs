@@ -1,11 +1,12 @@
 //! Selectively damped least squares, exactly as Buss & Kim (2005).
 
-use super::{tip_blocks, IkError, IkSolver, StepContext, StepInfo};
+use super::{IkError, IkSolver, StepContext, StepInfo};
 use crate::linalg::{clamp_max_abs, GramSvd};
 use nalgebra::DMatrix;
 
 /// SDLS (Buss & Kim 2005; thesis sec. 3.4, Eq. 3.65-3.74 as DESIGN.md reads them). With the
-/// SVD `J = sum sigma_i u_i v_i^T` and the rows grouped in end-effector blocks `l`:
+/// SVD `J = sum sigma_i u_i v_i^T` and the rows grouped in end-effector blocks `l` (one per
+/// targeted tip: 3, 6 or 5 rows, [`StepContext::row_blocks`]):
 /// `rho_j = sum_l ||J_{l,j}||`, `N_i = sum_l ||u_{l,i}||`,
 /// `M_i = sigma_i^-1 sum_j |v_{j,i}| rho_j`, `gamma_i = gamma_max min(1, N_i / M_i)`,
 /// `phi_i = ClampMaxAbs(sigma_i^-1 (u_i . e) v_i, gamma_i)` (Eq. 3.73 misprints `sigma_i` for
@@ -20,7 +21,6 @@ pub struct SdlsSolver {
     svd: GramSvd,
     rho: Vec<f64>,
     phi: Vec<f64>,
-    blocks: Vec<(usize, usize)>,
 }
 
 impl Default for SdlsSolver {
@@ -29,7 +29,6 @@ impl Default for SdlsSolver {
             svd: GramSvd::new(0, 0),
             rho: Vec::new(),
             phi: Vec::new(),
-            blocks: Vec::new(),
         }
     }
 }
@@ -45,7 +44,6 @@ impl IkSolver for SdlsSolver {
             self.svd = GramSvd::new(m, n);
             self.rho = vec![0.0; n];
             self.phi = vec![0.0; n];
-            tip_blocks(m, &mut self.blocks);
         }
         self.svd
             .compute(ctx.jacobian)
@@ -61,7 +59,7 @@ impl IkSolver for SdlsSolver {
             k,
             ctx.jacobian,
             ctx.error,
-            &self.blocks,
+            ctx.row_blocks,
             ctx.gamma_max,
             &mut self.rho,
             &mut self.phi,

@@ -17,8 +17,25 @@ pub enum LimitHandling {
 /// Settings of [`crate::ik::IkSolve`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct IkSettings {
-    /// Stop when every targeted tip is within this distance (m). Default 1e-4 (0.1 mm).
+    /// Stop when every targeted tip is within this distance (m) and every orientation
+    /// target within `orientation_tolerance`. Default 1e-4 (0.1 mm).
     pub tolerance: f64,
+    /// Stop only when every orientation target is within this angle (rad): the log-map
+    /// angle of `R_target R^T` for a full orientation, the angle between the two directions
+    /// for a direction target. Default 0.1 deg.
+    pub orientation_tolerance: f64,
+    /// The length `L` (m/rad) that scales orientation rows and errors, so a task row of
+    /// `L J_w` and an error of `L theta` are in metres like the position rows: one radian of
+    /// tip rotation weighs like `L` of tip travel. Default 0.05 m, about a Shadow fingertip's
+    /// distance to its J2 axis (51 mm for the index finger), so a rotation of the last two
+    /// phalanges and the tip travel it causes weigh alike.
+    pub orientation_scale: f64,
+    /// Per-tip clamp of the orientation error (rad), the analogue of `dx_max`: the rotation
+    /// vector is shortened to this angle before the solve. Default `dx_max / L` = 0.07 rad
+    /// (4.0 deg): a clamped orientation error then has the same length in the scaled rows as
+    /// a clamped position error, and a 4 deg turn of a joint 50 mm behind the tip moves the
+    /// tip 3.5 mm, the step the position clamp allows. `f64::INFINITY` disables.
+    pub orientation_clamp: f64,
     /// Iteration cap. Default 500.
     pub max_iterations: usize,
     /// Per-tip error clamp `dx_max` (m): each tip's error vector is shortened to this length
@@ -55,6 +72,9 @@ impl Default for IkSettings {
     fn default() -> Self {
         Self {
             tolerance: 1e-4,
+            orientation_tolerance: 0.1f64.to_radians(),
+            orientation_scale: 0.05,
+            orientation_clamp: 0.07,
             max_iterations: 500,
             dx_max: 3.5e-3,
             gamma_max: std::f64::consts::FRAC_PI_4,
@@ -91,6 +111,24 @@ impl IkSettings {
             self.tolerance,
             self.tolerance.is_finite() && self.tolerance > 0.0,
             "finite, > 0 (m)",
+        )?;
+        check(
+            "orientation_tolerance",
+            self.orientation_tolerance,
+            self.orientation_tolerance.is_finite() && self.orientation_tolerance > 0.0,
+            "finite, > 0 (rad)",
+        )?;
+        check(
+            "orientation_scale",
+            self.orientation_scale,
+            self.orientation_scale.is_finite() && self.orientation_scale > 0.0,
+            "finite, > 0 (m/rad)",
+        )?;
+        check(
+            "orientation_clamp",
+            self.orientation_clamp,
+            self.orientation_clamp > 0.0 && !self.orientation_clamp.is_nan(),
+            "> 0 (rad), or infinity",
         )?;
         check(
             "max_iterations",

@@ -17,7 +17,7 @@
 //! `budget.timing_repeats` calls (noisy: a shared machine).
 
 use super::{Budget, ModelSource, ScenarioError};
-use crate::ik::{IkMethod, IkSolver, ReducedVariant, StepContext, StepInfo};
+use crate::ik::{IkMethod, IkSettings, IkSolver, ReducedVariant, StepContext, StepInfo};
 use crate::kinematics::{compute_jacobians, forward_kinematics};
 use crate::model::HandModel;
 use crate::HandData;
@@ -201,8 +201,10 @@ fn table(
 ) -> Result<FlopsTable, ScenarioError> {
     let n = a.ncols();
     let gamma_max = std::f64::consts::FRAC_PI_4;
-    let tips: Vec<usize> = (0..n / 3).collect();
-    let weights = vec![1.0; n / 3];
+    // SDLS's end-effector blocks: the rows of `a` in threes
+    let m = a.nrows();
+    let (blocks, row_blocks) =
+        crate::ik::position_blocks(&(0..m / 3).collect::<Vec<_>>(), &vec![1.0; m / 3]);
     let active = vec![true; n];
     let mut rows = Vec::new();
     for &d in ds {
@@ -213,10 +215,11 @@ fn table(
             q,
             jacobian: a,
             error: &e,
-            tips: &tips,
-            weights: &weights,
+            blocks: &blocks,
+            row_blocks: &row_blocks,
             active: &active,
             gamma_max,
+            orientation_scale: IkSettings::default().orientation_scale,
         };
         let mut dq = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
         let mut infos = [StepInfo::default(); 3];

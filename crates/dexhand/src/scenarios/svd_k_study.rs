@@ -119,7 +119,7 @@ pub fn extended_system(
             }
         }
     }
-    let weights = vec![1.0; tips.len()];
+    let (blocks, row_blocks) = crate::ik::position_blocks(&tips, &vec![1.0; tips.len()]);
     let active = vec![true; n];
     let ctx = StepContext {
         model,
@@ -127,10 +127,11 @@ pub fn extended_system(
         q,
         jacobian: &j,
         error: &e,
-        tips: &tips,
-        weights: &weights,
+        blocks: &blocks,
+        row_blocks: &row_blocks,
         active: &active,
         gamma_max: std::f64::consts::FRAC_PI_4,
+        orientation_scale: crate::ik::IkSettings::default().orientation_scale,
     };
     let mut solver = ExtendedSdlsSolver::new(jla, ExtendedSvd::Full);
     solver.build_extended(&ctx, None)?;
