@@ -91,3 +91,52 @@ fn ik_iterations_allocate_nothing() {
         assert_eq!(after - before, 0, "{name}: an IK iteration allocated");
     }
 }
+
+#[test]
+fn ik_iterations_with_pose_blocks_allocate_nothing() {
+    use dexhand::ik::problems::reachable_problems;
+    use dexhand::ik::{IkMethod, IkSettings, IkSolve, Targets};
+    let model = shadow_hand();
+    // the same problems with a frame on the index finger and a direction on the thumb
+    let mut data = HandData::new(&model);
+    let targets: Vec<Targets> = reachable_problems(&model, 4, 5)
+        .into_iter()
+        .map(|p| {
+            forward_kinematics(&model, &mut data, &p.q_source).unwrap();
+            let mut t = p.targets.clone();
+            let pf = data.tip_position(0);
+            let q = nalgebra::UnitQuaternion::from_rotation_matrix(&data.tip_poses[0].rotation);
+            t.set_pose(&model, "fftip", [pf.x, pf.y, pf.z], [q.w, q.i, q.j, q.k])
+                .unwrap();
+            let pt = data.tip_position(4);
+            let d = data.tip_poses[4].rotation * nalgebra::Vector3::z();
+            t.set_direction(&model, "thtip", [pt.x, pt.y, pt.z], [d.x, d.y, d.z])
+                .unwrap();
+            t
+        })
+        .collect();
+    for name in IkMethod::NAMES {
+        let mut ik = IkSolve::new(
+            &model,
+            IkMethod::from_name(name).unwrap(),
+            IkSettings::default(),
+        )
+        .unwrap();
+        let mut q = model.mid_range();
+        ik.iterate(&model, &targets[0], &mut q).unwrap();
+        let mid = model.mid_range();
+        let before = allocations();
+        for t in &targets {
+            q.copy_from_slice(&mid);
+            for _ in 0..5 {
+                ik.iterate(&model, t, &mut q).unwrap();
+            }
+        }
+        let after = allocations();
+        assert_eq!(
+            after - before,
+            0,
+            "{name}: an IK iteration with pose blocks allocated"
+        );
+    }
+}

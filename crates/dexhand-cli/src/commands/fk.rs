@@ -15,7 +15,9 @@ pub struct FkArgs {
     /// named are 0). Default: all zeros.
     #[arg(long, default_value = "", allow_hyphen_values = true)]
     q: String,
-    /// Print JSON: {"tips": [{"name", "position": [x, y, z]}]} in metres.
+    /// Print JSON: {"tips": [{"name", "position": [x, y, z], "orientation": [w, x, y, z]}]}
+    /// in metres; the orientation is the tip frame's unit quaternion (world frame), as
+    /// `ik --targets "TIP=x,y,z@qw,qx,qy,qz"` takes it.
     #[arg(long)]
     json: bool,
 }
@@ -29,7 +31,12 @@ pub fn run(args: FkArgs) -> anyhow::Result<()> {
     let tips: Vec<_> = (0..model.n_tips())
         .map(|t| {
             let p = data.tip_position(t);
-            json!({"name": model.tip_names()[t], "position": [p.x, p.y, p.z]})
+            let q = nalgebra::UnitQuaternion::from_rotation_matrix(&data.tip_poses[t].rotation);
+            json!({
+                "name": model.tip_names()[t],
+                "position": [p.x, p.y, p.z],
+                "orientation": [q.w, q.i, q.j, q.k],
+            })
         })
         .collect();
     if args.json {

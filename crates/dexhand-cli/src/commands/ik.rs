@@ -2,7 +2,9 @@
 
 use super::ModelArg;
 use anyhow::{bail, Context};
-use dexhand::ik::{DampingRule, ExtendedSvd, IkMethod, IkReport, IkSettings, IkSolve, Targets};
+use dexhand::ik::{
+    DampingRule, ExtendedSvd, IkMethod, IkReport, IkSettings, IkSolve, OrientationTarget, Targets,
+};
 use dexhand::kinematics::parse_configuration;
 use dexhand::HandModel;
 use rayon::prelude::*;
@@ -97,10 +99,16 @@ fn parse_damping(text: &str) -> anyhow::Result<DampingRule> {
 pub struct IkArgs {
     #[command(flatten)]
     model: ModelArg,
-    /// Targets: "fftip=x,y,z;thtip=x,y,z" (metres, model root frame).
+    /// Targets, ';' between tips (metres, model root frame): "fftip=x,y,z" a position;
+    /// "fftip=x,y,z@qw,qx,qy,qz" a position and the whole tip frame (unit quaternion, world
+    /// frame); "fftip=x,y,z^nx,ny,nz" a position and the tip frame's z axis along the
+    /// direction n (the contact normal; any non-zero length).
     #[arg(long, allow_hyphen_values = true, required_unless_present = "batch")]
     targets: Option<String>,
-    /// Solve every problem of a JSONL file ({"targets": {"fftip": [x, y, z], ...}, "q0": {...}}).
+    /// Solve every problem of a JSONL file: {"targets": {"fftip": [x, y, z], "thtip":
+    /// {"position": [x, y, z], "orientation": [w, x, y, z] | "direction": [x, y, z],
+    /// "axis": [x, y, z], "weight": w}, ...}, "q0": {...}} ("axis": the tip axis a direction
+    /// aims, default z).
     #[arg(long, conflicts_with = "targets")]
     batch: Option<PathBuf>,
     /// With --batch: write the results here (atomically) instead of stdout.
@@ -117,6 +125,9 @@ pub struct IkArgs {
     /// Tolerance on every targeted tip (m).
     #[arg(long, default_value_t = 1e-4)]
     tol: f64,
+    /// Tolerance on every orientation or direction target (deg).
+    #[arg(long, default_value_t = 0.1)]
+    orientation_tol: f64,
     /// Keep J1 <= J2 on the coupled distal pairs.
     #[arg(long)]
     couplings: bool,
@@ -132,6 +143,7 @@ pub fn run(args: IkArgs) -> anyhow::Result<()> {
     let settings = IkSettings {
         max_iterations: args.max_iter,
         tolerance: args.tol,
+        orientation_tolerance: args.orientation_tol.to_radians(),
         honour_couplings: args.couplings,
         ..IkSettings::default()
     };
@@ -168,7 +180,15 @@ pub fn run(args: IkArgs) -> anyhow::Result<()> {
         );
         for t in 0..model.n_tips() {
             if let Some(e) = report.tip_errors[t] {
-                println!("  {:<8} error {:.4} mm", model.tip_names()[t], e * 1e3);
+                match report.tip_orientation_errors[t] {
+                    Some(o) => println!(
+                        "  {:<8} error {:.4} mm, orientation {:.4} deg",
+                        model.tip_names()[t],
+                        e * 1e3,
+                        o.to_degrees()
+                    ),
+                    None => println!("  {:<8} error {:.4} mm", model.tip_names()[t], e * 1e3),
+                }
             }
         }
         let q: Vec<String> = model
@@ -211,10 +231,28 @@ pub fn report_json(model: &HandModel, targets: &Targets, report: &IkReport, seco
                 o["target"] = json!([target.x, target.y, target.z]);
                 o["error"] = json!(report.tip_errors[t]);
             }
+            let r = data.tip_poses[t].rotation;
+            match targets.orientation(t) {
+                OrientationTarget::Free => {}
+                OrientationTarget::Full(q) => {
+                    let now = nalgebra::UnitQuaternion::from_rotation_matrix(&r);
+                    o["orientation"] = json!([now.w, now.i, now.j, now.k]);
+                    o["target_orientation"] = json!([q.w, q.i, q.j, q.k]);
+                }
+                OrientationTarget::Direction { direction, axis } => {
+                    let now = r * axis.into_inner();
+                    o["direction"] = json!([now.x, now.y, now.z]);
+                    o["target_direction"] = json!([direction.x, direction.y, direction.z]);
+                    o["axis"] = json!([axis.x, axis.y, axis.z]);
+                }
+            }
+            if let Some(e) = report.tip_orientation_errors[t] {
+                o["orientation_error_deg"] = json!(e.to_degrees());
+            }
             o
         })
         .collect();
-    json!({
+    let mut out = json!({
         "status": report.status.as_str(),
         "iterations": report.iterations,
         "max_error": report.max_error,
@@ -222,7 +260,11 @@ pub fn report_json(model: &HandModel, targets: &Targets, report: &IkReport, seco
         "tips": tips,
         "limits_ok": report.limits_ok,
         "time_us": seconds * 1e6,
-    })
+    });
+    if targets.has_orientation() {
+        out["max_orientation_error_deg"] = json!(report.max_orientation_error.to_degrees());
+    }
+    out
 }
 
 /// One JSONL problem: targets by tip name, optional q0 by joint name.
@@ -233,18 +275,8 @@ fn parse_problem(model: &HandModel, line: &str) -> anyhow::Result<(Targets, Opti
         .and_then(|t| t.as_object())
         .context("missing \"targets\" object")?;
     let mut targets = Targets::new(model);
-    for (name, xyz) in t {
-        let a = xyz
-            .as_array()
-            .filter(|a| a.len() == 3)
-            .with_context(|| format!("target of {name} must be [x, y, z]"))?;
-        let mut p = [0.0; 3];
-        for (k, c) in a.iter().enumerate() {
-            p[k] = c
-                .as_f64()
-                .with_context(|| format!("target of {name}: {c} is not a number"))?;
-        }
-        targets.set(model, name, p)?;
+    for (name, value) in t {
+        read_target(model, &mut targets, name, value)?;
     }
     if targets.count() == 0 {
         bail!("no tip targeted");
@@ -266,6 +298,76 @@ fn parse_problem(model: &HandModel, line: &str) -> anyhow::Result<(Targets, Opti
         Some(other) => bail!("q0 must be an object of joint values, got {other}"),
     };
     Ok((targets, q0))
+}
+
+/// `n` numbers of a JSON array.
+fn json_numbers<const N: usize>(value: &Value, what: &str) -> anyhow::Result<[f64; N]> {
+    let a = value
+        .as_array()
+        .filter(|a| a.len() == N)
+        .with_context(|| format!("{what} must be an array of {N} numbers, got {value}"))?;
+    let mut out = [0.0; N];
+    for (k, c) in a.iter().enumerate() {
+        out[k] = c
+            .as_f64()
+            .with_context(|| format!("{what}: {c} is not a number"))?;
+    }
+    Ok(out)
+}
+
+/// One JSONL target: `[x, y, z]`, or `{"position": [x, y, z], "orientation": [w, x, y, z] |
+/// "direction": [x, y, z], "axis": [x, y, z], "weight": w}`.
+fn read_target(
+    model: &HandModel,
+    targets: &mut Targets,
+    name: &str,
+    value: &Value,
+) -> anyhow::Result<()> {
+    let Some(o) = value.as_object() else {
+        let p = json_numbers::<3>(value, &format!("target of {name}"))?;
+        targets.set(model, name, p)?;
+        return Ok(());
+    };
+    for key in o.keys() {
+        if !["position", "orientation", "direction", "axis", "weight"].contains(&key.as_str()) {
+            bail!("target of {name}: unknown key \"{key}\" (position, orientation, direction, axis, weight)");
+        }
+    }
+    let p = json_numbers::<3>(
+        o.get("position")
+            .with_context(|| format!("target of {name} needs \"position\""))?,
+        &format!("position of {name}"),
+    )?;
+    match (o.get("orientation"), o.get("direction")) {
+        (Some(_), Some(_)) => {
+            bail!("target of {name}: give \"orientation\" or \"direction\", not both")
+        }
+        (Some(q), None) => {
+            let q = json_numbers::<4>(q, &format!("orientation of {name} ([w, x, y, z])"))?;
+            targets.set_pose(model, name, p, q)?;
+        }
+        (None, Some(d)) => {
+            let d = json_numbers::<3>(d, &format!("direction of {name}"))?;
+            targets.set_direction(model, name, p, d)?;
+            if let Some(a) = o.get("axis") {
+                let a = json_numbers::<3>(a, &format!("axis of {name}"))?;
+                targets.set_direction_axis(model, name, a)?;
+            }
+        }
+        (None, None) => {
+            targets.set(model, name, p)?;
+        }
+    }
+    if o.contains_key("axis") && !o.contains_key("direction") {
+        bail!("target of {name}: \"axis\" needs a \"direction\"");
+    }
+    if let Some(w) = o.get("weight") {
+        let w = w
+            .as_f64()
+            .with_context(|| format!("weight of {name}: {w} is not a number"))?;
+        targets.set_weight(model, name, w)?;
+    }
+    Ok(())
 }
 
 /// `(status, iterations, seconds)` of one solved batch problem.
