@@ -50,7 +50,7 @@ pub enum ModelError {
         /// Element name.
         element: String,
         /// Attribute name.
-        attribute: String,
+        attribute: &'static str,
         /// The value given.
         value: String,
         /// What is wrong with it.

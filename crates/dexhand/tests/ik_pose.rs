@@ -111,7 +111,7 @@ fn quaternion_sign_does_not_change_the_error_and_bad_quaternions_are_typed_error
         .unwrap_err();
     assert!(matches!(e, InputError::NotFinite { .. }), "{e}");
     // a typed-in 4-digit quaternion is accepted (norm within 1e-3 of 1)
-    t.set_pose(&model, "mftip", p, [0.7071, 0.0, 0.7071, 0.0])
+    t.set_pose(&model, "mftip", p, [0.7072, 0.0, 0.707, 0.0])
         .unwrap();
     assert!(t.targeted().eq([0, 1]));
     // a zero direction and a zero axis are refused

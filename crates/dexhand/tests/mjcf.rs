@@ -495,7 +495,7 @@ fn malformed_mjcf_files_get_typed_errors_that_name_the_problem() {
     // unknown and unsupported joint types
     let e = mjcf(&wrap(r#"<joint name="j" type="spherical"/>"#)).unwrap_err();
     assert!(
-        matches!(&e, ModelError::BadAttribute { attribute, value, .. } if attribute == "type" && value == "spherical"),
+        matches!(&e, ModelError::BadAttribute { attribute, value, .. } if *attribute == "type" && value == "spherical"),
         "{e}"
     );
     let e = mjcf(&wrap(r#"<joint name="j" type="ball"/>"#)).unwrap_err();
@@ -526,7 +526,13 @@ fn malformed_mjcf_files_get_typed_errors_that_name_the_problem() {
     )
     .unwrap_err();
     assert!(
-        matches!(&e, ModelError::BadAttribute { attribute, .. } if attribute == "quat"),
+        matches!(
+            &e,
+            ModelError::BadAttribute {
+                attribute: "quat",
+                ..
+            }
+        ),
         "{e}"
     );
     let e = mjcf(

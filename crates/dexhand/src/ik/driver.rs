@@ -57,7 +57,10 @@ pub struct IkReport {
     pub status: IkStatus,
     /// Steps taken.
     pub iterations: usize,
-    /// m: the best iterate's largest tip error (over targeted tips).
+    /// m: the best iterate's largest tip error (over targeted tips). The best iterate is the
+    /// one with the smallest merit `max_t max(position error, orientation error x tolerance
+    /// / orientation_tolerance)`, which is the largest position error when no tip has an
+    /// orientation target.
     pub max_error: f64,
     /// `(n_tips)`: the best iterate's error per tip (`None` for free tips).
     pub tip_errors: Vec<Option<f64>>,

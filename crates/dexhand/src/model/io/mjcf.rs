@@ -227,12 +227,12 @@ impl Element {
         }
     }
 
-    fn bad(&self, attribute: &str, value: &str, reason: impl Into<String>) -> ModelError {
+    fn bad(&self, attribute: &'static str, value: &str, reason: impl Into<String>) -> ModelError {
         ModelError::BadAttribute {
             path: self.file.to_path_buf(),
             line: self.line,
             element: self.name.clone(),
-            attribute: attribute.to_string(),
+            attribute,
             value: value.to_string(),
             reason: reason.into(),
         }
@@ -406,7 +406,11 @@ fn expand_includes(
 // numbers, words and poses
 
 /// The `n` whitespace-separated finite numbers of attribute `key`.
-fn numbers<const N: usize>(el: &Element, key: &str, value: &str) -> Result<[f64; N], ModelError> {
+fn numbers<const N: usize>(
+    el: &Element,
+    key: &'static str,
+    value: &str,
+) -> Result<[f64; N], ModelError> {
     let mut out = [0.0; N];
     let mut count = 0;
     for word in value.split_whitespace() {
@@ -476,7 +480,7 @@ impl Compiler {
     }
 }
 
-fn boolean(el: &Element, key: &str, v: &str) -> Result<bool, ModelError> {
+fn boolean(el: &Element, key: &'static str, v: &str) -> Result<bool, ModelError> {
     match v {
         "true" => Ok(true),
         "false" => Ok(false),
@@ -542,7 +546,7 @@ fn pose(a: &Attrs, c: &Compiler) -> Result<IsometryMatrix3<f64>, ModelError> {
 
 fn orientation(
     el: &Element,
-    key: &str,
+    key: &'static str,
     v: &str,
     c: &Compiler,
 ) -> Result<Rotation3<f64>, ModelError> {
@@ -830,7 +834,7 @@ impl Walker {
                 ))
             }
         };
-        let vec3 = |key: &str, default: Vector3<f64>| -> Result<Vector3<f64>, ModelError> {
+        let vec3 = |key: &'static str, default: Vector3<f64>| -> Result<Vector3<f64>, ModelError> {
             match a.get(key) {
                 Some(v) => Ok(Vector3::from(numbers::<3>(el, key, v)?)),
                 None => Ok(default),
