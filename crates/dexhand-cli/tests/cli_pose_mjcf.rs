@@ -46,8 +46,9 @@ fn joined(v: &[f64]) -> String {
         .join(",")
 }
 
-/// `(position, quaternion, z axis)` of each tip at `q`, from `dexhand fk --json`.
-fn frames(q: &str) -> Vec<(Vec<f64>, Vec<f64>, Vec<f64>)> {
+/// `(position, quaternion, z axis, y axis)` of each tip at `q`, from `dexhand fk --json`.
+#[allow(clippy::type_complexity)]
+fn frames(q: &str) -> Vec<(Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>)> {
     let v = run_json(&["fk", "--q", q, "--json"]);
     v["tips"]
         .as_array()
@@ -56,8 +57,13 @@ fn frames(q: &str) -> Vec<(Vec<f64>, Vec<f64>, Vec<f64>)> {
         .map(|t| {
             let q = numbers(&t["orientation"]);
             let r = UnitQuaternion::from_quaternion(Quaternion::new(q[0], q[1], q[2], q[3]));
-            let z = r * Vector3::z();
-            (numbers(&t["position"]), q, vec![z.x, z.y, z.z])
+            let (z, y) = (r * Vector3::z(), r * Vector3::y());
+            (
+                numbers(&t["position"]),
+                q,
+                vec![z.x, z.y, z.z],
+                vec![y.x, y.y, y.z],
+            )
         })
         .collect()
 }
@@ -93,6 +99,42 @@ fn ik_reaches_quaternion_and_direction_targets_and_reports_orientation_errors() 
     );
     let cos: f64 = d.iter().zip(&n).map(|(a, b)| a * b).sum();
     assert!(cos.clamp(-1.0, 1.0).acos().to_degrees() <= 0.1 + 1e-6);
+    // the pad normal of the built-in tips is their +y axis
+    let pad = format!(
+        "fftip={}^{};mftip={}",
+        joined(&f[0].0),
+        joined(&f[0].3),
+        joined(&f[1].0)
+    );
+    let v = run_json(&[
+        "ik",
+        "--targets",
+        &pad,
+        "--direction-axis",
+        "0,1,0",
+        "--json",
+    ]);
+    assert_eq!(v["status"], "converged", "{v}");
+    assert_eq!(numbers(&v["tips"][0]["axis"]), [0.0, 1.0, 0.0]);
+    assert!(v["max_orientation_error_deg"].as_f64().unwrap() <= 0.1);
+    fails_with(
+        &["ik", "--targets", &pad, "--direction-axis", "0,1"],
+        "expected 3 numbers",
+    );
+    fails_with(
+        &["ik", "--targets", &pad, "--direction-axis", "0,0,0"],
+        "direction axis of fftip: norm 0",
+    );
+    fails_with(
+        &[
+            "ik",
+            "--targets",
+            &format!("fftip={}", joined(&f[0].0)),
+            "--direction-axis",
+            "0,1,0",
+        ],
+        "there are none",
+    );
     // position-only output has no orientation fields
     let v = run_json(&[
         "ik",

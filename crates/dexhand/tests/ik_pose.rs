@@ -425,18 +425,19 @@ fn direction_targets_aim_the_chosen_tip_axis_and_tolerances_are_settings() {
     for _ in 0..10 {
         let q = rng.configuration(&model);
         forward_kinematics(&model, &mut data, &q).unwrap();
-        // the pad normal (-y of the tip frames) of the index and thumb, positions of the rest
+        // the pad normal (+y of the built-in DH tip frames) of the index finger and the thumb,
+        // positions of the rest
         let mut targets = Targets::new(&model);
         for t in 0..5 {
             let name = &model.tip_names()[t];
             let p = data.tip_position(t);
-            let n = data.tip_poses[t].rotation * -Vector3::y();
+            let n = data.tip_poses[t].rotation * Vector3::y();
             if t == 0 || t == 4 {
                 targets
                     .set_direction(&model, name, [p.x, p.y, p.z], [n.x, n.y, n.z])
                     .unwrap();
                 targets
-                    .set_direction_axis(&model, name, [0.0, -2.0, 0.0])
+                    .set_direction_axis(&model, name, [0.0, 2.0, 0.0])
                     .unwrap();
             } else {
                 targets.set(&model, name, [p.x, p.y, p.z]).unwrap();
@@ -450,7 +451,7 @@ fn direction_targets_aim_the_chosen_tip_axis_and_tolerances_are_settings() {
             let OrientationTarget::Direction { direction, .. } = *targets.orientation(t) else {
                 unreachable!()
             };
-            let got = data.tip_poses[t].rotation * -Vector3::y();
+            let got = data.tip_poses[t].rotation * Vector3::y();
             let angle = got.dot(&direction).clamp(-1.0, 1.0).acos();
             assert!(
                 angle <= 0.1f64.to_radians() + 2e-8,
@@ -543,4 +544,46 @@ fn parsed_pose_and_direction_targets_and_their_errors() {
         Targets::parse(&model, "fftip=0,0,0@1,0,0,0;fftip=0,0,0"),
         Err(InputError::Repeated(_))
     ));
+}
+
+/// What [`DEFAULT_DIRECTION_AXIS`] documents about the tip frames: the built-in hand's are
+/// DH frames, `x` along the distal phalanx (from the last joint's axis to the tip), `z` the
+/// last joint's axis, and for the four fingers the pad (where J1 moves the tip) faces `+y`;
+/// the official URDF's tip links have `z` along the phalanx and the pad facing `-y`.
+#[test]
+fn tip_frames_are_the_documented_ones() {
+    let check = |model: &HandModel, along_axis: Vector3<f64>, pad: Vector3<f64>| {
+        let mut data = HandData::new(model);
+        let mut rng = Rng(12);
+        for _ in 0..20 {
+            let q = rng.configuration(model);
+            forward_kinematics(model, &mut data, &q).unwrap();
+            compute_jacobians(model, &mut data);
+            for t in 0..5 {
+                let r = data.tip_poses[t].rotation;
+                let last = *model.support(t).last().unwrap();
+                let along = data.tip_position(t) - data.joint_origins[last];
+                let a = data.joint_axes[last];
+                let off_axis = along - a * a.dot(&along);
+                assert!(
+                    (off_axis.normalize() - r * along_axis).norm() < 1e-9,
+                    "tip {t}"
+                );
+                if t < 4 {
+                    let v = a.cross(&along);
+                    assert!((v.normalize() - r * pad).norm() < 1e-9, "tip {t}");
+                }
+            }
+        }
+    };
+    check(&shadow_hand(), Vector3::x(), Vector3::y());
+    let Some(shared) = common::shared_dir() else {
+        return;
+    };
+    let urdf = dexhand::model::io::urdf::load_urdf(
+        &shared.join("models/sr_common/sr_hand_e3m5_right.urdf"),
+        None,
+    )
+    .unwrap();
+    check(&urdf, Vector3::z(), -Vector3::y());
 }

@@ -101,8 +101,8 @@ pub struct IkArgs {
     model: ModelArg,
     /// Targets, ';' between tips (metres, model root frame): "fftip=x,y,z" a position;
     /// "fftip=x,y,z@qw,qx,qy,qz" a position and the whole tip frame (unit quaternion, world
-    /// frame); "fftip=x,y,z^nx,ny,nz" a position and the tip frame's z axis along the
-    /// direction n (the contact normal; any non-zero length).
+    /// frame); "fftip=x,y,z^nx,ny,nz" a position and one tip-frame axis (--direction-axis)
+    /// along the direction n (the contact normal; any non-zero length).
     #[arg(long, allow_hyphen_values = true, required_unless_present = "batch")]
     targets: Option<String>,
     /// Solve every problem of a JSONL file: {"targets": {"fftip": [x, y, z], "thtip":
@@ -125,6 +125,10 @@ pub struct IkArgs {
     /// Tolerance on every targeted tip (m).
     #[arg(long, default_value_t = 1e-4)]
     tol: f64,
+    /// The tip-frame axis that "^" targets aim (default z; the built-in hand's DH tip frames
+    /// have x along the distal phalanx and the pad facing +y, the URDF's tips z and -y).
+    #[arg(long, allow_hyphen_values = true, value_name = "AX,AY,AZ")]
+    direction_axis: Option<String>,
     /// Tolerance on every orientation or direction target (deg).
     #[arg(long, default_value_t = 0.1)]
     orientation_tol: f64,
@@ -151,8 +155,30 @@ pub fn run(args: IkArgs) -> anyhow::Result<()> {
     if let Some(batch) = &args.batch {
         return run_batch(&model, method, settings, batch, args.out.as_ref());
     }
-    let targets = Targets::parse(&model, args.targets.as_deref().unwrap_or_default())
+    let mut targets = Targets::parse(&model, args.targets.as_deref().unwrap_or_default())
         .context("reading --targets")?;
+    if let Some(text) = &args.direction_axis {
+        let axis: Vec<f64> = text
+            .split(',')
+            .map(|v| v.trim().parse::<f64>())
+            .collect::<Result<_, _>>()
+            .with_context(|| format!("--direction-axis {text}: not a number"))?;
+        let [ax, ay, az] = axis[..] else {
+            bail!("--direction-axis {text}: expected 3 numbers AX,AY,AZ");
+        };
+        let directed: Vec<String> = (0..model.n_tips())
+            .filter(|&t| matches!(targets.orientation(t), OrientationTarget::Direction { .. }))
+            .map(|t| model.tip_names()[t].clone())
+            .collect();
+        if directed.is_empty() {
+            bail!("--direction-axis applies to direction targets (TIP=x,y,z^nx,ny,nz), and there are none");
+        }
+        for name in directed {
+            targets
+                .set_direction_axis(&model, &name, [ax, ay, az])
+                .context("--direction-axis")?;
+        }
+    }
     let q0 = match &args.q0 {
         Some(text) => Some(q0_from_text(&model, text)?),
         None => None,

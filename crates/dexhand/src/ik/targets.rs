@@ -9,11 +9,13 @@ use nalgebra::{Quaternion, Unit, UnitQuaternion, Vector3};
 /// normalised): a typed-in `0.7071` is accepted, a zero or a scaled quaternion is not.
 pub const QUATERNION_NORM_TOLERANCE: f64 = 1e-3;
 
-/// The tip-frame axis a direction target aims by default: `z`. For the Shadow Hand's tips (the
-/// built-in hand, the URDF's `*tip` links) `z` points out of the fingertip along the distal
-/// phalanx, so the default aims the fingertip's end; give another axis with
-/// [`Targets::set_direction_axis`] for a pad contact (for the Shadow tips the pad normal is
-/// about `-y`, towards the palm when the finger is straight).
+/// The tip-frame axis a direction target aims by default: `z`. What it is on the hand depends
+/// on the model's tip frames. The Shadow Hand's URDF `*tip` links (and the Menagerie distal
+/// bodies) have `z` out of the fingertip along the distal phalanx, the pad facing `-y`; the
+/// built-in hand's tips are DH frames, with `x` along the distal phalanx, `z` the last
+/// joint's axis and the pad facing `+y`, so on the built-in hand choose the axis with
+/// [`Targets::set_direction_axis`] (the CLI's `--direction-axis`): `x` for the fingertip's
+/// end, `y` for the pad's contact normal.
 pub const DEFAULT_DIRECTION_AXIS: Vector3<f64> = Vector3::new(0.0, 0.0, 1.0);
 
 /// What a targeted tip's orientation must do, besides reaching its position.
