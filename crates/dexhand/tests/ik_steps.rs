@@ -771,3 +771,43 @@ fn extended_rows_with_pose_blocks_equal_finite_differences() {
         );
     }
 }
+
+#[test]
+fn damping_rules_use_the_smallest_singular_value_with_pose_blocks() {
+    for seed in 0..6 {
+        let kinds = if seed % 2 == 0 {
+            [1, 0, 0, 0, 0]
+        } else {
+            [2, 0, 0, 0, 2]
+        };
+        let task = PoseTask::new(random_q(660 + seed), 670 + seed, kinds);
+        let (s, _, _) = reference_svd(task.j());
+        let smin = *s.last().unwrap();
+        let dx = task.task.error().iter().map(|v| v * v).sum::<f64>().sqrt();
+        for rule in [
+            DampingRule::SmallestSingular {
+                max_joint_change: 0.05,
+            },
+            DampingRule::NakamuraChiaverini {
+                epsilon: 0.05,
+                lambda_max: 0.02,
+            },
+            DampingRule::MaxCondition { kappa_max: 50.0 },
+        ] {
+            let (_, info) = pose_step(
+                IkMethod::Dls {
+                    rule,
+                    iterations: 300,
+                },
+                &task,
+            );
+            let want = rule.lambda(dx, smin, s[0]);
+            let got = info.damping.unwrap();
+            assert!(
+                (got - want).abs() < 1e-6 * (1.0 + want),
+                "{rule:?}: {got} vs {want}"
+            );
+            assert!((info.sigma_min.unwrap() - smin).abs() < 1e-6 * s[0]);
+        }
+    }
+}

@@ -566,6 +566,9 @@ fn malformed_mjcf_files_get_typed_errors_that_name_the_problem() {
     assert!(matches!(e, ModelError::InvalidLimits { .. }), "{e}");
     let e = mjcf(&wrap(r#"<joint name="j" range="0 1" axis="0 0 0"/>"#)).unwrap_err();
     assert!(matches!(e, ModelError::InvalidValue { .. }), "{e}");
+    // a joint outside a body
+    let e = mjcf(r#"<mujoco><worldbody><joint name="j"/></worldbody></mujoco>"#).unwrap_err();
+    assert!(e.to_string().contains("child of a <body>"), "{e}");
     // no joints
     let e = mjcf("<mujoco><worldbody><body name=\"b\"/></worldbody></mujoco>").unwrap_err();
     assert!(matches!(e, ModelError::Empty(_)), "{e}");
@@ -576,4 +579,34 @@ fn malformed_mjcf_files_get_typed_errors_that_name_the_problem() {
     assert!(e.to_string().contains("3 finite numbers"), "{e}");
     let e = load_model("/nonexistent/hand.xml").unwrap_err();
     assert!(matches!(e, ModelError::Io { .. }), "{e}");
+}
+
+#[test]
+fn frames_compose_like_bodies_and_pass_their_childclass() {
+    let framed = r#"<mujoco><default><default class="c"><joint axis="0 1 0" range="-90 90"/>
+        </default></default><worldbody>
+        <frame pos="0.01 0 0.1" euler="0 0 90" childclass="c">
+          <body name="b" pos="0 0.02 0"><joint name="j"/><site name="s" pos="0 0 0.05"/></body>
+        </frame></worldbody></mujoco>"#;
+    let plain = r#"<mujoco><worldbody>
+        <body name="a" pos="0.01 0 0.1" euler="0 0 90"><body name="b" pos="0 0.02 0">
+          <joint name="j" axis="0 1 0" range="-90 90"/><site name="s" pos="0 0 0.05"/>
+        </body></body></worldbody></mujoco>"#;
+    let (a, b) = (mjcf(framed).unwrap(), mjcf(plain).unwrap());
+    assert_eq!((a.lower()[0], a.upper()[0]), (b.lower()[0], b.upper()[0]));
+    assert!((a.upper()[0] - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
+    let (mut da, mut db) = (HandData::new(&a), HandData::new(&b));
+    for q in [-0.5, 0.0, 0.8] {
+        forward_kinematics(&a, &mut da, &[q]).unwrap();
+        forward_kinematics(&b, &mut db, &[q]).unwrap();
+        assert!((da.tip_position(0) - db.tip_position(0)).norm() < 1e-15);
+        assert!(
+            (da.tip_poses[0].rotation.matrix() - db.tip_poses[0].rotation.matrix()).norm() < 1e-15
+        );
+    }
+    // and the body in the frame is where the closed form puts it
+    forward_kinematics(&a, &mut da, &[0.0]).unwrap();
+    let want = Vector3::new(0.01, 0.0, 0.1)
+        + rot(Vector3::z(), std::f64::consts::FRAC_PI_2) * Vector3::new(0.0, 0.02, 0.05);
+    assert!((da.tip_position(0) - want).norm() < 1e-15);
 }

@@ -81,7 +81,7 @@ pub struct IkReport {
 }
 
 /// The IK driver and its workspace; re-solving reuses every buffer (and the solver's warm
-/// starts) as long as the same tips are targeted.
+/// starts) as long as the same tips are targeted with the same kinds of target.
 #[derive(Debug, Clone)]
 pub struct IkSolve {
     /// Driver settings.
@@ -310,7 +310,8 @@ impl IkSolve {
 
     /// One driver iteration at `q`: FK, Jacobian, task, the method's step with the limit
     /// handling, then `q += dq` (and the coupling projection if asked). Allocation-free once
-    /// the same tips have been targeted before. For benchmarks, and for callers that run
+    /// the same tips, with the same kinds of target (3, 6 or 5 rows), have been targeted
+    /// before. For benchmarks, and for callers that run
     /// their own loop (a control tick).
     ///
     /// # Errors

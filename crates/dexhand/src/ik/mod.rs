@@ -5,7 +5,11 @@
 //! - each method is one file with one stateful solver implementing [`IkSolver`], owning its
 //!   preallocated workspace;
 //! - [`IkSolve`] is the driver: it iterates FK -> task -> step -> limits -> update, stops on
-//!   convergence, stall or the iteration cap, and returns an [`IkReport`] with the best iterate.
+//!   convergence, stall or the iteration cap, and returns an [`IkReport`] with the best iterate;
+//! - [`Targets`] give each targeted tip a position and optionally an orientation
+//!   ([`OrientationTarget`]: a whole frame, or one tip axis along a direction); [`Task`] turns
+//!   them into row blocks of 3, 6 or 5 rows, which every method solves (the blocks are SDLS's
+//!   end effectors); orientation errors are log maps ([`pose_error`]).
 
 mod damping;
 mod dls;

@@ -717,7 +717,7 @@ impl Walker {
     }
 
     /// Walks the children of `el` (the world body, a body or a frame); `acc` is the frame of
-    /// `el` in the moving frame of `joint`.
+    /// `el` in the moving frame of `joint`. A body's own joints are read by the caller.
     fn walk(
         &mut self,
         el: &Element,
@@ -725,6 +725,7 @@ impl Walker {
         acc: IsometryMatrix3<f64>,
         childclass: Option<&str>,
     ) -> Result<(), ModelError> {
+        let in_body = el.name == "body";
         for child in &el.children {
             match child.name.as_str() {
                 "body" => {
@@ -782,6 +783,15 @@ impl Walker {
                     };
                     let frame = acc * pose(&own, &self.compiler)?;
                     self.walk(child, joint, frame, cc)?;
+                }
+                "joint" | "freejoint" if !in_body => {
+                    return Err(ModelError::Malformed {
+                        path: child.file.to_path_buf(),
+                        message: format!(
+                            "line {}: a <{}> must be a child of a <body>, not of <{}>",
+                            child.line, child.name, el.name
+                        ),
+                    })
                 }
                 "site" => {
                     let class = &self.class_of(child, childclass)?.site;
