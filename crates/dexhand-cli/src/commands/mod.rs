@@ -18,7 +18,9 @@ use dexhand::HandModel;
 #[derive(clap::Args, Debug, Clone)]
 pub struct ModelArg {
     /// Hand model: a built-in name (shadow, thesis, thesis-ff, thesis-printed-ff), a URDF
-    /// file, or a DH table FILE.toml[#official|interpreted|printed[:FF,MF,...]].
+    /// file, an MJCF file FILE.xml[#TIP=SITE_OR_BODY[@x,y,z];...] (default tips: the sites of
+    /// the finger ends, else their last bodies), or a DH table
+    /// FILE.toml[#official|interpreted|printed[:FF,MF,...]].
     #[arg(long, value_name = "NAME|PATH", num_args = 0..=1, default_value = "shadow", default_missing_value = "shadow")]
     pub model: String,
 }
