@@ -316,7 +316,7 @@ fn mjcf_models_work_in_every_model_command() {
     .unwrap();
     fails_with(
         &["model", "info", "--model", bad.to_str().unwrap()],
-        "bad.xml:2: <joint> attribute range=\"0 x\": 'x' is not a number",
+        "bad.xml:2: attribute range=\"0 x\": 'x' is not a number (in <joint>)",
     );
     std::fs::write(&bad, "<mujoco><worldbody>").unwrap();
     fails_with(&["fk", "--model", bad.to_str().unwrap()], "never closed");

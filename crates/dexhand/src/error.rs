@@ -40,20 +40,19 @@ pub enum ModelError {
         note: String,
     },
     /// An attribute's value cannot be used (MJCF): not a number, the wrong count of
-    /// numbers, not finite, or not one of the allowed words.
-    #[error("{path}:{line}: <{element}> attribute {attribute}=\"{value}\": {reason}")]
+    /// numbers, not finite, or not one of the allowed words. (The element is named in
+    /// `reason`; the fields are kept few so errors that wrap a `ModelError` stay small.)
+    #[error("{path}:{line}: attribute {attribute}=\"{value}\": {reason}")]
     BadAttribute {
         /// File that holds the element.
         path: PathBuf,
         /// Line of the element (1-based).
         line: usize,
-        /// Element name.
-        element: String,
         /// Attribute name.
         attribute: &'static str,
         /// The value given.
         value: String,
-        /// What is wrong with it.
+        /// What is wrong with it, and the element (`... (in <joint>)`).
         reason: String,
     },
     /// The file's extension does not name a format dexhand reads.

@@ -579,6 +579,13 @@ fn malformed_mjcf_files_get_typed_errors_that_name_the_problem() {
     assert!(e.to_string().contains("3 finite numbers"), "{e}");
     let e = load_model("/nonexistent/hand.xml").unwrap_err();
     assert!(matches!(e, ModelError::Io { .. }), "{e}");
+    // the error stays small enough to be wrapped in other errors with a name (clippy's
+    // result_large_err limit is 128 bytes)
+    assert!(
+        std::mem::size_of::<ModelError>() <= 104,
+        "{}",
+        std::mem::size_of::<ModelError>()
+    );
 }
 
 #[test]

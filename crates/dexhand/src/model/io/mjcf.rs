@@ -231,10 +231,9 @@ impl Element {
         ModelError::BadAttribute {
             path: self.file.to_path_buf(),
             line: self.line,
-            element: self.name.clone(),
             attribute,
             value: value.to_string(),
-            reason: reason.into(),
+            reason: format!("{} (in <{}>)", reason.into(), self.name),
         }
     }
 }
