@@ -156,6 +156,14 @@ pub enum InputError {
         /// Why.
         reason: String,
     },
+    /// An option was given to a method it does not apply to (e.g. a damping rule for SDLS).
+    #[error("option '{option}' does not apply to this method (it applies to {applies_to})")]
+    NotApplicable {
+        /// The option.
+        option: &'static str,
+        /// The methods that take it, in words.
+        applies_to: &'static str,
+    },
     /// A setting lies outside its documented range.
     #[error("{name} = {value} is out of range: {range}")]
     OutOfRange {

@@ -2,7 +2,7 @@
 
 use super::ModelArg;
 use anyhow::{bail, Context};
-use dexhand::ik::{DampingRule, ExtendedSvd, IkMethod, IkReport, IkSettings, IkSolve, Targets};
+use dexhand::ik::{DampingRule, IkMethod, IkReport, IkSettings, IkSolve, Targets};
 use dexhand::kinematics::parse_configuration;
 use dexhand::HandModel;
 use rayon::prelude::*;
@@ -39,57 +39,17 @@ impl MethodArgs {
             )
         })?;
         if let Some(text) = &self.damping {
-            let rule = parse_damping(text)?;
-            match &mut m {
-                IkMethod::Dls { rule: r, .. } | IkMethod::DlsPerValue { rule: r, .. } => *r = rule,
-                _ => bail!(
-                    "--damping applies to dls and dls-values, not {}",
-                    self.method
-                ),
-            }
+            let rule = DampingRule::parse(text).with_context(|| format!("--damping {text}"))?;
+            m.set_damping(rule)
+                .with_context(|| format!("--damping with method {}", self.method))?;
         }
         if let Some(k) = self.k {
-            match &mut m {
-                IkMethod::Dls { iterations, .. }
-                | IkMethod::DlsPerValue { iterations, .. }
-                | IkMethod::ReducedSdls { iterations, .. }
-                | IkMethod::ExtendedSdls {
-                    svd:
-                        ExtendedSvd::Estimated { iterations } | ExtendedSvd::Reduced { iterations, .. },
-                    ..
-                } => *iterations = k,
-                _ => bail!("--k does not apply to {}", self.method),
-            }
+            m.set_iterations(k)
+                .with_context(|| format!("--k with method {}", self.method))?;
         }
         m.validate().context("method parameters")?;
         Ok(m)
     }
-}
-
-fn parse_damping(text: &str) -> anyhow::Result<DampingRule> {
-    let (name, value) = text.split_once(':').unwrap_or((text, ""));
-    let num = |s: &str| -> anyhow::Result<f64> {
-        s.trim()
-            .parse::<f64>()
-            .with_context(|| format!("--damping {text}: '{s}' is not a number"))
-    };
-    let rule = match name {
-        "fixed" => DampingRule::Fixed { lambda: num(value)? },
-        "condition" => DampingRule::MaxCondition { kappa_max: num(value)? },
-        "joint-change" => DampingRule::MaxJointChange { max_joint_change: num(value)? },
-        "smallest" => DampingRule::SmallestSingular { max_joint_change: num(value)? },
-        "relative-error" => DampingRule::MaxRelativeError { max_relative_error: num(value)? },
-        "nakamura" => {
-            let (e, l) = value
-                .split_once(',')
-                .with_context(|| format!("--damping {text}: nakamura takes EPS,LAMBDA_MAX"))?;
-            DampingRule::NakamuraChiaverini { epsilon: num(e)?, lambda_max: num(l)? }
-        }
-        _ => bail!("unknown damping rule '{name}' (fixed, condition, joint-change, smallest, relative-error, nakamura)"),
-    };
-    rule.validate()
-        .with_context(|| format!("--damping {text}"))?;
-    Ok(rule)
 }
 
 /// Arguments of `dexhand ik`.

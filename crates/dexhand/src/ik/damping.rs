@@ -116,6 +116,72 @@ impl DampingRule {
         }
     }
 
+    /// Parses the text form the CLI's `--damping` and the Python option `damping` take:
+    /// `fixed:LAMBDA`, `condition:KAPPA_MAX` (Eq. 3.39), `joint-change:DTHETA` (3.40),
+    /// `smallest:DTHETA` (3.42), `relative-error:DR` (3.45), `nakamura:EPS,LAMBDA_MAX` (3.46).
+    /// The rule is validated.
+    ///
+    /// # Errors
+    /// [`InputError::Parse`] for an unknown rule name, a missing or non-numeric value, and
+    /// [`InputError::OutOfRange`] from [`DampingRule::validate`].
+    pub fn parse(text: &str) -> Result<Self, InputError> {
+        let (name, value) = text.split_once(':').unwrap_or((text, ""));
+        let bad = |reason: String| InputError::Parse {
+            what: "damping rule",
+            text: text.to_string(),
+            reason,
+        };
+        let num = |s: &str| -> Result<f64, InputError> {
+            s.trim()
+                .parse::<f64>()
+                .map_err(|_| bad(format!("'{}' is not a number", s.trim())))
+        };
+        let rule = match name.trim() {
+            "fixed" => Self::Fixed {
+                lambda: num(value)?,
+            },
+            "condition" => Self::MaxCondition {
+                kappa_max: num(value)?,
+            },
+            "joint-change" => Self::MaxJointChange {
+                max_joint_change: num(value)?,
+            },
+            "smallest" => Self::SmallestSingular {
+                max_joint_change: num(value)?,
+            },
+            "relative-error" => Self::MaxRelativeError {
+                max_relative_error: num(value)?,
+            },
+            "nakamura" => {
+                let (e, l) = value
+                    .split_once(',')
+                    .ok_or_else(|| bad("nakamura takes EPS,LAMBDA_MAX".into()))?;
+                Self::NakamuraChiaverini {
+                    epsilon: num(e)?,
+                    lambda_max: num(l)?,
+                }
+            }
+            other => {
+                return Err(bad(format!(
+                    "unknown rule '{other}' (rules: {})",
+                    Self::NAMES.join(", ")
+                )))
+            }
+        };
+        rule.validate()?;
+        Ok(rule)
+    }
+
+    /// The rule names [`DampingRule::parse`] knows.
+    pub const NAMES: [&'static str; 6] = [
+        "fixed",
+        "condition",
+        "joint-change",
+        "smallest",
+        "relative-error",
+        "nakamura",
+    ];
+
     /// Does the rule need the smallest singular value?
     pub fn needs_sigma_min(&self) -> bool {
         !matches!(self, Self::Fixed { .. } | Self::MaxJointChange { .. })

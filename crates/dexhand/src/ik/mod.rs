@@ -149,6 +149,59 @@ impl IkMethod {
         })
     }
 
+    /// Replaces the damping rule of `dls` and `dls-values` (the CLI's `--damping`, the
+    /// Python option `damping`). The rule is validated.
+    ///
+    /// # Errors
+    /// [`InputError::NotApplicable`] for the other methods, and the errors of
+    /// [`DampingRule::validate`].
+    pub fn set_damping(&mut self, rule: DampingRule) -> Result<(), InputError> {
+        rule.validate()?;
+        match self {
+            Self::Dls { rule: r, .. } | Self::DlsPerValue { rule: r, .. } => {
+                *r = rule;
+                Ok(())
+            }
+            _ => Err(InputError::NotApplicable {
+                option: "damping",
+                applies_to: "dls, dls-values",
+            }),
+        }
+    }
+
+    /// Replaces the inverse-iteration count `k` of the estimating methods (`dls`,
+    /// `dls-values`, `reduced-sdls`, `reduced-sdls-exact`, `esdls-estimate`, `reduced-esdls`;
+    /// the CLI's `--k`, the Python option `k`).
+    ///
+    /// # Errors
+    /// [`InputError::NotApplicable`] for the other methods, [`InputError::OutOfRange`] for
+    /// `k = 0`.
+    pub fn set_iterations(&mut self, k: usize) -> Result<(), InputError> {
+        if k == 0 {
+            return Err(InputError::OutOfRange {
+                name: "k (inverse iterations)",
+                value: 0.0,
+                range: ">= 1",
+            });
+        }
+        match self {
+            Self::Dls { iterations, .. }
+            | Self::DlsPerValue { iterations, .. }
+            | Self::ReducedSdls { iterations, .. }
+            | Self::ExtendedSdls {
+                svd: ExtendedSvd::Estimated { iterations } | ExtendedSvd::Reduced { iterations, .. },
+                ..
+            } => {
+                *iterations = k;
+                Ok(())
+            }
+            _ => Err(InputError::NotApplicable {
+                option: "k",
+                applies_to: "dls, dls-values, reduced-sdls, reduced-sdls-exact, esdls-estimate, reduced-esdls",
+            }),
+        }
+    }
+
     /// Checks the parameters.
     ///
     /// # Errors
