@@ -131,3 +131,30 @@ fn k_applies_to_the_estimating_methods_only() {
         Err(InputError::OutOfRange { .. })
     ));
 }
+
+#[test]
+fn settings_reject_a_negative_or_nan_restart_threshold() {
+    use dexhand::ik::IkSettings;
+    for bad in [f64::NAN, -1e-3, f64::INFINITY] {
+        let s = IkSettings {
+            restart_below: bad,
+            ..IkSettings::default()
+        };
+        assert!(
+            matches!(
+                s.validate(),
+                Err(InputError::OutOfRange {
+                    name: "restart_below",
+                    ..
+                })
+            ),
+            "{bad}"
+        );
+    }
+    assert!(IkSettings {
+        restart_below: 0.0,
+        ..IkSettings::default()
+    }
+    .validate()
+    .is_ok());
+}

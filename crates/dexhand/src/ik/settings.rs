@@ -117,6 +117,12 @@ impl IkSettings {
             ">= 1",
         )?;
         check(
+            "restart_below",
+            self.restart_below,
+            self.restart_below.is_finite() && self.restart_below >= 0.0,
+            "finite, >= 0 (m)",
+        )?;
+        check(
             "stall_ratio",
             self.stall_ratio,
             self.stall_ratio.is_finite() && (0.0..1.0).contains(&self.stall_ratio),

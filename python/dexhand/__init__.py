@@ -1,0 +1,39 @@
+"""dexhand: whole-hand kinematics, SDLS-family inverse kinematics and tendon-driven joint
+control for dexterous robot hands, with a Rust core.
+
+- :class:`Hand`: a hand model (``Hand.shadow()``, ``Hand.load(spec)``,
+  ``Hand.from_urdf(path)``, ``Hand.from_dh(path)``) with forward kinematics (``fk``), the
+  fingertip Jacobian (``jacobian``) and whole-hand inverse kinematics (``ik``, and
+  ``ik_batch`` in parallel with the GIL released).
+- :class:`IkResult`: the outcome of one solve.
+- :func:`svd_estimate`: the thesis's Algorithm 3 (smallest singular triples).
+- :mod:`dexhand.control`: the chapter-4 tendon-driven joint-control scenarios.
+
+Arrays are numpy ``float64`` in SI units (m, rad). Invalid arguments raise ``ValueError``;
+:class:`DexhandError` means dexhand could not do what valid arguments asked (an unreadable or
+malformed model file, a numerical failure, an internal error).
+"""
+
+from ._dexhand import (
+    IK_OPTIONS,
+    METHODS,
+    DexhandError,
+    Hand,
+    IkResult,
+    __version__,
+    default_threads,
+    svd_estimate,
+)
+from . import control
+
+__all__ = [
+    "IK_OPTIONS",
+    "METHODS",
+    "DexhandError",
+    "Hand",
+    "IkResult",
+    "__version__",
+    "control",
+    "default_threads",
+    "svd_estimate",
+]
