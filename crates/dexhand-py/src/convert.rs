@@ -4,7 +4,7 @@
 //! argument (wrong types included, so one exception class covers all bad input). Rust to
 //! Python: `float64` numpy arrays, dicts in the model's tip order.
 
-use crate::errors::{input_error, value_error};
+use crate::errors::value_error;
 use dexhand::ik::Targets;
 use dexhand::kinematics::{check_configuration, configuration_from_pairs};
 use dexhand::HandModel;
@@ -71,11 +71,16 @@ pub fn configuration(model: &HandModel, obj: &Bound<'_, PyAny>, what: &str) -> P
             let value = number(&v, &format!("{what}[{name:?}]"))?;
             pairs.push((name, value));
         }
-        return configuration_from_pairs(model, &pairs).map_err(input_error);
+        return configuration_from_pairs(model, &pairs).map_err(|e| named(what, e));
     }
     let q = vector(obj, what)?;
-    check_configuration(model, &q).map_err(input_error)?;
+    check_configuration(model, &q).map_err(|e| named(what, e))?;
     Ok(q)
+}
+
+/// The library's input error, prefixed with the argument it is about.
+pub fn named(what: &str, e: dexhand::InputError) -> PyErr {
+    value_error(format!("{what}: {e}"))
 }
 
 /// A Python float or int (not a bool) as `f64`.
@@ -167,7 +172,7 @@ pub fn targets(model: &HandModel, obj: &Bound<'_, PyAny>, what: &str) -> PyResul
                 xyz.len()
             ))
         })?;
-        targets.set(model, &name, p).map_err(input_error)?;
+        targets.set(model, &name, p).map_err(|e| named(what, e))?;
     }
     if targets.count() == 0 {
         return Err(value_error(format!("{what}: no tip is targeted")));

@@ -1,0 +1,207 @@
+"""Type stubs of dexhand's Rust extension module (re-exported by ``dexhand``)."""
+
+from __future__ import annotations
+
+import os
+from typing import Dict, List, Literal, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__version__: str
+
+#: The IK methods ``Hand.ik`` takes, as the CLI's ``--method``.
+METHODS: List[str]
+#: The keyword options of ``Hand.ik`` / ``Hand.ik_batch`` and their meaning.
+IK_OPTIONS: Dict[str, str]
+
+#: A joint configuration: ``dof`` values in ``Hand.joint_names`` order, or a dict joint
+#: name -> value (joints not named are 0).
+_Configuration = Union[ArrayLike, Mapping[str, float]]
+#: Fingertip targets: a dict tip name -> (x, y, z), m, model root frame.
+_Targets = Mapping[str, ArrayLike]
+_Status = Literal["converged", "stalled", "max_iterations"]
+_Method = Literal[
+    "transpose",
+    "pinv",
+    "dls",
+    "dls-values",
+    "sdls",
+    "reduced-sdls",
+    "reduced-sdls-exact",
+    "esdls",
+    "esdls-estimate",
+    "reduced-esdls",
+]
+
+class DexhandError(Exception):
+    """dexhand could not do what was asked with valid arguments: a model file that cannot be
+    read or is malformed, a numerical failure, a diverged simulation, or an internal error.
+    Invalid arguments raise ValueError instead."""
+
+class IkResult:
+    """The outcome of one IK solve: the best iterate and how the solve ended. A solve that
+    does not converge is a result, not an exception: check ``status``."""
+
+    @property
+    def q(self) -> NDArray[np.float64]:
+        """The best iterate, rad (m for prismatic joints), shape ``(dof,)``."""
+    @property
+    def status(self) -> _Status:
+        """``"converged"``, ``"stalled"`` or ``"max_iterations"``."""
+    @property
+    def converged(self) -> bool:
+        """``status == "converged"``."""
+    @property
+    def iterations(self) -> int:
+        """Steps taken (restarts included)."""
+    @property
+    def max_error(self) -> float:
+        """The best iterate's largest targeted-tip distance to its target, m."""
+    @property
+    def tip_errors(self) -> Dict[str, float]:
+        """Distance to the target per targeted tip, m, in the model's tip order."""
+    @property
+    def limits_ok(self) -> bool:
+        """The best iterate is inside the joint limits (and ``J1 <= J2`` with
+        ``couplings=True``)."""
+    @property
+    def trace(self) -> Optional[NDArray[np.float64]]:
+        """With ``trace=True``: the configuration before each step, ``(steps, dof)``."""
+    @property
+    def trace_errors(self) -> Optional[NDArray[np.float64]]:
+        """With ``trace=True``: the largest tip error before each step, m, ``(steps,)``."""
+
+class Hand:
+    """A hand model: a kinematic tree of joints with fingertips. Immutable; safe to share
+    between threads."""
+
+    @staticmethod
+    def shadow() -> Hand:
+        """The built-in Shadow Dexterous Hand E3M5 (right): 24 joints, 5 fingertips."""
+    @staticmethod
+    def load(spec: str) -> Hand:
+        """A model from a CLI ``--model`` specification: a built-in name (``shadow``,
+        ``thesis``, ``thesis-ff``, ``thesis-printed-ff``), a URDF file, or a DH table
+        ``FILE.toml[#official|interpreted|printed[:FF,MF,...]]``. Raises ``DexhandError`` for
+        an unreadable or malformed file or an unknown name."""
+    @staticmethod
+    def from_urdf(
+        path: Union[str, os.PathLike[str]], tips: Optional[Sequence[str]] = None
+    ) -> Hand:
+        """A model from a URDF file; ``tips`` names the fingertip links (default: the
+        finger-end leaf links). Raises ``DexhandError`` for an unreadable or malformed
+        file."""
+    @staticmethod
+    def from_dh(
+        path: Union[str, os.PathLike[str]],
+        table: Literal["official", "interpreted", "printed"] = "official",
+        chains: Optional[Sequence[str]] = None,
+    ) -> Hand:
+        """A model from a DH table file in the format of ``shadow_hand_dh.toml``. Raises
+        ``ValueError`` for an unknown table, ``DexhandError`` for an unreadable or malformed
+        file."""
+    @property
+    def name(self) -> str:
+        """The model's name."""
+    @property
+    def dof(self) -> int:
+        """Number of joint coordinates."""
+    @property
+    def joint_names(self) -> List[str]:
+        """Joint names, in the order of every ``q``."""
+    @property
+    def tip_names(self) -> List[str]:
+        """Fingertip names, in the order of ``fk`` and ``jacobian``."""
+    @property
+    def lower(self) -> NDArray[np.float64]:
+        """Lower joint limits, ``(dof,)``."""
+    @property
+    def upper(self) -> NDArray[np.float64]:
+        """Upper joint limits, ``(dof,)``."""
+    def fk(self, q: _Configuration) -> Dict[str, NDArray[np.float64]]:
+        """Forward kinematics: tip name -> position ``(3,)``, m, in ``tip_names`` order.
+        Raises ``ValueError`` for a bad ``q``."""
+    def jacobian(
+        self, q: _Configuration, tips: Optional[Sequence[str]] = None
+    ) -> NDArray[np.float64]:
+        """Position Jacobian ``(3 * len(tips), dof)``, m/rad; rows ``3i..3i+3`` are
+        ``tips[i]`` (default all tips, in ``tip_names`` order). Raises ``ValueError`` for a
+        bad ``q`` or an unknown or repeated tip."""
+    def ik(
+        self,
+        targets: _Targets,
+        method: _Method = "sdls",
+        q0: Optional[_Configuration] = None,
+        max_iter: int = 500,
+        tol: float = 1e-4,
+        *,
+        damping: str = ...,
+        k: int = ...,
+        couplings: bool = False,
+        weights: Mapping[str, float] = ...,
+        trace: bool = False,
+        dx_max: float = 3.5e-3,
+        gamma_max: float = ...,
+        limits: Literal["enforce", "ignore"] = "enforce",
+        stall_window: int = 10,
+        stall_ratio: float = 5e-3,
+        restarts: int = 4,
+        restart_below: float = 0.02,
+    ) -> IkResult:
+        """Whole-hand IK from ``q0`` (default mid-range) onto ``targets``, every iterate
+        inside the limits. Options as the CLI's ``dexhand ik`` (see ``IK_OPTIONS``).
+        Raises ``ValueError`` for bad targets, ``q0``, method or options."""
+    def ik_batch(
+        self,
+        targets_list: Sequence[_Targets],
+        method: _Method = "sdls",
+        q0: Union[None, _Configuration, Sequence[_Configuration], NDArray[np.float64]] = None,
+        max_iter: int = 500,
+        tol: float = 1e-4,
+        threads: Optional[int] = None,
+        *,
+        damping: str = ...,
+        k: int = ...,
+        couplings: bool = False,
+        weights: Mapping[str, float] = ...,
+        trace: bool = False,
+        dx_max: float = 3.5e-3,
+        gamma_max: float = ...,
+        limits: Literal["enforce", "ignore"] = "enforce",
+        stall_window: int = 10,
+        stall_ratio: float = 5e-3,
+        restarts: int = 4,
+        restart_below: float = 0.02,
+    ) -> List[IkResult]:
+        """``ik`` on every problem, in parallel on ``threads`` workers (default: all cores)
+        with the GIL released; results in input order, equal to ``ik``'s. ``q0``: none, one
+        configuration for all, or one per problem. Raises ``ValueError`` naming the problem,
+        before any solve."""
+    def problems(self, count: int, seed: int = 1) -> List[Dict[str, NDArray[np.float64]]]:
+        """``count`` seeded reachable problems (``dexhand problems --count --seed``)."""
+
+def svd_estimate(
+    matrix: ArrayLike, k: int = 3, count: Optional[int] = None
+) -> Tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """The ``count`` smallest singular triples by the thesis's Algorithm 3 (``k`` inverse
+    iterations per value): ``(s, U, V)``, ``s`` descending, ``U`` ``(m, count)``, ``V``
+    ``(n, count)``. Raises ``ValueError`` for a bad matrix, ``k`` or ``count``."""
+
+def default_threads() -> int:
+    """Worker threads ``Hand.ik_batch`` uses by default (one per core unless
+    ``RAYON_NUM_THREADS`` says otherwise)."""
+
+def control_scenarios() -> List[Tuple[str, str]]:
+    """``(name, description)`` of every chapter-4 scenario (use ``dexhand.control``)."""
+
+def control_keys() -> List[Tuple[str, str]]:
+    """``(key, meaning)`` of every scenario setting (use ``dexhand.control.keys``)."""
+
+def control_run(
+    name: str, settings: Optional[Mapping[str, Union[float, int, bool, str]]] = None
+) -> Tuple[Dict[str, NDArray[np.float64]], List[Tuple[str, Optional[float], str, str]]]:
+    """Runs a scenario (use ``dexhand.control.run``)."""
+
+def _raise_internal_panic() -> None:
+    """Raises a Rust panic inside the guard (for the test suite): ``DexhandError``."""
