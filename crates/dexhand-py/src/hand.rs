@@ -315,6 +315,7 @@ impl Hand {
         signature = (targets, method=None, q0=None, max_iter=None, tol=None, **options),
         text_signature = "(self, targets, method='sdls', q0=None, max_iter=500, tol=1e-4, **options)"
     )]
+    #[allow(clippy::too_many_arguments)]
     fn ik(
         &self,
         py: Python<'_>,
