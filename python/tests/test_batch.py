@@ -132,3 +132,17 @@ def test_q0_forms_of_a_batch(hand: dexhand.Hand, problems) -> None:
     got = hand.ik_batch(subset, q0={"FFJ3": 0.3})
     np.testing.assert_array_equal(got[1].q, hand.ik(subset[1], q0={"FFJ3": 0.3}).q)
     assert hand.ik_batch([]) == []
+
+
+def test_single_solves_from_many_python_threads_agree(hand: dexhand.Hand, problems) -> None:
+    """``ik`` releases the GIL and shares the immutable model: solving from several Python
+    threads at once gives the sequential results."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    subset = problems[:80]
+    sequential = [hand.ik(t) for t in subset]
+    with ThreadPoolExecutor(max_workers=4) as pool:
+        concurrent = list(pool.map(hand.ik, subset))
+    for a, b in zip(sequential, concurrent):
+        assert a.status == b.status and a.iterations == b.iterations
+        np.testing.assert_array_equal(a.q, b.q)

@@ -7,8 +7,9 @@
 //!   that cannot be read or is malformed ([`ModelError`]), a numerical failure, a simulation
 //!   that diverged, or an internal error (a Rust panic, caught by [`guard`]).
 //!
-//! Every entry point runs inside [`guard`], so no Rust panic reaches the interpreter as
-//! anything but a `DexhandError`.
+//! Every entry point that computes runs inside [`guard`] (work done without the GIL catches
+//! its panics itself, with [`internal_error_message`]), so no Rust panic reaches the
+//! interpreter as anything but a `DexhandError`. The plain getters cannot panic.
 
 use dexhand::control::{ControlError, ScenarioError};
 use dexhand::ik::IkError;

@@ -309,6 +309,7 @@ impl Hand {
     /// (bool), `dx_max`, `gamma_max`, `limits` (`"enforce"` | `"ignore"`), `stall_window`,
     /// `stall_ratio`, `restarts`, `restart_below` (the driver settings; see `IK_OPTIONS`).
     ///
+    /// The GIL is released during the solve, so Python threads can solve in parallel.
     /// Returns an `IkResult`; not converging is a status, not an exception. Raises
     /// `ValueError` for bad targets, `q0`, method or options.
     #[pyo3(
@@ -335,7 +336,15 @@ impl Hand {
                 Some(q) => Some(configuration(&self.model, q, "q0")?),
             };
             let problem = Problem { targets: t, q0 };
-            let report = solve_one(&self.model, &request, &problem).map_err(ik_error)?;
+            // the GIL is released for the solve (other Python threads run, or solve too)
+            let model = &self.model;
+            let request_ref = &request;
+            let report = py
+                .detach(move || {
+                    catch_unwind(AssertUnwindSafe(|| solve_one(model, request_ref, &problem)))
+                })
+                .map_err(|payload| dexhand_error(internal_error_message(payload.as_ref())))?
+                .map_err(ik_error)?;
             Ok(IkResult::from_report(
                 &self.model,
                 report,

@@ -7,6 +7,7 @@
 //! (`IkResult`), [`svd`] (`svd_estimate`), [`control`] (the chapter-4 scenarios),
 //! [`convert`] (Python <-> Rust values) and [`errors`] (`ValueError` / `DexhandError`, and
 //! the panic guard every entry point runs in).
+#![warn(missing_docs)]
 
 pub mod control;
 pub mod convert;
