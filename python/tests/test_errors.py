@@ -111,6 +111,14 @@ def test_bad_batches(hand: dexhand.Hand) -> None:
     bad_input(lambda: hand.ik_batch([GOOD], q0=[{"FFJ9": 0.0}]), "q0[0]", "FFJ9")
 
 
+def test_bad_problem_requests(hand: dexhand.Hand) -> None:
+    bad_input(lambda: hand.problems(-1), "count", ">= 0")
+    bad_input(lambda: hand.problems(10**9), "at most 10000000")
+    bad_input(lambda: hand.problems(3, seed=-5), "seed")
+    bad_input(lambda: hand.problems(2.0), "count", "expected an int")
+    assert hand.problems(0) == []
+
+
 def test_model_files_that_cannot_be_loaded(tmp_path) -> None:
     missing = tmp_path / "missing.urdf"
     cannot(lambda: dexhand.Hand.from_urdf(missing), "missing.urdf", "No such file")

@@ -49,7 +49,12 @@ fn solve_one(
     ik.solve(model, &problem.targets, problem.q0.as_deref())
 }
 
+/// Most problems `Hand.problems` makes in one call (a larger count is a typo, not a request
+/// for gigabytes).
+const MAX_PROBLEMS: usize = 10_000_000;
+
 impl Hand {
+    /// The Python object of a loaded model.
     fn wrap(model: HandModel) -> Self {
         Self { model }
     }
@@ -448,7 +453,8 @@ impl Hand {
 
     /// `count` seeded reachable IK problems (every tip targeted at its FK position in a
     /// random in-limit configuration), exactly those of the CLI's `dexhand problems --count
-    /// COUNT --seed SEED`: a list of target dicts tip -> xyz.
+    /// COUNT --seed SEED`: a list of target dicts tip -> xyz. Raises `ValueError` for a
+    /// negative count or seed, or more than 10 million problems.
     #[pyo3(signature = (count, seed=None), text_signature = "(self, count, seed=1)")]
     fn problems<'py>(
         &self,
@@ -458,6 +464,11 @@ impl Hand {
     ) -> PyResult<Vec<Bound<'py, PyDict>>> {
         guard(|| {
             let n = crate::convert::count(count, "count")?;
+            if n > MAX_PROBLEMS {
+                return Err(value_error(format!(
+                    "count = {n}: at most {MAX_PROBLEMS} problems per call"
+                )));
+            }
             let seed = match seed.filter(|s| !s.is_none()) {
                 None => 1,
                 Some(s) => u64::try_from(crate::convert::count(s, "seed")?)
