@@ -9,7 +9,8 @@ problems (medians; the machine is shared, so compare ratios).
 2. Trivial solves: the targets are the FK of a random configuration that is also ``q0``, so
    the solve stops at once (0 iterations): what remains is the binding's fixed cost per call
    (argument conversion, result object) plus FK; reported as the difference of the medians.
-3. ``ik_batch`` on the 1000 problems: 1 thread and all threads (wall time, speedup).
+3. ``ik_batch`` on the 1000 problems: 1 thread and all threads (wall time, speedup, and the
+   cores the process really had: CPU time / wall time, which a busy machine lowers).
 
 Usage (after ``pip install .`` and ``cargo build --release``)::
 
@@ -89,10 +90,13 @@ def measure(hand: dexhand.Hand, cli: Path, count: int = 1000, rounds: int = 3) -
         add("trivial_rust_median_us", statistics.median(rust0) * 1e6)
         add("trivial_python_median_us", statistics.median(py0) * 1e6)
         add("overhead_per_call_us", (statistics.median(py0) - statistics.median(rust0)) * 1e6)
-        for threads, name in ((1, "batch_1_thread_s"), (None, "batch_all_threads_s")):
-            start = time.perf_counter()
+        for threads, name in ((1, "batch_1_thread"), (None, "batch_all_threads")):
+            start, start_cpu = time.perf_counter(), time.process_time()
             hand.ik_batch(problems, threads=threads)
-            add(name, time.perf_counter() - start)
+            wall = time.perf_counter() - start
+            add(name + "_s", wall)
+            # CPU time of the process / wall time: the cores the batch really had
+            add(name + "_cores", (time.process_time() - start_cpu) / wall)
     out = {name: statistics.median(values) for name, values in figures.items()}
     out["batch_speedup"] = out["batch_1_thread_s"] / out["batch_all_threads_s"]
     out["threads"] = float(dexhand.default_threads())
@@ -114,8 +118,10 @@ def report(f: Dict[str, float]) -> str:
             f"  trivial solve (0 iterations): Rust {f['trivial_rust_median_us']:.2f} us,"
             f" Python {f['trivial_python_median_us']:.2f} us: binding overhead {f['overhead_per_call_us']:.2f} us per call",
             f"  ik_batch: 1 thread {f['batch_1_thread_s'] * 1e3:.0f} ms, {int(f['threads'])} threads"
-            f" {f['batch_all_threads_s'] * 1e3:.0f} ms: speedup {f['batch_speedup']:.2f}x"
-            f" (load average {f['load_average']:.1f} on {os.cpu_count()} CPUs)",
+            f" {f['batch_all_threads_s'] * 1e3:.0f} ms: speedup {f['batch_speedup']:.2f}x;"
+            f" cores used (CPU time / wall time) {f['batch_1_thread_cores']:.2f} and"
+            f" {f['batch_all_threads_cores']:.2f} (load average {f['load_average']:.1f} on"
+            f" {os.cpu_count()} CPUs)",
         ]
     )
 
