@@ -4,7 +4,6 @@ same numbers as the CLI."""
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
 import dexhand
 
