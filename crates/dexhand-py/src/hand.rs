@@ -53,6 +53,9 @@ fn solve_one(
 /// for gigabytes).
 const MAX_PROBLEMS: usize = 10_000_000;
 
+/// Most worker threads `Hand.ik_batch` starts.
+const MAX_THREADS: usize = 1024;
+
 impl Hand {
     /// The Python object of a loaded model.
     fn wrap(model: HandModel) -> Self {
@@ -366,7 +369,7 @@ impl Hand {
     /// `ik`'s on the same problem whatever the thread count.
     ///
     /// Returns the `IkResult`s in input order. Raises `ValueError` (naming the problem) for
-    /// bad input, before any solve.
+    /// bad input, before any solve (`threads` is 1 to 1024).
     #[pyo3(
         signature = (targets_list, method=None, q0=None, max_iter=None, tol=None, threads=None, **options),
         text_signature = "(self, targets_list, method='sdls', q0=None, max_iter=500, tol=1e-4, threads=None, **options)"
@@ -388,8 +391,12 @@ impl Hand {
             let threads = match threads.filter(|t| !t.is_none()) {
                 None => None,
                 Some(t) => match count(t, "threads")? {
-                    0 => return Err(value_error("threads: expected an int >= 1")),
-                    n => Some(n),
+                    n @ 1..=MAX_THREADS => Some(n),
+                    n => {
+                        return Err(value_error(format!(
+                            "threads = {n}: expected 1..={MAX_THREADS}"
+                        )))
+                    }
                 },
             };
             if targets_list.cast::<PyDict>().is_ok() {
