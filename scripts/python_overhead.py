@@ -4,8 +4,10 @@ problems (medians; the machine is shared, so compare ratios).
 1. Whole solves: the 1000 seeded reachable problems of ``dexhand problems --seed 1`` (every
    tip targeted, start mid-range, SDLS, 0.1 mm), each timed around ``hand.ik(targets)`` in
    Python and around the library's solve in ``dexhand ik --batch`` on one thread (its
-   ``time_us``). Per problem: Python time / Rust time; reported: the median of those ratios
-   and the ratio of the medians.
+   ``time_us``), the fastest of 3 consecutive solves on each side, in chunks of 50 problems
+   measured alternately (Rust first, then Python first), so that the load of a shared machine
+   hits both sides alike. Per problem: Python time / Rust time; reported: the median of those
+   ratios and the ratio of the medians.
 2. Trivial solves: the targets are the FK of a random configuration that is also ``q0``, so
    the solve stops at once (0 iterations): what remains is the binding's fixed cost per call
    (argument conversion, result object) plus FK; reported as the difference of the medians.
@@ -36,8 +38,9 @@ import dexhand
 REPO = Path(__file__).resolve().parents[1]
 
 
-def rust_times(cli: Path, problems: List[dict], q0s=None) -> List[float]:
-    """Per-problem solve time (s) of ``dexhand ik --batch`` on one thread."""
+def rust_times(cli: Path, problems: List[dict], q0s=None, repeats: int = 3) -> List[float]:
+    """Per-problem solve time (s) of ``dexhand ik --batch`` on one thread: the fastest of
+    ``repeats`` consecutive solves of the same problem (filters out preemptions)."""
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "p.jsonl"
         lines = []
@@ -45,24 +48,29 @@ def rust_times(cli: Path, problems: List[dict], q0s=None) -> List[float]:
             line = {"targets": {tip: np.asarray(v).tolist() for tip, v in p.items()}}
             if q0s is not None:
                 line["q0"] = q0s[k]
-            lines.append(json.dumps(line))
+            lines.extend([json.dumps(line)] * repeats)
         path.write_text("\n".join(lines) + "\n")
         env = dict(os.environ, RAYON_NUM_THREADS="1")
         out = subprocess.run(
             [str(cli), "ik", "--batch", str(path)], capture_output=True, text=True, env=env, check=True
         ).stdout
-    return [json.loads(line)["time_us"] * 1e-6 for line in out.splitlines() if line.strip()]
+    times = [json.loads(line)["time_us"] * 1e-6 for line in out.splitlines() if line.strip()]
+    return [min(times[k : k + repeats]) for k in range(0, len(times), repeats)]
 
 
-def python_times(hand: dexhand.Hand, problems: List[dict], q0s=None) -> List[float]:
-    """Per-problem time (s) of ``hand.ik`` called from Python."""
+def python_times(hand: dexhand.Hand, problems: List[dict], q0s=None, repeats: int = 3) -> List[float]:
+    """Per-problem time (s) of ``hand.ik`` called from Python: the fastest of ``repeats``
+    consecutive calls."""
     times = []
     clock = time.perf_counter
     for k, p in enumerate(problems):
         q0 = None if q0s is None else q0s[k]
-        start = clock()
-        hand.ik(p, q0=q0)
-        times.append(clock() - start)
+        best = float("inf")
+        for _ in range(repeats):
+            start = clock()
+            hand.ik(p, q0=q0)
+            best = min(best, clock() - start)
+        times.append(best)
     return times
 
 
@@ -78,15 +86,29 @@ def measure(hand: dexhand.Hand, cli: Path, count: int = 1000, rounds: int = 3) -
     def add(name: str, value: float) -> None:
         figures.setdefault(name, []).append(value)
 
+    def interleaved(items, q0s_rust=None, q0s_python=None, chunk: int = 50):
+        """Rust and Python times of ``items``, measured chunk by chunk in alternating
+        order, so a change of the machine's load hits both sides alike."""
+        rust, py = [], []
+        for c, at in enumerate(range(0, len(items), chunk)):
+            part = items[at : at + chunk]
+            qr = None if q0s_rust is None else q0s_rust[at : at + chunk]
+            qp = None if q0s_python is None else q0s_python[at : at + chunk]
+            if c % 2 == 0:
+                rust += rust_times(cli, part, qr)
+                py += python_times(hand, part, qp)
+            else:
+                py += python_times(hand, part, qp)
+                rust += rust_times(cli, part, qr)
+        return rust, py
+
     for _ in range(rounds):
-        rust = rust_times(cli, problems)
-        py = python_times(hand, problems)
+        rust, py = interleaved(problems)
         add("solve_rust_median_us", statistics.median(rust) * 1e6)
         add("solve_python_median_us", statistics.median(py) * 1e6)
         add("solve_median_of_ratios", statistics.median(p / r for p, r in zip(py, rust)))
         add("solve_ratio_of_medians", statistics.median(py) / statistics.median(rust))
-        rust0 = rust_times(cli, trivial, trivial_q0)
-        py0 = python_times(hand, trivial, qs)
+        rust0, py0 = interleaved(trivial, trivial_q0, qs)
         add("trivial_rust_median_us", statistics.median(rust0) * 1e6)
         add("trivial_python_median_us", statistics.median(py0) * 1e6)
         add("overhead_per_call_us", (statistics.median(py0) - statistics.median(rust0)) * 1e6)
