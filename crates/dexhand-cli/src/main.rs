@@ -34,6 +34,9 @@ enum Command {
     /// Closed-loop whole-hand scenarios: IK + 20 tendon-driven actuators + contacts
     /// (`dexhand run list`).
     Run(commands::run::RunArgs),
+    /// Play a recorded run back in the browser: `dexhand view DIR` serves it on 127.0.0.1,
+    /// `dexhand view --export DIR` writes DIR/viewer.html.
+    View(commands::view::ViewArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -56,6 +59,7 @@ fn main() -> std::process::ExitCode {
         Command::Scenario(a) => commands::scenario::run(a),
         Command::Demo(a) => commands::demo::run(a),
         Command::Run(args) => commands::run::run(args),
+        Command::View(args) => commands::view::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

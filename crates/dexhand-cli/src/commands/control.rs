@@ -158,6 +158,10 @@ pub(crate) fn write_outputs(dir: &Path, r: &ScenarioResult, wall: f64, plots: bo
         "real_time_factor": if wall > 0.0 { r.simulated_time / wall } else { 0.0 },
     });
     write_json(&dir.join("summary.json"), &summary)?;
+    let title = dir
+        .file_name()
+        .map_or_else(|| r.scenario.clone(), |f| f.to_string_lossy().into_owned());
+    super::record::write_recording(dir, &super::record::control_recording(&title, r))?;
     if plots {
         figure(r).write_png_svg(&dir.join("trace"))?;
     }

@@ -7,9 +7,11 @@ pub mod fk;
 pub mod ik;
 pub mod model;
 pub mod problems;
+pub mod record;
 pub mod run;
 pub mod scenario;
 pub mod svd;
+pub mod view;
 
 use anyhow::Context;
 use dexhand::HandModel;

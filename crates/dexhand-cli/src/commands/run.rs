@@ -100,6 +100,7 @@ fn write_outputs(dir: &Path, out: &ScenarioOutput, plots: bool) -> Result<()> {
     )?;
     write_csv(&dir.join("state.csv"), &out.state.names, &out.state.columns)?;
     write_json(&dir.join("summary.json"), &out.summary)?;
+    super::record::write_recording(dir, &super::record::closed_loop_recording(out))?;
     if plots {
         figure(out).write_png_svg(&dir.join("closed_loop"))?;
     }

@@ -124,7 +124,8 @@ pub enum Output {
 }
 
 impl Output {
-    fn name(&self) -> &'static str {
+    /// The scenario's CLI name.
+    pub fn name(&self) -> &'static str {
         match self {
             Output::Index(n, ..) => n.name(),
             Output::Jla(..) => "jla-norms",
@@ -227,10 +228,12 @@ pub fn run_one(
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     write_json(&dir.join("summary.json"), &o.summary())?;
     write_files(&o, &dir, plots)?;
+    super::record::write_recording(&dir, &super::record::scenario_recording(&o)?)?;
     Ok(o)
 }
 
-fn slug(s: &str) -> String {
+/// A file-name stem of a label (lowercase ASCII alphanumerics, `_` between words).
+pub(crate) fn slug(s: &str) -> String {
     let mut out = String::new();
     for c in s.chars() {
         if c.is_ascii_alphanumeric() {

@@ -27,6 +27,7 @@ use super::{check, SimError};
 use crate::control::Trace;
 use crate::kinematics::forward_kinematics;
 use crate::model::HandModel;
+use crate::record::{ContactForce, ObjectShape, RecordedRun, Recording};
 use crate::HandData;
 use nalgebra::Vector3;
 use serde::Serialize;
@@ -626,6 +627,10 @@ pub struct ScenarioOutput {
     pub state: Trace,
     /// The summary.
     pub summary: Summary,
+    /// The run for the viewer (the model, measured joint angles, targets, contact forces and
+    /// the object, at the trace rows, decimated to [`crate::record::MAX_FRAMES`]). The CLI
+    /// adds its trace files and writes it as `recording.json`.
+    pub recording: Recording,
 }
 
 /// Distribution of a timing, s.
@@ -800,6 +805,26 @@ pub fn run_scenario_with_progress(
     };
     let mut planner = planner;
     let mut cl = ClosedLoop::new(model.clone(), ls.clone(), object, &q_open)?;
+    let mut recording = Recording::new(kind.name(), format!("dexhand run {}", kind.name()));
+    let mut rec = RecordedRun::new(
+        method_name(&ls.ik_method),
+        Some(recording.add_model(model)),
+        "s",
+    );
+    rec.tip_radius = Some(ls.contact.tip_radius);
+    rec.object = match object {
+        ObjectSpec::None => None,
+        ObjectSpec::Sphere(s) => Some(ObjectShape::Sphere {
+            center: s.center,
+            radius: s.radius,
+        }),
+        ObjectSpec::Knob(k) => Some(ObjectShape::Knob {
+            center: k.center,
+            axis: Vector3::from(k.axis).normalize().into(),
+            radius: k.radius,
+            half_length: k.half_length,
+        }),
+    };
     let nt = model.n_tips();
     let nm = cl.hand.len();
     let n = model.dof();
@@ -1015,6 +1040,32 @@ pub fn run_scenario_with_progress(
             ] {
                 push(&mut state_cols, v);
             }
+            // the viewer's frame: measured joints, targets, touching tips, object pose
+            rec.time.push(t_end);
+            rec.q.push(cl.q.clone());
+            rec.targets.push(
+                cl.tip_targets
+                    .iter()
+                    .map(|p| Some([p.x, p.y, p.z]))
+                    .collect(),
+            );
+            rec.contacts.push(
+                cl.contacts
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, c)| c.active && c.normal_force > 0.0)
+                    .map(|(tip, c)| ContactForce {
+                        tip,
+                        point: c.point.into(),
+                        force: c.force().into(),
+                    })
+                    .collect(),
+            );
+            match object {
+                ObjectSpec::Sphere(_) => rec.object_position.push(cl.object.position.into()),
+                ObjectSpec::Knob(_) => rec.object_angle.push(cl.object.angle),
+                ObjectSpec::None => {}
+            }
         }
         if k % progress_every == 0 {
             progress(k as f64 / n_ticks as f64);
@@ -1128,6 +1179,10 @@ pub fn run_scenario_with_progress(
             columns: state_cols,
         },
         summary,
+        recording: {
+            recording.add_run(rec);
+            recording
+        },
     })
 }
 

@@ -1,0 +1,108 @@
+//! dexhand-view: a local web viewer for dexhand runs.
+//!
+//! A run's output folder (written by `dexhand scenario run`, `dexhand run`, `dexhand demo` or
+//! `dexhand control run`) holds `recording.json` ([`dexhand::record`]) and its CSV traces.
+//! [`ViewServer`] serves, on 127.0.0.1 only, one page that plays the run back: the hand in
+//! 3D (forward kinematics in the page, from the recorded kinematic description and joint
+//! angles), fingertip targets, the object, contact-force arrows, a time slider with
+//! play/pause/speed, mouse orbit/zoom/pan, and a plot of any trace with a cursor at the
+//! current time. [`export_page`] writes the same page as one self-contained file.
+//!
+//! The page is dexhand's own HTML, CSS and JavaScript (Canvas 2D with a small perspective
+//! projection; `assets/`), embedded in the binary; it loads nothing from the network (its
+//! content security policy forbids it).
+#![warn(missing_docs)]
+
+pub mod csv;
+pub mod export;
+pub mod page;
+pub mod run_folder;
+pub mod server;
+
+pub use export::{export_page, EXPORT_FILE};
+pub use page::render_page;
+pub use run_folder::{ViewerData, TRACE_POINTS};
+pub use server::ViewServer;
+
+use std::path::PathBuf;
+use thiserror::Error;
+
+/// What can go wrong when viewing a run folder.
+#[derive(Debug, Error)]
+pub enum ViewError {
+    /// The path is not a folder.
+    #[error("{dir} is not a folder")]
+    NoFolder {
+        /// The path given.
+        dir: PathBuf,
+    },
+    /// The folder has no recording.
+    #[error("{} is not a dexhand run folder (it has no recording.json){}", .dir.display(), runs_hint(.runs_inside))]
+    NotARun {
+        /// The folder given.
+        dir: PathBuf,
+        /// Run folders found below it.
+        runs_inside: Vec<PathBuf>,
+    },
+    /// The recording is unreadable or inconsistent.
+    #[error("{path}: {source}")]
+    Recording {
+        /// The file.
+        path: PathBuf,
+        /// Cause.
+        source: dexhand::record::RecordError,
+    },
+    /// A trace file the recording names is missing.
+    #[error("{file} is missing (the recording names it as a trace file)")]
+    MissingTrace {
+        /// The file.
+        file: PathBuf,
+    },
+    /// A trace file is malformed.
+    #[error("{file}, line {line}: {message}")]
+    Trace {
+        /// The file.
+        file: PathBuf,
+        /// 1-based line.
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// A file could not be read.
+    #[error("cannot read {path}: {source}")]
+    Io {
+        /// File.
+        path: PathBuf,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// The page's data could not be serialised.
+    #[error("json: {0}")]
+    Json(serde_json::Error),
+    /// The exported page could not be written.
+    #[error("writing the page: {0}")]
+    Write(dexhand_report::ReportError),
+    /// The port is taken.
+    #[error("port {port} on 127.0.0.1 is in use (choose another with --port, or --port 0 for any free port)")]
+    PortInUse {
+        /// The port asked for.
+        port: u16,
+    },
+    /// The socket could not be bound.
+    #[error("cannot listen on 127.0.0.1:{port}: {source}")]
+    Bind {
+        /// The port asked for.
+        port: u16,
+        /// Cause.
+        source: std::io::Error,
+    },
+}
+
+fn runs_hint(runs: &[PathBuf]) -> String {
+    if runs.is_empty() {
+        "; record a run with `dexhand scenario run NAME`, `dexhand run NAME`, `dexhand control run NAME` or `dexhand demo`".to_string()
+    } else {
+        let list: Vec<String> = runs.iter().map(|p| p.display().to_string()).collect();
+        format!("; run folders inside it: {}", list.join(", "))
+    }
+}

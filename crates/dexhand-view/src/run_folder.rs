@@ -1,0 +1,155 @@
+//! A run's output folder as the page receives it: the recording, plus each run's traces read
+//! from its CSV files and thinned to at most [`TRACE_POINTS`] rows.
+
+use crate::csv::read_table;
+use crate::ViewError;
+use dexhand::record::{decimation_indices, Recording, FILE_NAME};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+/// Largest number of rows of a trace sent to the page (the plot is narrower than that in
+/// pixels; evenly spread rows, first and last kept).
+pub const TRACE_POINTS: usize = 2000;
+
+/// One signal of a trace file.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Signal {
+    /// Column name.
+    pub name: String,
+    /// `(rows)` values; `NaN` is sent as `null` (a gap in the plot).
+    pub values: Vec<f64>,
+}
+
+/// One trace file of a run, thinned.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TraceData {
+    /// File name in the folder.
+    pub file: String,
+    /// Name of the time column.
+    pub time_column: String,
+    /// Rows in the file.
+    pub rows: usize,
+    /// `(kept rows)` the time column.
+    pub time: Vec<f64>,
+    /// Every other column.
+    pub signals: Vec<Signal>,
+}
+
+/// What the page receives: the folder's name, the recording, and per run its traces.
+#[derive(Debug, Clone, Serialize)]
+pub struct ViewerData {
+    /// The folder's last path component.
+    pub folder: String,
+    /// The recording, as read and checked.
+    pub recording: Recording,
+    /// `traces[run]`: the run's trace files.
+    pub traces: Vec<Vec<TraceData>>,
+}
+
+impl ViewerData {
+    /// Reads `dir`: its `recording.json` (checked) and every trace file it names.
+    ///
+    /// # Errors
+    /// [`ViewError::NoFolder`], [`ViewError::NotARun`] (with the run folders found below
+    /// `dir`, if any), [`ViewError::Recording`], [`ViewError::MissingTrace`],
+    /// [`ViewError::Trace`] (a malformed CSV or a missing time column), [`ViewError::Io`].
+    pub fn load(dir: &Path) -> Result<Self, ViewError> {
+        if !dir.is_dir() {
+            return Err(ViewError::NoFolder {
+                dir: dir.to_path_buf(),
+            });
+        }
+        if !dir.join(FILE_NAME).is_file() {
+            return Err(ViewError::NotARun {
+                dir: dir.to_path_buf(),
+                runs_inside: run_folders_below(dir, 2),
+            });
+        }
+        let recording = Recording::load(dir).map_err(|source| ViewError::Recording {
+            path: dir.join(FILE_NAME),
+            source,
+        })?;
+        let mut traces = Vec::with_capacity(recording.runs.len());
+        for run in &recording.runs {
+            let mut files = Vec::with_capacity(run.traces.len());
+            for t in &run.traces {
+                let path = dir.join(&t.file);
+                let table = read_table(&path)?;
+                let time = table
+                    .column(&t.time_column)
+                    .ok_or_else(|| ViewError::Trace {
+                        file: path.clone(),
+                        line: 1,
+                        message: format!(
+                            "no time column `{}` (columns: {})",
+                            t.time_column,
+                            table.names.join(", ")
+                        ),
+                    })?;
+                let keep = decimation_indices(table.rows(), TRACE_POINTS);
+                let pick = |c: &[f64]| keep.iter().map(|&i| c[i]).collect::<Vec<f64>>();
+                files.push(TraceData {
+                    file: t.file.clone(),
+                    time_column: t.time_column.clone(),
+                    rows: table.rows(),
+                    time: pick(time),
+                    signals: table
+                        .names
+                        .iter()
+                        .zip(&table.columns)
+                        .filter(|(n, _)| **n != t.time_column)
+                        .map(|(n, c)| Signal {
+                            name: n.clone(),
+                            values: pick(c),
+                        })
+                        .collect(),
+                });
+            }
+            traces.push(files);
+        }
+        let folder = dir
+            .canonicalize()
+            .ok()
+            .and_then(|p| p.file_name().map(|f| f.to_string_lossy().into_owned()))
+            .unwrap_or_else(|| dir.display().to_string());
+        Ok(Self {
+            folder,
+            recording,
+            traces,
+        })
+    }
+
+    /// The page's data as JSON that is safe inside a `<script>` element (every `<` is
+    /// written as `\u003c`, so no `</script>` can appear).
+    ///
+    /// # Errors
+    /// [`ViewError::Json`] (not expected).
+    pub fn to_script_json(&self) -> Result<String, ViewError> {
+        let json = serde_json::to_string(self).map_err(ViewError::Json)?;
+        Ok(json.replace('<', "\\u003c"))
+    }
+}
+
+/// Folders below `dir` (up to `depth` levels) that hold a recording, sorted.
+pub fn run_folders_below(dir: &Path, depth: usize) -> Vec<PathBuf> {
+    let mut found = Vec::new();
+    if depth == 0 {
+        return found;
+    }
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return found;
+    };
+    let mut subdirs: Vec<PathBuf> = entries
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.is_dir())
+        .collect();
+    subdirs.sort();
+    for d in subdirs {
+        if d.join(FILE_NAME).is_file() {
+            found.push(d.clone());
+        }
+        found.extend(run_folders_below(&d, depth - 1));
+    }
+    found
+}
