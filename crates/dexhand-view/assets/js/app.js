@@ -113,10 +113,14 @@
     camera.frame(centre, radius, up, view);
   }
 
-  function largestForce(r) {
-    let f = 0;
-    for (const cs of r.contacts || []) for (const c of cs) f = Math.max(f, V3.norm(c.force));
-    return f;
+  // the force drawn 30 mm long: the 90th percentile of the run's contact forces (so that
+  // typical forces are visible and a short impact peak does not shrink every arrow)
+  function typicalForce(r) {
+    const f = [];
+    for (const cs of r.contacts || []) for (const c of cs) f.push(V3.norm(c.force));
+    if (!f.length) return 0;
+    f.sort((a, b) => a - b);
+    return f[Math.min(f.length - 1, Math.floor(0.9 * f.length))];
   }
 
   function resizeCanvas(canvas) {
@@ -236,8 +240,7 @@
     runSelect.value = String(state.run);
     const r = run();
     slider.max = String(r.time.length - 1);
-    const fmax = largestForce(r);
-    // the largest force is drawn 30 mm long
+    const fmax = typicalForce(r);
     state.forceScale = fmax > 0 ? 0.03 / fmax : 0;
     state.signal = defaultSignal();
     signalFilter.value = "";

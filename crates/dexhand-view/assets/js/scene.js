@@ -42,8 +42,8 @@ class OrbitCamera {
     this.a = V3.normalize(V3.scale(v, -1));
     this.b = V3.cross(this.up, this.a);
     this.target = center.slice();
-    this.yaw = 0.35;
-    this.pitch = 0.3;
+    this.yaw = 0.6;
+    this.pitch = 0.35;
     this.distance = Math.max(radius, 1e-3) / Math.sin(this.fov / 2) * 1.15;
     this.home = { target: this.target.slice(), yaw: this.yaw, pitch: this.pitch, distance: this.distance };
   }
@@ -269,7 +269,7 @@ function drawScene(ctx, width, height, camera, scene) {
       stats.arrows++;
     }
   }
-  drawAxes(ctx, camera, height);
+  if (scene.fk) drawAxes(ctx, camera, height);
   return stats;
 }
 

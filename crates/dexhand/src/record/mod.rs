@@ -29,7 +29,8 @@
 //!   cylinder with axis, radius and half length), `tip_radius` the fingertip sphere radius
 //!   of a contact model, `traces` the CSV files of the same folder whose columns are this
 //!   run's signals (with the name of their time column).
-//! - Units: SI (m, rad, s, N), world frame.
+//! - Units: SI (m, rad, s, N), world frame. Numbers are written in Rust's shortest
+//!   round-trip form and read back exactly (the same `f64`).
 //! - Size: runs are decimated to at most [`MAX_FRAMES`] frames, evenly spread and always
 //!   with the first and last frame ([`RecordedRun::decimate`]); `recorded_frames` keeps the
 //!   count before. The CSV traces keep their full resolution.
