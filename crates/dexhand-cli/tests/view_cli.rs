@@ -1,0 +1,174 @@
+//! `dexhand view`'s bad input (a folder that is not a run, a port in use), and the
+//! recordings that `scenario run`, `control run` and `demo` write for it.
+
+use assert_cmd::Command;
+use dexhand::record::Recording;
+use std::net::TcpListener;
+use std::path::Path;
+
+fn dexhand() -> Command {
+    Command::cargo_bin("dexhand").unwrap()
+}
+
+fn stderr_of(args: &[&str], dir: &Path) -> String {
+    let out = dexhand().args(args).arg(dir).output().unwrap();
+    assert!(!out.status.success(), "dexhand {args:?} should fail");
+    String::from_utf8(out.stderr).unwrap()
+}
+
+/// Every trace file a recording names exists, and the export of the folder works.
+fn check_run_folder(dir: &Path) -> Recording {
+    let rec = Recording::load(dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
+    for run in &rec.runs {
+        for t in &run.traces {
+            assert!(
+                dir.join(&t.file).is_file(),
+                "{}: {} missing",
+                dir.display(),
+                t.file
+            );
+        }
+    }
+    dexhand()
+        .args(["view", "--export"])
+        .arg(dir)
+        .assert()
+        .success();
+    assert!(dir.join("viewer.html").is_file());
+    rec
+}
+
+#[test]
+fn view_of_a_folder_that_is_not_a_run_fails_clearly() {
+    let tmp = tempfile::tempdir().unwrap();
+    let e = stderr_of(&["view"], tmp.path());
+    assert!(e.contains("is not a dexhand run folder"), "{e}");
+    let e = stderr_of(&["view", "--export"], tmp.path());
+    assert!(e.contains("is not a dexhand run folder"), "{e}");
+    let e = stderr_of(&["view"], &tmp.path().join("nowhere"));
+    assert!(e.contains("is not a folder"), "{e}");
+}
+
+#[test]
+fn view_on_a_port_in_use_fails_clearly() {
+    let tmp = tempfile::tempdir().unwrap();
+    dexhand()
+        .args([
+            "control",
+            "run",
+            "hybrid-force",
+            "--set",
+            "duration=0.05",
+            "--no-plots",
+            "--out",
+        ])
+        .arg(tmp.path())
+        .assert()
+        .success();
+    let dir = tmp.path().join("hybrid-force");
+    let taken = TcpListener::bind("127.0.0.1:0").unwrap();
+    let port = taken.local_addr().unwrap().port().to_string();
+    let out = dexhand()
+        .args(["view", "--port", &port])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let e = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        e.contains(&format!("port {port} on 127.0.0.1 is in use")),
+        "{e}"
+    );
+}
+
+#[test]
+fn scenario_runs_and_the_demo_record_what_the_viewer_needs() {
+    let tmp = tempfile::tempdir().unwrap();
+    dexhand()
+        .args(["demo", "--quick", "--no-plots", "--out"])
+        .arg(tmp.path())
+        .assert()
+        .success();
+    // the demo's top folder is not a run, and says which folders are
+    let e = stderr_of(&["view"], tmp.path());
+    assert!(
+        e.contains("run folders inside it") && e.contains("knob-turn"),
+        "{e}"
+    );
+
+    let grasp = check_run_folder(&tmp.path().join("hand-grasp-sphere"));
+    assert_eq!(grasp.models.len(), 1);
+    assert_eq!(grasp.runs.len(), 7, "one run per method");
+    for run in &grasp.runs {
+        assert_eq!(run.time_unit, "iteration");
+        assert!(run.frames() >= 2);
+        assert!(
+            run.targets.iter().all(|t| t.iter().all(Option::is_some)),
+            "five targets"
+        );
+        assert!(matches!(
+            run.object,
+            Some(dexhand::record::ObjectShape::Sphere { .. })
+        ));
+    }
+
+    let knob = check_run_folder(&tmp.path().join("knob-turn"));
+    let run = &knob.runs[0];
+    assert_eq!(run.time_unit, "waypoint");
+    assert_eq!(run.object_angle.len(), run.frames());
+    assert!(
+        run.object_angle.last().unwrap() > &0.1,
+        "the knob turns with the fingers"
+    );
+    assert_eq!(
+        run.targets[0].iter().filter(|t| t.is_some()).count(),
+        2,
+        "index and thumb targets"
+    );
+
+    let control = check_run_folder(&tmp.path().join("control").join("hybrid-force"));
+    assert!(
+        control.models.is_empty(),
+        "single-joint control: traces only"
+    );
+    assert_eq!(control.runs[0].model, None);
+    assert_eq!(control.runs[0].traces[0].file, "trace.csv");
+
+    // a numerical study has no hand motion either
+    dexhand()
+        .args([
+            "scenario",
+            "run",
+            "svd-k-study",
+            "--quick",
+            "--no-plots",
+            "--out",
+        ])
+        .arg(tmp.path())
+        .assert()
+        .success();
+    let svd = check_run_folder(&tmp.path().join("svd-k-study"));
+    assert!(svd.runs.iter().all(|r| r.model.is_none()));
+    assert_eq!(
+        svd.runs.len(),
+        4,
+        "two matrices, error and singular values each"
+    );
+
+    // the index study: one 6-joint model, one run per method
+    dexhand()
+        .args([
+            "scenario",
+            "run",
+            "index-reach",
+            "--quick",
+            "--no-plots",
+            "--out",
+        ])
+        .arg(tmp.path())
+        .assert()
+        .success();
+    let index = check_run_folder(&tmp.path().join("index-reach"));
+    assert_eq!(index.models[0].dof(), 6);
+    assert_eq!(index.runs.len(), 8);
+}
