@@ -49,8 +49,8 @@ pub enum ViewError {
     Recording {
         /// The file.
         path: PathBuf,
-        /// Cause.
-        source: dexhand::record::RecordError,
+        /// Cause (boxed: it carries a model error).
+        source: Box<dexhand::record::RecordError>,
     },
     /// A trace file the recording names is missing.
     #[error("{file} is missing (the recording names it as a trace file)")]

@@ -67,7 +67,7 @@ impl ViewerData {
         }
         let recording = Recording::load(dir).map_err(|source| ViewError::Recording {
             path: dir.join(FILE_NAME),
-            source,
+            source: Box::new(source),
         })?;
         let mut traces = Vec::with_capacity(recording.runs.len());
         for run in &recording.runs {

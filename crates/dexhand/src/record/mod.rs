@@ -120,6 +120,23 @@ impl RecordError {
 }
 
 /// A recording: models (once each) and runs. See the module docs for the format.
+///
+/// # Examples
+///
+/// ```
+/// use dexhand::model::builtin::shadow_hand;
+/// use dexhand::record::{RecordedRun, Recording};
+///
+/// let hand = shadow_hand();
+/// let mut rec = Recording::new("example", "a doc test");
+/// let m = rec.add_model(&hand);
+/// let mut run = RecordedRun::new("mid-range", Some(m), "s");
+/// run.time.push(0.0);
+/// run.q.push(hand.mid_range());
+/// rec.add_run(run);
+/// let text = rec.to_json().unwrap();        // what recording.json holds
+/// assert_eq!(Recording::from_json(&text).unwrap(), rec);
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Recording {
     /// Always [`FORMAT`].
