@@ -36,9 +36,10 @@ fn find_in_path(names: &[&str]) -> Option<PathBuf> {
     None
 }
 
+/// `$env` if set (and a file), else the first of `names` on `PATH`.
 fn binary(env: &str, names: &[&str]) -> Option<PathBuf> {
     match std::env::var_os(env) {
-        Some(p) => Some(PathBuf::from(p)),
+        Some(p) => Some(PathBuf::from(p)).filter(|p| p.is_file()),
         None => find_in_path(names),
     }
 }
@@ -62,7 +63,9 @@ fn browser() -> Option<(PathBuf, PathBuf)> {
             if std::env::var("DEXHAND_REQUIRE_BROWSER").is_ok_and(|v| v == "1") {
                 panic!("{msg}; DEXHAND_REQUIRE_BROWSER=1, so this is a failure");
             }
-            eprintln!("SKIPPED: {msg}");
+            // straight to stderr, past the test harness's capture, so the skip is seen
+            use std::io::Write;
+            let _ = writeln!(std::io::stderr(), "SKIPPED: {msg}");
             None
         }
     }

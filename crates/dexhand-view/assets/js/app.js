@@ -395,5 +395,8 @@
     playing: () => state.playing,
   };
 
-  selectRun(0);
+  // a link can open a run at a frame: viewer.html#run=1&frame=250
+  const hash = new URLSearchParams(location.hash.slice(1));
+  selectRun(Number(hash.get("run")) || 0);
+  if (hash.has("frame")) setFrame(Number(hash.get("frame")) || 0);
 })();
