@@ -1,5 +1,6 @@
 //! `dexhand demo`: a short, representative run on the built-in hand (the sphere grasp, a
-//! knob turn, and one hybrid force-control run of chapter 4), with a generated report.
+//! knob turn, one hybrid force-control run of chapter 4, and the whole hand in one loop: the
+//! closed-loop sphere grasp), with a generated report.
 
 use super::scenario::{print_summary, report_markdown, run_one};
 use anyhow::{Context, Result};
@@ -7,6 +8,7 @@ use clap::Args;
 use dexhand::control::scenarios::run_scenario;
 use dexhand::control::Scenario;
 use dexhand::scenarios::{Budget, ModelSource, ScenarioName};
+use dexhand::sim::{run_scenario as run_closed, ScenarioKind, ScenarioSettings};
 use dexhand_report::write_text;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -77,9 +79,24 @@ pub fn run(args: DemoArgs) -> Result<()> {
             m.unit
         ));
     }
+    // the whole hand in one loop: IK + 20 actuators + contacts
+    let kind = ScenarioKind::GraspSphere;
+    let settings = ScenarioSettings {
+        duration: args.quick.then_some(1.2),
+        ..ScenarioSettings::default()
+    };
+    let model = dexhand::model::builtin::shadow_hand();
+    let closed = run_closed(&model, kind, &settings).context(kind.name())?;
+    let closed_dir = args.out.join("run").join(kind.name());
+    super::run::write_outputs(&closed_dir, &closed, plots)?;
+    super::run::print_summary(&closed, &closed_dir);
     let mut report = report_markdown(&outputs, None, &budget);
     report.push_str(&section);
-    report.push_str("\nThe full set: `dexhand scenario run all` (chapter 3 and chapter 4, with the thesis's claims beside the measurements).\n");
+    report.push_str(&super::run::report_section(
+        &closed,
+        &format!("run/{}", kind.name()),
+    ));
+    report.push_str("\nThe full set: `dexhand scenario run all` (chapter 3 and chapter 4, with the thesis's claims beside the measurements); the closed loop: `dexhand run list`. Watch any run with `dexhand view DIR`.\n");
     let path = args.out.join("report.md");
     write_text(&path, &report)?;
     println!(

@@ -86,7 +86,7 @@ pub fn run(args: RunArgs) -> Result<()> {
     Ok(())
 }
 
-fn write_outputs(dir: &Path, out: &ScenarioOutput, plots: bool) -> Result<()> {
+pub(crate) fn write_outputs(dir: &Path, out: &ScenarioOutput, plots: bool) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     write_csv(
         &dir.join("motors.csv"),
@@ -167,7 +167,59 @@ fn figure(out: &ScenarioOutput) -> Figure {
     Figure::new(format!("{} (closed loop)", out.name), panels)
 }
 
-fn print_summary(out: &ScenarioOutput, dir: &Path) {
+/// The report section of one closed-loop run: what it did and its key figures, beside its plot
+/// (`rel_dir` relative to the report).
+pub(crate) fn report_section(out: &ScenarioOutput, rel_dir: &str) -> String {
+    let s = &out.summary;
+    let mut text = format!(
+        "\n# The whole hand in one loop (`{}`)\n\n{}: IK `{}` at {} Hz, 20 tendon-driven actuators \
+         (fine step {} us), compliant fingertip contacts. ![closed loop]({rel_dir}/closed_loop.png)\n\n\
+         | figure | value |\n|---|---|\n",
+        s.scenario,
+        s.description,
+        s.ik_method,
+        s.ik_rate_hz,
+        s.plant_dt_s * 1e6,
+    );
+    text.push_str(&format!(
+        "| simulated / wall | {:.2} s / {:.2} s ({:.1} x real time) |\n",
+        s.simulated_s, s.wall_s, s.real_time_factor
+    ));
+    text.push_str(&format!(
+        "| tick latency median / p99 / max | {:.1} / {:.1} / {:.1} us |\n",
+        s.latency.median_s * 1e6,
+        s.latency.p99_s * 1e6,
+        s.latency.max_s * 1e6
+    ));
+    text.push_str(&format!(
+        "| tip error, free motion rms (max) | {:.2} mm ({:.2} mm) |\n",
+        s.tip_error_free_rms_m * 1e3,
+        s.tip_error_free_max_m * 1e3
+    ));
+    if let (Some(mean), Some(max)) = (s.force_mean_abs_error_n, s.force_max_abs_error_n) {
+        text.push_str(&format!(
+            "| force {:.2} N: mean / max abs error (from t = {:.2} s) | {:.3} / {:.3} N |\n",
+            s.force_reference_n,
+            s.force_window_start_s.unwrap_or(0.0),
+            mean,
+            max
+        ));
+    }
+    if let (Some(a), Some(b)) = (s.knob_angle_asked_rad, s.knob_angle_achieved_rad) {
+        text.push_str(&format!(
+            "| knob asked / achieved | {:.2} / {:.2} deg |\n",
+            a.to_degrees(),
+            b.to_degrees()
+        ));
+    }
+    text.push_str(&format!(
+        "| peak contact force | {:.2} N |\n| max J1 - J2 | {:.1e} rad |\n",
+        s.peak_force_n, s.max_coupling_violation_rad
+    ));
+    text
+}
+
+pub(crate) fn print_summary(out: &ScenarioOutput, dir: &Path) {
     let s = &out.summary;
     println!(
         "{} ({:.2} s simulated in {:.2} s, {:.2}x real time; IK {} at {} Hz, {} it/tick)",
