@@ -76,4 +76,13 @@ fn demo_writes_a_report() {
         .path()
         .join("control/hybrid-force/summary.json")
         .exists());
+    // the whole hand in one loop: its section, traces and summary
+    assert!(report.contains("The whole hand in one loop (`grasp-sphere-closed`)"));
+    let closed = dir.path().join("run/grasp-sphere-closed");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(closed.join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["scenario"], "grasp-sphere-closed");
+    assert!(summary["ticks"].as_u64().unwrap() >= 1000);
+    assert!(closed.join("fingertips.csv").exists() && closed.join("motors.csv").exists());
 }
