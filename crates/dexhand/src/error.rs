@@ -37,11 +37,11 @@ pub enum ModelError {
         /// The missing attribute.
         attribute: &'static str,
         /// Why it is needed, or empty.
-        note: String,
+        note: &'static str,
     },
     /// An attribute's value cannot be used (MJCF): not a number, the wrong count of
     /// numbers, not finite, or not one of the allowed words. (The element is named in
-    /// `reason`; the fields are kept few so errors that wrap a `ModelError` stay small.)
+    /// `reason`; the fields are kept small so that errors wrapping a `ModelError` stay small.)
     #[error("{path}:{line}: attribute {attribute}=\"{value}\": {reason}")]
     BadAttribute {
         /// File that holds the element.
@@ -51,7 +51,7 @@ pub enum ModelError {
         /// Attribute name.
         attribute: &'static str,
         /// The value given.
-        value: String,
+        value: Box<str>,
         /// What is wrong with it, and the element (`... (in <joint>)`).
         reason: String,
     },
@@ -195,6 +195,14 @@ pub enum InputError {
         text: String,
         /// Why.
         reason: String,
+    },
+    /// An option was given to a method it does not apply to (e.g. a damping rule for SDLS).
+    #[error("option '{option}' does not apply to this method (it applies to {applies_to})")]
+    NotApplicable {
+        /// The option.
+        option: &'static str,
+        /// The methods that take it, in words.
+        applies_to: &'static str,
     },
     /// A setting lies outside its documented range.
     #[error("{name} = {value} is out of range: {range}")]

@@ -217,13 +217,13 @@ impl Element {
             .map(|(_, v)| v.as_str())
     }
 
-    fn missing(&self, attribute: &'static str, note: &str) -> ModelError {
+    fn missing(&self, attribute: &'static str, note: &'static str) -> ModelError {
         ModelError::MissingAttribute {
             path: self.file.to_path_buf(),
             line: self.line,
             element: self.name.clone(),
             attribute,
-            note: note.to_string(),
+            note,
         }
     }
 
@@ -232,7 +232,7 @@ impl Element {
             path: self.file.to_path_buf(),
             line: self.line,
             attribute,
-            value: value.to_string(),
+            value: value.into(),
             reason: format!("{} (in <{}>)", reason.into(), self.name),
         }
     }
