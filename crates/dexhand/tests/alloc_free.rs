@@ -140,3 +140,38 @@ fn ik_iterations_with_pose_blocks_allocate_nothing() {
         );
     }
 }
+
+#[test]
+fn a_closed_loop_tick_allocates_nothing() {
+    use dexhand::sim::object::{ObjectSpec, Sphere};
+    use dexhand::sim::stages::{ClosedLoop, LoopSettings};
+    use nalgebra::Vector3;
+    let model = shadow_hand();
+    let q0 = model.mid_range();
+    let mut data = HandData::new(&model);
+    forward_kinematics(&model, &mut data, &q0).unwrap();
+    // a sphere in front of the palm, out of reach of the tips' small motion
+    let object = ObjectSpec::Sphere(Sphere {
+        center: [0.0, -0.2, 0.35],
+        radius: 0.02,
+        mount: None,
+    });
+    let mut cl = ClosedLoop::new(model.clone(), LoopSettings::default(), object, &q0).unwrap();
+    // targets 2 mm off the start: the IK works every tick
+    let targets: Vec<Vector3<f64>> = (0..model.n_tips())
+        .map(|t| data.tip_position(t) + Vector3::new(0.0, -0.002, 0.0))
+        .collect();
+    let forces = vec![0.0; model.n_tips()];
+    cl.set_targets(&targets, &forces).unwrap();
+    // warm up
+    for _ in 0..3 {
+        cl.tick().unwrap();
+    }
+    let before = allocations();
+    for _ in 0..20 {
+        cl.set_targets(&targets, &forces).unwrap();
+        cl.tick().unwrap();
+    }
+    assert_eq!(allocations() - before, 0, "a closed-loop tick allocated");
+    assert!(cl.ik_last.max_error.is_finite());
+}

@@ -80,6 +80,24 @@ pub struct IkReport {
     pub trace: Vec<IterationRecord>,
 }
 
+impl IkReport {
+    /// An empty report (no solve yet), to be filled by [`IkSolve::solve_into`].
+    pub fn empty() -> Self {
+        Self {
+            status: IkStatus::MaxIterations,
+            iterations: 0,
+            max_error: f64::INFINITY,
+            tip_errors: Vec::new(),
+            max_orientation_error: 0.0,
+            tip_orientation_errors: Vec::new(),
+            q: Vec::new(),
+            limits_ok: false,
+            mean_step_flops: 0.0,
+            trace: Vec::new(),
+        }
+    }
+}
+
 /// The IK driver and its workspace; re-solving reuses every buffer (and the solver's warm
 /// starts) as long as the same tips are targeted with the same kinds of target.
 #[derive(Debug, Clone)]
@@ -147,6 +165,24 @@ impl IkSolve {
         targets: &Targets,
         q0: Option<&[f64]>,
     ) -> Result<IkReport, IkError> {
+        let mut report = IkReport::empty();
+        self.solve_into(model, targets, q0, &mut report)?;
+        Ok(report)
+    }
+
+    /// As [`IkSolve::solve`], writing into `report` and reusing its buffers: allocation-free
+    /// once `report` has been filled for this model before (and no trace is recorded). For
+    /// callers that solve every control tick. On error `report` is left as it was.
+    ///
+    /// # Errors
+    /// As [`IkSolve::solve`].
+    pub fn solve_into(
+        &mut self,
+        model: &HandModel,
+        targets: &Targets,
+        q0: Option<&[f64]>,
+        report: &mut IkReport,
+    ) -> Result<(), IkError> {
         let n = model.dof();
         if targets.n_tips() != model.n_tips() || self.q.len() != n {
             return Err(InputError::WrongLength {
@@ -192,7 +228,8 @@ impl IkSolve {
         let mut iterations = 0usize;
         let mut flops_total = 0u64;
         let mut steps = 0u64;
-        let mut trace = Vec::new();
+        let mut trace = std::mem::take(&mut report.trace);
+        trace.clear();
         let mut restarts_left = s.restarts;
         let mut blocked = false;
         // the best error of the current run (since the start or the last restart)
@@ -268,44 +305,46 @@ impl IkSolve {
             }
         }
         // report the best iterate
-        let q = self.best_q.clone();
-        forward_kinematics(model, &mut self.data, &q)?;
+        forward_kinematics(model, &mut self.data, &self.best_q)?;
         let (max_error, _) = self.tip_errors(targets);
-        let tip_errors = (0..model.n_tips())
-            .map(|t| targets.position(t).map(|_| self.tip_err[t]))
-            .collect();
-        let tip_orientation_errors: Vec<Option<f64>> = (0..model.n_tips())
-            .map(|t| match (targets.position(t), targets.orientation(t)) {
-                (Some(_), OrientationTarget::Full(_) | OrientationTarget::Direction { .. }) => {
-                    Some(self.tip_orientation_err[t])
+        report.tip_errors.clear();
+        report
+            .tip_errors
+            .extend((0..model.n_tips()).map(|t| targets.position(t).map(|_| self.tip_err[t])));
+        report.tip_orientation_errors.clear();
+        report
+            .tip_orientation_errors
+            .extend((0..model.n_tips()).map(|t| {
+                match (targets.position(t), targets.orientation(t)) {
+                    (Some(_), OrientationTarget::Full(_) | OrientationTarget::Direction { .. }) => {
+                        Some(self.tip_orientation_err[t])
+                    }
+                    _ => None,
                 }
-                _ => None,
-            })
-            .collect();
-        let max_orientation_error = tip_orientation_errors
+            }));
+        let max_orientation_error = report
+            .tip_orientation_errors
             .iter()
             .flatten()
             .fold(0.0f64, |a, b| a.max(*b));
-        let mut limits_ok = crate::kinematics::within_limits(model, &q, 1e-12);
+        let mut limits_ok = crate::kinematics::within_limits(model, &self.best_q, 1e-12);
         if s.honour_couplings {
-            limits_ok &= couplings_ok(model, &q);
+            limits_ok &= couplings_ok(model, &self.best_q);
         }
-        Ok(IkReport {
-            status,
-            iterations,
-            max_error,
-            tip_errors,
-            max_orientation_error,
-            tip_orientation_errors,
-            q,
-            limits_ok,
-            mean_step_flops: if steps > 0 {
-                flops_total as f64 / steps as f64
-            } else {
-                0.0
-            },
-            trace,
-        })
+        report.q.clear();
+        report.q.extend_from_slice(&self.best_q);
+        report.status = status;
+        report.iterations = iterations;
+        report.max_error = max_error;
+        report.max_orientation_error = max_orientation_error;
+        report.limits_ok = limits_ok;
+        report.mean_step_flops = if steps > 0 {
+            flops_total as f64 / steps as f64
+        } else {
+            0.0
+        };
+        report.trace = trace;
+        Ok(())
     }
 
     /// One driver iteration at `q`: FK, Jacobian, task, the method's step with the limit

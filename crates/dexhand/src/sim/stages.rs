@@ -46,7 +46,7 @@ use crate::control::{
     MotionMode, OuterMode, PositionSmcParams, TorquePiParams,
 };
 use crate::data::HandData;
-use crate::ik::{IkMethod, IkSettings, IkSolve, IkStatus, Targets};
+use crate::ik::{IkMethod, IkReport, IkSettings, IkSolve, IkStatus, Targets};
 use crate::kinematics::{compute_jacobians, forward_kinematics};
 use crate::model::HandModel;
 use nalgebra::Vector3;
@@ -400,6 +400,8 @@ pub struct ClosedLoop {
     mrow: Vec<f64>,
     /// The last IK tick.
     pub ik_last: IkTick,
+    /// The IK stage's report, reused every tick (allocation-free solves).
+    ik_report: IkReport,
     /// The stage timer.
     pub timer: StageTimer,
     /// Simulated time, s.
@@ -474,6 +476,7 @@ impl ClosedLoop {
             split_k: vec![0.0; m],
             row: vec![0.0; n],
             mrow: vec![0.0; m],
+            ik_report: IkReport::empty(),
             ik_last: IkTick {
                 iterations: 0,
                 max_error: 0.0,
@@ -537,13 +540,14 @@ impl ClosedLoop {
             IkSeed::Reference => &self.q_ref,
             IkSeed::Measured => &self.q,
         };
-        let report = self.ik.solve(&self.model, &self.targets, Some(seed))?;
-        self.q_ref.copy_from_slice(&report.q);
+        self.ik
+            .solve_into(&self.model, &self.targets, Some(seed), &mut self.ik_report)?;
+        self.q_ref.copy_from_slice(&self.ik_report.q);
         self.hand.project_free_split(&mut self.q_ref);
         self.ik_last = IkTick {
-            iterations: report.iterations,
-            max_error: report.max_error,
-            status: report.status,
+            iterations: self.ik_report.iterations,
+            max_error: self.ik_report.max_error,
+            status: self.ik_report.status,
         };
         self.timer.record(Stage::Ik, start);
         Ok(self.ik_last)
