@@ -4,6 +4,9 @@
 use super::LinalgError;
 use nalgebra::DMatrix;
 
+/// Largest size factored on the stack with fixed-length column updates.
+const SMALL: usize = 16;
+
 /// A preallocated Cholesky factor of an `n x n` matrix (the lower triangle of `factor`).
 #[derive(Debug, Clone)]
 pub struct Cholesky {
@@ -47,6 +50,75 @@ impl Cholesky {
     /// # Errors
     /// As [`Cholesky::factor`].
     pub fn factor_in_place(&mut self) -> Result<(), LinalgError> {
+        if self.dim() <= SMALL {
+            #[cfg(target_arch = "x86_64")]
+            {
+                if std::arch::is_x86_feature_detected!("avx2") {
+                    // SAFETY: the CPU supports AVX2 (checked just above)
+                    return unsafe { self.factor_small_avx2() };
+                }
+            }
+            return self.factor_small();
+        }
+        self.factor_general()
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn factor_small_avx2(&mut self) -> Result<(), LinalgError> {
+        self.factor_small()
+    }
+
+    /// The same left-looking factorisation for `n <= 16` on a stack copy whose columns are
+    /// padded to 16 rows, so that every column update is one fixed-length loop the compiler
+    /// unrolls and vectorises (the general path's short, variable-length loops cost ~8
+    /// instructions per flop at n = 15). Each entry sees the same operations in the same
+    /// order as [`Cholesky::factor_general`]: the factors are bit-identical.
+    #[inline(always)]
+    fn factor_small(&mut self) -> Result<(), LinalgError> {
+        let n = self.dim();
+        let l = self.factor.as_mut_slice();
+        let mut cols = [[0.0f64; SMALL]; SMALL];
+        for (c, col) in cols.iter_mut().enumerate().take(n) {
+            col[..n].copy_from_slice(&l[c * n..(c + 1) * n]);
+        }
+        let mut flops = 0u64;
+        for j in 0..n {
+            let mut cj = cols[j];
+            for k in 0..j {
+                let ljk = cols[k][j];
+                if ljk == 0.0 {
+                    continue;
+                }
+                // rows < j of cj are not part of L; they are discarded below
+                let ck = &cols[k];
+                for i in 0..SMALL {
+                    cj[i] -= ck[i] * ljk;
+                }
+                flops += 2 * (n - j) as u64;
+            }
+            let d = cj[j];
+            if !(d > 0.0) {
+                return Err(LinalgError::NotPositiveDefinite { pivot: j, value: d });
+            }
+            let s = d.sqrt();
+            let inv = 1.0 / s;
+            for x in cj.iter_mut() {
+                *x *= inv;
+            }
+            cj[j] = s;
+            flops += 2 + (n - j - 1) as u64;
+            cols[j] = cj;
+            // only the lower triangle is written back (the upper keeps `A`, as in the
+            // general path)
+            l[j * n + j..(j + 1) * n].copy_from_slice(&cj[j..n]);
+        }
+        self.flops = flops;
+        Ok(())
+    }
+
+    /// Left-looking column Cholesky for any `n`.
+    fn factor_general(&mut self) -> Result<(), LinalgError> {
         let n = self.dim();
         let l = self.factor.as_mut_slice();
         let mut flops = 0u64;
@@ -178,6 +250,40 @@ mod tests {
                 assert!((c.factor[(i, j)] - d.factor[(i, j)]).abs() < 1e-10);
             }
         }
+    }
+
+    #[test]
+    fn small_path_is_bit_identical_to_the_general_path() {
+        for n in [1, 2, 3, 7, 15, 16] {
+            let a = spd(n, 40 + n as u64);
+            let mut small = Cholesky::new(n);
+            small.factor(&a).unwrap();
+            let mut general = Cholesky::new(n);
+            general.factor.copy_from(&a);
+            general.factor_general().unwrap();
+            assert_eq!(small.factor, general.factor, "n = {n}");
+            assert_eq!(small.flops(), general.flops());
+        }
+        // a zero column below the diagonal (skipped updates) and a failing pivot
+        let mut a = spd(6, 3);
+        for r in 3..6 {
+            a[(r, 1)] = 0.0;
+            a[(1, r)] = 0.0;
+        }
+        let mut small = Cholesky::new(6);
+        let mut general = Cholesky::new(6);
+        let rs = small.factor(&a);
+        general.factor.copy_from(&a);
+        let rg = general.factor_general();
+        assert_eq!(rs.is_ok(), rg.is_ok());
+        if rs.is_ok() {
+            assert_eq!(small.factor, general.factor);
+        }
+        let bad = -DMatrix::<f64>::identity(4, 4);
+        assert!(matches!(
+            Cholesky::new(4).factor(&bad),
+            Err(LinalgError::NotPositiveDefinite { pivot: 0, .. })
+        ));
     }
 
     #[test]
