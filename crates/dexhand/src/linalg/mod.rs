@@ -56,14 +56,15 @@ pub fn gram_rows(a: &nalgebra::DMatrix<f64>, out: &mut nalgebra::DMatrix<f64>) -
     dst.fill(0.0);
     let mut flops = 0u64;
     if m % 3 == 0 && m / 3 <= 64 {
-        let nb = m / 3;
         let mut blocks = [0usize; 64];
         for j in 0..n {
             let col = &src[j * m..(j + 1) * m];
             // the non-zero 3-row blocks of this column
             let mut count = 0;
-            for b in 0..nb {
-                if col[3 * b] != 0.0 || col[3 * b + 1] != 0.0 || col[3 * b + 2] != 0.0 {
+            for (b, blk) in col.chunks_exact(3).enumerate() {
+                // branch-free "any entry != 0.0" (the shift drops the sign: -0.0 is zero)
+                let bits = blk[0].to_bits() | blk[1].to_bits() | blk[2].to_bits();
+                if bits << 1 != 0 {
                     blocks[count] = b;
                     count += 1;
                 }
