@@ -154,10 +154,13 @@ impl Task {
                     &mut dst[j * m..(j + 1) * m],
                 );
                 for b in &self.blocks {
-                    let (w, t) = (b.weight, b.tip);
-                    for r in 0..3 {
-                        d_col[b.start + r] = w * s_col[3 * t + r];
-                    }
+                    let w = b.weight;
+                    // one bounds check per 3-row slice, not per entry
+                    let d = &mut d_col[b.start..b.start + 3];
+                    let s = &s_col[3 * b.tip..3 * b.tip + 3];
+                    d[0] = w * s[0];
+                    d[1] = w * s[1];
+                    d[2] = w * s[2];
                 }
             }
         }
