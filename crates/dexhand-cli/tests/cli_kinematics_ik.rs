@@ -1,49 +1,10 @@
 //! The `dexhand` binary: model info, FK, IK (single and batch), problems, svd, bench, and
 //! every error path of their inputs (non-zero exit, a message naming the culprit, no panic).
 
-use assert_cmd::Command;
+mod common;
+use common::{dexhand, fails_with, run_json, shared};
+
 use serde_json::Value;
-use std::path::PathBuf;
-
-fn dexhand() -> Command {
-    Command::cargo_bin("dexhand").unwrap()
-}
-
-fn run_json(args: &[&str]) -> Value {
-    let out = dexhand().args(args).output().unwrap();
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
-}
-
-fn fails_with(args: &[&str], needle: &str) {
-    let out = dexhand().args(args).output().unwrap();
-    assert!(!out.status.success(), "{args:?} should fail");
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        err.contains(needle),
-        "{args:?}: stderr {err:?} lacks {needle:?}"
-    );
-    assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
-}
-
-fn shared() -> Option<PathBuf> {
-    let dir = std::env::var_os("DEXHAND_SHARED")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared"));
-    if dir.join("models").is_dir() {
-        Some(dir)
-    } else {
-        eprintln!(
-            "SKIP: {} not found; the official-model CLI checks need it",
-            dir.display()
-        );
-        None
-    }
-}
 
 #[test]
 fn model_info_lists_joints_tips_and_couplings() {
@@ -124,7 +85,9 @@ fn fk_and_model_errors_name_the_culprit() {
 
 #[test]
 fn official_urdf_and_dh_file_through_the_cli() {
-    let Some(shared) = shared() else { return };
+    let Some(shared) = shared("the official-model CLI checks") else {
+        return;
+    };
     let urdf = shared.join("models/sr_common/sr_hand_e3m5_right.urdf");
     let a = run_json(&[
         "fk",

@@ -1,35 +1,11 @@
 //! The `dexhand` binary with pose targets (`@` quaternions, `^` directions, JSONL objects)
 //! and MJCF models, and their error paths.
 
-use assert_cmd::Command;
+mod common;
+use common::{dexhand, fails_with, run_json, shared};
+
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use serde_json::Value;
-use std::path::PathBuf;
-
-fn dexhand() -> Command {
-    Command::cargo_bin("dexhand").unwrap()
-}
-
-fn run_json(args: &[&str]) -> Value {
-    let out = dexhand().args(args).output().unwrap();
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
-}
-
-fn fails_with(args: &[&str], needle: &str) {
-    let out = dexhand().args(args).output().unwrap();
-    assert!(!out.status.success(), "{args:?} should fail");
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        err.contains(needle),
-        "{args:?}: stderr {err:?} lacks {needle:?}"
-    );
-    assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
-}
 
 fn numbers(v: &Value) -> Vec<f64> {
     v.as_array()
@@ -258,21 +234,6 @@ fn jsonl_problems_take_pose_objects_and_report_bad_ones() {
     }
 }
 
-fn shared() -> Option<PathBuf> {
-    let dir = std::env::var_os("DEXHAND_SHARED")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared"));
-    if dir.join("models").is_dir() {
-        Some(dir)
-    } else {
-        eprintln!(
-            "SKIP: {} not found; the Menagerie CLI checks need it",
-            dir.display()
-        );
-        None
-    }
-}
-
 #[test]
 fn mjcf_models_work_in_every_model_command() {
     // a two-joint finger of our own: always available
@@ -323,7 +284,9 @@ fn mjcf_models_work_in_every_model_command() {
     fails_with(&["fk", "--model", &format!("{f}#end=nowhere")], "nowhere");
 
     // the Menagerie Shadow Hand with its fingertips
-    let Some(shared) = shared() else { return };
+    let Some(shared) = shared("the Menagerie CLI checks") else {
+        return;
+    };
     let hand = shared.join("models/mujoco_menagerie/shadow_hand/right_hand.xml");
     let spec = format!(
         "{}#fftip=rh_ffdistal@0,0,0.026;thtip=rh_thdistal@0,0,0.0275",

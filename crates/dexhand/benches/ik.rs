@@ -40,23 +40,33 @@ fn step(c: &mut Criterion) {
         "esdls",
         "reduced-esdls",
     ] {
-        let mut ik = IkSolve::new(
-            &model,
-            IkMethod::from_name(name).unwrap(),
-            IkSettings::default(),
-        )
-        .unwrap();
-        let mut q = vec![0.0; model.dof()];
-        let mut k = 0;
-        g.bench_function(name, |b| {
-            b.iter(|| {
-                k = (k + 1) % states.len();
-                q.copy_from_slice(&states[k].0);
-                black_box(ik.iterate(&model, &states[k].1, &mut q).unwrap());
-            })
-        });
+        bench_steps(&mut g, &model, name, &states);
     }
     g.finish();
+}
+
+/// One iteration of method `name` per call, cycling through `states` (`(q, targets)`).
+fn bench_steps(
+    g: &mut criterion::BenchmarkGroup<criterion::measurement::WallTime>,
+    model: &dexhand::HandModel,
+    name: &str,
+    states: &[(Vec<f64>, Targets)],
+) {
+    let mut ik = IkSolve::new(
+        model,
+        IkMethod::from_name(name).unwrap(),
+        IkSettings::default(),
+    )
+    .unwrap();
+    let mut q = vec![0.0; model.dof()];
+    let mut k = 0;
+    g.bench_function(name, |b| {
+        b.iter(|| {
+            k = (k + 1) % states.len();
+            q.copy_from_slice(&states[k].0);
+            black_box(ik.iterate(model, &states[k].1, &mut q).unwrap());
+        })
+    });
 }
 
 /// Pose versions of [`states`]: the index and thumb tips aim their whole frame (the source
@@ -97,21 +107,7 @@ fn step_pose(c: &mut Criterion) {
     let states = pose_states(&model);
     let mut g = c.benchmark_group("ik_step_pose");
     for name in ["dls", "sdls", "reduced-sdls"] {
-        let mut ik = IkSolve::new(
-            &model,
-            IkMethod::from_name(name).unwrap(),
-            IkSettings::default(),
-        )
-        .unwrap();
-        let mut q = vec![0.0; model.dof()];
-        let mut k = 0;
-        g.bench_function(name, |b| {
-            b.iter(|| {
-                k = (k + 1) % states.len();
-                q.copy_from_slice(&states[k].0);
-                black_box(ik.iterate(&model, &states[k].1, &mut q).unwrap());
-            })
-        });
+        bench_steps(&mut g, &model, name, &states);
     }
     g.finish();
 }

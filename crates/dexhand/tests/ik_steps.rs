@@ -142,6 +142,76 @@ fn reference_sdls_blocks(
     (dq, stats)
 }
 
+/// Pseudoinverse step from a dense SVD, truncated below `truncation sigma_max`.
+fn reference_pinv(
+    s: &[f64],
+    u: &DMatrix<f64>,
+    v: &DMatrix<f64>,
+    e: &DVector<f64>,
+    truncation: f64,
+) -> DVector<f64> {
+    let mut dq = DVector::zeros(v.nrows());
+    for i in 0..s.len() {
+        if s[i] > truncation * s[0] {
+            dq += v.column(i) * (u.column(i).dot(e) / s[i]);
+        }
+    }
+    dq
+}
+
+/// DLS step from a dense SVD: `sum sigma / (sigma^2 + lambda^2) (u.e) v`.
+fn reference_dls(
+    s: &[f64],
+    u: &DMatrix<f64>,
+    v: &DMatrix<f64>,
+    e: &DVector<f64>,
+    lambda: f64,
+) -> DVector<f64> {
+    let mut dq = DVector::zeros(v.nrows());
+    for i in 0..s.len() {
+        dq += v.column(i) * (s[i] / (s[i] * s[i] + lambda * lambda) * u.column(i).dot(e));
+    }
+    dq
+}
+
+/// Per-value DLS step from a dense SVD (sec. 3.3.2): from the smallest value up, each value
+/// whose own rule damping exceeds `lambda` gets it, the rest `lambda`. Returns the step and the
+/// number of damped values.
+fn reference_dls_per_value(
+    s: &[f64],
+    u: &DMatrix<f64>,
+    v: &DMatrix<f64>,
+    e: &DVector<f64>,
+    rule: DampingRule,
+    lambda: f64,
+) -> (DVector<f64>, usize) {
+    let dx = e.norm();
+    let mut dq = DVector::zeros(v.nrows());
+    let mut damped = 0;
+    let mut still_damping = true;
+    for i in (0..s.len()).rev() {
+        let mu = rule.lambda(dx, s[i], 0.0);
+        let d = if still_damping && mu > lambda {
+            damped += 1;
+            mu
+        } else {
+            still_damping = false;
+            lambda
+        };
+        dq += v.column(i) * (s[i] / (s[i] * s[i] + d * d) * u.column(i).dot(e));
+    }
+    (dq, damped)
+}
+
+/// Jacobian-transpose step `alpha J^T e` with the optimal `alpha`, clamped to 45 deg.
+fn reference_transpose(j: &DMatrix<f64>, e: &DVector<f64>) -> DVector<f64> {
+    let jte = j.transpose() * e;
+    let jjte = j * &jte;
+    let mut dq = jte * (e.dot(&jjte) / jjte.norm_squared());
+    clamp_max_abs(&mut dq, std::f64::consts::FRAC_PI_4);
+    dq
+}
+
 fn random_q(seed: u64) -> Vec<f64> {
     Rng(seed).configuration(&shadow_hand())
 }
@@ -162,21 +232,12 @@ fn pinv_and_dls_steps_equal_the_dense_svd_formulas() {
         let (s, u, v) = reference_svd(&task.j);
         let e = DVector::from_column_slice(&task.e);
         // pseudoinverse, truncated at 1e-3 sigma_max
-        let mut reference = DVector::zeros(24);
-        for i in 0..s.len() {
-            if s[i] > 1e-3 * s[0] {
-                reference += v.column(i) * (u.column(i).dot(&e) / s[i]);
-            }
-        }
+        let reference = reference_pinv(&s, &u, &v, &e, 1e-3);
         let (dq, _) = step(IkMethod::Pseudoinverse { truncation: 1e-3 }, &task);
         assert_close(&dq, reference.as_slice(), 1e-8, "pinv");
-        // DLS, fixed lambda: sum sigma / (sigma^2 + lambda^2) (u.e) v
+        // DLS, fixed lambda
         let lambda = 0.01;
-        let mut reference = DVector::zeros(24);
-        for i in 0..s.len() {
-            reference +=
-                v.column(i) * (s[i] / (s[i] * s[i] + lambda * lambda) * u.column(i).dot(&e));
-        }
+        let reference = reference_dls(&s, &u, &v, &e, lambda);
         let (dq, info) = step(
             IkMethod::Dls {
                 rule: DampingRule::Fixed { lambda },
@@ -187,10 +248,7 @@ fn pinv_and_dls_steps_equal_the_dense_svd_formulas() {
         assert_close(&dq, reference.as_slice(), 1e-10, "dls");
         assert_eq!(info.damping, Some(lambda));
         // transpose: alpha J^T e with the optimal alpha
-        let jte = task.j.transpose() * &e;
-        let jjte = &task.j * &jte;
-        let mut reference = jte * (e.dot(&jjte) / jjte.norm_squared());
-        clamp_max_abs(&mut reference, std::f64::consts::FRAC_PI_4);
+        let reference = reference_transpose(&task.j, &e);
         let (dq, _) = step(IkMethod::Transpose, &task);
         assert_close(&dq, reference.as_slice(), 1e-12, "transpose");
     }
@@ -278,21 +336,7 @@ fn per_value_damping_damps_the_small_values_alone() {
         iterations: 300,
     };
     let (dq, info) = step(method, &task);
-    let dx = e.norm();
-    let mut reference = DVector::zeros(24);
-    let mut damped = 0;
-    let mut still_damping = true;
-    for i in (0..s.len()).rev() {
-        let mu = rule.lambda(dx, s[i], 0.0);
-        let d = if still_damping && mu > lambda {
-            damped += 1;
-            mu
-        } else {
-            still_damping = false;
-            lambda
-        };
-        reference += v.column(i) * (s[i] / (s[i] * s[i] + d * d) * u.column(i).dot(&e));
-    }
+    let (reference, damped) = reference_dls_per_value(&s, &u, &v, &e, rule, lambda);
     assert_eq!(info.damped_values, damped);
     assert!(damped >= 1, "the test needs damped values");
     assert_close(&dq, reference.as_slice(), 1e-7, "dls-values");
@@ -588,20 +632,11 @@ fn pose_block_steps_equal_the_dense_svd_formulas() {
         let (s, u, v) = reference_svd(task.j());
         let e = DVector::from_column_slice(task.task.error());
         assert!(e.norm() > 1e-3, "the test needs errors");
-        let mut reference = DVector::zeros(24);
-        for i in 0..s.len() {
-            if s[i] > 1e-3 * s[0] {
-                reference += v.column(i) * (u.column(i).dot(&e) / s[i]);
-            }
-        }
+        let reference = reference_pinv(&s, &u, &v, &e, 1e-3);
         let (dq, _) = pose_step(IkMethod::Pseudoinverse { truncation: 1e-3 }, &task);
         assert_close(&dq, reference.as_slice(), 1e-7, "pinv with pose blocks");
         let lambda = 0.01;
-        let mut reference = DVector::zeros(24);
-        for i in 0..s.len() {
-            reference +=
-                v.column(i) * (s[i] / (s[i] * s[i] + lambda * lambda) * u.column(i).dot(&e));
-        }
+        let reference = reference_dls(&s, &u, &v, &e, lambda);
         let (dq, _) = pose_step(
             IkMethod::Dls {
                 rule: DampingRule::Fixed { lambda },
@@ -610,10 +645,7 @@ fn pose_block_steps_equal_the_dense_svd_formulas() {
             &task,
         );
         assert_close(&dq, reference.as_slice(), 1e-10, "dls with pose blocks");
-        let jte = task.j().transpose() * &e;
-        let jjte = task.j() * &jte;
-        let mut reference = jte * (e.dot(&jjte) / jjte.norm_squared());
-        clamp_max_abs(&mut reference, std::f64::consts::FRAC_PI_4);
+        let reference = reference_transpose(task.j(), &e);
         let (dq, _) = pose_step(IkMethod::Transpose, &task);
         assert_close(
             &dq,
@@ -665,21 +697,7 @@ fn per_value_damping_with_pose_blocks() {
         iterations: 300,
     };
     let (dq, info) = pose_step(method, &task);
-    let dx = e.norm();
-    let mut reference = DVector::zeros(24);
-    let mut damped = 0;
-    let mut still_damping = true;
-    for i in (0..s.len()).rev() {
-        let mu = rule.lambda(dx, s[i], 0.0);
-        let d = if still_damping && mu > lambda {
-            damped += 1;
-            mu
-        } else {
-            still_damping = false;
-            lambda
-        };
-        reference += v.column(i) * (s[i] / (s[i] * s[i] + d * d) * u.column(i).dot(&e));
-    }
+    let (reference, damped) = reference_dls_per_value(&s, &u, &v, &e, rule, lambda);
     assert_eq!(info.damped_values, damped);
     assert!(damped >= 1, "the test needs damped values");
     assert_close(

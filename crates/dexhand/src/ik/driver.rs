@@ -172,7 +172,8 @@ impl IkSolve {
 
     /// As [`IkSolve::solve`], writing into `report` and reusing its buffers: allocation-free
     /// once `report` has been filled for this model before (and no trace is recorded). For
-    /// callers that solve every control tick. On error `report` is left as it was.
+    /// callers that solve every control tick. On error `report` holds no result (its
+    /// trace may have been cleared; the other fields are those of the previous solve).
     ///
     /// # Errors
     /// As [`IkSolve::solve`].

@@ -1,0 +1,49 @@
+//! Helpers shared by the CLI test files: run the binary, read its JSON, check its errors,
+//! find the project's shared models.
+#![allow(dead_code)]
+
+use assert_cmd::Command;
+use serde_json::Value;
+use std::path::PathBuf;
+
+/// The built `dexhand` binary.
+pub fn dexhand() -> Command {
+    Command::cargo_bin("dexhand").unwrap()
+}
+
+/// Runs `dexhand ARGS`, asserts success, parses stdout as JSON.
+pub fn run_json(args: &[&str]) -> Value {
+    let out = dexhand().args(args).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+/// Runs `dexhand ARGS`, asserts a non-zero exit whose stderr names `needle` and no panic.
+pub fn fails_with(args: &[&str], needle: &str) {
+    let out = dexhand().args(args).output().unwrap();
+    assert!(!out.status.success(), "{args:?} should fail");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains(needle),
+        "{args:?}: stderr {err:?} lacks {needle:?}"
+    );
+    assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
+}
+
+/// The shared folder (`$DEXHAND_SHARED` or `../shared` beside the checkout), or `None` after
+/// printing a skip message naming `what` needs it.
+pub fn shared(what: &str) -> Option<PathBuf> {
+    let dir = std::env::var_os("DEXHAND_SHARED")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared"));
+    if dir.join("models").is_dir() {
+        Some(dir)
+    } else {
+        eprintln!("SKIP: {} not found; {what} need it", dir.display());
+        None
+    }
+}
