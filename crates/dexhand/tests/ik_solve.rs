@@ -285,3 +285,98 @@ fn esdls_lowers_the_joint_limit_objective() {
         "ESDLS psi {psi_esdls} vs SDLS {psi_sdls}"
     );
 }
+
+/// A tracking loop's configuration (from `knob-turn-closed`): two fingertips on a knob, the
+/// other three tips held far from where they are. The first ESDLS steps raise the largest
+/// tip error, so the best iterate of a short solve is the seed.
+fn knob_tracking_case(model: &dexhand::HandModel) -> (Vec<f64>, Targets) {
+    let q: [(&str, f64); 24] = [
+        ("WRJ2", -0.05317317785603031),
+        ("WRJ1", -0.02390637263475679),
+        ("FFJ4", -0.14805335795233718),
+        ("FFJ3", 0.44064196307052933),
+        ("FFJ2", 0.26298666733536946),
+        ("FFJ1", 0.26298666733536946),
+        ("MFJ4", -0.1525671329229353),
+        ("MFJ3", 0.42061062613462674),
+        ("MFJ2", 0.2970597525691225),
+        ("MFJ1", 0.2970597525691225),
+        ("RFJ4", 0.1295332291276566),
+        ("RFJ3", 0.2406248492158282),
+        ("RFJ2", 0.15159378170094043),
+        ("RFJ1", 0.15159378170094043),
+        ("LFJ5", 0.02084085674407127),
+        ("LFJ4", 0.11513124423570943),
+        ("LFJ3", 0.48269998647249934),
+        ("LFJ2", 0.015166473429093255),
+        ("LFJ1", 0.015166473429093255),
+        ("THJ5", 0.07984384959327806),
+        ("THJ4", 0.6036280590411829),
+        ("THJ3", -0.00013276734616523124),
+        ("THJ2", 0.0022308480612271853),
+        ("THJ1", 0.001122544455631553),
+    ];
+    let mut q0 = vec![0.0; model.dof()];
+    for (name, v) in q {
+        q0[model.joint_index(name).unwrap()] = v;
+    }
+    let mut targets = Targets::new(model);
+    for (tip, p) in [
+        ("fftip", [0.033, -0.06773923316278348, 0.4151472951606966]),
+        ("mftip", [0.011, -0.06773923316278348, 0.41556135766069663]),
+        ("rftip", [-0.011, -0.039977629075873315, 0.4324144604331901]),
+        ("lftip", [-0.033, -0.03997762907587332, 0.42401445815211053]),
+        (
+            "thtip",
+            [
+                0.08119533307323835,
+                -0.07191379571733895,
+                0.3424563904723777,
+            ],
+        ),
+    ] {
+        targets.set(model, tip, p).unwrap();
+    }
+    (q0, targets)
+}
+
+#[test]
+fn report_last_iterate_moves_a_tracking_loop_that_the_best_iterate_would_freeze() {
+    let model = shadow_hand();
+    let (q0, targets) = knob_tracking_case(&model);
+    let method = IkMethod::from_name("reduced-esdls").unwrap();
+    let short = |last: bool, iterations: usize| IkSettings {
+        max_iterations: iterations,
+        report_last_iterate: last,
+        ..IkSettings::default()
+    };
+    // the best iterate of a one-step solve is the seed (the step raised the largest error)
+    let mut best = IkSolve::new(&model, method, short(false, 1)).unwrap();
+    let r = best.solve(&model, &targets, Some(&q0)).unwrap();
+    assert_eq!(r.status, IkStatus::MaxIterations);
+    assert_eq!(r.q, q0);
+    // the last iterate moves, stays inside the limits, and chaining two one-step solves is
+    // the same as one two-step solve
+    let mut last = IkSolve::new(&model, method, short(true, 1)).unwrap();
+    let a = last.solve(&model, &targets, Some(&q0)).unwrap();
+    assert!(a.limits_ok);
+    assert!(a.q.iter().zip(&q0).any(|(x, y)| (x - y).abs() > 1e-6));
+    let b = last.solve(&model, &targets, Some(&a.q)).unwrap();
+    let mut two = IkSolve::new(&model, method, short(true, 2)).unwrap();
+    let c = two.solve(&model, &targets, Some(&q0)).unwrap();
+    for (x, y) in b.q.iter().zip(&c.q) {
+        assert!((x - y).abs() < 1e-12, "{x} {y}");
+    }
+    // run on, one step at a time, it converges like a full solve
+    let mut q = q0.clone();
+    let mut done = false;
+    for _ in 0..200 {
+        let r = last.solve(&model, &targets, Some(&q)).unwrap();
+        q = r.q.clone();
+        if r.max_error < 1e-4 {
+            done = true;
+            break;
+        }
+    }
+    assert!(done, "one-step tracking converges");
+}

@@ -21,18 +21,21 @@ fn grasp_reaches_and_holds_the_sphere() {
     )
     .unwrap();
     let s = &out.summary;
-    // every grasping tip is pressing on average over the hold window; the band is what the
-    // loop achieves today (see the report: the thumb bounces)
-    let pressing = s
-        .force
-        .iter()
-        .filter(|f| (f.mean_n - 1.0).abs() < 0.5)
-        .count();
-    assert!(pressing >= 3, "{:?}", s.force);
+    // stated band over the hold (from 1.4 s): every grasping tip's mean force within 0.35 N
+    // of the 1 N reference, the mean |F - F*| over the tips below 0.35 N, and no spike beyond
+    // 3 N (measured: mean 0.2 N, largest error below 1 N)
+    for f in &s.force {
+        assert!((f.mean_n - 1.0).abs() < 0.35, "{:?}", s.force);
+    }
     assert!(
-        s.force_mean_abs_error_n.unwrap() < 1.0,
+        s.force_mean_abs_error_n.unwrap() < 0.35,
         "{:?}",
         s.force_mean_abs_error_n
+    );
+    assert!(
+        s.force_max_abs_error_n.unwrap() < 3.0,
+        "{:?}",
+        s.force_max_abs_error_n
     );
     assert!(s.max_coupling_violation_rad <= 1e-12);
 }
@@ -43,8 +46,8 @@ fn knob_turns_by_the_asked_angle_with_regrasps() {
     let out = run_scenario(&model, ScenarioKind::KnobTurn, &ScenarioSettings::default()).unwrap();
     let s = &out.summary;
     let err = s.knob_angle_error_rad.unwrap();
-    // stated band: 0.15 rad (8.6 deg) on 40 deg; measured 0.10 rad (see the report)
-    assert!(err.abs() < 0.15, "knob error {err} rad");
+    // stated band: 0.1 rad (5.7 deg) on 40 deg; measured about 0.02-0.05 rad
+    assert!(err.abs() < 0.1, "knob error {err} rad");
     assert!(s.knob_strokes.unwrap() >= 2, "a re-grasp was needed");
     assert!(s.max_coupling_violation_rad <= 1e-12);
 }
@@ -207,4 +210,39 @@ fn parameter_file_overrides_and_errors_name_the_key() {
         Err(SimError::Motor { motor, .. }) => assert_eq!(motor, "FFJ3"),
         other => panic!("{other:?}"),
     }
+}
+
+#[test]
+fn a_relieved_contact_stops_a_free_joint_inside_the_play() {
+    use dexhand::actuation::{Actuator, ActuatorParams, ActuatorState, Direction};
+    use dexhand::sim::actuated_hand::{contact_load, held_load};
+    let p = ActuatorParams::default();
+    let b = p.backlash.half_width;
+    let act = Actuator::new(p, 2e-5).unwrap();
+    let f_neg = p.friction_torque(0.5, Direction::Negative);
+    // a contact pushing the free joint back with 3x the friction
+    let tau = 3.0 * f_neg;
+    let k = 10.0; // N m/rad: 1000 N/m through a 0.1 m lever
+                  // held constant, the load throws the massless joint across the whole play
+    let mut held = ActuatorState::at_rest(0.5);
+    act.step(&mut held, 0.0, &held_load(tau), 0.0);
+    assert!(
+        (held.joint_angle - (0.5 - b)).abs() < 1e-5,
+        "{}",
+        held.joint_angle
+    );
+    // linearised, the joint backs off only until the relieved contact meets the friction
+    let mut relieved = ActuatorState::at_rest(0.5);
+    act.step(&mut relieved, 0.0, &contact_load(tau, 0.5, k), 0.0);
+    let expected = 0.5 - (tau - f_neg) / k;
+    assert!(expected > 0.5 - b);
+    assert!(
+        (relieved.joint_angle - expected).abs() < 1e-6,
+        "{} vs {expected}",
+        relieved.joint_angle
+    );
+    // the relieved load never pulls
+    let l = contact_load(tau, 0.5, k);
+    assert_eq!(l.torque(0.0, 0.0, 0.0), 0.0);
+    assert!(l.torque(0.0, 0.6, 0.0) > tau);
 }

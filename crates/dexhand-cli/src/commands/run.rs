@@ -25,7 +25,7 @@ pub struct RunArgs {
     duration: Option<f64>,
     /// IK method (transpose, pinv, dls, dls-values, sdls, reduced-sdls, reduced-sdls-exact,
     /// esdls, esdls-estimate, reduced-esdls).
-    #[arg(long, default_value = "sdls")]
+    #[arg(long, default_value = "reduced-esdls")]
     method: String,
     /// IK iterations per tick.
     #[arg(long, default_value_t = 1)]

@@ -132,6 +132,36 @@ impl TrapezoidLoad {
     }
 }
 
+/// A load torque linearised about the joint angle where it was evaluated:
+/// `tau(theta) = torque + stiffness (theta - theta0)`, cut at zero where it would change sign
+/// (a contact relieved by the joint's motion stops pushing; it never pulls). This is how a
+/// whole-hand contact, evaluated once per contact update, loads a joint between updates: the
+/// massless joint side of the backlash then moves only until the relieved contact torque
+/// meets the friction ([`super::Actuator`]'s free-joint relaxation), instead of crossing
+/// the whole play under a torque held constant.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct LinearisedLoad {
+    /// Torque at `theta0`, N m, positive opposing positive motion.
+    pub torque: f64,
+    /// Joint angle of the evaluation, rad.
+    pub theta0: f64,
+    /// `d tau / d theta` >= 0, N m/rad (a compliant contact stiffens as the joint presses in).
+    pub stiffness: f64,
+}
+
+impl LinearisedLoad {
+    /// Torque at the joint angle `theta`, N m.
+    #[inline]
+    pub fn torque(&self, theta: f64) -> f64 {
+        let tau = self.torque + self.stiffness * (theta - self.theta0);
+        if tau * self.torque < 0.0 {
+            0.0
+        } else {
+            tau
+        }
+    }
+}
+
 /// Everything outside the actuator that loads the joint: `T_object` of Eq. 4.10.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct ExternalLoad {
@@ -139,6 +169,8 @@ pub struct ExternalLoad {
     pub wall: Option<Wall>,
     /// Optional load-torque disturbance.
     pub disturbance: Option<TrapezoidLoad>,
+    /// Optional linearised load (the closed loop's contacts).
+    pub linearised: Option<LinearisedLoad>,
 }
 
 impl ExternalLoad {
@@ -163,6 +195,9 @@ impl ExternalLoad {
         }
         if let Some(d) = &self.disturbance {
             tau += d.torque(t);
+        }
+        if let Some(l) = &self.linearised {
+            tau += l.torque(theta_joint);
         }
         tau
     }

@@ -23,7 +23,7 @@ pub mod sheath_friction;
 
 pub use actuator::{Actuator, ActuatorParams, ActuatorState, StepMode};
 pub use backlash::{Backlash, BacklashState, Side, TransmissionMode};
-pub use contact::{joint_torques_from_force, ExternalLoad, TrapezoidLoad, Wall};
+pub use contact::{joint_torques_from_force, ExternalLoad, LinearisedLoad, TrapezoidLoad, Wall};
 pub use gearbox::Gearbox;
 pub use motor::DcMotor;
 pub use pwm::{Pwm, PwmMode, PwmState};

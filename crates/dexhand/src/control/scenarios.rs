@@ -909,6 +909,7 @@ impl ScenarioSettings {
             } else {
                 None
             },
+            linearised: None,
         };
         let setup = SimulationSetup {
             actuator,

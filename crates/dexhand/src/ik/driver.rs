@@ -305,7 +305,10 @@ impl IkSolve {
                 blocked = true;
             }
         }
-        // report the best iterate
+        // report the best iterate (or the last one, if asked, for a solve cut at the cap)
+        if s.report_last_iterate && status == IkStatus::MaxIterations {
+            self.best_q.copy_from_slice(&self.q);
+        }
         forward_kinematics(model, &mut self.data, &self.best_q)?;
         let (max_error, _) = self.tip_errors(targets);
         report.tip_errors.clear();

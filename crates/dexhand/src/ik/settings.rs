@@ -66,6 +66,13 @@ pub struct IkSettings {
     pub restart_below: f64,
     /// Record every iterate (joint values, tip errors) in the report. Allocates; default off.
     pub record_trace: bool,
+    /// Report the last iterate instead of the best one when the solve ends at
+    /// `max_iterations` (a converged solve's last iterate is its best; a stalled one still
+    /// reports its best). Default `false`. A tracking loop that runs a few iterations per tick
+    /// and warm-starts the next tick from the result needs `true`: the SDLS family may raise
+    /// the largest tip error for a step or two on the way (ESDLS's joint-limit rows do), and
+    /// returning the best iterate would then hand back the seed every tick and never move.
+    pub report_last_iterate: bool,
 }
 
 impl Default for IkSettings {
@@ -85,6 +92,7 @@ impl Default for IkSettings {
             restarts: 4,
             restart_below: 0.02,
             record_trace: false,
+            report_last_iterate: false,
         }
     }
 }

@@ -35,7 +35,9 @@
 //! overrides: a `[default]` table applied to every motor, then `[motor.NAME]` tables.
 
 use super::{check, SimError};
-use crate::actuation::{Actuator, ActuatorParams, ActuatorState, ExternalLoad, TrapezoidLoad};
+use crate::actuation::{
+    Actuator, ActuatorParams, ActuatorState, ExternalLoad, LinearisedLoad, TrapezoidLoad,
+};
 use crate::model::{Coupling, HandModel};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -278,6 +280,23 @@ pub fn held_load(tau: f64) -> ExternalLoad {
             t_on: f64::NEG_INFINITY,
             t_off: f64::INFINITY,
             ramp: 0.0,
+        }),
+        linearised: None,
+    }
+}
+
+/// The contacts' load on a motor over an actuator step: `tau` (N m) evaluated at the motor's
+/// joint-side angle `theta0` (rad), linearised with the contacts' stiffness `k` (N m/rad,
+/// >= 0) so that the joint side relieves it by moving ([`LinearisedLoad`]).
+#[inline]
+pub fn contact_load(tau: f64, theta0: f64, k: f64) -> ExternalLoad {
+    ExternalLoad {
+        wall: None,
+        disturbance: None,
+        linearised: Some(LinearisedLoad {
+            torque: tau,
+            theta0,
+            stiffness: k,
         }),
     }
 }
@@ -533,8 +552,10 @@ impl ActuatedHand {
     /// Advances motor `m` by one fine step with the voltage `u` (V) and the load torque held
     /// over the step (N m, positive opposing positive motion).
     #[inline]
-    pub fn step_motor(&mut self, m: usize, u: f64, load_torque: f64) {
-        let load = held_load(load_torque);
+    /// `stiffness` (N m/rad) and `theta0` (rad) linearise the load about the joint-side angle
+    /// where it was evaluated ([`contact_load`]); a zero stiffness holds it constant.
+    pub fn step_motor(&mut self, m: usize, u: f64, load_torque: f64, stiffness: f64, theta0: f64) {
+        let load = contact_load(load_torque, theta0, stiffness);
         self.actuators[m].step(&mut self.states[m], u, &load, 0.0);
     }
 

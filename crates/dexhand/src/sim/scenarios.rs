@@ -113,8 +113,9 @@ pub struct ScenarioSettings {
     pub grasp_force: f64,
     /// Knob angle to reach, rad. Default 40 deg. Range (0, 2 pi].
     pub knob_angle: f64,
-    /// Largest sweep of the fingertips around the knob per stroke, rad. Default 30 deg.
-    /// Range (0, 1.2].
+    /// Knob turn per stroke, rad: a stroke ends when the knob has turned by this much (or the
+    /// fingertips have swept their 30 deg, or the goal is reached), then the fingers re-grasp.
+    /// Default 25 deg. Range (0, 1.2].
     pub stroke_angle: f64,
     /// Sweep rate of a stroke, rad/s. Default 1.2. Range (0, 20].
     pub stroke_rate: f64,
@@ -135,7 +136,7 @@ impl Default for ScenarioSettings {
             record_every: 2,
             grasp_force: 1.0,
             knob_angle: 40f64.to_radians(),
-            stroke_angle: 30f64.to_radians(),
+            stroke_angle: 25f64.to_radians(),
             stroke_rate: 1.2,
             push_force: 1.5,
             push_start: 2.0,
@@ -392,7 +393,14 @@ struct KnobTask {
     e2: Vector3<f64>,
     start: Vec<Vector3<f64>>,
     goal: f64,
+    /// Knob turn per stroke, rad: a stroke ends when the knob has turned by this much since
+    /// it began (the fingertips roll on the knob, so the knob turns by more than their
+    /// sweep: the stroke is measured on the knob).
     stroke: f64,
+    /// Largest fingertip sweep of a stroke, rad (the fingers' reach around the knob).
+    sweep: f64,
+    /// Knob angle when the current stroke began, rad.
+    knob_at_stroke: f64,
     rate: f64,
     force: f64,
     phase: KnobPhase,
@@ -418,6 +426,9 @@ enum KnobPhase {
 }
 
 const PRESS: f64 = 0.15;
+/// Fingertip sweep of a full stroke around the knob, rad (centred on the grasp posture; the
+/// range measured to let the fingertips re-touch after a stroke).
+const KNOB_SWEEP: f64 = 30.0 * std::f64::consts::PI / 180.0;
 const UNLOAD: f64 = 0.12;
 const LIFT: f64 = 0.12;
 
@@ -500,12 +511,14 @@ impl KnobTask {
             start,
             goal: s.knob_angle,
             stroke: s.stroke_angle,
+            sweep: KNOB_SWEEP,
+            knob_at_stroke: 0.0,
             rate: s.stroke_rate,
             force: s.grasp_force,
             phase: KnobPhase::Approach,
             phase_t0: 0.0,
-            phi0: -0.5 * s.stroke_angle,
-            phi: -0.5 * s.stroke_angle,
+            phi0: -0.5 * KNOB_SWEEP,
+            phi: -0.5 * KNOB_SWEEP,
             radius_now: rho + CLEARANCE,
             strokes: 0,
             done_at: None,
@@ -524,11 +537,31 @@ impl KnobTask {
         self.phi0 = self.phi;
     }
 
-    /// Advances the state machine with the measured knob angle and writes the targets.
-    fn plan(&mut self, t: f64, knob_angle: f64, targets: &mut [Vector3<f64>], forces: &mut [f64]) {
+    /// Mean sweep angle of the measured fingertip centres in the knob plane, rad (from `e1`
+    /// towards `e2`).
+    fn measured_sweep(&self, measured: &[Vector3<f64>]) -> f64 {
+        let c = Vector3::from(self.knob.center);
+        let mut s = 0.0;
+        for &tip in &self.tips {
+            let d = measured[tip] - c;
+            s += d.dot(&self.e2).atan2(d.dot(&self.e1));
+        }
+        s / self.tips.len() as f64
+    }
+
+    /// Advances the state machine with the measured knob angle and fingertip centres
+    /// (`measured`, `(n_tips)` m) and writes the targets.
+    fn plan(
+        &mut self,
+        t: f64,
+        knob_angle: f64,
+        measured: &[Vector3<f64>],
+        targets: &mut [Vector3<f64>],
+        forces: &mut [f64],
+    ) {
         let tau = t - self.phase_t0;
         let pre = self.rho + CLEARANCE;
-        let phi_start = -0.5 * self.stroke;
+        let phi_start = -0.5 * self.sweep;
         let mut f = 0.0;
         match self.phase {
             KnobPhase::Approach => {
@@ -552,18 +585,31 @@ impl KnobTask {
             }
             KnobPhase::Press => {
                 f = self.force * smooth(tau / PRESS);
-                if tau >= PRESS {
+                if knob_angle >= self.goal {
+                    // pressing alone (fingers landing with a tangential speed) finished it
+                    self.done_at = Some(t);
+                    self.phi = self.measured_sweep(measured).min(self.phi);
+                    self.enter(KnobPhase::Unload, t);
+                } else if tau >= PRESS {
                     self.enter(KnobPhase::Stroke, t);
+                    self.knob_at_stroke = knob_angle;
                     self.strokes += 1;
                 }
             }
             KnobPhase::Stroke => {
                 f = self.force;
-                self.phi = (self.phi0 + self.rate * tau).min(phi_start + self.stroke);
-                if knob_angle >= self.goal || self.phi >= phi_start + self.stroke {
+                self.phi = (self.phi0 + self.rate * tau).min(phi_start + self.sweep);
+                if knob_angle >= self.goal
+                    || knob_angle >= self.knob_at_stroke + self.stroke
+                    || self.phi >= phi_start + self.sweep
+                {
                     if knob_angle >= self.goal {
                         self.done_at = Some(t);
                     }
+                    // stop where the fingers are: the tips lag their targets under the
+                    // contact friction, and holding the commanded sweep would let them
+                    // catch up and keep turning the knob while unloading
+                    self.phi = self.measured_sweep(measured).min(self.phi);
                     self.enter(KnobPhase::Unload, t);
                 }
             }
@@ -883,6 +929,7 @@ pub fn run_scenario_with_progress(
 
     let mut targets = cl.tip_targets.clone();
     let mut forces = vec![0.0; nt];
+    let mut measured = vec![Vector3::zeros(); nt];
     let used: Vec<usize> = match &planner {
         Planner::Sphere(g) => g.tips.clone(),
         Planner::Knob(k) => k.tips.clone(),
@@ -927,7 +974,12 @@ pub fn run_scenario_with_progress(
                 let center = cl.object.position;
                 g.plan(t, &center, settings.grasp_force, &mut targets, &mut forces);
             }
-            Planner::Knob(task) => task.plan(t, cl.object.angle, &mut targets, &mut forces),
+            Planner::Knob(task) => {
+                for (k, m) in measured.iter_mut().enumerate() {
+                    *m = cl.tip_position(k);
+                }
+                task.plan(t, cl.object.angle, &measured, &mut targets, &mut forces)
+            }
         }
         if kind == ScenarioKind::SpherePush {
             let on = t >= settings.push_start && t < settings.push_start + settings.push_duration;

@@ -31,9 +31,20 @@
 //! **Fine step (decision).** The actuators use the exact zero-order-hold update, stable for
 //! any step; 20 us (50 kHz) keeps the single-joint chapter-4 results (position step, force
 //! hold) within a few per cent of the 5 us reference (`tests/sim_loop.rs` checks that halving
-//! it changes the grasp force and knob angle by < 3 %). Contacts are updated every 5 fine
-//! steps (10 kHz): the stiffest contact mode (k = 1000 N/m through a ~0.1 m lever on the
-//! reflected inertia 1.8e-4 kg m^2) has a period of ~28 ms, 280 contact updates.
+//! it changes the grasp force and knob angle by < 3 %).
+//!
+//! **Contacts (decision).** Contacts are updated at every fine step (50 kHz,
+//! `contact_every` = 1), and between two updates each motor's load is linearised about the
+//! joint-side angle where it was evaluated, with the contacts' stiffness seen by that motor
+//! (`sum_t k a_{t,m}^2`, [`crate::actuation::LinearisedLoad`]). Both matter because the joint
+//! side of the backlash is massless: under a load held constant, a joint that the tendon no
+//! longer holds jumps across the whole play (+-0.03 rad, 3 mm at a fingertip) in one step,
+//! and a wrist joint doing so moves every fingertip at once. Measured on
+//! `grasp-sphere-closed` (hold from 1.4 s): contacts every 5 fine steps with held loads gave
+//! a mean |F - F*| of 0.81 N with 10-13 N spikes; every step with the linearised load, about
+//! 0.2 N and no spike above ~1 N with the thesis's force-PID gains. The contact stage
+//! (FK + Jacobians of the hand) then dominates the loop's cost; it still runs several times
+//! faster than real time.
 
 use super::actuated_hand::{ActuatedHand, Drive, HandActuation};
 use super::contact::{
@@ -187,11 +198,11 @@ pub enum PositionFeedback {
 /// Settings of the closed loop.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LoopSettings {
-    /// IK method. Default `sdls` (dexhand's default method). The thesis's reduced ESDLS is selectable but not the
-    /// default: with the thesis's joint-limit gains (c = 0.3, K_max = 10) its extra rows on
-    /// the whole hand (18 rows for a two-tip task) keep the fingers from reaching the knob in
-    /// `knob-turn-closed` (measured: 0 deg of 40 asked, no contact), the same weakness the IK
-    /// tests measure for ESDLS on whole-hand targets.
+    /// IK method. Default the reduced ESDLS (Alg. 4 with the joint-limit rows of Eq.
+    /// 3.84-3.86), as the issue asks; any method is selectable. The loop's IK reports its
+    /// last iterate, not its best ([`IkSettings::report_last_iterate`]): ESDLS's joint-limit
+    /// rows may raise the largest tip error for a step, and a one-iteration tick that handed
+    /// back its best iterate would return the seed and never move.
     pub ik_method: IkMethod,
     /// IK rate, Hz. Default 1000. Range [1, 1e5].
     pub ik_rate: f64,
@@ -204,7 +215,8 @@ pub struct LoopSettings {
     /// Actuator/controller (fine) step, s. Default 2e-5. Range [1e-6, 1e-3]; the IK period must
     /// be an integer multiple of it.
     pub plant_dt: f64,
-    /// Contact update every this many fine steps. Default 5. Range [1, fine steps per tick].
+    /// Contact update every this many fine steps. Default 1 (module doc). Range [1, fine
+    /// steps per tick].
     pub contact_every: usize,
     /// Position SMC of every motor (Eq. 4.45-4.48).
     pub position: PositionSmcParams,
@@ -218,7 +230,11 @@ pub struct LoopSettings {
     /// error). It removes the backlash offset and the friction dead band of the gearbox-fed
     /// SMC. Default 20 (50 ms). Range [0, 1e3]; 0 disables it.
     pub joint_correction_gain: f64,
-    /// Outer loop. Default force PID with the Fig. 4.41 gains.
+    /// Outer loop. Default force PID with the Fig. 4.41 gains except the integral gain, 12
+    /// deg/(N s) instead of 1.5: here the loop samples at 1 kHz, not over the thesis's 20 ms
+    /// link, and with 1.5 the integral takes seconds to cross the sheath-friction band
+    /// (+-0.07 N m, about +-0.7 N at a 0.1 m lever), so a tip could rest at 0.5 N for the
+    /// whole hold (measured on `grasp-sphere-closed`: MF at 0.53 N with 1.5, 0.85 N with 12).
     pub hybrid: HybridMode,
     /// ZOH period of the outer force/torque loop, s. Default 1e-3 (the IK rate: one machine,
     /// no 20 ms link). Range [plant_dt, 1].
@@ -235,18 +251,21 @@ pub struct LoopSettings {
 impl Default for LoopSettings {
     fn default() -> Self {
         Self {
-            ik_method: IkMethod::from_name("sdls").expect("built-in method"),
+            ik_method: IkMethod::from_name("reduced-esdls").expect("built-in method"),
             ik_rate: 1000.0,
             ik_iterations: 1,
             ik_seed: IkSeed::Reference,
             ik_dx_max: 3.5e-3,
             plant_dt: 2e-5,
-            contact_every: 5,
+            contact_every: 1,
             position: PositionSmcParams::default(),
             position_feedback: PositionFeedback::Gearbox,
             joint_correction_gain: 20.0,
             current: CurrentSmcParams::default(),
-            hybrid: HybridMode::Force(ForcePidParams::default()),
+            hybrid: HybridMode::Force(ForcePidParams {
+                ki: 12.0,
+                ..ForcePidParams::default()
+            }),
             outer_sample: 1e-3,
             force_lever: 0.096,
             contact: ContactParams::default(),
@@ -393,6 +412,12 @@ pub struct ClosedLoop {
     pub offset: Vec<f64>,
     /// `(20)` N m: motor load torques from the contacts, written by `contact_stage`.
     pub motor_load: Vec<f64>,
+    /// `(20)` N m/rad: the contacts' stiffness seen by each motor, `sum_t k a_{t,m}^2` over
+    /// the touching tips (`a_{t,m}` the motor-space row of `n_t^T J_t`), written by
+    /// `contact_stage`: the motor's load is linearised with it between contact updates.
+    pub motor_load_stiffness: Vec<f64>,
+    /// `(20)` rad: joint-side angle of each motor where `motor_load` was evaluated.
+    motor_load_angle: Vec<f64>,
     /// `(n)` N m: joint load torques from the contacts, written by `contact_stage`.
     pub joint_load: Vec<f64>,
     split_k: Vec<f64>,
@@ -437,6 +462,7 @@ impl ClosedLoop {
             max_iterations: settings.ik_iterations,
             dx_max: settings.ik_dx_max,
             tolerance: 1e-5,
+            report_last_iterate: true,
             ..IkSettings::default()
         };
         let ik = IkSolve::new(&model, settings.ik_method, ik_settings)?;
@@ -472,6 +498,8 @@ impl ClosedLoop {
             voltage: vec![0.0; m],
             offset: vec![0.0; m],
             motor_load: vec![0.0; m],
+            motor_load_stiffness: vec![0.0; m],
+            motor_load_angle: vec![0.0; m],
             joint_load: vec![0.0; n],
             split_k: vec![0.0; m],
             row: vec![0.0; n],
@@ -661,7 +689,13 @@ impl ClosedLoop {
     pub fn actuator_step(&mut self) {
         let start = Instant::now();
         for m in 0..self.hand.len() {
-            self.hand.step_motor(m, self.voltage[m], self.motor_load[m]);
+            self.hand.step_motor(
+                m,
+                self.voltage[m],
+                self.motor_load[m],
+                self.motor_load_stiffness[m],
+                self.motor_load_angle[m],
+            );
         }
         self.fine_count += 1;
         self.time = self.fine_count as f64 * self.settings.plant_dt;
@@ -705,6 +739,29 @@ impl ClosedLoop {
         self.hand.update_splits(&self.joint_load, &self.split_k);
         self.hand
             .motor_loads(&self.joint_load, &mut self.motor_load);
+        // the contacts' stiffness in motor space, for the load's linearisation
+        self.motor_load_stiffness.fill(0.0);
+        let n = self.model.dof();
+        for t in 0..self.model.n_tips() {
+            let c = &self.contacts[t];
+            if !c.active {
+                continue;
+            }
+            for j in 0..n {
+                let mut a = 0.0;
+                for r in 0..3 {
+                    a += c.normal[r] * self.data.jacobian_position[(3 * t + r, j)];
+                }
+                self.row[j] = a;
+            }
+            self.hand.motor_row(&self.row, &mut self.mrow);
+            for (ks, a) in self.motor_load_stiffness.iter_mut().zip(&self.mrow) {
+                *ks += k * a * a;
+            }
+        }
+        for (m, s) in self.hand.states.iter().enumerate() {
+            self.motor_load_angle[m] = s.joint_angle;
+        }
         let (force, torque) = object_wrench(&self.object, &self.contacts);
         self.object.step(h, &force, torque, &self.push);
         self.timer.record(Stage::Contact, start);
