@@ -7,7 +7,7 @@
 //! components are treated as null (their `v` or `u` is set to zero), which is what every
 //! SDLS-family solver does with them anyway.
 
-use super::{LinalgError, SymmetricEigen};
+use super::{axpy_lanes, LinalgError, SymmetricEigen, LANES};
 use nalgebra::DMatrix;
 
 /// A preallocated thin SVD `J = U diag(sigma) V^T` of an `m x n` matrix, `k = min(m, n)`.
@@ -21,6 +21,11 @@ pub struct GramSvd {
     pub v: DMatrix<f64>,
     gram: DMatrix<f64>,
     eigen: SymmetricEigen,
+    /// `(m x kp)` row-major, `kp = k` padded to [`LANES`]: `U diag(1/sigma)` transposed
+    /// (wide case only).
+    us: Vec<f64>,
+    /// `(n x kp)` row-major: `V` before its transposition into `v` (wide case only).
+    vt: Vec<f64>,
     flops: u64,
 }
 
@@ -34,6 +39,8 @@ impl GramSvd {
             v: DMatrix::zeros(n, k),
             gram: DMatrix::zeros(k, k),
             eigen: SymmetricEigen::new(k),
+            us: vec![0.0; m * k.div_ceil(LANES) * LANES],
+            vt: vec![0.0; n * k.div_ceil(LANES) * LANES],
             flops: 0,
         }
     }
@@ -81,34 +88,7 @@ impl GramSvd {
             self.u
                 .as_mut_slice()
                 .copy_from_slice(self.eigen.vectors.as_slice());
-            // V = J^T U diag(1/sigma), over each column's non-zero rows only
-            let js = j.as_slice();
-            let us = self.u.as_slice();
-            let vs = self.v.as_mut_slice();
-            for c in 0..n {
-                let col = &js[c * m..(c + 1) * m];
-                let (first, last) = match col.iter().position(|x| *x != 0.0) {
-                    Some(f) => (f, m - col.iter().rev().position(|x| *x != 0.0).unwrap_or(0)),
-                    None => (0, 0),
-                };
-                for i in 0..k {
-                    let ui = &us[i * m..(i + 1) * m];
-                    let mut dot = 0.0;
-                    for r in first..last {
-                        dot += col[r] * ui[r];
-                    }
-                    vs[i * n + c] = dot;
-                }
-                flops += (2 * k * (last - first)) as u64;
-            }
-            for i in 0..k {
-                let s = self.sigma[i];
-                let scale = if s > cutoff && s > 0.0 { 1.0 / s } else { 0.0 };
-                for x in &mut vs[i * n..(i + 1) * n] {
-                    *x *= scale;
-                }
-            }
-            flops += (k * n + k) as u64;
+            flops += self.far_side_wide(j, cutoff);
         } else {
             self.v
                 .as_mut_slice()
@@ -128,6 +108,64 @@ impl GramSvd {
         }
         self.flops = flops;
         Ok(())
+    }
+}
+
+impl GramSvd {
+    /// `V = J^T U diag(1/sigma)` (zero columns for `sigma_i <= cutoff`) in the wide case, as
+    /// `V^T[:, c] = sum_r J[r, c] (U diag(1/sigma))^T[:, r]` over the non-zero entries of
+    /// each column of `J` (a finger's joint moves one 3-row block only): one padded
+    /// `k`-vector axpy per non-zero, then a transposition. Returns the flops.
+    fn far_side_wide(&mut self, j: &DMatrix<f64>, cutoff: f64) -> u64 {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU supports AVX2 (checked just above)
+                return unsafe { self.far_side_wide_avx2(j, cutoff) };
+            }
+        }
+        self.far_side_wide_impl(j, cutoff)
+    }
+
+    /// The same loops compiled for AVX2 (runtime-dispatched, identical results).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn far_side_wide_avx2(&mut self, j: &DMatrix<f64>, cutoff: f64) -> u64 {
+        self.far_side_wide_impl(j, cutoff)
+    }
+
+    #[inline(always)]
+    fn far_side_wide_impl(&mut self, j: &DMatrix<f64>, cutoff: f64) -> u64 {
+        let (m, n) = j.shape();
+        let k = m;
+        let kp = k.div_ceil(LANES) * LANES;
+        let u = self.u.as_slice();
+        let mut flops = 0u64;
+        for i in 0..k {
+            let s = self.sigma[i];
+            let scale = if s > cutoff && s > 0.0 { 1.0 / s } else { 0.0 };
+            for r in 0..m {
+                self.us[r * kp + i] = u[i * m + r] * scale;
+            }
+        }
+        flops += (k * m + k) as u64;
+        let js = j.as_slice();
+        for (col, acc) in js.chunks_exact(m).zip(self.vt.chunks_exact_mut(kp)) {
+            acc.fill(0.0);
+            for (r, &x) in col.iter().enumerate() {
+                if x != 0.0 {
+                    axpy_lanes(x, &self.us[r * kp..(r + 1) * kp], acc);
+                    flops += 2 * k as u64;
+                }
+            }
+        }
+        let vs = self.v.as_mut_slice();
+        for (c, row) in self.vt.chunks_exact(kp).enumerate() {
+            for (i, x) in row[..k].iter().enumerate() {
+                vs[i * n + c] = *x;
+            }
+        }
+        flops
     }
 }
 

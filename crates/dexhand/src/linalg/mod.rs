@@ -16,6 +16,35 @@ pub use smallest_singular::{GramSide, SmallestSingular};
 pub use svd_estimate::{SvdEstimate, SvdEstimateSettings};
 pub use symmetric_eigen::SymmetricEigen;
 
+/// Lanes per chunk of the padded column loops (one AVX2 register of `f64`).
+pub(crate) const LANES: usize = 4;
+
+/// `y += a x` over whole [`LANES`]-chunks (`x` and `y` of equal length, a multiple of
+/// [`LANES`]): written chunk-wise so that a 16-long padded column is four vector operations
+/// (a plain loop of 15 falls back to scalar code). Inlined into its (target-feature) callers.
+#[inline(always)]
+pub(crate) fn axpy_lanes(a: f64, x: &[f64], y: &mut [f64]) {
+    debug_assert_eq!(x.len(), y.len());
+    for (y4, x4) in y.chunks_exact_mut(LANES).zip(x.chunks_exact(LANES)) {
+        // all loads before the stores: the slices carry no no-alias guarantee
+        let xv = lanes(x4);
+        let mut yv = lanes(y4);
+        for t in 0..LANES {
+            yv[t] += xv[t] * a;
+        }
+        y4.copy_from_slice(&yv);
+    }
+}
+
+/// A [`LANES`]-chunk as an array (loaded at once, so that the compiler may use one vector
+/// load; the chunk iterators guarantee the length).
+#[inline(always)]
+pub(crate) fn lanes(x: &[f64]) -> [f64; LANES] {
+    let mut out = [0.0; LANES];
+    out.copy_from_slice(&x[..LANES]);
+    out
+}
+
 /// A numerical failure of a decomposition (only for invalid input: NaN/inf, or a matrix that
 /// is not positive definite where one is required).
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]

@@ -5,9 +5,30 @@
 //! This is what the SDLS family needs in place of an SVD of `J`: the eigenpairs of the small
 //! Gram matrix `J J^T` (15 x 15 for the hand's positions) give `sigma_i = sqrt(lambda_i)` and
 //! `u_i`, and `v_i = J^T u_i / sigma_i` (see [`super::GramSvd`]).
+//!
+//! Layout: the working matrix and `Q` are stored column-major with the leading dimension
+//! padded to a multiple of 4 (16 for `n = 15`), the padding rows kept at zero. Every column
+//! operation (Householder products, each Givens rotation applied to two columns of `Q`) then
+//! runs over whole 4-lane chunks, which the compiler maps onto one AVX2 instruction each
+//! instead of falling back to scalar code for a trip count of 15. The padding lanes only
+//! ever combine zeros, so the results are those of the unpadded algorithm; `flops()` counts
+//! the arithmetic on the `n` real rows only.
 
-use super::LinalgError;
+use super::{LinalgError, LANES};
 use nalgebra::DMatrix;
+
+/// One chunk of a padded column.
+type Lane = [f64; LANES];
+
+/// `y += a x`, chunk by chunk.
+#[inline(always)]
+fn axpy(a: f64, x: &[Lane], y: &mut [Lane]) {
+    for (y4, x4) in y.iter_mut().zip(x) {
+        for t in 0..LANES {
+            y4[t] += x4[t] * a;
+        }
+    }
+}
 
 /// Workspace and result of a symmetric eigendecomposition of an `n x n` matrix.
 #[derive(Debug, Clone)]
@@ -16,26 +37,40 @@ pub struct SymmetricEigen {
     pub values: Vec<f64>,
     /// `(n x n)`: orthonormal eigenvectors as columns, in the order of `values`.
     pub vectors: DMatrix<f64>,
-    /// Working copy of the matrix (reduced in place).
-    work: DMatrix<f64>,
+    /// Chunks per padded column (`ceil(n / LANES)`).
+    cl: usize,
+    /// `(cl x n)` chunks: working copy of the matrix (reduced in place), padding rows zero.
+    work: Vec<Lane>,
+    /// `(cl x n)` chunks: accumulated orthogonal factor, padding rows zero.
+    q: Vec<Lane>,
+    /// Diagonal of the tridiagonal form, then the unsorted eigenvalues.
+    diag: Vec<f64>,
     /// Off-diagonal of the tridiagonal form.
     off: Vec<f64>,
-    /// Householder vector scratch.
-    v: Vec<f64>,
-    p: Vec<f64>,
+    /// `(cl)` chunks: Householder vector (zero outside the active rows).
+    v: Vec<Lane>,
+    /// `(cl)` chunks: product scratch.
+    p: Vec<Lane>,
+    /// `(n)`: sort permutation.
+    order: Vec<usize>,
     flops: u64,
 }
 
 impl SymmetricEigen {
     /// A workspace for `n x n` matrices.
     pub fn new(n: usize) -> Self {
+        let cl = n.div_ceil(LANES);
         Self {
             values: vec![0.0; n],
             vectors: DMatrix::zeros(n, n),
-            work: DMatrix::zeros(n, n),
+            cl,
+            work: vec![[0.0; LANES]; cl * n],
+            q: vec![[0.0; LANES]; cl * n],
+            diag: vec![0.0; n],
             off: vec![0.0; n],
-            v: vec![0.0; n],
-            p: vec![0.0; n],
+            v: vec![[0.0; LANES]; cl],
+            p: vec![[0.0; LANES]; cl],
+            order: vec![0; n],
             flops: 0,
         }
     }
@@ -64,10 +99,6 @@ impl SymmetricEigen {
                 got: a.shape(),
             });
         }
-        if a.iter().any(|x| !x.is_finite()) {
-            return Err(LinalgError::NotConverged);
-        }
-        self.work.as_mut_slice().copy_from_slice(a.as_slice());
         self.flops = 0;
         #[cfg(target_arch = "x86_64")]
         {
@@ -75,107 +106,166 @@ impl SymmetricEigen {
                 && std::arch::is_x86_feature_detected!("fma")
             {
                 // SAFETY: the CPU supports AVX2 and FMA (checked just above)
-                return unsafe { self.decompose_avx2() };
+                return unsafe { self.decompose_avx2(a) };
             }
         }
-        self.decompose()
+        self.decompose(a)
     }
 
     /// The same algorithm compiled for AVX2 + FMA (runtime-dispatched; results agree with the
     /// portable path to rounding).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    unsafe fn decompose_avx2(&mut self) -> Result<(), LinalgError> {
-        self.decompose()
+    unsafe fn decompose_avx2(&mut self, a: &DMatrix<f64>) -> Result<(), LinalgError> {
+        self.decompose(a)
     }
 
     #[inline(always)]
-    fn decompose(&mut self) -> Result<(), LinalgError> {
+    fn decompose(&mut self, a: &DMatrix<f64>) -> Result<(), LinalgError> {
+        if !self.load(a) {
+            return Err(LinalgError::NotConverged);
+        }
         self.tridiagonalize();
         self.implicit_ql()?;
         self.sort_descending();
         Ok(())
     }
 
-    /// Householder reduction: `work` becomes tridiagonal (diagonal in `values`, sub-diagonal
-    /// in `off[0..n-1]`), `vectors` the accumulated orthogonal `Q` with `A = Q T Q^T`.
+    /// Copies `a` into the padded work matrix; `false` if an entry is not finite.
+    #[inline(always)]
+    fn load(&mut self, a: &DMatrix<f64>) -> bool {
+        let (n, cl) = (self.dim(), self.cl);
+        let src = a.as_slice();
+        for (dst, col) in self
+            .work
+            .chunks_exact_mut(cl.max(1))
+            .zip(src.chunks_exact(n.max(1)))
+        {
+            for (d4, s4) in dst.iter_mut().zip(col.chunks(LANES)) {
+                d4[..s4.len()].copy_from_slice(s4);
+            }
+        }
+        // x * 0 is 0 for finite x and NaN otherwise; lane-wise partial sums keep the test
+        // off one long addition chain (the padding lanes are zero)
+        let mut bad = [0.0f64; LANES];
+        for x4 in &self.work {
+            for t in 0..LANES {
+                bad[t] += x4[t] * 0.0;
+            }
+        }
+        (bad[0] + bad[1]) + (bad[2] + bad[3]) == 0.0
+    }
+
+    /// Householder reduction (Golub & Van Loan, Alg. 8.3.1): `work` becomes tridiagonal
+    /// (diagonal in `diag`, sub-diagonal in `off[0..n-1]`), `q` the accumulated orthogonal
+    /// `Q` with `A = Q T Q^T`.
     #[inline(always)]
     fn tridiagonalize(&mut self) {
-        let n = self.dim();
-        let a = self.work.as_mut_slice();
-        let q = self.vectors.as_mut_slice();
-        q.fill(0.0);
+        let (n, cl) = (self.dim(), self.cl);
+        let a = &mut self.work[..];
+        let q = &mut self.q[..];
+        let at = |r: usize, c: usize| (c * cl + r / LANES, r % LANES);
+        q.fill([0.0; LANES]);
         for i in 0..n {
-            q[i * n + i] = 1.0;
+            let (ch, t) = at(i, i);
+            q[ch][t] = 1.0;
         }
         let mut flops = 0u64;
         for k in 0..n.saturating_sub(2) {
-            // x = a[k+1.., k]
+            // x = a[k+1.., k], copied chunk-wise into v from the chunk holding row k+1
             let len = n - k - 1;
-            let x = &a[k * n + k + 1..k * n + n];
-            let norm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
-            flops += 2 * len as u64 + 1;
-            let tail: f64 = x[1..].iter().map(|v| v * v).sum();
-            if tail == 0.0 {
-                // already tridiagonal in this column
-                self.off[k] = x[0];
-                continue;
+            let c0 = (k + 1) / LANES;
+            let v = &mut self.v[..];
+            v.fill([0.0; LANES]);
+            v[c0..].copy_from_slice(&a[k * cl + c0..(k + 1) * cl]);
+            for r in c0 * LANES..=k + 1 {
+                v[c0][r % LANES] = 0.0;
             }
-            let alpha = if x[0] > 0.0 { -norm } else { norm };
-            // v = x - alpha e1, normalised
-            let v = &mut self.v[..len];
-            v.copy_from_slice(x);
-            v[0] -= alpha;
-            let vn = v.iter().map(|t| t * t).sum::<f64>().sqrt();
-            v.iter_mut().for_each(|t| *t /= vn);
-            flops += 4 * len as u64 + 2;
-            // trailing block B = a[k+1.., k+1..]; B <- H B H with H = I - 2 v v^T
-            // p = B v, kk = v.p, w = 2 (p - kk v), B -= v w^T + w v^T
-            let p = &mut self.p[..len];
-            p.fill(0.0);
-            for (c, vc) in v.iter().enumerate() {
-                let col = &a[(k + 1 + c) * n + k + 1..(k + 1 + c) * n + n];
-                for (pr, br) in p.iter_mut().zip(col) {
-                    *pr += br * vc;
+            let x0 = a[k * cl + c0][(k + 1) % LANES];
+            // tail = ||x[1..]||^2 (lane-wise partial sums)
+            let mut sq = [0.0f64; LANES];
+            for v4 in &v[c0..] {
+                for t in 0..LANES {
+                    sq[t] += v4[t] * v4[t];
                 }
             }
-            let kk: f64 = p.iter().zip(v.iter()).map(|(a, b)| a * b).sum();
-            for (pr, vr) in p.iter_mut().zip(v.iter()) {
-                *pr = 2.0 * (*pr - kk * vr);
+            let tail = (sq[0] + sq[1]) + (sq[2] + sq[3]);
+            let norm = (x0 * x0 + tail).sqrt();
+            flops += 2 * len as u64 + 1;
+            if tail == 0.0 {
+                // already tridiagonal in this column
+                self.off[k] = x0;
+                continue;
             }
-            for c in 0..len {
-                let (vc, wc) = (v[c], p[c]);
-                let col = &mut a[(k + 1 + c) * n + k + 1..(k + 1 + c) * n + n];
-                for ((b, vr), pr) in col.iter_mut().zip(v.iter()).zip(p.iter()) {
-                    *b -= vr * wc + pr * vc;
+            let alpha = if x0 > 0.0 { -norm } else { norm };
+            // v = x - alpha e1, normalised: ||v||^2 = (x0 - alpha)^2 + tail
+            let v0 = x0 - alpha;
+            v[c0][(k + 1) % LANES] = v0;
+            let vn = (v0 * v0 + tail).sqrt();
+            for v4 in &mut v[c0..] {
+                for x in v4.iter_mut() {
+                    *x /= vn;
+                }
+            }
+            flops += len as u64 + 4;
+            // trailing block B = a[k+1.., k+1..]; B <- H B H with H = I - 2 v v^T
+            // p = B v, kk = v.p, w = 2 (p - kk v), B -= v w^T + w v^T. The products run over
+            // whole chunks from the one holding row k+1; the rows <= k of p (entries outside
+            // B) are cleared so that w vanishes there and the update leaves them as they are.
+            let p = &mut self.p[..];
+            p.fill([0.0; LANES]);
+            for c in k + 1..n {
+                let vc = v[c / LANES][c % LANES];
+                axpy(vc, &a[c * cl + c0..(c + 1) * cl], &mut p[c0..]);
+            }
+            for r in c0 * LANES..=k {
+                p[r / LANES][r % LANES] = 0.0;
+            }
+            let mut dot = [0.0f64; LANES];
+            for (p4, v4) in p[c0..].iter().zip(&v[c0..]) {
+                for t in 0..LANES {
+                    dot[t] += p4[t] * v4[t];
+                }
+            }
+            let kk = (dot[0] + dot[1]) + (dot[2] + dot[3]);
+            for (p4, v4) in p.iter_mut().zip(v.iter()) {
+                for t in 0..LANES {
+                    p4[t] = 2.0 * (p4[t] - kk * v4[t]);
+                }
+            }
+            for c in k + 1..n {
+                let (vc, wc) = (v[c / LANES][c % LANES], p[c / LANES][c % LANES]);
+                let col = &mut a[c * cl + c0..(c + 1) * cl];
+                for ((b4, v4), p4) in col.iter_mut().zip(&v[c0..]).zip(&p[c0..]) {
+                    for t in 0..LANES {
+                        b4[t] -= v4[t] * wc + p4[t] * vc;
+                    }
                 }
             }
             flops += (2 * len * len + 2 * len + 3 * len + 4 * len * len) as u64;
             self.off[k] = alpha;
             // accumulate Q <- Q H on columns k+1.. : s = Q v, Q -= 2 s v^T (column-wise)
-            let sq = &mut self.p[..n];
-            sq.fill(0.0);
-            for c in 0..len {
-                let vc = v[c];
-                let col = &q[(k + 1 + c) * n..(k + 2 + c) * n];
-                for (sr, qr) in sq.iter_mut().zip(col) {
-                    *sr += qr * vc;
-                }
+            let s = &mut self.p[..];
+            s.fill([0.0; LANES]);
+            for c in k + 1..n {
+                axpy(v[c / LANES][c % LANES], &q[c * cl..(c + 1) * cl], s);
             }
-            for c in 0..len {
-                let f = 2.0 * v[c];
-                let col = &mut q[(k + 1 + c) * n..(k + 2 + c) * n];
-                for (qr, sr) in col.iter_mut().zip(sq.iter()) {
-                    *qr -= sr * f;
-                }
+            for c in k + 1..n {
+                axpy(
+                    -2.0 * v[c / LANES][c % LANES],
+                    s,
+                    &mut q[c * cl..(c + 1) * cl],
+                );
             }
-            flops += (4 * n * len) as u64;
+            flops += (4 * n * len + len) as u64;
         }
         for i in 0..n {
-            self.values[i] = a[i * n + i];
+            let (ch, t) = at(i, i);
+            self.diag[i] = a[ch][t];
         }
         if n >= 2 {
-            self.off[n - 2] = a[(n - 2) * n + n - 1];
+            let (ch, t) = at(n - 1, n - 2);
+            self.off[n - 2] = a[ch][t];
         }
         if n >= 1 {
             self.off[n - 1] = 0.0;
@@ -183,17 +273,17 @@ impl SymmetricEigen {
         self.flops += flops;
     }
 
-    /// Implicit symmetric QR sweeps with Wilkinson shifts on the tridiagonal `(values, off)`,
-    /// rotations accumulated into `vectors` (Golub & Van Loan, Alg. 8.3.2/8.3.3).
+    /// Implicit symmetric QR sweeps with Wilkinson shifts on the tridiagonal `(diag, off)`,
+    /// rotations accumulated into `q` (Golub & Van Loan, Alg. 8.3.2/8.3.3).
     #[inline(always)]
     fn implicit_ql(&mut self) -> Result<(), LinalgError> {
-        let n = self.dim();
+        let (n, cl) = (self.dim(), self.cl);
         if n < 2 {
             return Ok(());
         }
-        let d = &mut self.values;
+        let d = &mut self.diag;
         let e = &mut self.off;
-        let q = self.vectors.as_mut_slice();
+        let q = &mut self.q[..];
         let mut flops = 0u64;
         let mut h = n - 1;
         let mut iterations = 0usize;
@@ -243,14 +333,16 @@ impl SymmetricEigen {
                     e[k + 1] *= c;
                     flops += 2;
                 }
-                // Q <- Q P^T on columns k, k+1
-                let (left, right) = q.split_at_mut((k + 1) * n);
-                let qk = &mut left[k * n..(k + 1) * n];
-                let qk1 = &mut right[..n];
-                for (u, w) in qk.iter_mut().zip(qk1.iter_mut()) {
-                    let (a, b) = (*u, *w);
-                    *u = c * a + s * b;
-                    *w = -s * a + c * b;
+                // Q <- Q P^T on columns k, k+1 (whole padded columns)
+                let (left, right) = q.split_at_mut((k + 1) * cl);
+                let qk = &mut left[k * cl..];
+                let qk1 = &mut right[..cl];
+                for (u4, w4) in qk.iter_mut().zip(qk1.iter_mut()) {
+                    let (a, b) = (*u4, *w4);
+                    for t in 0..LANES {
+                        u4[t] = c * a[t] + s * b[t];
+                        w4[t] = -s * a[t] + c * b[t];
+                    }
                 }
                 flops += 6 * n as u64;
             }
@@ -259,19 +351,29 @@ impl SymmetricEigen {
         Ok(())
     }
 
+    /// Writes `values` (descending) and `vectors` (the matching unpadded columns of `q`),
+    /// a selection sort on the indices, deterministic for ties.
     #[inline(always)]
     fn sort_descending(&mut self) {
-        let n = self.dim();
+        let (n, cl) = (self.dim(), self.cl);
+        for (i, o) in self.order.iter_mut().enumerate() {
+            *o = i;
+        }
         for i in 0..n {
             let mut best = i;
             for j in i + 1..n {
-                if self.values[j] > self.values[best] {
+                if self.diag[self.order[j]] > self.diag[self.order[best]] {
                     best = j;
                 }
             }
-            if best != i {
-                self.values.swap(i, best);
-                self.vectors.swap_columns(i, best);
+            self.order.swap(i, best);
+        }
+        let out = self.vectors.as_mut_slice();
+        for (i, &src) in self.order.iter().enumerate() {
+            self.values[i] = self.diag[src];
+            let col = self.q[src * cl..(src + 1) * cl].iter().flatten();
+            for (dst, x) in out[i * n..(i + 1) * n].iter_mut().zip(col) {
+                *dst = *x;
             }
         }
     }
@@ -340,6 +442,97 @@ mod tests {
         // rank-deficient Gram matrix
         let j = DMatrix::from_fn(8, 3, |r, c| (r as f64 + 1.0) * (c as f64 - 1.0));
         check(&(&j * j.transpose()));
+    }
+
+    /// `Q diag(values) Q^T` with a seeded random orthogonal `Q` (QR of a random matrix).
+    fn with_spectrum(values: &[f64], seed: u64) -> DMatrix<f64> {
+        let n = values.len();
+        let q = random_symmetric(n, seed).qr().q();
+        let d = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(values.to_vec()));
+        let a = &q * d * q.transpose();
+        // exactly symmetric
+        (&a + a.transpose()) * 0.5
+    }
+
+    #[test]
+    fn clustered_equal_and_graded_spectra() {
+        // equal and near-equal eigenvalues (three alike fingers), 15 x 15 as in SDLS
+        let mut vals = vec![0.0; 15];
+        for (i, x) in vals.iter_mut().enumerate() {
+            *x = match i % 5 {
+                0..=2 => 0.04 + 1e-13 * i as f64,
+                3 => 0.02,
+                _ => 0.01 * (1.0 + i as f64),
+            };
+        }
+        check(&with_spectrum(&vals, 7));
+        // one eigenvalue of multiplicity 15 is a multiple of the identity: rotate it anyway
+        check(&with_spectrum(&[2.5; 15], 8));
+        // graded: eigenvalues from 1 down to 1e-14, and a graded Gram matrix
+        let graded: Vec<f64> = (0..15).map(|i| 10f64.powi(-(i as i32))).collect();
+        check(&with_spectrum(&graded, 9));
+        let j = DMatrix::from_fn(15, 24, |r, c| {
+            10f64.powi(-((r / 3) as i32)) * ((r * 7 + c * 3) % 11) as f64 / 11.0
+        });
+        check(&(&j * j.transpose()));
+        // rank 2 (two wrist columns only) and zero
+        let w = DMatrix::from_fn(15, 2, |r, c| (r as f64 - 7.0) * (c as f64 + 0.5));
+        check(&(&w * w.transpose()));
+        check(&DMatrix::zeros(15, 15));
+        // every size that pads differently
+        for n in 1..=17 {
+            check(&random_symmetric(n, 1000 + n as u64));
+        }
+    }
+
+    #[test]
+    fn eigenvectors_match_nalgebra_up_to_sign() {
+        // well-separated spectrum: each eigenvector is unique up to sign
+        let vals: Vec<f64> = (0..15).map(|i| 3.0 - 0.2 * i as f64).collect();
+        let a = with_spectrum(&vals, 11);
+        let mut e = SymmetricEigen::new(15);
+        e.compute(&a).unwrap();
+        let reference = a.clone().symmetric_eigen();
+        for i in 0..15 {
+            let (r, _) = reference
+                .eigenvalues
+                .iter()
+                .enumerate()
+                .min_by(|x, y| {
+                    (x.1 - e.values[i])
+                        .abs()
+                        .partial_cmp(&(y.1 - e.values[i]).abs())
+                        .unwrap()
+                })
+                .unwrap();
+            let dot = e.vectors.column(i).dot(&reference.eigenvectors.column(r));
+            assert!((dot.abs() - 1.0).abs() < 1e-12, "vector {i}: |dot| = {dot}");
+        }
+    }
+
+    #[test]
+    fn same_input_same_output() {
+        let a = random_symmetric(15, 42);
+        let mut e1 = SymmetricEigen::new(15);
+        let mut e2 = SymmetricEigen::new(15);
+        e1.compute(&a).unwrap();
+        e2.compute(&random_symmetric(15, 5)).unwrap();
+        e2.compute(&a).unwrap();
+        assert_eq!(e1.values, e2.values);
+        assert_eq!(e1.vectors, e2.vectors);
+    }
+
+    #[test]
+    fn infinity_is_an_error_and_the_workspace_recovers() {
+        let mut e = SymmetricEigen::new(15);
+        let mut a = random_symmetric(15, 3);
+        a[(14, 2)] = f64::INFINITY;
+        assert_eq!(e.compute(&a), Err(LinalgError::NotConverged));
+        check(&random_symmetric(15, 3));
+        let b = random_symmetric(15, 3);
+        e.compute(&b).unwrap();
+        let d = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(e.values.clone()));
+        assert!((&e.vectors * d * e.vectors.transpose() - &b).norm() < 1e-12 * b.norm());
     }
 
     #[test]
