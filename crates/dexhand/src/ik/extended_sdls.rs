@@ -162,7 +162,6 @@ pub struct ExtendedSdlsSolver {
     estimate: SvdEstimate,
     reduced: ReducedCore,
     rho: Vec<f64>,
-    phi: Vec<f64>,
 }
 
 impl ExtendedSdlsSolver {
@@ -190,7 +189,6 @@ impl ExtendedSdlsSolver {
             estimate: SvdEstimate::new(0, 0, SvdEstimateSettings::default()),
             reduced: ReducedCore::new(0, 0),
             rho: Vec::new(),
-            phi: Vec::new(),
         }
     }
 
@@ -235,7 +233,6 @@ impl ExtendedSdlsSolver {
         );
         self.reduced = ReducedCore::new(me, n);
         self.rho = vec![0.0; n];
-        self.phi = vec![0.0; n];
     }
 
     /// The extended system of the last step: `[J; J_add]` and `[e; -c g]`.
@@ -410,7 +407,6 @@ impl ExtendedSdlsSolver {
                     &self.blocks,
                     gamma_max,
                     &mut self.rho,
-                    &mut self.phi,
                     dq,
                 );
                 info.flops = f + self.svd.flops();
@@ -430,7 +426,6 @@ impl ExtendedSdlsSolver {
                     &self.blocks,
                     gamma_max,
                     &mut self.rho,
-                    &mut self.phi,
                     dq,
                 );
                 info.flops = f + self.estimate.flops();

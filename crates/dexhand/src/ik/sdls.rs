@@ -20,7 +20,6 @@ use nalgebra::DMatrix;
 pub struct SdlsSolver {
     svd: GramSvd,
     rho: Vec<f64>,
-    phi: Vec<f64>,
 }
 
 impl Default for SdlsSolver {
@@ -28,7 +27,6 @@ impl Default for SdlsSolver {
         Self {
             svd: GramSvd::new(0, 0),
             rho: Vec::new(),
-            phi: Vec::new(),
         }
     }
 }
@@ -43,7 +41,6 @@ impl IkSolver for SdlsSolver {
         if self.svd.shape() != (m, n) {
             self.svd = GramSvd::new(m, n);
             self.rho = vec![0.0; n];
-            self.phi = vec![0.0; n];
         }
         self.svd
             .compute(ctx.jacobian)
@@ -62,7 +59,6 @@ impl IkSolver for SdlsSolver {
             ctx.row_blocks,
             ctx.gamma_max,
             &mut self.rho,
-            &mut self.phi,
             dq,
         );
         Ok(StepInfo {
@@ -76,8 +72,12 @@ impl IkSolver for SdlsSolver {
 
 /// The SDLS combination of singular triples (the formulas of [`SdlsSolver`]), shared by the
 /// extended and estimated variants: `sigma[..count]` with `u` (`m x k`) and `v` (`n x k`)
-/// columns in any order, rows grouped in `blocks` (`(start, len)`). `rho` and `phi` are
-/// `(n)` scratch. Writes `dq`; returns `(flops, clamped components)`.
+/// columns in any order, rows grouped in `blocks` (`(start, len)`). `rho` is `(n)` scratch.
+/// Writes `dq`; returns `(flops, clamped components)`.
+///
+/// `phi_i` is never formed: `||phi_i||_inf = |alpha_i / sigma_i| max_j |v_{j,i}|` (exact in
+/// floating point, as scaling by a non-negative number is monotone), found in the same pass
+/// as `M_i`, and the clamped `phi_i` is added to `dq` as one axpy of `v_i`.
 #[allow(clippy::too_many_arguments)]
 pub fn sdls_combine(
     sigma: &[f64],
@@ -89,7 +89,71 @@ pub fn sdls_combine(
     blocks: &[(usize, usize)],
     gamma_max: f64,
     rho: &mut [f64],
-    phi: &mut [f64],
+    dq: &mut [f64],
+) -> (u64, usize) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 (checked just above)
+            return unsafe {
+                combine_avx2(
+                    sigma, u, v, count, jacobian, error, blocks, gamma_max, rho, dq,
+                )
+            };
+        }
+    }
+    combine(
+        sigma, u, v, count, jacobian, error, blocks, gamma_max, rho, dq,
+    )
+}
+
+/// [`combine`] compiled for AVX2 (runtime-dispatched, identical results).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[allow(clippy::too_many_arguments)]
+unsafe fn combine_avx2(
+    sigma: &[f64],
+    u: &DMatrix<f64>,
+    v: &DMatrix<f64>,
+    count: usize,
+    jacobian: &DMatrix<f64>,
+    error: &[f64],
+    blocks: &[(usize, usize)],
+    gamma_max: f64,
+    rho: &mut [f64],
+    dq: &mut [f64],
+) -> (u64, usize) {
+    combine(
+        sigma, u, v, count, jacobian, error, blocks, gamma_max, rho, dq,
+    )
+}
+
+/// Euclidean norm of each row block of `x`, summed.
+#[inline(always)]
+fn block_norm_sum(x: &[f64], blocks: &[(usize, usize)]) -> f64 {
+    let mut total = 0.0;
+    for &(s, l) in blocks {
+        let mut sq = 0.0;
+        for t in &x[s..s + l] {
+            sq += t * t;
+        }
+        total += sq.sqrt();
+    }
+    total
+}
+
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn combine(
+    sigma: &[f64],
+    u: &DMatrix<f64>,
+    v: &DMatrix<f64>,
+    count: usize,
+    jacobian: &DMatrix<f64>,
+    error: &[f64],
+    blocks: &[(usize, usize)],
+    gamma_max: f64,
+    rho: &mut [f64],
     dq: &mut [f64],
 ) -> (u64, usize) {
     let (m, n) = jacobian.shape();
@@ -98,18 +162,10 @@ pub fn sdls_combine(
     let us = u.as_slice();
     let vs = v.as_slice();
     let (um, vn) = (u.nrows(), v.nrows());
+    let (rho, dq, error) = (&mut rho[..n], &mut dq[..n], &error[..m]);
     // rho_j = sum_l ||J_{l,j}||
-    for j in 0..n {
-        let col = &js[j * m..(j + 1) * m];
-        let mut total = 0.0;
-        for &(s, l) in blocks {
-            let mut sq = 0.0;
-            for x in &col[s..s + l] {
-                sq += x * x;
-            }
-            total += sq.sqrt();
-        }
-        rho[j] = total;
+    for (r, col) in rho.iter_mut().zip(js.chunks_exact(m)) {
+        *r = block_norm_sum(col, blocks);
     }
     flops += (n * (2 * m + 2 * blocks.len())) as u64;
     let smax = sigma[..count].iter().fold(0.0f64, |a, s| a.max(*s));
@@ -122,40 +178,31 @@ pub fn sdls_combine(
         }
         let ui = &us[i * um..i * um + m];
         let vi = &vs[i * vn..i * vn + n];
-        let mut alpha = 0.0;
-        for r in 0..m {
-            alpha += ui[r] * error[r];
-        }
-        let mut big_n = 0.0;
-        for &(st, l) in blocks {
-            let mut sq = 0.0;
-            for x in &ui[st..st + l] {
-                sq += x * x;
-            }
-            big_n += sq.sqrt();
-        }
+        let alpha: f64 = ui.iter().zip(error).map(|(a, b)| a * b).sum();
+        let big_n = block_norm_sum(ui, blocks);
+        // M_i sigma_i = sum_j |v_ji| rho_j and max_j |v_ji|, in one pass
         let mut big_m = 0.0;
-        for j in 0..n {
-            big_m += vi[j].abs() * rho[j];
+        let mut v_inf: f64 = 0.0;
+        for (vj, rj) in vi.iter().zip(rho.iter()) {
+            let a = vj.abs();
+            big_m += a * rj;
+            v_inf = v_inf.max(a);
         }
         big_m /= s;
         let gamma_i = gamma_max * (big_n / big_m).min(1.0);
         let a = alpha / s;
-        let mut phi_inf: f64 = 0.0;
-        for j in 0..n {
-            phi[j] = a * vi[j];
-            phi_inf = phi_inf.max(phi[j].abs());
-        }
-        let scale = if phi_inf > gamma_i {
+        let phi_inf = a.abs() * v_inf;
+        let f = if phi_inf > gamma_i {
             clamped += 1;
-            gamma_i / phi_inf
+            gamma_i / phi_inf * a
         } else {
-            1.0
+            a
         };
-        for j in 0..n {
-            dq[j] += scale * phi[j];
+        for (d, vj) in dq.iter_mut().zip(vi) {
+            *d += f * vj;
         }
-        flops += (2 * m + 2 * m + 2 * blocks.len() + 2 * n + 4 + n + 2 * n) as u64;
+        // alpha 2m, N 2m + 2 per block, M 2n + 1, gamma 2, a 1, ||phi|| 1, scale 2, dq 2n
+        flops += (4 * m + 2 * blocks.len() + 4 * n + 9) as u64;
     }
     clamp_max_abs(dq, gamma_max);
     (flops, clamped)
