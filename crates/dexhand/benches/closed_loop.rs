@@ -1,5 +1,5 @@
 //! One simulated second of the default closed loop (reduced ESDLS at 1 kHz, 20 motors at
-//! 50 kHz, contacts at 50 kHz) on the sphere grasp; real-time factor = 1 s / median.
+//! 50 kHz, contacts at 25 kHz) on the sphere grasp; real-time factor = 1 s / median.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use dexhand::sim::{run_scenario, ScenarioKind, ScenarioSettings};

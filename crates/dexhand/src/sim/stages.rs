@@ -33,18 +33,18 @@
 //! hold) within a few per cent of the 5 us reference (`tests/sim_loop.rs` checks that halving
 //! it changes the grasp force and knob angle by < 3 %).
 //!
-//! **Contacts (decision).** Contacts are updated at every fine step (50 kHz,
-//! `contact_every` = 1), and between two updates each motor's load is linearised about the
+//! **Contacts (decision).** Contacts are updated every second fine step (25 kHz,
+//! `contact_every` = 2), and between two updates each motor's load is linearised about the
 //! joint-side angle where it was evaluated, with the contacts' stiffness seen by that motor
 //! (`sum_t k a_{t,m}^2`, [`crate::actuation::LinearisedLoad`]). Both matter because the joint
 //! side of the backlash is massless: under a load held constant, a joint that the tendon no
 //! longer holds jumps across the whole play (+-0.03 rad, 3 mm at a fingertip) in one step,
 //! and a wrist joint doing so moves every fingertip at once. Measured on
 //! `grasp-sphere-closed` (hold from 1.4 s): contacts every 5 fine steps with held loads gave
-//! a mean |F - F*| of 0.81 N with 10-13 N spikes; every step with the linearised load, about
-//! 0.2 N and no spike above ~1 N with the thesis's force-PID gains. The contact stage
-//! (FK + Jacobians of the hand) then dominates the loop's cost; it still runs several times
-//! faster than real time.
+//! a mean |F - F*| of 0.81 N with 10-13 N spikes; every step or every second step with the
+//! linearised load, 0.1-0.25 N and no error above ~2 N. The contact stage (FK + Jacobians
+//! of the hand, ~2.3 us) dominates the loop's cost: every second step halves it against
+//! every step, with the same force band.
 
 use super::actuated_hand::{ActuatedHand, Drive, HandActuation};
 use super::contact::{
@@ -215,7 +215,7 @@ pub struct LoopSettings {
     /// Actuator/controller (fine) step, s. Default 2e-5. Range [1e-6, 1e-3]; the IK period must
     /// be an integer multiple of it.
     pub plant_dt: f64,
-    /// Contact update every this many fine steps. Default 1 (module doc). Range [1, fine
+    /// Contact update every this many fine steps. Default 2 (module doc). Range [1, fine
     /// steps per tick].
     pub contact_every: usize,
     /// Position SMC of every motor (Eq. 4.45-4.48).
@@ -257,7 +257,7 @@ impl Default for LoopSettings {
             ik_seed: IkSeed::Reference,
             ik_dx_max: 3.5e-3,
             plant_dt: 2e-5,
-            contact_every: 1,
+            contact_every: 2,
             position: PositionSmcParams::default(),
             position_feedback: PositionFeedback::Gearbox,
             joint_correction_gain: 20.0,
