@@ -469,7 +469,7 @@ mod tests {
         // one eigenvalue of multiplicity 15 is a multiple of the identity: rotate it anyway
         check(&with_spectrum(&[2.5; 15], 8));
         // graded: eigenvalues from 1 down to 1e-14, and a graded Gram matrix
-        let graded: Vec<f64> = (0..15).map(|i| 10f64.powi(-(i as i32))).collect();
+        let graded: Vec<f64> = (0..15i32).map(|i| 10f64.powi(-i)).collect();
         check(&with_spectrum(&graded, 9));
         let j = DMatrix::from_fn(15, 24, |r, c| {
             10f64.powi(-((r / 3) as i32)) * ((r * 7 + c * 3) % 11) as f64 / 11.0
