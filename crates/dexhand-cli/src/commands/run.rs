@@ -237,10 +237,9 @@ pub(crate) fn print_summary(out: &ScenarioOutput, dir: &Path) {
         s.latency.p99_s * 1e6,
         s.latency.max_s * 1e6,
         s.deadline_misses,
-        if s.realtime {
-            ""
-        } else {
-            " (not paced: use --realtime)"
+        match &s.realtime_scheduling {
+            Some(g) => format!(" (paced; {})", g.describe()),
+            None => " (not paced: use --realtime)".to_string(),
         }
     );
     println!(

@@ -29,6 +29,7 @@
 pub mod actuated_hand;
 pub mod contact;
 pub mod object;
+pub mod realtime;
 pub mod scenarios;
 pub mod stages;
 

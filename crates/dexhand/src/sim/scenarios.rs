@@ -774,6 +774,8 @@ pub struct Summary {
     pub compute: TimingStats,
     /// Ticks whose latency exceeded the IK period (only meaningful with `realtime`).
     pub deadline_misses: u64,
+    /// The scheduling a paced run was granted (`None` unless `realtime`).
+    pub realtime_scheduling: Option<super::realtime::RealtimeGrant>,
     /// Per-stage timing.
     pub stages: Vec<StageTiming>,
     /// RMS of the measured fingertip-centre error to the targets over the free-motion
@@ -957,11 +959,14 @@ pub fn run_scenario_with_progress(
     let period_d = Duration::from_secs_f64(period);
     let progress_every = (n_ticks / 100).max(1);
     cl.timer.reset();
+    let scheduling = settings
+        .realtime
+        .then(super::realtime::RealtimeScheduling::request);
     let wall_start = Instant::now();
     for k in 0..n_ticks {
-        let release = if settings.realtime {
+        let release = if let Some(rt) = &scheduling {
             let release = wall_start + period_d * k as u32;
-            wait_until(release);
+            rt.wait_until(release);
             release
         } else {
             Instant::now()
@@ -1124,6 +1129,8 @@ pub fn run_scenario_with_progress(
         }
     }
     let wall = wall_start.elapsed().as_secs_f64();
+    // back to normal scheduling before the summary and the recording
+    let realtime_grant = scheduling.map(super::realtime::RealtimeScheduling::finish);
     progress(1.0);
     let simulated = cl.time;
 
@@ -1190,6 +1197,7 @@ pub fn run_scenario_with_progress(
         latency: TimingStats::from_samples(&mut latencies),
         compute: TimingStats::from_samples(&mut computes),
         deadline_misses: misses,
+        realtime_scheduling: realtime_grant,
         stages,
         tip_error_free_rms_m: if free_n > 0 {
             (free_sq / free_n as f64).sqrt()
@@ -1245,14 +1253,4 @@ pub fn method_name(m: &crate::ik::IkMethod) -> String {
         .iter()
         .find(|n| crate::ik::IkMethod::from_name(n).as_ref() == Some(m))
         .map_or_else(|| format!("{m:?}"), |n| n.to_string())
-}
-
-/// Busy-waits until `deadline`. A real-time loop owns its core: on this project's VMs a
-/// `sleep` until shortly before the deadline wakes up to ~2.5 ms late (measured: 11 late
-/// ticks in 10 000 with sleep + 200 us spin, 1 with a pure spin), so the paced loop never
-/// sleeps; the price is one busy core while `--realtime` runs.
-fn wait_until(deadline: Instant) {
-    while Instant::now() < deadline {
-        std::hint::spin_loop();
-    }
 }
