@@ -1,7 +1,7 @@
 //! Extended SDLS with joint-limit avoidance (thesis sec. 3.4.2, Eq. 3.84-3.86).
 
 use super::reduced_sdls::{ReducedCore, ReducedVariant};
-use super::{sdls_combine, BlockKind, IkError, IkSolver, StepContext, StepInfo};
+use super::{sdls_combine, BlockKind, IkError, IkSolver, SdlsTriples, StepContext, StepInfo};
 use crate::error::InputError;
 use crate::kinematics::jacobian_derivative;
 use crate::linalg::{mul, GramSvd, LinalgError, SvdEstimate, SvdEstimateSettings, SymmetricEigen};
@@ -398,14 +398,16 @@ impl ExtendedSdlsSolver {
                 self.svd.compute(&self.je)?;
                 count = self.svd.sigma.len();
                 let (f, d) = sdls_combine(
-                    &self.svd.sigma,
-                    &self.svd.u,
-                    &self.svd.v,
-                    count,
-                    &self.je,
-                    &self.ee,
-                    &self.blocks,
-                    gamma_max,
+                    &SdlsTriples {
+                        sigma: &self.svd.sigma,
+                        u: &self.svd.u,
+                        v: &self.svd.v,
+                        count,
+                        jacobian: &self.je,
+                        error: &self.ee,
+                        blocks: &self.blocks,
+                        gamma_max,
+                    },
                     &mut self.rho,
                     dq,
                 );
@@ -417,14 +419,16 @@ impl ExtendedSdlsSolver {
                 self.estimate.compute(&self.je, None)?;
                 count = self.estimate.count();
                 let (f, d) = sdls_combine(
-                    &self.estimate.sigma,
-                    &self.estimate.u,
-                    &self.estimate.v,
-                    count,
-                    &self.je,
-                    &self.ee,
-                    &self.blocks,
-                    gamma_max,
+                    &SdlsTriples {
+                        sigma: &self.estimate.sigma,
+                        u: &self.estimate.u,
+                        v: &self.estimate.v,
+                        count,
+                        jacobian: &self.je,
+                        error: &self.ee,
+                        blocks: &self.blocks,
+                        gamma_max,
+                    },
                     &mut self.rho,
                     dq,
                 );

@@ -33,7 +33,7 @@ pub use driver::{IkReport, IkSolve, IkStatus, IterationRecord};
 pub use extended_sdls::{ExtendedSdlsSolver, ExtendedSvd, JlaSettings};
 pub use pinv::PseudoinverseSolver;
 pub use reduced_sdls::{ReducedSdlsSolver, ReducedVariant};
-pub use sdls::{sdls_combine, SdlsSolver};
+pub use sdls::{sdls_combine, SdlsSolver, SdlsTriples};
 pub use settings::{IkSettings, LimitHandling};
 pub use targets::{OrientationTarget, Targets, DEFAULT_DIRECTION_AXIS, QUATERNION_NORM_TOLERANCE};
 pub use task::{position_blocks, BlockKind, Task, TaskBlock};

@@ -49,18 +49,17 @@ impl IkSolver for SdlsSolver {
                 source,
             })?;
         let k = self.svd.sigma.len();
-        let (flops, damped) = sdls_combine(
-            &self.svd.sigma,
-            &self.svd.u,
-            &self.svd.v,
-            k,
-            ctx.jacobian,
-            ctx.error,
-            ctx.row_blocks,
-            ctx.gamma_max,
-            &mut self.rho,
-            dq,
-        );
+        let triples = SdlsTriples {
+            sigma: &self.svd.sigma,
+            u: &self.svd.u,
+            v: &self.svd.v,
+            count: k,
+            jacobian: ctx.jacobian,
+            error: ctx.error,
+            blocks: ctx.row_blocks,
+            gamma_max: ctx.gamma_max,
+        };
+        let (flops, damped) = sdls_combine(&triples, &mut self.rho, dq);
         Ok(StepInfo {
             flops: flops + self.svd.flops(),
             damped_values: damped,
@@ -70,62 +69,52 @@ impl IkSolver for SdlsSolver {
     }
 }
 
+/// What [`sdls_combine`] combines: `sigma[..count]` with `u` (`m x k`) and `v` (`n x k`)
+/// columns in any order, for the task `jacobian` (`m x n`) and `error` (`(m)`), rows grouped
+/// in `blocks` (`(start, len)`).
+#[derive(Debug, Clone, Copy)]
+pub struct SdlsTriples<'a> {
+    /// Singular values.
+    pub sigma: &'a [f64],
+    /// Left singular vectors as columns.
+    pub u: &'a DMatrix<f64>,
+    /// Right singular vectors as columns.
+    pub v: &'a DMatrix<f64>,
+    /// How many of the triples to use.
+    pub count: usize,
+    /// The task matrix the triples decompose.
+    pub jacobian: &'a DMatrix<f64>,
+    /// The task error.
+    pub error: &'a [f64],
+    /// End-effector row blocks `(start, len)`.
+    pub blocks: &'a [(usize, usize)],
+    /// `gamma_max`, rad.
+    pub gamma_max: f64,
+}
+
 /// The SDLS combination of singular triples (the formulas of [`SdlsSolver`]), shared by the
-/// extended and estimated variants: `sigma[..count]` with `u` (`m x k`) and `v` (`n x k`)
-/// columns in any order, rows grouped in `blocks` (`(start, len)`). `rho` is `(n)` scratch.
-/// Writes `dq`; returns `(flops, clamped components)`.
+/// extended and estimated variants. `rho` is `(n)` scratch. Writes `dq`; returns `(flops,
+/// clamped components)`.
 ///
 /// `phi_i` is never formed: `||phi_i||_inf = |alpha_i / sigma_i| max_j |v_{j,i}|` (exact in
 /// floating point, as scaling by a non-negative number is monotone), found in the same pass
 /// as `M_i`, and the clamped `phi_i` is added to `dq` as one axpy of `v_i`.
-#[allow(clippy::too_many_arguments)]
-pub fn sdls_combine(
-    sigma: &[f64],
-    u: &DMatrix<f64>,
-    v: &DMatrix<f64>,
-    count: usize,
-    jacobian: &DMatrix<f64>,
-    error: &[f64],
-    blocks: &[(usize, usize)],
-    gamma_max: f64,
-    rho: &mut [f64],
-    dq: &mut [f64],
-) -> (u64, usize) {
+pub fn sdls_combine(t: &SdlsTriples, rho: &mut [f64], dq: &mut [f64]) -> (u64, usize) {
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU supports AVX2 (checked just above)
-            return unsafe {
-                combine_avx2(
-                    sigma, u, v, count, jacobian, error, blocks, gamma_max, rho, dq,
-                )
-            };
+            return unsafe { combine_avx2(t, rho, dq) };
         }
     }
-    combine(
-        sigma, u, v, count, jacobian, error, blocks, gamma_max, rho, dq,
-    )
+    combine(t, rho, dq)
 }
 
 /// [`combine`] compiled for AVX2 (runtime-dispatched, identical results).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-#[allow(clippy::too_many_arguments)]
-unsafe fn combine_avx2(
-    sigma: &[f64],
-    u: &DMatrix<f64>,
-    v: &DMatrix<f64>,
-    count: usize,
-    jacobian: &DMatrix<f64>,
-    error: &[f64],
-    blocks: &[(usize, usize)],
-    gamma_max: f64,
-    rho: &mut [f64],
-    dq: &mut [f64],
-) -> (u64, usize) {
-    combine(
-        sigma, u, v, count, jacobian, error, blocks, gamma_max, rho, dq,
-    )
+unsafe fn combine_avx2(t: &SdlsTriples, rho: &mut [f64], dq: &mut [f64]) -> (u64, usize) {
+    combine(t, rho, dq)
 }
 
 /// Euclidean norm of each row block of `x`, summed.
@@ -143,19 +132,17 @@ fn block_norm_sum(x: &[f64], blocks: &[(usize, usize)]) -> f64 {
 }
 
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn combine(
-    sigma: &[f64],
-    u: &DMatrix<f64>,
-    v: &DMatrix<f64>,
-    count: usize,
-    jacobian: &DMatrix<f64>,
-    error: &[f64],
-    blocks: &[(usize, usize)],
-    gamma_max: f64,
-    rho: &mut [f64],
-    dq: &mut [f64],
-) -> (u64, usize) {
+fn combine(t: &SdlsTriples, rho: &mut [f64], dq: &mut [f64]) -> (u64, usize) {
+    let SdlsTriples {
+        sigma,
+        u,
+        v,
+        count,
+        jacobian,
+        error,
+        blocks,
+        gamma_max,
+    } = *t;
     let (m, n) = jacobian.shape();
     let mut flops = 0u64;
     let js = jacobian.as_slice();
