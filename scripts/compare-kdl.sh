@@ -45,6 +45,9 @@ work, rounds = sys.argv[1], int(sys.argv[2])
 kdl_step = statistics.median(json.load(open(f"{work}/kdl_step_{r}.json"))["step_us_median"] for r in range(1, rounds + 1))
 methods = ["dls", "sdls", "reduced-sdls", "pinv", "transpose"]
 step = {m: statistics.median(json.load(open(f"{work}/dex_step_{r}.json"))["step_us"][m] for r in range(1, rounds + 1)) for m in methods}
+# the reduced method's step with no damped value (the "reduced step with no damped value")
+undamped = [json.load(open(f"{work}/dex_step_{r}.json"))["step_undamped_us"]["reduced-sdls"]["median"] for r in range(1, rounds + 1)]
+undamped = statistics.median(u for u in undamped if u is not None) if any(u is not None for u in undamped) else None
 def solves(path):
     rows = [json.loads(l) for l in open(path)]
     ok = [r for r in rows if r["status"] == "converged" and r.get("limits_ok", False)]
@@ -53,12 +56,16 @@ def solves(path):
 kdl = solves(f"{work}/kdl_solve.jsonl")
 dex = {m: solves(f"{work}/dex_solve_{m}.jsonl") for m in ["sdls", "reduced-sdls", "dls"]}
 out = {"kdl_step_us": kdl_step, "step_us": step, "step_ratio_to_kdl": {m: step[m] / kdl_step for m in methods},
+       "reduced_sdls_undamped_step_us": undamped,
+       "reduced_sdls_undamped_step_ratio_to_kdl": None if undamped is None else undamped / kdl_step,
        "kdl_solve": kdl, "solve": dex, "mean_solve_ratio_to_kdl": {m: dex[m]["mean_us"] / kdl["mean_us"] for m in dex},
        "rounds": rounds}
 json.dump(out, open("out/kdl-compare.json", "w"), indent=2)
 print(f"KDL step (5 tip Jacobians + SVD + damped solve): {kdl_step:.1f} us (median of {rounds} rounds)")
 for m in methods:
     print(f"  dexhand {m:<14} step (FK + Jacobian + solve) {step[m]:7.2f} us = {step[m] / kdl_step:.3f} x KDL")
+if undamped is not None:
+    print(f"  dexhand reduced-sdls   step with no damped value       {undamped:7.2f} us = {undamped / kdl_step:.3f} x KDL")
 print(f"KDL solves: {100 * kdl['success_rate']:.1f} % converged, mean {kdl['mean_us']:.0f} us, median {kdl['median_us']:.0f} us")
 for m, d in dex.items():
     print(f"  dexhand {m:<14} {100 * d['success_rate']:.1f} % converged, mean {d['mean_us']:.0f} us = {d['mean_us'] / kdl['mean_us']:.3f} x KDL, median {d['median_us']:.0f} us")

@@ -364,5 +364,12 @@ fn bench_ik_reports_every_asked_method() {
         assert!(v["step_us"][m].as_f64().unwrap() > 0.0);
         assert!(v["solve_us"][m]["median"].as_f64().unwrap() > 0.0);
         assert!(v["solve_us"][m]["success_rate"].as_f64().unwrap() >= 0.8);
+        // the undamped steps are a subset of the timed steps
+        let u = &v["step_undamped_us"][m];
+        let (k, of) = (u["steps"].as_u64().unwrap(), u["of"].as_u64().unwrap());
+        assert!(of == 25 && k <= of, "{u}");
+        assert_eq!(u["median"].is_null(), k == 0);
     }
+    // DLS damps no singular value selectively: every step counts as undamped
+    assert_eq!(v["step_undamped_us"]["dls"]["steps"].as_u64(), Some(25));
 }

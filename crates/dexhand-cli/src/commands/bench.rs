@@ -27,7 +27,9 @@ enum BenchWhat {
         /// Only these methods (comma list; default all).
         #[arg(long)]
         methods: Option<String>,
-        /// Print JSON {"step_us": {...}, "solve_us": {...}}.
+        /// Print JSON {"step_us": {...}, "step_undamped_us": {method: {"median", "steps",
+        /// "of"}}, "solve_us": {...}} (the undamped median is over the steps that damped no
+        /// singular value, null if none did not).
         #[arg(long)]
         json: bool,
     },
@@ -48,21 +50,31 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     };
     let set = reachable_problems(&model, problems.max(1), seed);
     let mut step_us = Map::new();
+    let mut step_undamped_us = Map::new();
     let mut solve_us = Map::new();
     for name in &names {
         let method =
             IkMethod::from_name(name).with_context(|| format!("unknown method '{name}'"))?;
         let mut ik = IkSolve::new(&model, method, IkSettings::default())?;
         // steps: the first 5 iterations of each problem from mid-range, each timed alone
+        // (and apart, the steps that damped no singular value: the reduced methods' best case)
         let mut steps = Vec::new();
+        let mut undamped = Vec::new();
         for p in set.iter().take(200) {
             let mut q = model.mid_range();
             for _ in 0..5 {
                 let t0 = Instant::now();
-                ik.iterate(&model, &p.targets, &mut q)?;
-                steps.push(t0.elapsed().as_secs_f64() * 1e6);
+                let info = ik.iterate(&model, &p.targets, &mut q)?;
+                let us = t0.elapsed().as_secs_f64() * 1e6;
+                steps.push(us);
+                if info.damped_values == 0 {
+                    undamped.push(us);
+                }
             }
         }
+        let n_steps = steps.len();
+        let n_undamped = undamped.len();
+        let step_undamped = (!undamped.is_empty()).then(|| percentile(&mut undamped, 0.5));
         // whole solves
         let mut times = Vec::with_capacity(set.len());
         let mut converged = 0usize;
@@ -85,14 +97,26 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
                 iterations as f64 / set.len() as f64
             );
         }
+        if !json {
+            if let Some(u) = step_undamped {
+                eprintln!(
+                    "{:<20} step with no damped value {u:8.2} us ({n_undamped} of {n_steps} steps)",
+                    ""
+                );
+            }
+        }
         step_us.insert(name.clone(), json!(step));
+        step_undamped_us.insert(
+            name.clone(),
+            json!({"median": step_undamped, "steps": n_undamped, "of": n_steps}),
+        );
         solve_us.insert(
             name.clone(),
             json!({"median": median, "p95": p95, "mean": mean, "success_rate": rate,
                    "mean_iterations": iterations as f64 / set.len() as f64}),
         );
     }
-    let out: Value = json!({"step_us": step_us, "solve_us": solve_us, "problems": set.len(), "seed": seed,
+    let out: Value = json!({"step_us": step_us, "step_undamped_us": step_undamped_us, "solve_us": solve_us, "problems": set.len(), "seed": seed,
                             "model": model.name()});
     if json {
         println!("{}", serde_json::to_string_pretty(&out)?);
