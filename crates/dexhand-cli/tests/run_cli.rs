@@ -42,3 +42,46 @@ fn run_list_and_unknown_names() {
         .assert()
         .failure();
 }
+
+#[test]
+fn run_knob_angle_and_force_flags_are_checked_and_used() {
+    for (args, needle) in [
+        (vec!["--knob-angle", "1000"], "--knob-angle"),
+        (vec!["--knob-angle", "nan"], "--knob-angle"),
+        (vec!["--stroke-angle", "0"], "--stroke-angle"),
+        (vec!["--grasp-force", "-1"], "grasp_force"),
+    ] {
+        let out = Command::cargo_bin("dexhand")
+            .unwrap()
+            .args(["run", "knob-turn-closed", "--out", "/nonexistent-unused"])
+            .args(&args)
+            .output()
+            .unwrap();
+        assert!(!out.status.success(), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+    // the asked angle reaches the summary
+    let dir = tempfile::tempdir().unwrap();
+    Command::cargo_bin("dexhand")
+        .unwrap()
+        .args([
+            "run",
+            "knob-turn-closed",
+            "--knob-angle",
+            "20",
+            "--duration",
+            "0.2",
+            "--no-plots",
+            "--out",
+        ])
+        .arg(dir.path())
+        .assert()
+        .success();
+    let summary: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("knob-turn-closed/summary.json")).unwrap(),
+    )
+    .unwrap();
+    let asked = summary["knob_angle_asked_rad"].as_f64().unwrap();
+    assert!((asked - 20f64.to_radians()).abs() < 1e-12);
+}

@@ -39,6 +39,15 @@ pub struct RunArgs {
     /// Do not render the PNG/SVG plots.
     #[arg(long)]
     no_plots: bool,
+    /// Normal force per grasping fingertip, N (default 1).
+    #[arg(long, allow_negative_numbers = true)]
+    grasp_force: Option<f64>,
+    /// `knob-turn-closed`: the knob angle to reach, deg (default 40).
+    #[arg(long)]
+    knob_angle: Option<f64>,
+    /// `knob-turn-closed`: the knob turn per stroke before a re-grasp, deg (default 25).
+    #[arg(long)]
+    stroke_angle: Option<f64>,
 }
 
 /// Runs `dexhand run`.
@@ -62,6 +71,24 @@ pub fn run(args: RunArgs) -> Result<()> {
             IkMethod::NAMES.join(", ")
         )
     })?;
+    if let Some(f) = args.grasp_force {
+        settings.grasp_force = f;
+    }
+    if let Some(a) = args.knob_angle {
+        anyhow::ensure!(
+            a > 0.0 && a <= 360.0,
+            "--knob-angle {a}: expected (0, 360] deg"
+        );
+        settings.knob_angle = a.to_radians();
+    }
+    if let Some(a) = args.stroke_angle {
+        anyhow::ensure!(
+            a > 0.0 && a <= 1.2f64.to_degrees(),
+            "--stroke-angle {a}: expected (0, {:.1}] deg",
+            1.2f64.to_degrees()
+        );
+        settings.stroke_angle = a.to_radians();
+    }
     settings.loop_settings.ik_iterations = args.ik_iterations;
     settings.loop_settings.ik_rate = args.ik_rate;
     if let Some(p) = &args.params {
