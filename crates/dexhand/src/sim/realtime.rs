@@ -14,9 +14,12 @@
 //! ([`wait_until`]): on this project's VMs a sleep until shortly before the release woke up
 //! to ~2.5 ms late (an idle virtual CPU is slow to wake), so the loop never sleeps. A
 //! `SCHED_FIFO` thread that never sleeps runs into the kernel's real-time throttling (by
-//! default 50 ms of every second are kept for time-shared tasks): measured here, 500+ missed
-//! deadlines per 10 s with `SCHED_FIFO` and a spin, 5-23 with `SCHED_FIFO` and a sleep, against
-//! 0-9 spinning under time-sharing. A raised niceness keeps the spin and is never throttled.
+//! default 50 ms of every second are kept for time-shared tasks). Measured here on
+//! 2026-12-15, 10 s runs while another process kept one core busy: 500+ missed deadlines with
+//! `SCHED_FIFO` and a spin (the throttle's 40-58 ms stalls), 5-23 with `SCHED_FIFO` and a
+//! sleep, 1-267 spinning under time-sharing; on the otherwise idle machine, spinning at
+//! nice -20, 9 of 15 runs missed none and 6 missed 1-7 (stalls of the machine of 1-2.7 ms). A
+//! raised niceness keeps the spin and is never throttled.
 
 use serde::Serialize;
 use std::time::Instant;
