@@ -188,6 +188,15 @@ fn realtime_stats_come_from_measured_timestamps() {
         sm.deadline_misses >= over,
         "misses counted from the same timestamps"
     );
+    assert!(sm.deadline_misses_preempted <= sm.deadline_misses);
+    let g = sm
+        .realtime_scheduling
+        .as_ref()
+        .expect("a paced run says what it was granted");
+    assert_eq!(
+        g.niceness.is_some() && g.memory_locked,
+        g.refused.is_empty()
+    );
 }
 
 #[test]

@@ -265,7 +265,11 @@ pub(crate) fn print_summary(out: &ScenarioOutput, dir: &Path) {
         s.latency.max_s * 1e6,
         s.deadline_misses,
         match &s.realtime_scheduling {
-            Some(g) => format!(" (paced; {})", g.describe()),
+            Some(g) => format!(
+                ", {} while preempted by another task (paced; {})",
+                s.deadline_misses_preempted,
+                g.describe()
+            ),
             None => " (not paced: use --realtime)".to_string(),
         }
     );

@@ -161,6 +161,26 @@ impl Drop for RealtimeScheduling {
     }
 }
 
+/// Involuntary context switches of the calling thread so far (`getrusage(RUSAGE_THREAD)`):
+/// how often another task of this machine preempted it. `None` off Linux.
+pub fn involuntary_switches() -> Option<u64> {
+    #[cfg(target_os = "linux")]
+    {
+        // SAFETY: getrusage writes the zeroed struct it is given
+        unsafe {
+            let mut u: libc::rusage = std::mem::zeroed();
+            if libc::getrusage(libc::RUSAGE_THREAD, &mut u) == 0 {
+                return Some(u.ru_nivcsw as u64);
+            }
+        }
+        None
+    }
+    #[cfg(not(target_os = "linux"))]
+    {
+        None
+    }
+}
+
 /// Steal ticks of all CPUs (the 8th value of the `cpu` line of `/proc/stat`).
 fn steal_ticks() -> Option<u64> {
     let text = std::fs::read_to_string("/proc/stat").ok()?;

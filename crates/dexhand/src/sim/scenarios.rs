@@ -774,6 +774,10 @@ pub struct Summary {
     pub compute: TimingStats,
     /// Ticks whose latency exceeded the IK period (only meaningful with `realtime`).
     pub deadline_misses: u64,
+    /// Of those, the ticks during which another task of this machine preempted the loop
+    /// thread (an involuntary context switch since the previous tick ended). The others had
+    /// the thread never switched out: the whole (virtual) machine stalled.
+    pub deadline_misses_preempted: u64,
     /// The scheduling a paced run was granted (`None` unless `realtime`).
     pub realtime_scheduling: Option<super::realtime::RealtimeGrant>,
     /// Per-stage timing.
@@ -962,6 +966,12 @@ pub fn run_scenario_with_progress(
     let scheduling = settings
         .realtime
         .then(super::realtime::RealtimeScheduling::request);
+    let mut misses_preempted = 0u64;
+    let mut switches = if settings.realtime {
+        super::realtime::involuntary_switches()
+    } else {
+        None
+    };
     let wall_start = Instant::now();
     for k in 0..n_ticks {
         let release = if let Some(rt) = &scheduling {
@@ -996,8 +1006,15 @@ pub fn run_scenario_with_progress(
         let latency = done.duration_since(release).as_secs_f64();
         latencies.push(latency);
         computes.push(done.duration_since(started).as_secs_f64());
-        if settings.realtime && latency > period {
-            misses += 1;
+        if settings.realtime {
+            // was the loop thread preempted since the last tick ended (spin or compute)?
+            let now_switches = super::realtime::involuntary_switches();
+            let preempted = matches!((switches, now_switches), (Some(a), Some(b)) if b > a);
+            switches = now_switches;
+            if latency > period {
+                misses += 1;
+                misses_preempted += u64::from(preempted);
+            }
         }
         // metrics
         let t_end = cl.time;
@@ -1197,6 +1214,7 @@ pub fn run_scenario_with_progress(
         latency: TimingStats::from_samples(&mut latencies),
         compute: TimingStats::from_samples(&mut computes),
         deadline_misses: misses,
+        deadline_misses_preempted: misses_preempted,
         realtime_scheduling: realtime_grant,
         stages,
         tip_error_free_rms_m: if free_n > 0 {
