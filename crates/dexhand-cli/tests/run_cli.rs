@@ -2,6 +2,8 @@
 
 use assert_cmd::Command;
 
+mod common;
+
 #[test]
 fn run_grasp_writes_traces_summary_and_plots() {
     let dir = tempfile::tempdir().unwrap();
@@ -45,26 +47,20 @@ fn run_list_and_unknown_names() {
 
 #[test]
 fn run_knob_angle_and_force_flags_are_checked_and_used() {
-    for (args, needle) in [
-        (vec!["--knob-angle", "1000"], "--knob-angle"),
-        (vec!["--knob-angle", "nan"], "--knob-angle"),
-        (vec!["--stroke-angle", "0"], "--stroke-angle"),
-        (vec!["--grasp-force", "-1"], "grasp_force"),
+    let base = ["run", "knob-turn-closed", "--out", "/nonexistent-unused"];
+    for (flag, value, needle) in [
+        ("--knob-angle", "1000", "--knob-angle"),
+        ("--knob-angle", "nan", "--knob-angle"),
+        ("--stroke-angle", "0", "--stroke-angle"),
+        ("--grasp-force", "-1", "grasp_force"),
     ] {
-        let out = Command::cargo_bin("dexhand")
-            .unwrap()
-            .args(["run", "knob-turn-closed", "--out", "/nonexistent-unused"])
-            .args(&args)
-            .output()
-            .unwrap();
-        assert!(!out.status.success(), "{args:?}");
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert!(err.contains(needle), "{args:?}: {err}");
+        let mut args = base.to_vec();
+        args.extend([flag, value]);
+        common::fails_with(&args, needle);
     }
     // the asked angle reaches the summary
     let dir = tempfile::tempdir().unwrap();
-    Command::cargo_bin("dexhand")
-        .unwrap()
+    common::dexhand()
         .args([
             "run",
             "knob-turn-closed",
