@@ -194,9 +194,12 @@ fn realtime_stats_come_from_measured_timestamps() {
         .as_ref()
         .expect("a paced run says what it was granted");
     assert_eq!(
-        g.niceness.is_some() && g.memory_locked,
-        g.refused.is_empty()
+        g.fifo_priority.is_some() && g.cpu.is_some() && g.cpu_kept_awake && g.memory_locked,
+        g.refused.is_empty(),
+        "{g:?}"
     );
+    // a FIFO loop sleeps through its slack (it would be throttled if it spun), else it spins
+    assert_eq!(g.fifo_priority.is_some(), g.pacing.starts_with("sleep"));
 }
 
 #[test]

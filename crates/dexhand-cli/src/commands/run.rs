@@ -17,7 +17,8 @@ pub struct RunArgs {
     /// Output directory (the run writes DIR/NAME/...).
     #[arg(long, default_value = "out/run")]
     out: PathBuf,
-    /// Pace the IK loop against the wall clock and report latency and deadline misses.
+    /// Pace the IK loop against the wall clock (pinned, SCHED_FIFO when permitted, else
+    /// nice -20) and report latency and deadline misses.
     #[arg(long)]
     realtime: bool,
     /// Simulated time, s (default: the scenario's).
