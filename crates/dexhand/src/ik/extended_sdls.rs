@@ -287,11 +287,10 @@ impl ExtendedSdlsSolver {
             self.hess[i] = k * p * (p - 1.0) * x.abs().powf(p - 2.0) / (range * range);
         }
         flops += (12 * n) as u64;
-        // g = Ne^T grad
+        // g = Ne^T grad (slices: the same sums in the same order as column iterators)
+        let ne = self.ne.as_slice();
         for k in 0..r {
-            self.g[k] = self
-                .ne
-                .column(k)
+            self.g[k] = ne[k * n..(k + 1) * n]
                 .iter()
                 .zip(&self.grad)
                 .map(|(a, b)| a * b)
@@ -306,9 +305,9 @@ impl ExtendedSdlsSolver {
             if l <= 1e-14 * lmax || l <= 0.0 {
                 continue;
             }
-            let vi = self.eigen.vectors.column(i);
+            let vi = &self.eigen.vectors.as_slice()[i * n..(i + 1) * n];
             let a = vi.iter().zip(&self.grad).map(|(a, b)| a * b).sum::<f64>() / l;
-            for (yj, v) in self.y.iter_mut().zip(vi.iter()) {
+            for (yj, v) in self.y.iter_mut().zip(vi) {
                 *yj += a * v;
             }
             flops += (4 * n + 1) as u64;
@@ -316,10 +315,14 @@ impl ExtendedSdlsSolver {
         flops += mul(j, &self.y, &mut self.w);
         // extended rows
         self.je.fill(0.0);
-        for jj in 0..n {
-            for rr in 0..m {
-                self.je[(rr, jj)] = j[(rr, jj)];
-            }
+        let me = m + r;
+        for (dst, src) in self
+            .je
+            .as_mut_slice()
+            .chunks_exact_mut(me)
+            .zip(j.as_slice().chunks_exact(m))
+        {
+            dst[..m].copy_from_slice(src);
         }
         let oriented = ctx.blocks.iter().any(|b| b.kind != BlockKind::Position);
         for jj in 0..n {
@@ -333,9 +336,23 @@ impl ExtendedSdlsSolver {
             };
             jacobian_derivative(ctx.model, ctx.data, jj, &mut self.dj_full, orientation);
             // c = (dJ_task/dq_j)^T w over the task rows (weighted, inactive columns zero)
+            let rows = self.dj_full.nrows();
             for col in 0..n {
                 if !ctx.active[col] {
                     self.c[col] = 0.0;
+                    continue;
+                }
+                if !oriented {
+                    // position blocks only: the general loop's sums, in its order, on slices
+                    let djc = &self.dj_full.as_slice()[col * rows..(col + 1) * rows];
+                    let mut s = 0.0;
+                    for b in ctx.blocks {
+                        let (t, st, wb) = (b.tip, b.start, b.weight);
+                        for (d, x) in djc[3 * t..3 * t + 3].iter().zip(&self.w[st..st + 3]) {
+                            s += wb * d * x;
+                        }
+                    }
+                    self.c[col] = s;
                     continue;
                 }
                 let mut s = 0.0;
@@ -376,8 +393,9 @@ impl ExtendedSdlsSolver {
                 self.c[col] = s;
             }
             flops += (3 * n * m) as u64;
+            let ne = self.ne.as_slice();
             for k in 0..r {
-                let nk = self.ne.column(k);
+                let nk = &ne[k * n..(k + 1) * n];
                 let dot: f64 = nk.iter().zip(&self.c).map(|(a, b)| a * b).sum();
                 self.je[(m + k, jj)] = -dot + self.hess[jj] * nk[jj];
             }
