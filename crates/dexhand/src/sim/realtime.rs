@@ -27,13 +27,13 @@
 //! the kernel's work runs in the loop's slack. And an idle virtual CPU is slow to wake (a
 //! sleep until shortly before the release woke up to 2.5 ms late): the `SCHED_IDLE` spinner,
 //! pinned to the loop's CPU, keeps it from idling and yields to the FIFO thread at once.
-//! Measured on 2026-12-17, 10 s paced runs on the otherwise idle machine (all three scenarios;
-//! most runs of `knob-turn-closed`, which missed most): at `nice -20` with a spin, 5 of 17
-//! runs missed 1-8 deadlines (stalls of 1.7-4.2 ms, the traced ones each during a `kworker`);
-//! with `SCHED_FIFO` and a sleep but no spinner, 3 of 12 missed 5-6 (late wake-ups); with the
-//! spinner (this default), **35 of 39 runs missed none** (max latency 0.32-0.89 ms) and 4
-//! missed 1-26 (knob: 26 with a 3.9 ms stall, 3; push: 9 with a 1.4 ms maximum, 1: that
-//! scenario's own tick reaches 0.86 ms when its one ESDLS iteration re-solves at joint limits).
+//! Measured on 2026-12-17, 10 s paced runs on the otherwise idle machine: at `nice -20` with
+//! a spin, 5 of 17 runs missed 1-8 deadlines (stalls of 1.7-4.2 ms, the traced ones each
+//! during a `kworker`); with `SCHED_FIFO` and a sleep but no spinner, 3 of 12 missed 5-6
+//! (late wake-ups); with the spinner (this default), **61 of 69 runs missed none**: all 18 of
+//! `grasp-sphere-closed`, 31 of 33 of `knob-turn-closed` (the other two: 26 misses behind a
+//! 3.9 ms stall, and 3), 12 of 18 of `sphere-push-closed`, whose own tick is the limit (p99 up
+//! to 0.81 ms, max 0.85-1.6 ms: its one ESDLS iteration re-solves at joint limits).
 //! With both CPUs kept busy by other processes: 0 and 3 misses in two runs, against 9 at
 //! `nice -20`. What still stalls a FIFO thread here is kernel code that does not reschedule
 //! and the hypervisor: a `PREEMPT_RT` kernel and an isolated CPU are the remedies a real
