@@ -212,7 +212,10 @@ impl RealtimeScheduling {
     }
 
     /// Waits until `release`: under `SCHED_FIFO` sleeps until [`WAKE_MARGIN`] before it and
-    /// spins the rest, otherwise spins (module doc). Returns at once for a past `release`.
+    /// spins the rest, otherwise spins (module doc). Returns at once for a past `release`: a
+    /// loop slower than its period then runs back to back and, under `SCHED_FIFO`, is
+    /// throttled by the kernel after 0.95 s like any real-time task that never sleeps (such a
+    /// run misses every deadline anyway).
     pub fn wait_until(&self, release: Instant) {
         #[cfg(target_os = "linux")]
         if self.grant.fifo_priority.is_some() {
