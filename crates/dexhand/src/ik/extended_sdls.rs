@@ -342,24 +342,13 @@ impl ExtendedSdlsSolver {
                     self.c[col] = 0.0;
                     continue;
                 }
-                if !oriented {
-                    // position blocks only: the general loop's sums, in its order, on slices
-                    let djc = &self.dj_full.as_slice()[col * rows..(col + 1) * rows];
-                    let mut s = 0.0;
-                    for b in ctx.blocks {
-                        let (t, st, wb) = (b.tip, b.start, b.weight);
-                        for (d, x) in djc[3 * t..3 * t + 3].iter().zip(&self.w[st..st + 3]) {
-                            s += wb * d * x;
-                        }
-                    }
-                    self.c[col] = s;
-                    continue;
-                }
+                // on slices (one bounds check per block), the sums in the same order
+                let djc = &self.dj_full.as_slice()[col * rows..(col + 1) * rows];
                 let mut s = 0.0;
                 for b in ctx.blocks {
                     let (t, st, wb) = (b.tip, b.start, b.weight);
-                    for k in 0..3 {
-                        s += wb * self.dj_full[(3 * t + k, col)] * self.w[st + k];
+                    for (d, x) in djc[3 * t..3 * t + 3].iter().zip(&self.w[st..st + 3]) {
+                        s += wb * d * x;
                     }
                     let wl = wb * ctx.orientation_scale;
                     match b.kind {
