@@ -32,7 +32,9 @@ $DEX problems --count 1000 --seed 1 --out "$work/problems.jsonl"
 for r in $(seq "$ROUNDS"); do
   echo "round $r/$ROUNDS" >&2
   "$work/kdl/kdl_bench" --step-bench 1000 --model "$MODEL" > "$work/kdl_step_$r.json" 2>/dev/null
-  $DEX bench ik --problems 1 --methods dls,sdls,reduced-sdls,pinv,transpose --json > "$work/dex_step_$r.json"
+  # 200 problems x their first 5 iterations from mid-range: 1000 steps, each timed alone, as
+  # KDL's 1000 configurations after its warm-up (one problem's 5 steps timed a cold solver)
+  $DEX bench ik --problems 200 --methods dls,sdls,reduced-sdls,pinv,transpose --json > "$work/dex_step_$r.json"
 done
 "$work/kdl/kdl_bench" --solve "$work/problems.jsonl" --model "$MODEL" > "$work/kdl_solve.jsonl" 2>/dev/null
 for m in sdls reduced-sdls dls; do

@@ -4,7 +4,8 @@ use super::{IkError, IkSolver, StepContext, StepInfo};
 use crate::linalg::GramSvd;
 
 /// `dq = sum_{sigma_i >= t sigma_max} sigma_i^-1 (u_i . e) v_i`, the SVD from
-/// [`GramSvd`] (eigenpairs of `J J^T`). No step clamp: this is the plain method.
+/// [`GramSvd::compute_blocked`] (eigenpairs of `J J^T`, from the tree structure when the
+/// rows are a tree's end-effector blocks). No step clamp: this is the plain method.
 #[derive(Debug, Clone)]
 pub struct PseudoinverseSolver {
     truncation: f64,
@@ -32,7 +33,7 @@ impl IkSolver for PseudoinverseSolver {
             self.svd = GramSvd::new(m, n);
         }
         self.svd
-            .compute(ctx.jacobian)
+            .compute_blocked(ctx.jacobian, ctx.row_blocks)
             .map_err(|source| IkError::Numerical {
                 method: "pinv",
                 source,

@@ -15,7 +15,11 @@ use nalgebra::DMatrix;
 /// small singular values" is false); what selects a component is the clamp
 /// `||phi_i||_inf > gamma_i`.
 ///
-/// The SVD comes from the eigenpairs of `J J^T` ([`GramSvd`]).
+/// The SVD comes from the eigenpairs of `J J^T` ([`GramSvd::compute_blocked`]): for the whole
+/// hand, whose fingers share only the wrist, from the tree structure (five 3 x 3 blocks and
+/// one rank-one update per wrist joint, [`crate::linalg::TreeGramEigen`]), otherwise by the
+/// dense QR iteration. The extended and estimated variants keep the dense path, so the closed
+/// loop's default IK (reduced ESDLS) is unchanged bit for bit.
 #[derive(Debug, Clone)]
 pub struct SdlsSolver {
     svd: GramSvd,
@@ -43,7 +47,7 @@ impl IkSolver for SdlsSolver {
             self.rho = vec![0.0; n];
         }
         self.svd
-            .compute(ctx.jacobian)
+            .compute_blocked(ctx.jacobian, ctx.row_blocks)
             .map_err(|source| IkError::Numerical {
                 method: "sdls",
                 source,

@@ -6,15 +6,31 @@
 
 pub mod cholesky;
 pub mod gram_svd;
+mod secular;
 pub mod smallest_singular;
 pub mod svd_estimate;
 pub mod symmetric_eigen;
+pub mod tree_gram_eigen;
 
 pub use cholesky::Cholesky;
 pub use gram_svd::GramSvd;
 pub use smallest_singular::{GramSide, SmallestSingular};
 pub use svd_estimate::{SvdEstimate, SvdEstimateSettings};
 pub use symmetric_eigen::SymmetricEigen;
+pub use tree_gram_eigen::TreeGramEigen;
+
+/// Whether this CPU runs the AVX2 + FMA kernels (x86-64 only; detected at run time, so one
+/// binary runs everywhere).
+pub(crate) fn simd_available() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
 
 /// Lanes per chunk of the padded column loops (one AVX2 register of `f64`).
 pub(crate) const LANES: usize = 4;
