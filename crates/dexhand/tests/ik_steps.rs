@@ -361,6 +361,34 @@ fn sdls_equals_buss_kim_on_a_dense_svd_and_keeps_its_invariants() {
     }
 }
 
+/// SDLS on a subset of the tips (two and three fingers sharing the wrist; the SVD then comes
+/// from the tree path with fewer blocks) and at the mid-range start, where FF, MF and RF sit
+/// in the same posture (equal blocks, so the rank-one updates deflate), still equals Buss &
+/// Kim on nalgebra's SVD.
+#[test]
+fn sdls_on_tip_subsets_and_equal_fingers_equals_buss_kim() {
+    for (seed, tips) in [
+        (1u64, vec![0usize, 4]),
+        (2, vec![1, 2, 3]),
+        (3, vec![0, 1, 2, 3]),
+    ] {
+        let mut task = Task::new(random_q(300 + seed), seed, 3.5e-3);
+        let rows: Vec<usize> = tips.iter().flat_map(|&t| 3 * t..3 * t + 3).collect();
+        task.j = DMatrix::from_fn(rows.len(), 24, |r, c| task.j[(rows[r], c)]);
+        task.e = rows.iter().map(|&r| task.e[r]).collect();
+        let (blocks, row_blocks) = position_blocks(&tips, &vec![1.0; tips.len()]);
+        task.blocks = blocks;
+        task.row_blocks = row_blocks;
+        let (dq, _) = step(IkMethod::Sdls, &task);
+        let (reference, _) = reference_sdls(&task.j, &task.e, std::f64::consts::FRAC_PI_4);
+        assert_close(&dq, reference.as_slice(), 1e-9, "sdls on a tip subset");
+    }
+    let task = Task::new(shadow_hand().mid_range(), 9, 3.5e-3);
+    let (dq, _) = step(IkMethod::Sdls, &task);
+    let (reference, _) = reference_sdls(&task.j, &task.e, std::f64::consts::FRAC_PI_4);
+    assert_close(&dq, reference.as_slice(), 1e-9, "sdls at mid-range");
+}
+
 #[test]
 fn no_nan_at_exactly_singular_configurations() {
     // straight fingers and the wrist at zero: every finger is at a singularity

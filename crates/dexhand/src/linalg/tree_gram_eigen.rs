@@ -262,6 +262,11 @@ impl TreeGramEigen {
             flops += (2 * m * m) as u64;
             flops += self.rank_one_update();
         }
+        // finite entries whose squares overflow would leave infinities or NaN here: an error,
+        // as the dense path reports them, never a silent NaN
+        if !self.d.iter().all(|x| x.is_finite()) || !self.e.iter().all(|x| x.is_finite()) {
+            return Err(LinalgError::NotConverged);
+        }
         // descending order
         sort_indices(&mut self.order, &self.d, true);
         for (dst, &src) in self.order.iter().enumerate() {
@@ -1035,5 +1040,11 @@ mod tests {
         let mut bad = j.clone();
         bad[(4, 7)] = f64::NAN;
         assert_eq!(eig.compute(&bad, &blocks), Err(LinalgError::NotConverged));
+        // finite entries whose squares overflow: an error, not NaN
+        let huge = j.map(|x| x * 1e200);
+        assert_eq!(eig.compute(&huge, &blocks), Err(LinalgError::NotConverged));
+        // and the workspace still works afterwards
+        assert!(eig.compute(&j, &blocks).unwrap());
+        assert!(eig.values.iter().all(|x| x.is_finite()));
     }
 }
