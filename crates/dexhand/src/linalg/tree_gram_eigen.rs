@@ -23,7 +23,7 @@
 //! The work is `O(m^2)` per secular solve and one `m x k x k` product per update, against the
 //! `O(m^3)` tridiagonalization and ~200 rotations of the dense QR iteration
 //! ([`super::SymmetricEigen`]). When the structure does not apply (one block, or more than
-//! [`MAX_SHARED`] shared columns), [`TreeGramEigen::compute`] says so and the caller falls
+//! [`MAX_SHARED`] shared columns, or more than 64 blocks), [`TreeGramEigen::compute`] says so and the caller falls
 //! back to the dense decomposition.
 
 use super::secular::SecularRoots;
@@ -48,6 +48,8 @@ pub struct TreeGramEigen {
     mp: usize,
     /// One Gram matrix and eigen workspace per row block (rebuilt when the blocks change).
     blocks: Vec<BlockWork>,
+    /// `(m)`: the block of each row.
+    block_of_row: Vec<u32>,
     /// Indices of the shared columns of the last `compute`.
     shared: Vec<usize>,
     /// `(m)`: the current eigenvalues, aligned with the columns of `e`.
@@ -83,7 +85,8 @@ pub struct TreeGramEigen {
     diff: Vec<f64>,
     /// `(m)`: Gu-Eisenstat's recomputed weights.
     zhat: Vec<f64>,
-    /// `(m)`: one eigenvector of the update in the kept coordinates.
+    /// `(2 mp)`: two eigenvectors of the update in the kept coordinates (the SIMD path makes
+    /// two at a time).
     y: Vec<f64>,
     flops: u64,
 }
@@ -111,6 +114,7 @@ impl TreeGramEigen {
             vectors: DMatrix::zeros(m, m),
             mp,
             blocks: Vec::new(),
+            block_of_row: vec![0; m],
             shared: Vec::with_capacity(MAX_SHARED),
             d: vec![0.0; m],
             e: vec![0.0; mp * m],
@@ -128,7 +132,7 @@ impl TreeGramEigen {
             simd: super::simd_available(),
             diff: vec![0.0; m * mp],
             zhat: vec![0.0; mp],
-            y: vec![0.0; mp],
+            y: vec![0.0; 2 * mp],
             flops: 0,
         }
     }
@@ -145,8 +149,8 @@ impl TreeGramEigen {
 
     /// Decomposes `J J^T` for `j` (`m x n`) with its rows grouped in `blocks` (`(start, len)`,
     /// contiguous, covering `0..m` in order). Returns `Ok(false)` without a result when the
-    /// structure does not apply: fewer than two blocks, blocks that do not tile the rows, or
-    /// more than [`MAX_SHARED`] columns non-zero in more than one block. Allocation-free once
+    /// structure does not apply: fewer than two blocks (or more than 64), blocks that do not
+    /// tile the rows, or more than [`MAX_SHARED`] columns non-zero in more than one block. Allocation-free once
     /// the block sizes have been seen.
     ///
     /// # Errors
@@ -174,29 +178,21 @@ impl TreeGramEigen {
         {
             if self.simd {
                 // SAFETY: `simd` is only set when the CPU supports AVX2 and FMA
-                return unsafe { self.decompose_avx2(j, blocks) };
+                return unsafe { self.decompose_avx2(j) };
             }
         }
-        self.decompose(j, blocks)
+        self.decompose(j)
     }
 
     /// [`TreeGramEigen::decompose`] compiled for AVX2 + FMA (runtime-dispatched).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    unsafe fn decompose_avx2(
-        &mut self,
-        j: &DMatrix<f64>,
-        blocks: &[(usize, usize)],
-    ) -> Result<bool, LinalgError> {
-        self.decompose(j, blocks)
+    unsafe fn decompose_avx2(&mut self, j: &DMatrix<f64>) -> Result<bool, LinalgError> {
+        self.decompose(j)
     }
 
     #[inline(always)]
-    fn decompose(
-        &mut self,
-        j: &DMatrix<f64>,
-        blocks: &[(usize, usize)],
-    ) -> Result<bool, LinalgError> {
+    fn decompose(&mut self, j: &DMatrix<f64>) -> Result<bool, LinalgError> {
         let (m, n, mp) = (self.dim(), j.ncols(), self.mp);
         // classify the columns: private to one block (accumulated into its Gram matrix at
         // once) or shared by several
@@ -208,21 +204,18 @@ impl TreeGramEigen {
         let mut flops = 0u64;
         for c in 0..n {
             let col = &js[c * m..(c + 1) * m];
-            let mut owner = None;
-            let mut touched = 0;
-            for (bi, &(s, l)) in blocks.iter().enumerate() {
-                if col[s..s + l].iter().any(|&x| x != 0.0) {
-                    touched += 1;
-                    owner = Some(bi);
-                }
+            // the blocks this column touches, as bits (branch-free; -0.0 counts as zero)
+            let mut touched = 0u64;
+            for (&x, &b) in col.iter().zip(&self.block_of_row) {
+                touched |= u64::from(x.to_bits() << 1 != 0) << b;
             }
-            if touched > 1 {
+            if touched.count_ones() > 1 {
                 if self.shared.len() == MAX_SHARED {
                     return Ok(false);
                 }
                 self.shared.push(c);
-            } else if let Some(bi) = owner {
-                let blk = &mut self.blocks[bi];
+            } else if touched != 0 {
+                let blk = &mut self.blocks[touched.trailing_zeros() as usize];
                 let (s, l) = (blk.start, blk.len);
                 let x = &col[s..s + l];
                 for q in 0..l {
@@ -361,7 +354,7 @@ impl TreeGramEigen {
     /// sizes changed.
     fn set_blocks(&mut self, blocks: &[(usize, usize)]) -> bool {
         let m = self.dim();
-        if blocks.len() < 2 {
+        if blocks.len() < 2 || blocks.len() > 64 {
             return false;
         }
         let mut next = 0;
@@ -381,6 +374,9 @@ impl TreeGramEigen {
                 .zip(blocks)
                 .all(|(b, &(s, l))| b.start == s && b.len == l);
         if !same {
+            for (b, &(s, l)) in blocks.iter().enumerate() {
+                self.block_of_row[s..s + l].fill(b as u32);
+            }
             self.blocks = blocks
                 .iter()
                 .map(|&(s, l)| BlockWork {
@@ -863,35 +859,53 @@ mod avx2 {
                 let z = t.zs[t.kept[jx]];
                 t.zhat[jx] = t.zhat[jx].max(0.0).sqrt().copysign(z);
             }
-            for i in 0..k {
-                for at in (0..kp).step_by(LANES) {
-                    let y = _mm256_div_pd(load(&t.zhat, at), load(&t.diff, i * mp + at));
-                    store(&mut t.y, at, y);
+            // zero weights in the padding lanes: their y is zero, so the norms need no mask
+            t.zhat[k..kp].fill(0.0);
+            // two eigenvectors at a time: each column chunk of E is loaded once for both
+            let e = t.e.as_ptr();
+            let mut i = 0;
+            while i < k {
+                let pair = (k - i).min(2);
+                let mut scale = [0.0; 2];
+                for (p, sc) in scale.iter_mut().enumerate().take(pair) {
+                    let mut n2 = _mm256_setzero_pd();
+                    for at in (0..kp).step_by(LANES) {
+                        let y = _mm256_div_pd(load(&t.zhat, at), load(&t.diff, (i + p) * mp + at));
+                        store(&mut t.y, p * mp + at, y);
+                        n2 = _mm256_fmadd_pd(y, y, n2);
+                    }
+                    let mut h = [0.0; LANES];
+                    _mm256_storeu_pd(h.as_mut_ptr(), n2);
+                    *sc = 1.0 / ((h[0] + h[1]) + (h[2] + h[3])).sqrt();
                 }
-                let norm2: f64 = t.y[..k].iter().map(|y| y * y).sum();
-                let scale = 1.0 / norm2.sqrt();
-                // four row chunks at a time: independent accumulators, so the FMA latency
-                // chain is k long instead of 4 k (mp is a multiple of 4 LANES)
-                let e = t.e.as_ptr();
+                // four row chunks per column: independent accumulators, so the FMA latency
+                // chain is k long (mp is a multiple of 4 LANES)
                 for at in (0..mp).step_by(4 * LANES) {
-                    let mut acc = [_mm256_setzero_pd(); 4];
+                    let mut acc = [[_mm256_setzero_pd(); 4]; 2];
                     for jx in 0..k {
-                        let w = _mm256_set1_pd(t.y[jx] * scale);
+                        let w0 = _mm256_set1_pd(t.y[jx] * scale[0]);
+                        let w1 = _mm256_set1_pd(t.y[mp + jx] * scale[1]);
                         let col = t.cols[jx] + at;
                         debug_assert!(col + 4 * LANES <= t.e.len());
                         // SAFETY: `cols[jx]` is a column offset (a multiple of mp below
                         // m mp) and at + 16 <= mp, so the 16 values are inside `e`
                         let src = e.add(col);
-                        acc[0] = _mm256_fmadd_pd(w, _mm256_loadu_pd(src), acc[0]);
-                        acc[1] = _mm256_fmadd_pd(w, _mm256_loadu_pd(src.add(4)), acc[1]);
-                        acc[2] = _mm256_fmadd_pd(w, _mm256_loadu_pd(src.add(8)), acc[2]);
-                        acc[3] = _mm256_fmadd_pd(w, _mm256_loadu_pd(src.add(12)), acc[3]);
+                        for c in 0..4 {
+                            let x = _mm256_loadu_pd(src.add(c * LANES));
+                            acc[0][c] = _mm256_fmadd_pd(w0, x, acc[0][c]);
+                            acc[1][c] = _mm256_fmadd_pd(w1, x, acc[1][c]);
+                        }
                     }
-                    for (c, a) in acc.iter().enumerate() {
-                        store(&mut t.e_next, i * mp + at + c * LANES, *a);
+                    for (p, cols) in acc.iter().enumerate().take(pair) {
+                        for (c, a) in cols.iter().enumerate() {
+                            store(&mut t.e_next, (i + p) * mp + at + c * LANES, *a);
+                        }
                     }
                 }
-                t.d_next[i] = sec.org[i] + sec.tau[i];
+                for p in 0..pair {
+                    t.d_next[i + p] = sec.org[i + p] + sec.tau[i + p];
+                }
+                i += pair;
             }
         }
     }
