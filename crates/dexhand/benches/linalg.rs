@@ -5,6 +5,7 @@
 //! configurations' Jacobians outside the timed closures (STYLE.md practice 15).
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use dexhand::ik::problems::SplitMix64;
 use dexhand::kinematics::{compute_jacobians, forward_kinematics};
 use dexhand::linalg::{gram_rows, GramSvd, SymmetricEigen, TreeGramEigen};
 use dexhand::model::builtin::shadow_hand;
@@ -12,25 +13,14 @@ use dexhand::HandData;
 use nalgebra::DMatrix;
 use std::hint::black_box;
 
-/// Position Jacobians (15 x 24) of `count` seeded configurations.
+/// Position Jacobians (15 x 24) of `count` seeded in-limit configurations.
 fn jacobians(count: usize) -> Vec<DMatrix<f64>> {
     let model = shadow_hand();
     let mut data = HandData::new(&model);
-    let mut s: u64 = 7;
-    let mut uniform = move || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (s >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut rng = SplitMix64(7);
     (0..count)
         .map(|_| {
-            let q: Vec<f64> = model
-                .lower()
-                .iter()
-                .zip(model.upper())
-                .map(|(l, u)| l + (u - l) * uniform())
-                .collect();
+            let q = rng.configuration(&model);
             forward_kinematics(&model, &mut data, &q).unwrap();
             compute_jacobians(&model, &mut data);
             data.jacobian_position.clone()

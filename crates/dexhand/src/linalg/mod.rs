@@ -7,6 +7,8 @@
 pub mod cholesky;
 pub mod gram_svd;
 mod secular;
+#[cfg(target_arch = "x86_64")]
+mod simd;
 pub mod smallest_singular;
 pub mod svd_estimate;
 pub mod symmetric_eigen;

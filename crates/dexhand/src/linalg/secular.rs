@@ -279,22 +279,8 @@ fn quadratic_root_between(a: f64, b: f64, c: f64, lo: f64, hi: f64) -> f64 {
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
     use super::{SecularRoots, LANES};
+    use crate::linalg::simd::{load, store};
     use std::arch::x86_64::*;
-
-    /// Four lanes of `x` from `at` (bounds-checked by the slice).
-    #[inline(always)]
-    unsafe fn load(x: &[f64], at: usize) -> __m256d {
-        let c = &x[at..at + LANES];
-        // SAFETY: `c` has exactly four elements
-        unsafe { _mm256_loadu_pd(c.as_ptr()) }
-    }
-
-    #[inline(always)]
-    unsafe fn store(x: &mut [f64], at: usize, v: __m256d) {
-        let c = &mut x[at..at + LANES];
-        // SAFETY: `c` has exactly four elements
-        unsafe { _mm256_storeu_pd(c.as_mut_ptr(), v) }
-    }
 
     /// The lane indices `at..at + 4` as numbers.
     #[inline(always)]

@@ -34,7 +34,7 @@ use nalgebra::DMatrix;
 pub const MAX_SHARED: usize = 4;
 
 /// Blocks up to this size are decomposed by cyclic Jacobi, larger ones by
-/// [`SymmetricEigen`].
+/// [`SymmetricEigen`] (the `match` in `decompose_blocks` lists every size up to it).
 const JACOBI_MAX: usize = 8;
 
 /// Workspace and result of the structured eigendecomposition of `J J^T` (`m x m`).
@@ -274,7 +274,8 @@ impl TreeGramEigen {
 
     /// Eigendecomposes every block's Gram matrix into its `values` and `vectors`: 3 x 3
     /// blocks four at a time in the lanes of one cyclic Jacobi ([`jacobi3_lanes`], AVX2),
-    /// other sizes up to [`JACOBI_MAX`] by cyclic Jacobi each, larger ones densely.
+    /// other sizes up to [`JACOBI_MAX`] by cyclic Jacobi each ([`jacobi_fixed`]), larger
+    /// ones densely.
     /// Returns the flops.
     #[inline(always)]
     fn decompose_blocks(&mut self) -> Result<u64, LinalgError> {
@@ -300,10 +301,16 @@ impl TreeGramEigen {
                     filled = 0;
                 }
             } else {
+                let (g, v) = (&mut blk.gram, &mut blk.vectors);
                 flops += match l {
-                    3 => jacobi_fixed::<3>(&mut blk.gram, &mut blk.vectors),
-                    6 => jacobi_fixed::<6>(&mut blk.gram, &mut blk.vectors),
-                    _ => jacobi(&mut blk.gram, &mut blk.vectors, l),
+                    1 => jacobi_fixed::<1>(g, v),
+                    2 => jacobi_fixed::<2>(g, v),
+                    3 => jacobi_fixed::<3>(g, v),
+                    4 => jacobi_fixed::<4>(g, v),
+                    5 => jacobi_fixed::<5>(g, v),
+                    6 => jacobi_fixed::<6>(g, v),
+                    7 => jacobi_fixed::<7>(g, v),
+                    _ => jacobi_fixed::<JACOBI_MAX>(g, v),
                 };
                 for q in 0..l {
                     blk.values[q] = blk.gram[q * l + q];
@@ -588,66 +595,6 @@ fn dot_lanes(x: &[f64], y: &[f64]) -> f64 {
     (acc[0] + acc[1]) + (acc[2] + acc[3])
 }
 
-/// Cyclic Jacobi on the symmetric `l x l` column-major `a` (overwritten; its diagonal ends
-/// as the eigenvalues), the eigenvectors into `v` as columns (Golub & Van Loan, sec. 8.5).
-/// Sweeps until every off-diagonal entry is below `eps sqrt(|a_pp a_qq|)` or below the
-/// rounding floor `eps ||a||_F` (the dense QR iteration's accuracy). Returns the flops.
-#[inline(always)]
-fn jacobi(a: &mut [f64], v: &mut [f64], l: usize) -> u64 {
-    v.fill(0.0);
-    for p in 0..l {
-        v[p * l + p] = 1.0;
-    }
-    let norm2: f64 = a.iter().map(|x| x * x).sum();
-    // rotations leave rounding of order eps ||a|| in every entry: below that, stop
-    let floor = f64::EPSILON * norm2.sqrt();
-    let mut flops = (2 * l * l) as u64;
-    for _sweep in 0..30 {
-        let mut rotated = false;
-        for p in 0..l {
-            for q in p + 1..l {
-                let apq = a[q * l + p];
-                let (app, aqq) = (a[p * l + p], a[q * l + q]);
-                if apq.abs() <= f64::EPSILON * (app * aqq).abs().sqrt() || apq.abs() <= floor {
-                    continue;
-                }
-                rotated = true;
-                // t = tan(theta) of the rotation zeroing a_pq, the smaller root
-                let theta = (aqq - app) / (2.0 * apq);
-                let t = if theta.abs() > 1e100 {
-                    0.5 / theta
-                } else {
-                    1.0_f64.copysign(theta) / (theta.abs() + (theta * theta + 1.0).sqrt())
-                };
-                let c = 1.0 / (t * t + 1.0).sqrt();
-                let s = t * c;
-                for r in 0..l {
-                    let (arp, arq) = (a[p * l + r], a[q * l + r]);
-                    a[p * l + r] = c * arp - s * arq;
-                    a[q * l + r] = s * arp + c * arq;
-                }
-                for r in 0..l {
-                    let (apr, aqr) = (a[r * l + p], a[r * l + q]);
-                    a[r * l + p] = c * apr - s * aqr;
-                    a[r * l + q] = s * apr + c * aqr;
-                }
-                a[q * l + p] = 0.0;
-                a[p * l + q] = 0.0;
-                for r in 0..l {
-                    let (vp, vq) = (v[p * l + r], v[q * l + r]);
-                    v[p * l + r] = c * vp - s * vq;
-                    v[q * l + r] = s * vp + c * vq;
-                }
-                flops += (18 * l + 12) as u64;
-            }
-        }
-        if !rotated {
-            break;
-        }
-    }
-    flops
-}
-
 /// Cyclic Jacobi on four symmetric 3 x 3 matrices at once, one per lane: `a` holds the
 /// entries `a00 a11 a22 a01 a02 a12` (the diagonal ends as the eigenvalues), `v` receives
 /// the eigenvectors (column-major, `v[3 q + p]` = row `p` of vector `q`). The pairs
@@ -746,8 +693,11 @@ unsafe fn jacobi3_lanes(a: &mut [[f64; LANES]; 6], v: &mut [[f64; LANES]; 9]) ->
     rotations
 }
 
-/// [`jacobi`] for a size known at compile time (the hand's 3 x 3 position blocks and 6 x 6
-/// pose blocks): the same rotations in the same order on fixed-size arrays, fully unrolled.
+/// Cyclic Jacobi on the symmetric `L x L` column-major `a_flat` (overwritten; its diagonal
+/// ends as the eigenvalues), the eigenvectors into `v_flat` as columns (Golub & Van Loan,
+/// sec. 8.5), on fixed-size arrays (one instantiation per block size up to [`JACOBI_MAX`]).
+/// Sweeps until every off-diagonal entry is below `eps sqrt(|a_pp a_qq|)` or below the
+/// rounding floor `eps ||a||_F` (the dense QR iteration's accuracy). Returns the flops.
 #[inline(always)]
 fn jacobi_fixed<const L: usize>(a_flat: &mut [f64], v_flat: &mut [f64]) -> u64 {
     let mut a = [[0.0; L]; L];
@@ -814,21 +764,8 @@ fn jacobi_fixed<const L: usize>(a_flat: &mut [f64], v_flat: &mut [f64]) -> u64 {
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
     use super::{TreeGramEigen, LANES};
+    use crate::linalg::simd::{load, store};
     use std::arch::x86_64::*;
-
-    #[inline(always)]
-    unsafe fn load(x: &[f64], at: usize) -> __m256d {
-        let c = &x[at..at + LANES];
-        // SAFETY: `c` has exactly four elements
-        unsafe { _mm256_loadu_pd(c.as_ptr()) }
-    }
-
-    #[inline(always)]
-    unsafe fn store(x: &mut [f64], at: usize, v: __m256d) {
-        let c = &mut x[at..at + LANES];
-        // SAFETY: `c` has exactly four elements
-        unsafe { _mm256_storeu_pd(c.as_mut_ptr(), v) }
-    }
 
     #[target_feature(enable = "avx2,fma")]
     pub(super) unsafe fn update_vectors(t: &mut TreeGramEigen, k: usize) {
@@ -992,8 +929,11 @@ mod tests {
                 check(&j, &blocks);
             }
         }
-        let (j, blocks) = tree_matrix(3, 6, 7, 2, 11);
-        check(&j, &blocks);
+        // pose blocks (6 rows), direction blocks (5 rows), single-row blocks
+        for (n_blocks, rows, per_block) in [(3, 6, 7), (4, 5, 6), (6, 1, 2)] {
+            let (j, blocks) = tree_matrix(n_blocks, rows, per_block, 2, 11 + rows as u64);
+            check(&j, &blocks);
+        }
     }
 
     #[test]
