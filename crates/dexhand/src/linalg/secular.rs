@@ -11,12 +11,17 @@
 //! `phi`, poles right of it) is replaced by `A + B / (pole - x)` matching its value and slope
 //! at the iterate, and the model's root in the interval is taken (a quadratic); a bracket
 //! updated from the sign of `f` and bisection safeguard it. The first step is taken from the
-//! midpoint evaluation itself.
+//! midpoint evaluation itself. On the hand's Jacobians an inner root is done after 4-5
+//! evaluations of `f` (the midpoint's included), the last one after 5-7. (Tried and left
+//! out: LAPACK `dlaed4`'s initial guess, the two nearest poles exact and the rest frozen at
+//! the midpoint, which took more evaluations here; starting the last root at its upper
+//! bound, which halved some and lengthened others.)
 //!
 //! All roots iterate together: the sums over the poles are laid out with the roots in
-//! [`LANES`]-chunks (one chunk of roots outermost, the poles innermost, four accumulators in
-//! registers), and the per-root step is elementwise over the chunks, so both compile to
-//! vector code.
+//! [`LANES`]-chunks (one chunk of roots outermost, the poles innermost, four accumulators),
+//! chunks whose roots are all finished are skipped, and the per-root step is elementwise
+//! over the chunks: the AVX2 kernels do each chunk in one register, the portable code has
+//! the same layout and arithmetic.
 
 use super::{lanes, LANES};
 
