@@ -138,9 +138,10 @@ impl SecularRoots {
         (flops, sweeps)
     }
 
-    /// The sums at every unfinished root's iterate (chunks of finished roots are skipped): `psi_i = sum_{j <= i} zz_j / (dk_j - lambda_i)`,
-    /// `phi_i` over `j > i`, and their derivatives (each term once more divided by
-    /// `dk_j - lambda_i`), with `dk_j - lambda_i = (dk_j - org_i) - tau_i`.
+    /// The sums at every unfinished root's iterate (chunks of finished roots are skipped):
+    /// `psi_i = sum_{j <= i} zz_j / (dk_j - lambda_i)`, `phi_i` over `j > i`, and their
+    /// derivatives (each term once more divided by `dk_j - lambda_i`), with
+    /// `dk_j - lambda_i = (dk_j - org_i) - tau_i`.
     #[inline(always)]
     fn sums(&mut self, k: usize, simd: bool) {
         #[cfg(target_arch = "x86_64")]

@@ -153,8 +153,8 @@ impl TreeGramEigen {
     /// Decomposes `J J^T` for `j` (`m x n`) with its rows grouped in `blocks` (`(start, len)`,
     /// contiguous, covering `0..m` in order). Returns `Ok(false)` without a result when the
     /// structure does not apply: fewer than two blocks (or more than 64), blocks that do not
-    /// tile the rows, or more than [`MAX_SHARED`] columns non-zero in more than one block. Allocation-free once
-    /// the block sizes have been seen.
+    /// tile the rows, or more than [`MAX_SHARED`] columns non-zero in more than one block.
+    /// Allocation-free once the block sizes have been seen.
     ///
     /// # Errors
     /// [`LinalgError::Dimension`] for a wrong row count, [`LinalgError::NotConverged`] for
