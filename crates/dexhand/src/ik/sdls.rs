@@ -1,7 +1,7 @@
 //! Selectively damped least squares, exactly as Buss & Kim (2005).
 
 use super::{IkError, IkSolver, StepContext, StepInfo};
-use crate::linalg::{clamp_max_abs, GramSvd};
+use crate::linalg::{clamp_max_abs, lanes, GramSvd, WideRows, LANES};
 use nalgebra::DMatrix;
 
 /// SDLS (Buss & Kim 2005; thesis sec. 3.4, Eq. 3.65-3.74 as DESIGN.md reads them). With the
@@ -20,10 +20,16 @@ use nalgebra::DMatrix;
 /// one rank-one update per wrist joint, [`crate::linalg::TreeGramEigen`]), otherwise by the
 /// dense QR iteration. The extended and estimated variants keep the dense path, so the closed
 /// loop's default IK (reduced ESDLS) is unchanged bit for bit.
+///
+/// For a wide `J` the combination runs across the singular values four at a time on the
+/// SVD's row layout ([`GramSvd::wide_rows`], [`combine_rows`]): the same formulas as
+/// [`sdls_combine`], summed in another order (equal to rounding).
 #[derive(Debug, Clone)]
 pub struct SdlsSolver {
     svd: GramSvd,
     rho: Vec<f64>,
+    /// `(kp)`: the clamped coefficients `f_i` of `dq = V f`.
+    coefficients: Vec<f64>,
 }
 
 impl Default for SdlsSolver {
@@ -31,6 +37,7 @@ impl Default for SdlsSolver {
         Self {
             svd: GramSvd::new(0, 0),
             rho: Vec::new(),
+            coefficients: Vec::new(),
         }
     }
 }
@@ -45,13 +52,43 @@ impl IkSolver for SdlsSolver {
         if self.svd.shape() != (m, n) {
             self.svd = GramSvd::new(m, n);
             self.rho = vec![0.0; n];
+            self.coefficients = vec![0.0; m.div_ceil(LANES) * LANES];
+        }
+        let numerical = |source| IkError::Numerical {
+            method: "sdls",
+            source,
+        };
+        if m <= n {
+            self.svd
+                .compute_blocked_rows(ctx.jacobian, ctx.row_blocks)
+                .map_err(numerical)?;
+            let rows = self
+                .svd
+                .wide_rows()
+                .expect("a wide shape has the row layout");
+            let task = SdlsTask {
+                jacobian: ctx.jacobian,
+                error: ctx.error,
+                blocks: ctx.row_blocks,
+                gamma_max: ctx.gamma_max,
+            };
+            let (flops, damped) = combine_rows(
+                &rows,
+                &task,
+                &mut self.rho,
+                &mut self.coefficients[..rows.kp],
+                dq,
+            );
+            return Ok(StepInfo {
+                flops: flops + self.svd.flops(),
+                damped_values: damped,
+                sigma_min: self.svd.sigma.last().copied(),
+                ..Default::default()
+            });
         }
         self.svd
             .compute_blocked(ctx.jacobian, ctx.row_blocks)
-            .map_err(|source| IkError::Numerical {
-                method: "sdls",
-                source,
-            })?;
+            .map_err(numerical)?;
         let k = self.svd.sigma.len();
         let triples = SdlsTriples {
             sigma: &self.svd.sigma,
@@ -121,7 +158,8 @@ unsafe fn combine_avx2(t: &SdlsTriples, rho: &mut [f64], dq: &mut [f64]) -> (u64
     combine(t, rho, dq)
 }
 
-/// Euclidean norm of each row block of `x`, summed.
+/// Euclidean norm of each row block of `x`, summed (the square roots of zero blocks, most of
+/// a Jacobian column's, are skipped: adding their `+0` changes nothing).
 #[inline(always)]
 fn block_norm_sum(x: &[f64], blocks: &[(usize, usize)]) -> f64 {
     let mut total = 0.0;
@@ -130,9 +168,268 @@ fn block_norm_sum(x: &[f64], blocks: &[(usize, usize)]) -> f64 {
         for t in &x[s..s + l] {
             sq += t * t;
         }
-        total += sq.sqrt();
+        if sq != 0.0 {
+            total += sq.sqrt();
+        }
     }
     total
+}
+
+/// The task that [`combine_rows`] combines the singular triples for.
+#[derive(Debug, Clone, Copy)]
+pub struct SdlsTask<'a> {
+    /// `(m x n)`: the task matrix the SVD decomposes.
+    pub jacobian: &'a DMatrix<f64>,
+    /// `(m)`: the task error.
+    pub error: &'a [f64],
+    /// End-effector row blocks `(start, len)`.
+    pub blocks: &'a [(usize, usize)],
+    /// `gamma_max`, rad.
+    pub gamma_max: f64,
+}
+
+/// The SDLS combination ([`sdls_combine`]'s formulas) on the row layout of a wide SVD,
+/// across four singular values at a time: with `us = U diag(1/sigma)` and `vt = V` by rows,
+/// `a_i = sum_r e_r us_{r,i} = (u_i . e) / sigma_i`, `N_i / M_i = sigma_i^2 (sum_l
+/// ||us_{l,i}||) / (sum_j |v_{j,i}| rho_j)`, `||phi_i||_inf = |a_i| max_j |v_{j,i}|`, the
+/// clamped coefficient `f_i` (zero for null components and padding), and `dq_j = sum_i f_i
+/// v_{j,i}`, clamped to `gamma_max`. `rho` is `(n)` and `f` `(kp)` scratch. Returns `(flops,
+/// clamped components)`, counted as [`sdls_combine`] counts them.
+pub fn combine_rows(
+    rows: &WideRows,
+    task: &SdlsTask,
+    rho: &mut [f64],
+    f: &mut [f64],
+    dq: &mut [f64],
+) -> (u64, usize) {
+    let (m, n) = task.jacobian.shape();
+    let (blocks, gamma_max) = (task.blocks, task.gamma_max);
+    let (rho, dq, error) = (&mut rho[..n], &mut dq[..n], &task.error[..m]);
+    let js = task.jacobian.as_slice();
+    #[cfg(target_arch = "x86_64")]
+    let masked = if rows.simd && m <= 64 {
+        // SAFETY: `rows.simd` is only set when the CPU supports AVX2
+        unsafe { avx2::block_column_norms(js, m, blocks, rho) };
+        true
+    } else {
+        false
+    };
+    #[cfg(not(target_arch = "x86_64"))]
+    let masked = false;
+    if !masked {
+        for (r, col) in rho.iter_mut().zip(js.chunks_exact(m)) {
+            *r = block_norm_sum(col, blocks);
+        }
+    }
+    let mut flops = (n * (2 * m + 2 * blocks.len())) as u64;
+    #[cfg(target_arch = "x86_64")]
+    let counts = if rows.simd {
+        // SAFETY: `rows.simd` is only set when the CPU supports AVX2
+        unsafe { avx2::coefficients(rows, error, blocks, gamma_max, rho, f, dq) }
+    } else {
+        coefficients(rows, error, blocks, gamma_max, rho, f, dq)
+    };
+    #[cfg(not(target_arch = "x86_64"))]
+    let counts = coefficients(rows, error, blocks, gamma_max, rho, f, dq);
+    let (live, clamped) = counts;
+    debug_assert!(live <= rows.k);
+    flops += (live * (4 * m + 2 * blocks.len() + 4 * n + 9)) as u64;
+    clamp_max_abs(dq, gamma_max);
+    (flops, clamped)
+}
+
+/// The core of [`combine_rows`], portable: the coefficients `f` (four lanes at a time), then
+/// `dq = V f` (before the final clamp). Returns `(live components, clamped components)`.
+fn coefficients(
+    rows: &WideRows,
+    error: &[f64],
+    blocks: &[(usize, usize)],
+    gamma_max: f64,
+    rho: &[f64],
+    f: &mut [f64],
+    dq: &mut [f64],
+) -> (usize, usize) {
+    let WideRows {
+        kp, scale, us, vt, ..
+    } = *rows;
+    let mut clamped = 0;
+    let mut live_count = 0;
+    for (c, f4) in f.chunks_exact_mut(LANES).enumerate() {
+        let at = c * LANES;
+        let mut a = [0.0; LANES];
+        for (r, &e) in error.iter().enumerate() {
+            let u4 = lanes(&us[r * kp + at..]);
+            for t in 0..LANES {
+                a[t] += u4[t] * e;
+            }
+        }
+        let mut nsum = [0.0; LANES];
+        for &(s, l) in blocks {
+            let mut sq = [0.0; LANES];
+            for r in s..s + l {
+                let u4 = lanes(&us[r * kp + at..]);
+                for t in 0..LANES {
+                    sq[t] += u4[t] * u4[t];
+                }
+            }
+            for t in 0..LANES {
+                nsum[t] += sq[t].sqrt();
+            }
+        }
+        let (mut msum, mut vinf) = ([0.0; LANES], [0.0f64; LANES]);
+        for (j, &rj) in rho.iter().enumerate() {
+            let v4 = lanes(&vt[j * kp + at..]);
+            for t in 0..LANES {
+                let x = v4[t].abs();
+                msum[t] += x * rj;
+                vinf[t] = if x > vinf[t] { x } else { vinf[t] };
+            }
+        }
+        let s4 = lanes(&scale[at..]);
+        for t in 0..LANES {
+            let live = s4[t] > 0.0;
+            // N_i / M_i = sigma_i^2 nsum / msum, sigma_i = 1 / scale_i
+            let ratio = nsum[t] / (msum[t] * s4[t] * s4[t]);
+            let gamma = gamma_max * if ratio < 1.0 { ratio } else { 1.0 };
+            let phi = a[t].abs() * vinf[t];
+            let clamp = live && phi > gamma;
+            clamped += usize::from(clamp);
+            live_count += usize::from(live);
+            f4[t] = if clamp {
+                gamma / phi * a[t]
+            } else if live {
+                a[t]
+            } else {
+                0.0
+            };
+        }
+    }
+    for (d, row) in dq.iter_mut().zip(vt.chunks_exact(kp)) {
+        let mut acc = [0.0; LANES];
+        for (v4, f4) in row.chunks_exact(LANES).zip(f.chunks_exact(LANES)) {
+            let (v4, f4) = (lanes(v4), lanes(f4));
+            for t in 0..LANES {
+                acc[t] += v4[t] * f4[t];
+            }
+        }
+        *d = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+    }
+    (live_count, clamped)
+}
+
+/// [`coefficients`] in AVX2 intrinsics: the same operations in the same order (no FMA), so
+/// the same bits.
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use super::{WideRows, LANES};
+    use crate::linalg::simd::{load, nonzero_mask, store};
+    use std::arch::x86_64::*;
+
+    /// `rho_j = sum_l ||J_{l,j}||` as [`super::block_norm_sum`] sums it (the same bits), over
+    /// the blocks that the column's non-zero mask touches only (`m <= 64`).
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn block_column_norms(
+        js: &[f64],
+        m: usize,
+        blocks: &[(usize, usize)],
+        rho: &mut [f64],
+    ) {
+        for (r, col) in rho.iter_mut().zip(js.chunks_exact(m)) {
+            // SAFETY: AVX2 is the caller's contract
+            let mask = unsafe { nonzero_mask(col) };
+            let mut total = 0.0;
+            for &(s, l) in blocks {
+                let rows = if l == 0 {
+                    0
+                } else {
+                    (u64::MAX >> (64 - l)) << s
+                };
+                if mask & rows != 0 {
+                    let mut sq = 0.0;
+                    for t in &col[s..s + l] {
+                        sq += t * t;
+                    }
+                    total += f64::sqrt(sq);
+                }
+            }
+            *r = total;
+        }
+    }
+
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn coefficients(
+        rows: &WideRows,
+        error: &[f64],
+        blocks: &[(usize, usize)],
+        gamma_max: f64,
+        rho: &[f64],
+        f: &mut [f64],
+        dq: &mut [f64],
+    ) -> (usize, usize) {
+        let WideRows {
+            kp, scale, us, vt, ..
+        } = *rows;
+        let (mut clamped, mut live_count) = (0, 0);
+        let zero = _mm256_setzero_pd();
+        let one = _mm256_set1_pd(1.0);
+        let sign = _mm256_set1_pd(-0.0);
+        let gmax = _mm256_set1_pd(gamma_max);
+        // SAFETY (every block below): AVX2 is the caller's contract; loads and stores are
+        // bounds-checked by `load`/`store`
+        for at in (0..kp).step_by(LANES) {
+            let mut a = zero;
+            for (r, &e) in error.iter().enumerate() {
+                a = unsafe {
+                    _mm256_add_pd(a, _mm256_mul_pd(load(us, r * kp + at), _mm256_set1_pd(e)))
+                };
+            }
+            let mut nsum = zero;
+            for &(s, l) in blocks {
+                let mut sq = zero;
+                for r in s..s + l {
+                    unsafe {
+                        let u4 = load(us, r * kp + at);
+                        sq = _mm256_add_pd(sq, _mm256_mul_pd(u4, u4));
+                    }
+                }
+                nsum = _mm256_add_pd(nsum, _mm256_sqrt_pd(sq));
+            }
+            let (mut msum, mut vinf) = (zero, zero);
+            for (j, &rj) in rho.iter().enumerate() {
+                unsafe {
+                    let x = _mm256_andnot_pd(sign, load(vt, j * kp + at));
+                    msum = _mm256_add_pd(msum, _mm256_mul_pd(x, _mm256_set1_pd(rj)));
+                    vinf = _mm256_max_pd(x, vinf);
+                }
+            }
+            let s4 = unsafe { load(scale, at) };
+            let live = _mm256_cmp_pd::<_CMP_GT_OQ>(s4, zero);
+            let ratio = _mm256_div_pd(nsum, _mm256_mul_pd(_mm256_mul_pd(msum, s4), s4));
+            let gamma = _mm256_mul_pd(gmax, _mm256_min_pd(ratio, one));
+            let phi = _mm256_mul_pd(_mm256_andnot_pd(sign, a), vinf);
+            let clamp = _mm256_and_pd(live, _mm256_cmp_pd::<_CMP_GT_OQ>(phi, gamma));
+            let scaled = _mm256_mul_pd(_mm256_div_pd(gamma, phi), a);
+            let f4 = _mm256_blendv_pd(_mm256_and_pd(live, a), scaled, clamp);
+            clamped += _mm256_movemask_pd(clamp).count_ones() as usize;
+            live_count += _mm256_movemask_pd(live).count_ones() as usize;
+            unsafe { store(f, at, f4) };
+        }
+        for (d, row) in dq.iter_mut().zip(vt.chunks_exact(kp)) {
+            let mut acc = zero;
+            for at in (0..kp).step_by(LANES) {
+                acc = unsafe { _mm256_add_pd(acc, _mm256_mul_pd(load(row, at), load(f, at))) };
+            }
+            let mut h = [0.0; LANES];
+            unsafe { store(&mut h, 0, acc) };
+            *d = (h[0] + h[1]) + (h[2] + h[3]);
+        }
+        (live_count, clamped)
+    }
 }
 
 #[inline(always)]
@@ -197,4 +494,123 @@ fn combine(t: &SdlsTriples, rho: &mut [f64], dq: &mut [f64]) -> (u64, usize) {
     }
     clamp_max_abs(dq, gamma_max);
     (flops, clamped)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn lcg(seed: &mut u64) -> f64 {
+        *seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (*seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    }
+
+    /// A tree-shaped task: `shared` dense columns, `per_block` private ones per block of
+    /// `rows` rows, block `zero_block` (if any) all zero (null singular values), the error
+    /// scaled by `e_scale` (large: components clamp).
+    fn task(
+        n_blocks: usize,
+        rows: usize,
+        per_block: usize,
+        shared: usize,
+        zero_block: Option<usize>,
+        e_scale: f64,
+        seed: u64,
+    ) -> (DMatrix<f64>, Vec<f64>, Vec<(usize, usize)>) {
+        let mut s = seed;
+        let m = n_blocks * rows;
+        let n = shared + n_blocks * per_block;
+        let mut j = DMatrix::zeros(m, n);
+        for c in 0..n {
+            for r in 0..m {
+                let owner = (c >= shared).then(|| (c - shared) / per_block);
+                if owner.is_none_or(|b| b == r / rows) && zero_block != Some(r / rows) {
+                    j[(r, c)] = lcg(&mut s);
+                }
+            }
+        }
+        let e = (0..m).map(|_| e_scale * lcg(&mut s)).collect();
+        let blocks = (0..n_blocks).map(|b| (b * rows, rows)).collect();
+        (j, e, blocks)
+    }
+
+    /// The row-layout combination equals `sdls_combine` on the same SVD (to rounding), and
+    /// its AVX2 kernels give the portable code's bits: the hand's 5 x 3 rows, 6-row pose
+    /// blocks (two padded chunks more), a 13-row task (three padding lanes), a zero block
+    /// (null components), small and large errors (nothing or most components clamped).
+    #[test]
+    fn row_layout_equals_the_column_combination_and_simd_equals_portable() {
+        let cases = [
+            (5, 3, 4, 2, None, 0.003),
+            (5, 3, 4, 2, None, 5.0),
+            (5, 6, 7, 2, None, 0.05),
+            (5, 6, 7, 3, Some(2), 5.0),
+            (5, 3, 4, 1, None, 0.01),
+            (5, 3, 4, 2, Some(4), 1.0),
+        ];
+        let mut clamped_seen = (false, false);
+        for (case, &(nb, rows, per, shared, zero, scale)) in cases.iter().enumerate() {
+            for seed in 0..5u64 {
+                let (mut j, e, blocks) = task(nb, rows, per, shared, zero, scale, seed);
+                let mut blocks = blocks;
+                if case == 4 {
+                    // 13 rows: the last block keeps one of its three
+                    j = j.rows(0, 13).into_owned();
+                    blocks[4] = (12, 1);
+                }
+                let e = &e[..j.nrows()];
+                let (m, n) = j.shape();
+                let gamma_max = std::f64::consts::FRAC_PI_4;
+                let mut svd = GramSvd::new(m, n);
+                svd.compute_blocked(&j, &blocks).unwrap();
+                let triples = SdlsTriples {
+                    sigma: &svd.sigma,
+                    u: &svd.u,
+                    v: &svd.v,
+                    count: m,
+                    jacobian: &j,
+                    error: e,
+                    blocks: &blocks,
+                    gamma_max,
+                };
+                let mut rho = vec![0.0; n];
+                let mut reference = vec![0.0; n];
+                let (_, ref_clamped) = sdls_combine(&triples, &mut rho, &mut reference);
+                let t = SdlsTask {
+                    jacobian: &j,
+                    error: e,
+                    blocks: &blocks,
+                    gamma_max,
+                };
+                let mut results = Vec::new();
+                for simd in [false, crate::linalg::simd_available()] {
+                    svd.simd = simd;
+                    svd.compute_blocked_rows(&j, &blocks).unwrap();
+                    let rows = svd.wide_rows().unwrap();
+                    let mut f = vec![0.0; rows.kp];
+                    let mut dq = vec![0.0; n];
+                    let (_, clamped) = combine_rows(&rows, &t, &mut rho, &mut f, &mut dq);
+                    assert_eq!(clamped, ref_clamped, "case {case} seed {seed}: clamped");
+                    let big = reference.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+                    for (x, y) in dq.iter().zip(&reference) {
+                        assert!(x.is_finite());
+                        assert!(
+                            (x - y).abs() <= 1e-12 * big.max(1e-300),
+                            "case {case} seed {seed}: {x} vs {y}"
+                        );
+                    }
+                    results.push(dq);
+                }
+                assert_eq!(
+                    results[0], results[1],
+                    "case {case}: AVX2 and portable bits"
+                );
+                clamped_seen.0 |= ref_clamped == 0;
+                clamped_seen.1 |= ref_clamped > 0;
+            }
+        }
+        assert!(clamped_seen.0 && clamped_seen.1, "both regimes exercised");
+    }
 }

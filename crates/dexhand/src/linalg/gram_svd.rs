@@ -7,7 +7,7 @@
 //! components are treated as null (their `v` or `u` is set to zero), which is what every
 //! SDLS-family solver does with them anyway.
 
-use super::{axpy_lanes, LinalgError, SymmetricEigen, TreeGramEigen, LANES};
+use super::{lanes, LinalgError, SymmetricEigen, TreeGramEigen, LANES};
 use nalgebra::DMatrix;
 
 /// A preallocated thin SVD `J = U diag(sigma) V^T` of an `m x n` matrix, `k = min(m, n)`.
@@ -28,7 +28,34 @@ pub struct GramSvd {
     us: Vec<f64>,
     /// `(n x kp)` row-major: `V` before its transposition into `v` (wide case only).
     vt: Vec<f64>,
+    /// `(kp)`: `1/sigma_i`, zero for null components and the padding (wide case only).
+    scale: Vec<f64>,
+    /// `(m)` scratch: the non-zero rows of one column of `J`.
+    nonzero_rows: Vec<usize>,
+    /// Whether the AVX2 kernels run (set when the CPU has them; the tests clear it to check
+    /// the portable code, which gives the same bits).
+    pub(crate) simd: bool,
     flops: u64,
+}
+
+/// The far side of a wide decomposition in row layout, padded to `kp` (a multiple of four)
+/// columns for the kernels that work across singular values: row `r` of `us` is
+/// `(u_{r,i} / sigma_i)_i` and row `c` of `vt` is `(v_{c,i})_i`, both zero in the padding
+/// and for the null components (`scale_i = 0`).
+#[derive(Debug, Clone, Copy)]
+pub struct WideRows<'a> {
+    /// Singular values, `k` of them.
+    pub k: usize,
+    /// Padded row length.
+    pub kp: usize,
+    /// `(kp)`: `1/sigma_i`, or zero.
+    pub scale: &'a [f64],
+    /// `(m x kp)` row-major: `U diag(scale)`.
+    pub us: &'a [f64],
+    /// `(n x kp)` row-major: `V`.
+    pub vt: &'a [f64],
+    /// Whether kernels reading this may use AVX2 (the decomposition's choice).
+    pub simd: bool,
 }
 
 impl GramSvd {
@@ -44,6 +71,9 @@ impl GramSvd {
             tree: TreeGramEigen::new(if m <= n { m } else { 0 }),
             us: vec![0.0; m * k.div_ceil(LANES) * LANES],
             vt: vec![0.0; n * k.div_ceil(LANES) * LANES],
+            scale: vec![0.0; k.div_ceil(LANES) * LANES],
+            nonzero_rows: vec![0; m],
+            simd: super::simd_available(),
             flops: 0,
         }
     }
@@ -71,7 +101,7 @@ impl GramSvd {
             let flops = super::gram_rows(j, &mut self.gram);
             self.eigen.compute(&self.gram)?;
             let flops = flops + self.eigen.flops();
-            self.finish_wide(j, false, flops);
+            self.finish_wide(j, false, flops, true);
             return Ok(());
         }
         let mut flops = {
@@ -121,11 +151,47 @@ impl GramSvd {
         j: &DMatrix<f64>,
         blocks: &[(usize, usize)],
     ) -> Result<(), LinalgError> {
+        self.blocked(j, blocks, true)
+    }
+
+    /// [`GramSvd::compute_blocked`] for a wide `J` whose far side is read in row layout
+    /// ([`GramSvd::wide_rows`]) only: `sigma` and `u` are set, `v` is left as it was (its
+    /// transposition is skipped). A tall `J` gets the whole [`GramSvd::compute`].
+    ///
+    /// # Errors
+    /// As [`GramSvd::compute`].
+    pub fn compute_blocked_rows(
+        &mut self,
+        j: &DMatrix<f64>,
+        blocks: &[(usize, usize)],
+    ) -> Result<(), LinalgError> {
+        self.blocked(j, blocks, false)
+    }
+
+    /// The far side in row layout after a wide decomposition (`None` for a tall shape).
+    pub fn wide_rows(&self) -> Option<WideRows<'_>> {
+        let (m, n) = self.shape();
+        (m <= n).then(|| WideRows {
+            k: m,
+            kp: self.scale.len(),
+            scale: &self.scale,
+            us: &self.us,
+            vt: &self.vt,
+            simd: self.simd,
+        })
+    }
+
+    fn blocked(
+        &mut self,
+        j: &DMatrix<f64>,
+        blocks: &[(usize, usize)],
+        fill_v: bool,
+    ) -> Result<(), LinalgError> {
         self.check_shape(j)?;
         let (m, n) = self.shape();
         if m <= n && self.tree.compute(j, blocks)? {
             let flops = self.tree.flops();
-            self.finish_wide(j, true, flops);
+            self.finish_wide(j, true, flops, fill_v);
             return Ok(());
         }
         self.compute(j)
@@ -143,8 +209,9 @@ impl GramSvd {
     }
 
     /// The wide case after the eigendecomposition of `J J^T` (from the tree path or the
-    /// dense one): `sigma`, `U`, and `V = J^T U diag(1/sigma)` with the cutoff.
-    fn finish_wide(&mut self, j: &DMatrix<f64>, tree: bool, mut flops: u64) {
+    /// dense one): `sigma`, `U`, and `V = J^T U diag(1/sigma)` with the cutoff (into `v`
+    /// too when `fill_v`).
+    fn finish_wide(&mut self, j: &DMatrix<f64>, tree: bool, mut flops: u64, fill_v: bool) {
         let (values, vectors) = if tree {
             (&self.tree.values, &self.tree.vectors)
         } else {
@@ -156,7 +223,7 @@ impl GramSvd {
             *s = l.max(0.0).sqrt();
         }
         self.u.as_mut_slice().copy_from_slice(vectors.as_slice());
-        flops += self.far_side_wide(j, cutoff);
+        flops += self.far_side_wide(j, cutoff, fill_v);
         self.flops = flops;
     }
 }
@@ -164,55 +231,174 @@ impl GramSvd {
 impl GramSvd {
     /// `V = J^T U diag(1/sigma)` (zero columns for `sigma_i <= cutoff`) in the wide case, as
     /// `V^T[:, c] = sum_r J[r, c] (U diag(1/sigma))^T[:, r]` over the non-zero entries of
-    /// each column of `J` (a finger's joint moves one 3-row block only): one padded
-    /// `k`-vector axpy per non-zero, then a transposition. Returns the flops.
-    fn far_side_wide(&mut self, j: &DMatrix<f64>, cutoff: f64) -> u64 {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if std::arch::is_x86_feature_detected!("avx2") {
-                // SAFETY: the CPU supports AVX2 (checked just above)
-                return unsafe { self.far_side_wide_avx2(j, cutoff) };
-            }
-        }
-        self.far_side_wide_impl(j, cutoff)
-    }
-
-    /// The same loops compiled for AVX2 (runtime-dispatched, identical results).
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    unsafe fn far_side_wide_avx2(&mut self, j: &DMatrix<f64>, cutoff: f64) -> u64 {
-        self.far_side_wide_impl(j, cutoff)
-    }
-
-    #[inline(always)]
-    fn far_side_wide_impl(&mut self, j: &DMatrix<f64>, cutoff: f64) -> u64 {
+    /// each column of `J` (a finger's joint moves one 3-row block only): per four-lane chunk
+    /// of the padded row, one accumulator over the column's non-zero rows, then (when
+    /// `fill_v`) a transposition. Returns the flops.
+    fn far_side_wide(&mut self, j: &DMatrix<f64>, cutoff: f64, fill_v: bool) -> u64 {
         let (m, n) = j.shape();
         let k = m;
-        let kp = k.div_ceil(LANES) * LANES;
+        let kp = self.scale.len();
         let u = self.u.as_slice();
-        let mut flops = 0u64;
-        for i in 0..k {
-            let s = self.sigma[i];
-            let scale = if s > cutoff && s > 0.0 { 1.0 / s } else { 0.0 };
-            for r in 0..m {
-                self.us[r * kp + i] = u[i * m + r] * scale;
+        for (i, sc) in self.scale.iter_mut().enumerate() {
+            *sc = match self.sigma.get(i) {
+                Some(&s) if s > cutoff && s > 0.0 => 1.0 / s,
+                _ => 0.0,
+            };
+        }
+        for (r, row) in self.us.chunks_exact_mut(kp).enumerate() {
+            for (i, (x, sc)) in row[..k].iter_mut().zip(&self.scale).enumerate() {
+                *x = u[i * m + r] * sc;
             }
         }
-        flops += (k * m + k) as u64;
+        let mut flops = (k * m + k) as u64;
         let js = j.as_slice();
-        for (col, acc) in js.chunks_exact(m).zip(self.vt.chunks_exact_mut(kp)) {
-            acc.fill(0.0);
-            for (r, &x) in col.iter().enumerate() {
-                if x != 0.0 {
-                    axpy_lanes(x, &self.us[r * kp..(r + 1) * kp], acc);
-                    flops += 2 * k as u64;
+        #[cfg(target_arch = "x86_64")]
+        let done = if self.simd && m <= 64 {
+            // SAFETY: `simd` is only set when the CPU supports AVX2
+            flops += unsafe { avx2::far_side(&self.us, kp, js, m, &mut self.vt) };
+            true
+        } else {
+            false
+        };
+        #[cfg(not(target_arch = "x86_64"))]
+        let done = false;
+        if !done {
+            flops += far_side_portable(&self.us, kp, js, m, &mut self.nonzero_rows, &mut self.vt);
+        }
+        if fill_v {
+            let vs = self.v.as_mut_slice();
+            for (c, row) in self.vt.chunks_exact(kp).enumerate() {
+                for (i, x) in row[..k].iter().enumerate() {
+                    vs[i * n + c] = *x;
                 }
             }
         }
-        let vs = self.v.as_mut_slice();
-        for (c, row) in self.vt.chunks_exact(kp).enumerate() {
-            for (i, x) in row[..k].iter().enumerate() {
-                vs[i * n + c] = *x;
+        flops
+    }
+}
+
+/// `vt` row `c` `= sum_r J[r, c] us[r, :]` over the non-zero `J[r, c]` (column-major `js`
+/// with `m` rows; `us` and `vt` row-major with rows of `kp`): per four-lane chunk, one
+/// accumulator `acc + us * x` over the rows in ascending order. Returns the flops.
+fn far_side_portable(
+    us: &[f64],
+    kp: usize,
+    js: &[f64],
+    m: usize,
+    nonzero: &mut [usize],
+    vt: &mut [f64],
+) -> u64 {
+    let k = m;
+    let mut flops = 0;
+    for (col, out) in js.chunks_exact(m).zip(vt.chunks_exact_mut(kp)) {
+        let mut count = 0;
+        for (r, &x) in col.iter().enumerate() {
+            if x != 0.0 {
+                nonzero[count] = r;
+                count += 1;
+            }
+        }
+        flops += (2 * k * count) as u64;
+        for (c, out4) in out.chunks_exact_mut(LANES).enumerate() {
+            let mut acc = [0.0; LANES];
+            for &r in &nonzero[..count] {
+                let x = col[r];
+                let u4 = lanes(&us[r * kp + c * LANES..]);
+                for t in 0..LANES {
+                    acc[t] += u4[t] * x;
+                }
+            }
+            out4.copy_from_slice(&acc);
+        }
+    }
+    flops
+}
+
+/// [`far_side_portable`] in AVX2 intrinsics (the same products and sums in the same order,
+/// so the same bits; no FMA), the non-zero rows found four at a time as a bit mask.
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use super::LANES;
+    use crate::linalg::simd::{load, nonzero_mask, store};
+    use std::arch::x86_64::*;
+
+    /// # Safety
+    /// The CPU must support AVX2, POPCNT and BMI1; `m <= 64`.
+    #[target_feature(enable = "avx2,popcnt,bmi1")]
+    pub(super) unsafe fn far_side(
+        us: &[f64],
+        kp: usize,
+        js: &[f64],
+        m: usize,
+        vt: &mut [f64],
+    ) -> u64 {
+        debug_assert!(m <= 64 && kp % LANES == 0);
+        // SAFETY: the caller's contract, passed on
+        unsafe {
+            match kp / LANES {
+                1 => far_side_chunks::<1>(us, js, m, vt),
+                2 => far_side_chunks::<2>(us, js, m, vt),
+                3 => far_side_chunks::<3>(us, js, m, vt),
+                4 => far_side_chunks::<4>(us, js, m, vt),
+                5 => far_side_chunks::<5>(us, js, m, vt),
+                6 => far_side_chunks::<6>(us, js, m, vt),
+                7 => far_side_chunks::<7>(us, js, m, vt),
+                8 => far_side_chunks::<8>(us, js, m, vt),
+                _ => far_side_any(us, kp, js, m, vt),
+            }
+        }
+    }
+
+    /// `C` chunks per row: the accumulators stay in registers, one broadcast per non-zero.
+    #[target_feature(enable = "avx2,popcnt,bmi1")]
+    unsafe fn far_side_chunks<const C: usize>(
+        us: &[f64],
+        js: &[f64],
+        m: usize,
+        vt: &mut [f64],
+    ) -> u64 {
+        let kp = C * LANES;
+        let mut flops = 0;
+        for (col, out) in js.chunks_exact(m).zip(vt.chunks_exact_mut(kp)) {
+            // SAFETY (all blocks): AVX2, POPCNT and BMI1 are the caller's contract
+            let mask = unsafe { nonzero_mask(col) };
+            flops += 2 * (m as u64) * u64::from(mask.count_ones());
+            let mut acc = [_mm256_setzero_pd(); C];
+            let mut bits = mask;
+            while bits != 0 {
+                let r = bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                let row = &us[r * kp..(r + 1) * kp];
+                let x = _mm256_set1_pd(col[r]);
+                for (c, a) in acc.iter_mut().enumerate() {
+                    *a = unsafe { _mm256_add_pd(*a, _mm256_mul_pd(load(row, c * LANES), x)) };
+                }
+            }
+            for (c, a) in acc.iter().enumerate() {
+                unsafe { store(out, c * LANES, *a) };
+            }
+        }
+        flops
+    }
+
+    /// Any padded row length (chunk by chunk).
+    #[target_feature(enable = "avx2,popcnt,bmi1")]
+    unsafe fn far_side_any(us: &[f64], kp: usize, js: &[f64], m: usize, vt: &mut [f64]) -> u64 {
+        let mut flops = 0;
+        for (col, out) in js.chunks_exact(m).zip(vt.chunks_exact_mut(kp)) {
+            // SAFETY (all blocks): as in `far_side_chunks`
+            let mask = unsafe { nonzero_mask(col) };
+            flops += 2 * (m as u64) * u64::from(mask.count_ones());
+            for at in (0..kp).step_by(LANES) {
+                let mut acc = _mm256_setzero_pd();
+                let mut bits = mask;
+                while bits != 0 {
+                    let r = bits.trailing_zeros() as usize;
+                    bits &= bits - 1;
+                    let x = _mm256_set1_pd(col[r]);
+                    acc = unsafe { _mm256_add_pd(acc, _mm256_mul_pd(load(us, r * kp + at), x)) };
+                }
+                unsafe { store(out, at, acc) };
             }
         }
         flops
@@ -278,6 +464,56 @@ mod tests {
         let mut bad = j.clone();
         bad[(3, 3)] = f64::NAN;
         assert!(a.compute_blocked(&bad, &blocks).is_err());
+    }
+
+    /// The row layout is `U diag(1/sigma)` and `V` by rows (zero padding), the same with the
+    /// AVX2 far side as with the portable one (bit for bit), for the hand's 15 rows and for
+    /// 30 (two chunks more per row).
+    #[test]
+    fn row_layout_is_the_far_side_by_rows_in_both_kernels() {
+        for (m, n, seed) in [(15usize, 24usize, 3u64), (30, 40, 4), (13, 20, 5)] {
+            let blocks: Vec<(usize, usize)> = (0..m.div_ceil(3))
+                .map(|b| (3 * b, 3.min(m - 3 * b)))
+                .collect();
+            let dense_part = random(m, n, seed);
+            let nb = blocks.len();
+            let j = DMatrix::from_fn(m, n, |r, c| {
+                let owner = (c >= 2).then(|| ((c - 2) * nb / (n - 2)).min(nb - 1));
+                match owner {
+                    Some(b) if b != r / 3 => 0.0,
+                    _ => dense_part[(r, c)],
+                }
+            });
+            let mut full = GramSvd::new(m, n);
+            full.compute_blocked(&j, &blocks).unwrap();
+            let mut layouts = Vec::new();
+            for simd in [false, crate::linalg::simd_available()] {
+                let mut g = GramSvd::new(m, n);
+                g.simd = simd;
+                g.compute_blocked_rows(&j, &blocks).unwrap();
+                let rows = g.wide_rows().unwrap();
+                assert_eq!(rows.kp, m.div_ceil(4) * 4);
+                for i in 0..rows.kp {
+                    let s = g.sigma.get(i).copied().unwrap_or(0.0);
+                    let expect = if i < m && s > 1e-7 * g.sigma[0] {
+                        1.0 / s
+                    } else {
+                        0.0
+                    };
+                    assert_eq!(rows.scale[i], expect);
+                    for r in 0..m {
+                        let want = if i < m { full.u[(r, i)] * expect } else { 0.0 };
+                        assert!((rows.us[r * rows.kp + i] - want).abs() < 1e-12 * expect.max(1.0));
+                    }
+                    for c in 0..n {
+                        let want = if i < m { full.v[(c, i)] } else { 0.0 };
+                        assert!((rows.vt[c * rows.kp + i] - want).abs() < 1e-12);
+                    }
+                }
+                layouts.push((rows.us.to_vec(), rows.vt.to_vec()));
+            }
+            assert_eq!(layouts[0], layouts[1], "{m} x {n}: AVX2 and portable bits");
+        }
     }
 
     #[test]

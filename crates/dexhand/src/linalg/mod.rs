@@ -8,25 +8,28 @@ pub mod cholesky;
 pub mod gram_svd;
 mod secular;
 #[cfg(target_arch = "x86_64")]
-mod simd;
+pub(crate) mod simd;
 pub mod smallest_singular;
 pub mod svd_estimate;
 pub mod symmetric_eigen;
 pub mod tree_gram_eigen;
 
 pub use cholesky::Cholesky;
-pub use gram_svd::GramSvd;
+pub use gram_svd::{GramSvd, WideRows};
 pub use smallest_singular::{GramSide, SmallestSingular};
 pub use svd_estimate::{SvdEstimate, SvdEstimateSettings};
 pub use symmetric_eigen::SymmetricEigen;
 pub use tree_gram_eigen::TreeGramEigen;
 
-/// Whether this CPU runs the AVX2 + FMA kernels (x86-64 only; detected at run time, so one
-/// binary runs everywhere).
+/// Whether this CPU runs the AVX2 + FMA kernels (and the POPCNT/BMI1 bit counts beside
+/// them; x86-64 only; detected at run time, so one binary runs everywhere).
 pub(crate) fn simd_available() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
-        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        std::arch::is_x86_feature_detected!("avx2")
+            && std::arch::is_x86_feature_detected!("fma")
+            && std::arch::is_x86_feature_detected!("popcnt")
+            && std::arch::is_x86_feature_detected!("bmi1")
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
@@ -36,23 +39,6 @@ pub(crate) fn simd_available() -> bool {
 
 /// Lanes per chunk of the padded column loops (one AVX2 register of `f64`).
 pub(crate) const LANES: usize = 4;
-
-/// `y += a x` over whole [`LANES`]-chunks (`x` and `y` of equal length, a multiple of
-/// [`LANES`]): written chunk-wise so that a 16-long padded column is four vector operations
-/// (a plain loop of 15 falls back to scalar code). Inlined into its (target-feature) callers.
-#[inline(always)]
-pub(crate) fn axpy_lanes(a: f64, x: &[f64], y: &mut [f64]) {
-    debug_assert_eq!(x.len(), y.len());
-    for (y4, x4) in y.chunks_exact_mut(LANES).zip(x.chunks_exact(LANES)) {
-        // all loads before the stores: the slices carry no no-alias guarantee
-        let xv = lanes(x4);
-        let mut yv = lanes(y4);
-        for t in 0..LANES {
-            yv[t] += xv[t] * a;
-        }
-        y4.copy_from_slice(&yv);
-    }
-}
 
 /// A [`LANES`]-chunk as an array (loaded at once, so that the compiler may use one vector
 /// load; the chunk iterators guarantee the length).

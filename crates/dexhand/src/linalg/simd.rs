@@ -2,7 +2,7 @@
 //! slicing; the intrinsics themselves only see four valid elements).
 
 use super::LANES;
-use std::arch::x86_64::{__m256d, _mm256_loadu_pd, _mm256_storeu_pd};
+use std::arch::x86_64::*;
 
 /// Four lanes of `x` from `at`.
 ///
@@ -24,4 +24,26 @@ pub(crate) unsafe fn store(x: &mut [f64], at: usize, v: __m256d) {
     let c = &mut x[at..at + LANES];
     // SAFETY: `c` has exactly four elements; AVX support is the caller's contract
     unsafe { _mm256_storeu_pd(c.as_mut_ptr(), v) }
+}
+
+/// The non-zero entries of `col` (at most 64) as a bit mask, four per compare.
+///
+/// # Safety
+/// As [`load`].
+#[target_feature(enable = "avx2")]
+#[inline]
+pub(crate) unsafe fn nonzero_mask(col: &[f64]) -> u64 {
+    debug_assert!(col.len() <= 64);
+    let zero = _mm256_setzero_pd();
+    let (mut mask, mut r) = (0u64, 0);
+    while r + LANES <= col.len() {
+        // SAFETY: AVX support is the caller's contract
+        let nz = unsafe { _mm256_cmp_pd::<_CMP_NEQ_UQ>(load(col, r), zero) };
+        mask |= (_mm256_movemask_pd(nz) as u64) << r;
+        r += LANES;
+    }
+    for (t, &x) in col.iter().enumerate().skip(r) {
+        mask |= u64::from(x != 0.0) << t;
+    }
+    mask
 }

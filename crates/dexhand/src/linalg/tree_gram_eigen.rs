@@ -189,7 +189,7 @@ impl TreeGramEigen {
 
     /// [`TreeGramEigen::decompose`] compiled for AVX2 + FMA (runtime-dispatched).
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
+    #[target_feature(enable = "avx2,fma,popcnt,bmi1")]
     unsafe fn decompose_avx2(&mut self, j: &DMatrix<f64>) -> Result<bool, LinalgError> {
         self.decompose(j)
     }
