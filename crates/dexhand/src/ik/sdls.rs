@@ -322,7 +322,7 @@ fn coefficients(
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
     use super::{WideRows, LANES};
-    use crate::linalg::simd::{load, nonzero_mask, store};
+    use crate::linalg::simd::{load_unchecked, nonzero_mask, store_unchecked};
     use std::arch::x86_64::*;
 
     /// `rho_j = sum_l ||J_{l,j}||` as [`super::block_norm_sum`] sums it (the same bits), over
@@ -371,6 +371,12 @@ mod avx2 {
         f: &mut [f64],
         dq: &mut [f64],
     ) -> (usize, usize) {
+        // the loads and stores below: `us` rows `r < m` and `vt` rows `j < n` of `kp`, chunks
+        // of `scale` and `f` below kp, blocks inside `0..m`
+        let (m, n, kp) = (error.len(), rho.len(), rows.kp);
+        assert!(kp % LANES == 0 && rows.us.len() >= m * kp && rows.vt.len() >= n * kp);
+        assert!(rows.scale.len() >= kp && f.len() >= kp && dq.len() <= n);
+        assert!(blocks.iter().all(|&(s, l)| s + l <= m));
         let WideRows {
             kp, scale, us, vt, ..
         } = *rows;
@@ -385,7 +391,10 @@ mod avx2 {
             let mut a = zero;
             for (r, &e) in error.iter().enumerate() {
                 a = unsafe {
-                    _mm256_add_pd(a, _mm256_mul_pd(load(us, r * kp + at), _mm256_set1_pd(e)))
+                    _mm256_add_pd(
+                        a,
+                        _mm256_mul_pd(load_unchecked(us, r * kp + at), _mm256_set1_pd(e)),
+                    )
                 };
             }
             let mut nsum = zero;
@@ -393,7 +402,7 @@ mod avx2 {
                 let mut sq = zero;
                 for r in s..s + l {
                     unsafe {
-                        let u4 = load(us, r * kp + at);
+                        let u4 = load_unchecked(us, r * kp + at);
                         sq = _mm256_add_pd(sq, _mm256_mul_pd(u4, u4));
                     }
                 }
@@ -402,12 +411,12 @@ mod avx2 {
             let (mut msum, mut vinf) = (zero, zero);
             for (j, &rj) in rho.iter().enumerate() {
                 unsafe {
-                    let x = _mm256_andnot_pd(sign, load(vt, j * kp + at));
+                    let x = _mm256_andnot_pd(sign, load_unchecked(vt, j * kp + at));
                     msum = _mm256_add_pd(msum, _mm256_mul_pd(x, _mm256_set1_pd(rj)));
                     vinf = _mm256_max_pd(x, vinf);
                 }
             }
-            let s4 = unsafe { load(scale, at) };
+            let s4 = unsafe { load_unchecked(scale, at) };
             let live = _mm256_cmp_pd::<_CMP_GT_OQ>(s4, zero);
             let ratio = _mm256_div_pd(nsum, _mm256_mul_pd(_mm256_mul_pd(msum, s4), s4));
             let gamma = _mm256_mul_pd(gmax, _mm256_min_pd(ratio, one));
@@ -417,15 +426,20 @@ mod avx2 {
             let f4 = _mm256_blendv_pd(_mm256_and_pd(live, a), scaled, clamp);
             clamped += _mm256_movemask_pd(clamp).count_ones() as usize;
             live_count += _mm256_movemask_pd(live).count_ones() as usize;
-            unsafe { store(f, at, f4) };
+            unsafe { store_unchecked(f, at, f4) };
         }
         for (d, row) in dq.iter_mut().zip(vt.chunks_exact(kp)) {
             let mut acc = zero;
             for at in (0..kp).step_by(LANES) {
-                acc = unsafe { _mm256_add_pd(acc, _mm256_mul_pd(load(row, at), load(f, at))) };
+                acc = unsafe {
+                    _mm256_add_pd(
+                        acc,
+                        _mm256_mul_pd(load_unchecked(row, at), load_unchecked(f, at)),
+                    )
+                };
             }
             let mut h = [0.0; LANES];
-            unsafe { store(&mut h, 0, acc) };
+            unsafe { store_unchecked(&mut h, 0, acc) };
             *d = (h[0] + h[1]) + (h[2] + h[3]);
         }
         (live_count, clamped)

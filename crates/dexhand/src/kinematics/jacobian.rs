@@ -14,24 +14,49 @@ use nalgebra::{DMatrix, Vector3};
 /// in every block: this is the whole-hand Jacobian (15 x 24 for the Shadow Hand's positions).
 /// Allocation-free.
 pub fn compute_jacobians(model: &HandModel, data: &mut HandData) {
-    let n = model.dof();
-    for t in 0..model.n_tips() {
-        let p = data.tip_poses[t].translation.vector;
-        for j in 0..n {
-            let (lin, ang) = if model.tip_depends_on(t, j) {
-                let z = data.joint_axes[j];
-                if model.kinds[j].is_revolute() {
-                    (z.cross(&(p - data.joint_origins[j])), z)
-                } else {
-                    (z, Vector3::zeros())
-                }
-            } else {
+    let (n, m) = (model.dof(), 3 * model.n_tips());
+    let HandData {
+        tip_poses,
+        joint_axes,
+        joint_origins,
+        jacobian_position,
+        jacobian_orientation,
+        ..
+    } = data;
+    assert_eq!(
+        jacobian_position.shape(),
+        (m, n),
+        "HandData made for this model"
+    );
+    assert_eq!(
+        jacobian_orientation.shape(),
+        (m, n),
+        "HandData made for this model"
+    );
+    // column-major: tip t's three rows of column j are contiguous
+    let (jp, jo) = (
+        jacobian_position.as_mut_slice(),
+        jacobian_orientation.as_mut_slice(),
+    );
+    for j in 0..n {
+        let z = joint_axes[j];
+        let revolute = model.kinds[j].is_revolute();
+        let (col_p, col_o) = (&mut jp[j * m..(j + 1) * m], &mut jo[j * m..(j + 1) * m]);
+        for (t, (cp, co)) in col_p
+            .chunks_exact_mut(3)
+            .zip(col_o.chunks_exact_mut(3))
+            .enumerate()
+        {
+            let (lin, ang) = if !model.tip_depends_on(t, j) {
                 (Vector3::zeros(), Vector3::zeros())
+            } else if revolute {
+                let p = tip_poses[t].translation.vector;
+                (z.cross(&(p - joint_origins[j])), z)
+            } else {
+                (z, Vector3::zeros())
             };
-            for r in 0..3 {
-                data.jacobian_position[(3 * t + r, j)] = lin[r];
-                data.jacobian_orientation[(3 * t + r, j)] = ang[r];
-            }
+            cp.copy_from_slice(lin.as_slice());
+            co.copy_from_slice(ang.as_slice());
         }
     }
 }

@@ -285,7 +285,7 @@ fn quadratic_root_between(a: f64, b: f64, c: f64, lo: f64, hi: f64) -> f64 {
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
     use super::{SecularRoots, LANES};
-    use crate::linalg::simd::{load, store};
+    use crate::linalg::simd::{load_unchecked, store_unchecked};
     use std::arch::x86_64::*;
 
     /// The lane indices `at..at + 4` as numbers.
@@ -298,15 +298,26 @@ mod avx2 {
     /// [`SecularRoots::sums`].
     #[target_feature(enable = "avx2")]
     pub(super) unsafe fn sums(s: &mut SecularRoots, k: usize) {
+        // every load and store below is at `at < kp` (chunks) of these arrays
+        let kp_all = k.div_ceil(LANES) * LANES;
+        assert!([&s.org, &s.tau, &s.psi, &s.dpsi, &s.phi, &s.dphi, &s.done]
+            .iter()
+            .all(|a| a.len() >= kp_all));
         let kp = k.div_ceil(LANES) * LANES;
         assert!(s.dk.len() >= k && s.zz.len() >= k);
         let one = _mm256_set1_pd(1.0);
+        let zero = _mm256_setzero_pd();
         for at in (0..kp).step_by(LANES) {
-            if s.done[at..at + LANES].iter().all(|&d| d != 0.0) {
-                continue;
-            }
             unsafe {
-                let (o, t, idx) = (load(&s.org, at), load(&s.tau, at), indices(at));
+                let pending = _mm256_cmp_pd::<_CMP_EQ_OQ>(load_unchecked(&s.done, at), zero);
+                if _mm256_movemask_pd(pending) == 0 {
+                    continue;
+                }
+                let (o, t, idx) = (
+                    load_unchecked(&s.org, at),
+                    load_unchecked(&s.tau, at),
+                    indices(at),
+                );
                 let (mut ps, mut dps) = (_mm256_setzero_pd(), _mm256_setzero_pd());
                 let (mut ph, mut dph) = (_mm256_setzero_pd(), _mm256_setzero_pd());
                 let term_at = |jx: usize| {
@@ -337,10 +348,10 @@ mod avx2 {
                     ph = _mm256_add_pd(ph, term);
                     dph = _mm256_add_pd(dph, dterm);
                 }
-                store(&mut s.psi, at, ps);
-                store(&mut s.dpsi, at, dps);
-                store(&mut s.phi, at, ph);
-                store(&mut s.dphi, at, dph);
+                store_unchecked(&mut s.psi, at, ps);
+                store_unchecked(&mut s.dpsi, at, dps);
+                store_unchecked(&mut s.phi, at, ph);
+                store_unchecked(&mut s.dphi, at, dph);
             }
         }
     }
@@ -348,6 +359,13 @@ mod avx2 {
     /// [`SecularRoots::step`].
     #[target_feature(enable = "avx2")]
     pub(super) unsafe fn step(s: &mut SecularRoots, k: usize) {
+        // every load and store below is at `at < kp` (chunks) of these arrays
+        let kp_all = k.div_ceil(LANES) * LANES;
+        assert!([
+            &s.psi, &s.dpsi, &s.phi, &s.dphi, &s.tau, &s.lo, &s.hi, &s.lo_pole, &s.hi_pole, &s.done
+        ]
+        .iter()
+        .all(|a| a.len() >= kp_all));
         let kp = k.div_ceil(LANES) * LANES;
         let one = _mm256_set1_pd(1.0);
         let zero = _mm256_setzero_pd();
@@ -360,10 +378,10 @@ mod avx2 {
         let abs = |x: __m256d| _mm256_andnot_pd(sign, x);
         for at in (0..kp).step_by(LANES) {
             unsafe {
-                let done = _mm256_cmp_pd::<_CMP_NEQ_OQ>(load(&s.done, at), zero);
-                let (psi, dpsi) = (load(&s.psi, at), load(&s.dpsi, at));
-                let (phi, dphi) = (load(&s.phi, at), load(&s.dphi, at));
-                let tau = load(&s.tau, at);
+                let done = _mm256_cmp_pd::<_CMP_NEQ_OQ>(load_unchecked(&s.done, at), zero);
+                let (psi, dpsi) = (load_unchecked(&s.psi, at), load_unchecked(&s.dpsi, at));
+                let (phi, dphi) = (load_unchecked(&s.phi, at), load_unchecked(&s.dphi, at));
+                let tau = load_unchecked(&s.tau, at);
                 let f = _mm256_add_pd(_mm256_add_pd(one, psi), phi);
                 let bound =
                     _mm256_mul_pd(tol, _mm256_add_pd(_mm256_add_pd(one, abs(psi)), abs(phi)));
@@ -373,12 +391,17 @@ mod avx2 {
                     _mm256_castsi256_pd(_mm256_set1_epi64x(-1)),
                 );
                 let neg = _mm256_cmp_pd::<_CMP_LT_OQ>(f, zero);
-                let lo = _mm256_blendv_pd(load(&s.lo, at), tau, _mm256_and_pd(active, neg));
-                let hi = _mm256_blendv_pd(load(&s.hi, at), tau, _mm256_andnot_pd(neg, active));
-                store(&mut s.lo, at, lo);
-                store(&mut s.hi, at, hi);
-                let pp = _mm256_sub_pd(load(&s.lo_pole, at), tau);
-                let qq = _mm256_sub_pd(load(&s.hi_pole, at), tau);
+                let lo =
+                    _mm256_blendv_pd(load_unchecked(&s.lo, at), tau, _mm256_and_pd(active, neg));
+                let hi = _mm256_blendv_pd(
+                    load_unchecked(&s.hi, at),
+                    tau,
+                    _mm256_andnot_pd(neg, active),
+                );
+                store_unchecked(&mut s.lo, at, lo);
+                store_unchecked(&mut s.hi, at, hi);
+                let pp = _mm256_sub_pd(load_unchecked(&s.lo_pole, at), tau);
+                let qq = _mm256_sub_pd(load_unchecked(&s.hi_pole, at), tau);
                 let b1 = _mm256_mul_pd(_mm256_mul_pd(dpsi, pp), pp);
                 let a1 = _mm256_sub_pd(psi, _mm256_mul_pd(dpsi, pp));
                 let b2 = _mm256_mul_pd(_mm256_mul_pd(dphi, qq), qq);
@@ -424,12 +447,12 @@ mod avx2 {
                 );
                 let mid = _mm256_mul_pd(half, _mm256_add_pd(lo, hi));
                 let tau_new = _mm256_blendv_pd(tau, _mm256_blendv_pd(mid, next, ok), active);
-                store(&mut s.tau, at, tau_new);
+                store_unchecked(&mut s.tau, at, tau_new);
                 let width = _mm256_sub_pd(hi, lo);
                 let scale = _mm256_mul_pd(collapse, _mm256_max_pd(abs(lo), abs(hi)));
                 let collapsed = _mm256_and_pd(active, _mm256_cmp_pd::<_CMP_LE_OQ>(width, scale));
                 let finished = _mm256_or_pd(_mm256_or_pd(done, conv), collapsed);
-                store(&mut s.done, at, _mm256_and_pd(finished, one));
+                store_unchecked(&mut s.done, at, _mm256_and_pd(finished, one));
             }
         }
     }

@@ -26,6 +26,29 @@ pub(crate) unsafe fn store(x: &mut [f64], at: usize, v: __m256d) {
     unsafe { _mm256_storeu_pd(c.as_mut_ptr(), v) }
 }
 
+/// [`load`] without the bounds check.
+///
+/// # Safety
+/// `at + LANES <= x.len()` (the kernels assert their arrays' lengths once, on entry) and the
+/// CPU supports AVX.
+#[inline(always)]
+pub(crate) unsafe fn load_unchecked(x: &[f64], at: usize) -> __m256d {
+    debug_assert!(at + LANES <= x.len());
+    // SAFETY: the caller's contract
+    unsafe { _mm256_loadu_pd(x.as_ptr().add(at)) }
+}
+
+/// [`store`] without the bounds check.
+///
+/// # Safety
+/// As [`load_unchecked`].
+#[inline(always)]
+pub(crate) unsafe fn store_unchecked(x: &mut [f64], at: usize, v: __m256d) {
+    debug_assert!(at + LANES <= x.len());
+    // SAFETY: the caller's contract
+    unsafe { _mm256_storeu_pd(x.as_mut_ptr().add(at), v) }
+}
+
 /// The non-zero entries of `col` (at most 64) as a bit mask, four per compare.
 ///
 /// # Safety

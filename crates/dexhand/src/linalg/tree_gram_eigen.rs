@@ -767,18 +767,23 @@ fn jacobi_fixed<const L: usize>(a_flat: &mut [f64], v_flat: &mut [f64]) -> u64 {
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
     use super::{TreeGramEigen, LANES};
-    use crate::linalg::simd::{load, store};
+    use crate::linalg::simd::{load_unchecked, store_unchecked};
     use std::arch::x86_64::*;
 
     #[target_feature(enable = "avx2,fma")]
     pub(super) unsafe fn update_vectors(t: &mut TreeGramEigen, k: usize) {
+        // the loads and stores below: `dk`, `zhat` at chunks below kp; `diff` and `e_next` at
+        // `i mp + at` with i < k and at < mp; `y` at `p mp + at`, p < 2
+        assert!(k <= t.dim() && t.mp % (4 * LANES) == 0);
+        assert!(t.sec.dk.len() >= k.div_ceil(LANES) * LANES && t.zhat.len() >= t.mp);
+        assert!(t.diff.len() >= k * t.mp && t.e_next.len() >= k * t.mp && t.y.len() >= 2 * t.mp);
         let (mp, kp) = (t.mp, k.div_ceil(LANES) * LANES);
         let sec = &t.sec;
         let one = _mm256_set1_pd(1.0);
         let sign = _mm256_set1_pd(-0.0);
         unsafe {
             for at in (0..kp).step_by(LANES) {
-                let d4 = load(&sec.dk, at);
+                let d4 = load_unchecked(&sec.dk, at);
                 let a = at as f64;
                 let idx = _mm256_set_pd(a + 3.0, a + 2.0, a + 1.0, a);
                 let mut z4 = one;
@@ -787,13 +792,13 @@ mod avx2 {
                     let tau = _mm256_set1_pd(sec.tau[i]);
                     let di = _mm256_set1_pd(sec.dk[i]);
                     let x = _mm256_sub_pd(_mm256_sub_pd(d4, o), tau);
-                    store(&mut t.diff, i * mp + at, x);
+                    store_unchecked(&mut t.diff, i * mp + at, x);
                     let ratio = _mm256_div_pd(x, _mm256_sub_pd(d4, di));
                     let own = _mm256_cmp_pd::<_CMP_EQ_OQ>(idx, _mm256_set1_pd(i as f64));
                     let factor = _mm256_blendv_pd(ratio, _mm256_xor_pd(sign, x), own);
                     z4 = _mm256_mul_pd(z4, factor);
                 }
-                store(&mut t.zhat, at, z4);
+                store_unchecked(&mut t.zhat, at, z4);
             }
             for jx in 0..k {
                 let z = t.zs[t.kept[jx]];
@@ -810,8 +815,11 @@ mod avx2 {
                 for (p, sc) in scale.iter_mut().enumerate().take(pair) {
                     let mut n2 = _mm256_setzero_pd();
                     for at in (0..kp).step_by(LANES) {
-                        let y = _mm256_div_pd(load(&t.zhat, at), load(&t.diff, (i + p) * mp + at));
-                        store(&mut t.y, p * mp + at, y);
+                        let y = _mm256_div_pd(
+                            load_unchecked(&t.zhat, at),
+                            load_unchecked(&t.diff, (i + p) * mp + at),
+                        );
+                        store_unchecked(&mut t.y, p * mp + at, y);
                         n2 = _mm256_fmadd_pd(y, y, n2);
                     }
                     let mut h = [0.0; LANES];
@@ -838,7 +846,7 @@ mod avx2 {
                     }
                     for (p, cols) in acc.iter().enumerate().take(pair) {
                         for (c, a) in cols.iter().enumerate() {
-                            store(&mut t.e_next, (i + p) * mp + at + c * LANES, *a);
+                            store_unchecked(&mut t.e_next, (i + p) * mp + at + c * LANES, *a);
                         }
                     }
                 }
