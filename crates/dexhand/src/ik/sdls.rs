@@ -188,6 +188,35 @@ pub struct SdlsTask<'a> {
     pub gamma_max: f64,
 }
 
+/// `rho_j = sum_l ||J_{l,j}||` as [`block_norm_sum`] sums it (the same bits), over the
+/// blocks that the column's non-zero rows (`masks`, bits, `m <= 64`) touch only.
+fn block_column_norms(
+    js: &[f64],
+    m: usize,
+    blocks: &[(usize, usize)],
+    masks: &[u64],
+    rho: &mut [f64],
+) {
+    for ((r, col), &mask) in rho.iter_mut().zip(js.chunks_exact(m)).zip(masks) {
+        let mut total = 0.0;
+        for &(s, l) in blocks {
+            let rows = if l == 0 {
+                0
+            } else {
+                (u64::MAX >> (64 - l)) << s
+            };
+            if mask & rows != 0 {
+                let mut sq = 0.0;
+                for t in &col[s..s + l] {
+                    sq += t * t;
+                }
+                total += f64::sqrt(sq);
+            }
+        }
+        *r = total;
+    }
+}
+
 /// The SDLS combination ([`sdls_combine`]'s formulas) on the row layout of a wide SVD,
 /// across four singular values at a time: with `us = U diag(1/sigma)` and `vt = V` by rows,
 /// `a_i = sum_r e_r us_{r,i} = (u_i . e) / sigma_i`, `N_i / M_i = sigma_i^2 (sum_l
@@ -206,19 +235,12 @@ pub fn combine_rows(
     let (blocks, gamma_max) = (task.blocks, task.gamma_max);
     let (rho, dq, error) = (&mut rho[..n], &mut dq[..n], &task.error[..m]);
     let js = task.jacobian.as_slice();
-    #[cfg(target_arch = "x86_64")]
-    let masked = if rows.simd && m <= 64 {
-        // SAFETY: `rows.simd` is only set when the CPU supports AVX2
-        unsafe { avx2::block_column_norms(js, m, blocks, rho) };
-        true
-    } else {
-        false
-    };
-    #[cfg(not(target_arch = "x86_64"))]
-    let masked = false;
-    if !masked {
-        for (r, col) in rho.iter_mut().zip(js.chunks_exact(m)) {
-            *r = block_norm_sum(col, blocks);
+    match rows.column_masks {
+        Some(masks) => block_column_norms(js, m, blocks, masks, rho),
+        None => {
+            for (r, col) in rho.iter_mut().zip(js.chunks_exact(m)) {
+                *r = block_norm_sum(col, blocks);
+            }
         }
     }
     let mut flops = (n * (2 * m + 2 * blocks.len())) as u64;
@@ -322,42 +344,8 @@ fn coefficients(
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
     use super::{WideRows, LANES};
-    use crate::linalg::simd::{load_unchecked, nonzero_mask, store_unchecked};
+    use crate::linalg::simd::{load_unchecked, store_unchecked};
     use std::arch::x86_64::*;
-
-    /// `rho_j = sum_l ||J_{l,j}||` as [`super::block_norm_sum`] sums it (the same bits), over
-    /// the blocks that the column's non-zero mask touches only (`m <= 64`).
-    ///
-    /// # Safety
-    /// The CPU must support AVX2.
-    #[target_feature(enable = "avx2")]
-    pub(super) unsafe fn block_column_norms(
-        js: &[f64],
-        m: usize,
-        blocks: &[(usize, usize)],
-        rho: &mut [f64],
-    ) {
-        for (r, col) in rho.iter_mut().zip(js.chunks_exact(m)) {
-            // SAFETY: AVX2 is the caller's contract
-            let mask = unsafe { nonzero_mask(col) };
-            let mut total = 0.0;
-            for &(s, l) in blocks {
-                let rows = if l == 0 {
-                    0
-                } else {
-                    (u64::MAX >> (64 - l)) << s
-                };
-                if mask & rows != 0 {
-                    let mut sq = 0.0;
-                    for t in &col[s..s + l] {
-                        sq += t * t;
-                    }
-                    total += f64::sqrt(sq);
-                }
-            }
-            *r = total;
-        }
-    }
 
     /// # Safety
     /// The CPU must support AVX2.

@@ -32,6 +32,10 @@ pub struct GramSvd {
     scale: Vec<f64>,
     /// `(m)` scratch: the non-zero rows of one column of `J`.
     nonzero_rows: Vec<usize>,
+    /// `(n)`: each column's non-zero rows as bits, from the AVX2 far side (`m <= 64`), and
+    /// whether the last wide decomposition set them.
+    column_masks: Vec<u64>,
+    masks_valid: bool,
     /// Whether the AVX2 kernels run (set when the CPU has them; the tests clear it to check
     /// the portable code, which gives the same bits).
     pub(crate) simd: bool,
@@ -54,6 +58,9 @@ pub struct WideRows<'a> {
     pub us: &'a [f64],
     /// `(n x kp)` row-major: `V`.
     pub vt: &'a [f64],
+    /// `(n)`: the non-zero rows of each column of `J` as bits, when known (`m <= 64`, from
+    /// the AVX2 far side).
+    pub column_masks: Option<&'a [u64]>,
     /// Whether kernels reading this may use AVX2 (the decomposition's choice).
     pub simd: bool,
 }
@@ -73,6 +80,8 @@ impl GramSvd {
             vt: vec![0.0; n * k.div_ceil(LANES) * LANES],
             scale: vec![0.0; k.div_ceil(LANES) * LANES],
             nonzero_rows: vec![0; m],
+            column_masks: vec![0; n],
+            masks_valid: false,
             simd: super::simd_available(),
             flops: 0,
         }
@@ -177,6 +186,7 @@ impl GramSvd {
             scale: &self.scale,
             us: &self.us,
             vt: &self.vt,
+            column_masks: self.masks_valid.then_some(&self.column_masks[..]),
             simd: self.simd,
         })
     }
@@ -245,23 +255,37 @@ impl GramSvd {
                 _ => 0.0,
             };
         }
-        for (r, row) in self.us.chunks_exact_mut(kp).enumerate() {
-            for (i, (x, sc)) in row[..k].iter_mut().zip(&self.scale).enumerate() {
-                *x = u[i * m + r] * sc;
+        #[cfg(target_arch = "x86_64")]
+        let transposed = if self.simd {
+            // SAFETY: `simd` is only set when the CPU supports AVX2
+            unsafe { avx2::scaled_transpose(u, m, k, &self.scale, &mut self.us) };
+            true
+        } else {
+            false
+        };
+        #[cfg(not(target_arch = "x86_64"))]
+        let transposed = false;
+        if !transposed {
+            for (r, row) in self.us.chunks_exact_mut(kp).enumerate() {
+                for (i, (x, sc)) in row[..k].iter_mut().zip(&self.scale).enumerate() {
+                    *x = u[i * m + r] * sc;
+                }
             }
         }
         let mut flops = (k * m + k) as u64;
         let js = j.as_slice();
         #[cfg(target_arch = "x86_64")]
         let done = if self.simd && m <= 64 {
+            let masks = &mut self.column_masks;
             // SAFETY: `simd` is only set when the CPU supports AVX2
-            flops += unsafe { avx2::far_side(&self.us, kp, js, m, &mut self.vt) };
+            flops += unsafe { avx2::far_side(&self.us, kp, js, m, masks, &mut self.vt) };
             true
         } else {
             false
         };
         #[cfg(not(target_arch = "x86_64"))]
         let done = false;
+        self.masks_valid = done;
         if !done {
             flops += far_side_portable(&self.us, kp, js, m, &mut self.nonzero_rows, &mut self.vt);
         }
@@ -330,21 +354,88 @@ mod avx2 {
         kp: usize,
         js: &[f64],
         m: usize,
+        masks: &mut [u64],
         vt: &mut [f64],
     ) -> u64 {
         debug_assert!(m <= 64 && kp % LANES == 0);
+        for (mask, col) in masks.iter_mut().zip(js.chunks_exact(m)) {
+            // SAFETY: the caller's contract
+            *mask = unsafe { nonzero_mask(col) };
+        }
+        let masks = &masks[..];
         // SAFETY: the caller's contract, passed on
         unsafe {
             match kp / LANES {
-                1 => far_side_chunks::<1>(us, js, m, vt),
-                2 => far_side_chunks::<2>(us, js, m, vt),
-                3 => far_side_chunks::<3>(us, js, m, vt),
-                4 => far_side_chunks::<4>(us, js, m, vt),
-                5 => far_side_chunks::<5>(us, js, m, vt),
-                6 => far_side_chunks::<6>(us, js, m, vt),
-                7 => far_side_chunks::<7>(us, js, m, vt),
-                8 => far_side_chunks::<8>(us, js, m, vt),
-                _ => far_side_any(us, kp, js, m, vt),
+                1 => far_side_chunks::<1>(us, js, m, masks, vt),
+                2 => far_side_chunks::<2>(us, js, m, masks, vt),
+                3 => far_side_chunks::<3>(us, js, m, masks, vt),
+                4 => far_side_chunks::<4>(us, js, m, masks, vt),
+                5 => far_side_chunks::<5>(us, js, m, masks, vt),
+                6 => far_side_chunks::<6>(us, js, m, masks, vt),
+                7 => far_side_chunks::<7>(us, js, m, masks, vt),
+                8 => far_side_chunks::<8>(us, js, m, masks, vt),
+                _ => far_side_any(us, kp, js, m, masks, vt),
+            }
+        }
+    }
+
+    /// `us[r kp + i] = u[i m + r] scale[i]` for `r < m`, `i < k` (`u` column-major `m x k`,
+    /// `us` row-major with rows of `kp = scale.len()`): the portable loop's products, four
+    /// columns at a time, 4 x 4 tiles transposed in registers.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn scaled_transpose(
+        u: &[f64],
+        m: usize,
+        k: usize,
+        scale: &[f64],
+        us: &mut [f64],
+    ) {
+        let kp = scale.len();
+        assert!(k <= kp && u.len() >= m * k && us.len() >= m * kp);
+        let mut i = 0;
+        while i + LANES <= k {
+            // SAFETY (all blocks): AVX2 is the caller's contract; the indices are bounded by
+            // the assert above
+            unsafe {
+                let sc = load(scale, i);
+                let mut r = 0;
+                while r + LANES <= m {
+                    let c0 = load(u, i * m + r);
+                    let c1 = load(u, (i + 1) * m + r);
+                    let c2 = load(u, (i + 2) * m + r);
+                    let c3 = load(u, (i + 3) * m + r);
+                    let t0 = _mm256_unpacklo_pd(c0, c1);
+                    let t1 = _mm256_unpackhi_pd(c0, c1);
+                    let t2 = _mm256_unpacklo_pd(c2, c3);
+                    let t3 = _mm256_unpackhi_pd(c2, c3);
+                    let r0 = _mm256_permute2f128_pd::<0x20>(t0, t2);
+                    let r1 = _mm256_permute2f128_pd::<0x20>(t1, t3);
+                    let r2 = _mm256_permute2f128_pd::<0x31>(t0, t2);
+                    let r3 = _mm256_permute2f128_pd::<0x31>(t1, t3);
+                    store(us, r * kp + i, _mm256_mul_pd(r0, sc));
+                    store(us, (r + 1) * kp + i, _mm256_mul_pd(r1, sc));
+                    store(us, (r + 2) * kp + i, _mm256_mul_pd(r2, sc));
+                    store(us, (r + 3) * kp + i, _mm256_mul_pd(r3, sc));
+                    r += LANES;
+                }
+                for r in r..m {
+                    let x = _mm256_set_pd(
+                        u[(i + 3) * m + r],
+                        u[(i + 2) * m + r],
+                        u[(i + 1) * m + r],
+                        u[i * m + r],
+                    );
+                    store(us, r * kp + i, _mm256_mul_pd(x, sc));
+                }
+            }
+            i += LANES;
+        }
+        for i in i..k {
+            for r in 0..m {
+                us[r * kp + i] = u[i * m + r] * scale[i];
             }
         }
     }
@@ -355,13 +446,13 @@ mod avx2 {
         us: &[f64],
         js: &[f64],
         m: usize,
+        masks: &[u64],
         vt: &mut [f64],
     ) -> u64 {
         let kp = C * LANES;
         let mut flops = 0;
-        for (col, out) in js.chunks_exact(m).zip(vt.chunks_exact_mut(kp)) {
+        for ((col, out), &mask) in js.chunks_exact(m).zip(vt.chunks_exact_mut(kp)).zip(masks) {
             // SAFETY (all blocks): AVX2, POPCNT and BMI1 are the caller's contract
-            let mask = unsafe { nonzero_mask(col) };
             flops += 2 * (m as u64) * u64::from(mask.count_ones());
             let mut acc = [_mm256_setzero_pd(); C];
             let mut bits = mask;
@@ -383,11 +474,17 @@ mod avx2 {
 
     /// Any padded row length (chunk by chunk).
     #[target_feature(enable = "avx2,popcnt,bmi1")]
-    unsafe fn far_side_any(us: &[f64], kp: usize, js: &[f64], m: usize, vt: &mut [f64]) -> u64 {
+    unsafe fn far_side_any(
+        us: &[f64],
+        kp: usize,
+        js: &[f64],
+        m: usize,
+        masks: &[u64],
+        vt: &mut [f64],
+    ) -> u64 {
         let mut flops = 0;
-        for (col, out) in js.chunks_exact(m).zip(vt.chunks_exact_mut(kp)) {
+        for ((col, out), &mask) in js.chunks_exact(m).zip(vt.chunks_exact_mut(kp)).zip(masks) {
             // SAFETY (all blocks): as in `far_side_chunks`
-            let mask = unsafe { nonzero_mask(col) };
             flops += 2 * (m as u64) * u64::from(mask.count_ones());
             for at in (0..kp).step_by(LANES) {
                 let mut acc = _mm256_setzero_pd();

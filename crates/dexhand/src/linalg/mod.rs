@@ -40,6 +40,22 @@ pub(crate) fn simd_available() -> bool {
 /// Lanes per chunk of the padded column loops (one AVX2 register of `f64`).
 pub(crate) const LANES: usize = 4;
 
+/// Whether every entry of `x` is finite, branch-free over whole [`LANES`]-chunks (so it
+/// vectorizes, unlike an early-exit scan): `x * 0` is zero for a finite `x` and NaN for an
+/// infinite or NaN one, and a NaN survives the sums.
+#[inline(always)]
+pub(crate) fn all_finite(x: &[f64]) -> bool {
+    let mut acc = [0.0; LANES];
+    let chunks = x.chunks_exact(LANES);
+    let rest = chunks.remainder();
+    for x4 in chunks {
+        for t in 0..LANES {
+            acc[t] += x4[t] * 0.0;
+        }
+    }
+    acc.iter().all(|a| *a == 0.0) && rest.iter().all(|v| v.is_finite())
+}
+
 /// A [`LANES`]-chunk as an array (loaded at once, so that the compiler may use one vector
 /// load; the chunk iterators guarantee the length).
 #[inline(always)]
@@ -190,6 +206,21 @@ pub fn clamp_max_abs(x: &mut [f64], limit: f64) -> f64 {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn all_finite_finds_every_non_finite_entry() {
+        for len in 0..11 {
+            let x: Vec<f64> = (0..len).map(|i| i as f64 * 1e300 - 3.0).collect();
+            assert!(super::all_finite(&x));
+            for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                for at in 0..len {
+                    let mut y = x.clone();
+                    y[at] = bad;
+                    assert!(!super::all_finite(&y), "len {len}, {bad} at {at}");
+                }
+            }
+        }
+    }
+
     use super::*;
     use nalgebra::DMatrix;
 

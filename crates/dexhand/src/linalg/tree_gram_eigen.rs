@@ -30,7 +30,7 @@
 //! says so and the caller falls back to the dense decomposition.
 
 use super::secular::SecularRoots;
-use super::{lanes, LinalgError, SymmetricEigen, LANES};
+use super::{all_finite, lanes, LinalgError, SymmetricEigen, LANES};
 use nalgebra::DMatrix;
 
 /// The most shared columns handled as rank-one updates (beyond, the dense path is cheaper).
@@ -171,7 +171,7 @@ impl TreeGramEigen {
                 got: j.shape(),
             });
         }
-        if !j.as_slice().iter().all(|x| x.is_finite()) {
+        if !all_finite(j.as_slice()) {
             return Err(LinalgError::NotConverged);
         }
         if !self.set_blocks(blocks) {
@@ -260,7 +260,7 @@ impl TreeGramEigen {
         }
         // finite entries whose squares overflow would leave infinities or NaN here: an error,
         // as the dense path reports them, never a silent NaN
-        if !self.d.iter().all(|x| x.is_finite()) || !self.e.iter().all(|x| x.is_finite()) {
+        if !self.d.iter().all(|x| x.is_finite()) || !all_finite(&self.e) {
             return Err(LinalgError::NotConverged);
         }
         // descending order
