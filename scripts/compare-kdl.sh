@@ -36,13 +36,22 @@ for r in $(seq "$ROUNDS"); do
   # KDL's 1000 configurations after its warm-up (one problem's 5 steps timed a cold solver)
   $DEX bench ik --problems 200 --methods dls,sdls,reduced-sdls,pinv,transpose --json > "$work/dex_step_$r.json"
 done
-"$work/kdl/kdl_bench" --solve "$work/problems.jsonl" --model "$MODEL" > "$work/kdl_solve.jsonl" 2>/dev/null
-for m in sdls reduced-sdls dls; do
-  RAYON_NUM_THREADS=1 $DEX ik --batch "$work/problems.jsonl" --method "$m" --out "$work/dex_solve_$m.jsonl" 2>/dev/null
+# whole solves in 10 interleaved chunks of the problems (KDL's chunk, then dexhand's on the
+# same problems), so that both see the same machine state chunk by chunk; the means are over
+# all problems, and the per-chunk ratios show the spread
+split -l 100 -d -a 2 "$work/problems.jsonl" "$work/chunk_"
+: > "$work/kdl_solve.jsonl"
+for m in sdls reduced-sdls dls; do : > "$work/dex_solve_$m.jsonl"; done
+for c in "$work"/chunk_*; do
+  "$work/kdl/kdl_bench" --solve "$c" --model "$MODEL" 2>/dev/null | tee "$c.kdl" >> "$work/kdl_solve.jsonl"
+  for m in sdls reduced-sdls dls; do
+    RAYON_NUM_THREADS=1 $DEX ik --batch "$c" --method "$m" --out "$c.$m" 2>/dev/null
+    cat "$c.$m" >> "$work/dex_solve_$m.jsonl"
+  done
 done
 mkdir -p out
 python3 - "$work" "$ROUNDS" <<'PY'
-import json, statistics, sys
+import glob, json, statistics, sys
 work, rounds = sys.argv[1], int(sys.argv[2])
 kdl_step = statistics.median(json.load(open(f"{work}/kdl_step_{r}.json"))["step_us_median"] for r in range(1, rounds + 1))
 methods = ["dls", "sdls", "reduced-sdls", "pinv", "transpose"]
@@ -57,19 +66,31 @@ def solves(path):
     return {"n": len(rows), "success_rate": len(ok) / len(rows), "mean_us": sum(t) / len(t), "median_us": statistics.median(t)}
 kdl = solves(f"{work}/kdl_solve.jsonl")
 dex = {m: solves(f"{work}/dex_solve_{m}.jsonl") for m in ["sdls", "reduced-sdls", "dls"]}
+chunks = sorted(glob.glob(f"{work}/chunk_??"))
+for m in dex:
+    dex[m]["mean_ratio_per_chunk"] = sorted(solves(f"{c}.{m}")["mean_us"] / solves(f"{c}.kdl")["mean_us"] for c in chunks)
+# paired ratios: each round's dexhand step over the same round's KDL step
+paired = {m: sorted(json.load(open(f"{work}/dex_step_{r}.json"))["step_us"][m] / json.load(open(f"{work}/kdl_step_{r}.json"))["step_us_median"]
+                    for r in range(1, rounds + 1)) for m in methods}
 out = {"kdl_step_us": kdl_step, "step_us": step, "step_ratio_to_kdl": {m: step[m] / kdl_step for m in methods},
        "reduced_sdls_undamped_step_us": undamped,
        "reduced_sdls_undamped_step_ratio_to_kdl": None if undamped is None else undamped / kdl_step,
+       "step_ratio_per_round": paired,
+       "step_ratio_per_round_median": {m: statistics.median(v) for m, v in paired.items()},
        "kdl_solve": kdl, "solve": dex, "mean_solve_ratio_to_kdl": {m: dex[m]["mean_us"] / kdl["mean_us"] for m in dex},
        "rounds": rounds}
 json.dump(out, open("out/kdl-compare.json", "w"), indent=2)
 print(f"KDL step (5 tip Jacobians + SVD + damped solve): {kdl_step:.1f} us (median of {rounds} rounds)")
 for m in methods:
-    print(f"  dexhand {m:<14} step (FK + Jacobian + solve) {step[m]:7.2f} us = {step[m] / kdl_step:.3f} x KDL")
+    pr = paired[m]
+    print(f"  dexhand {m:<14} step (FK + Jacobian + solve) {step[m]:7.2f} us = {step[m] / kdl_step:.3f} x KDL"
+          f"  (per round: median {statistics.median(pr):.3f}, {pr[0]:.3f}-{pr[-1]:.3f})")
 if undamped is not None:
     print(f"  dexhand reduced-sdls   step with no damped value       {undamped:7.2f} us = {undamped / kdl_step:.3f} x KDL")
 print(f"KDL solves: {100 * kdl['success_rate']:.1f} % converged, mean {kdl['mean_us']:.0f} us, median {kdl['median_us']:.0f} us")
 for m, d in dex.items():
-    print(f"  dexhand {m:<14} {100 * d['success_rate']:.1f} % converged, mean {d['mean_us']:.0f} us = {d['mean_us'] / kdl['mean_us']:.3f} x KDL, median {d['median_us']:.0f} us")
+    pc = d["mean_ratio_per_chunk"]
+    print(f"  dexhand {m:<14} {100 * d['success_rate']:.1f} % converged, mean {d['mean_us']:.0f} us = {d['mean_us'] / kdl['mean_us']:.3f} x KDL"
+          f" (per chunk of 100: median {statistics.median(pc):.3f}, {pc[0]:.3f}-{pc[-1]:.3f}), median {d['median_us']:.0f} us")
 print("written: out/kdl-compare.json")
 PY

@@ -40,6 +40,9 @@ pub const MAX_SHARED: usize = 4;
 /// [`SymmetricEigen`] (the `match` in `decompose_blocks` lists every size up to it).
 const JACOBI_MAX: usize = 8;
 
+/// 3 x 3 blocks decomposed together by [`jacobi3_lanes`]: two groups of four lanes.
+const JACOBI3_GROUP: usize = 2 * LANES;
+
 /// Workspace and result of the structured eigendecomposition of `J J^T` (`m x m`).
 #[derive(Debug, Clone)]
 pub struct TreeGramEigen {
@@ -284,7 +287,7 @@ impl TreeGramEigen {
     fn decompose_blocks(&mut self) -> Result<u64, LinalgError> {
         let mut flops = 0u64;
         let lanes3 = self.simd;
-        let mut group = [usize::MAX; LANES];
+        let mut group = [usize::MAX; JACOBI3_GROUP];
         let mut filled = 0;
         for bi in 0..self.blocks.len() {
             let blk = &mut self.blocks[bi];
@@ -298,9 +301,9 @@ impl TreeGramEigen {
             } else if l == 3 && lanes3 {
                 group[filled] = bi;
                 filled += 1;
-                if filled == LANES {
-                    flops += self.jacobi3_group(&group);
-                    group = [usize::MAX; LANES];
+                if filled == JACOBI3_GROUP {
+                    flops += self.jacobi3_group(&group, filled);
+                    group = [usize::MAX; JACOBI3_GROUP];
                     filled = 0;
                 }
             } else {
@@ -321,38 +324,53 @@ impl TreeGramEigen {
             }
         }
         if filled > 0 {
-            flops += self.jacobi3_group(&group);
+            flops += self.jacobi3_group(&group, filled);
         }
         Ok(flops)
     }
 
-    /// Up to four 3 x 3 blocks (indices in `group`, `usize::MAX` for an empty lane) through
-    /// [`jacobi3_lanes`]. Returns the flops.
+    /// Up to [`JACOBI3_GROUP`] 3 x 3 blocks (the first `filled` indices of `group`,
+    /// `usize::MAX` for an empty lane) through [`jacobi3_lanes`]: one group of four lanes,
+    /// or two. Returns the flops.
     #[inline(always)]
-    fn jacobi3_group(&mut self, group: &[usize; LANES]) -> u64 {
+    fn jacobi3_group(&mut self, group: &[usize; JACOBI3_GROUP], filled: usize) -> u64 {
         // lanes: the six distinct entries a00 a11 a22 a01 a02 a12 (empty lanes: zero)
-        let mut a = [[0.0; LANES]; 6];
-        for (lane, &bi) in group.iter().enumerate() {
+        let mut a = [[[0.0; LANES]; 6]; 2];
+        for (at, &bi) in group.iter().enumerate() {
             if let Some(blk) = self.blocks.get(bi) {
                 let g = &blk.gram;
                 let entries = [g[0], g[4], g[8], g[3], g[6], g[7]];
-                for (x, e) in a.iter_mut().zip(entries) {
-                    x[lane] = e;
+                for (x, e) in a[at / LANES].iter_mut().zip(entries) {
+                    x[at % LANES] = e;
                 }
             }
         }
-        let mut v = [[0.0; LANES]; 9];
+        let mut v = [[[0.0; LANES]; 9]; 2];
         #[cfg(target_arch = "x86_64")]
-        // SAFETY: only called when `simd` is set, i.e. the CPU supports AVX2 and FMA
-        let rotations = unsafe { jacobi3_lanes(&mut a, &mut v) };
+        // SAFETY: only called when `simd` is set, i.e. the CPU supports AVX2, FMA and POPCNT
+        let rotations = unsafe {
+            if filled <= LANES {
+                let (a1, v1) = (
+                    std::array::from_mut(&mut a[0]),
+                    std::array::from_mut(&mut v[0]),
+                );
+                jacobi3_lanes::<1>(a1, v1)
+            } else {
+                jacobi3_lanes::<2>(&mut a, &mut v)
+            }
+        };
         #[cfg(not(target_arch = "x86_64"))]
-        let rotations = 0;
-        for (lane, &bi) in group.iter().enumerate() {
+        let rotations = {
+            let _ = filled;
+            0
+        };
+        for (at, &bi) in group.iter().enumerate() {
             if let Some(blk) = self.blocks.get_mut(bi) {
+                let (ag, vg, lane) = (&a[at / LANES], &v[at / LANES], at % LANES);
                 for q in 0..3 {
-                    blk.values[q] = a[q][lane];
+                    blk.values[q] = ag[q][lane];
                 }
-                for (x, vv) in blk.vectors.iter_mut().zip(&v) {
+                for (x, vv) in blk.vectors.iter_mut().zip(vg) {
                     *x = vv[lane];
                 }
             }
@@ -598,45 +616,55 @@ fn dot_lanes(x: &[f64], y: &[f64]) -> f64 {
     (acc[0] + acc[1]) + (acc[2] + acc[3])
 }
 
-/// Cyclic Jacobi on four symmetric 3 x 3 matrices at once, one per lane: `a` holds the
-/// entries `a00 a11 a22 a01 a02 a12` (the diagonal ends as the eigenvalues), `v` receives
-/// the eigenvectors (column-major, `v[3 q + p]` = row `p` of vector `q`). The pairs
-/// `(0,1), (0,2), (1,2)` are rotated in turn with the update `a_pp -= t a_pq`,
-/// `a_qq += t a_pq` (Golub & Van Loan, sec. 8.5; Rutishauser's form); a lane whose
-/// `|a_pq|` is below `eps sqrt(|a_pp a_qq|)` or below `eps ||a||_F` is left as it is
-/// (identity rotation), and the sweeps stop when no lane rotates. Returns the rotations
-/// done (summed over lanes).
+/// Cyclic Jacobi on `4 G` symmetric 3 x 3 matrices at once, one per lane of `G` groups of
+/// four: `a[g]` holds the entries `a00 a11 a22 a01 a02 a12` (the diagonal ends as the
+/// eigenvalues), `v[g]` receives the eigenvectors (column-major, `v[g][3 q + p]` = row `p`
+/// of vector `q`). The pairs `(0,1), (0,2), (1,2)` are rotated in turn with the update
+/// `a_pp -= t a_pq`, `a_qq += t a_pq` (Golub & Van Loan, sec. 8.5; Rutishauser's form); a
+/// lane whose `|a_pq|` is below `eps sqrt(|a_pp a_qq|)` or below `eps ||a||_F` is left as it
+/// is (identity rotation), and the sweeps stop when no lane rotates. A rotation is one long
+/// chain of square roots and divisions, so the groups' independent chains run side by side
+/// (the hand's five blocks: two groups in the time of one); a group with nothing left to
+/// rotate is unchanged by the further sweeps of another. Returns the rotations done
+/// (summed over lanes).
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn jacobi3_lanes(a: &mut [[f64; LANES]; 6], v: &mut [[f64; LANES]; 9]) -> u64 {
+#[target_feature(enable = "avx2,fma,popcnt")]
+unsafe fn jacobi3_lanes<const G: usize>(
+    a: &mut [[[f64; LANES]; 6]; G],
+    v: &mut [[[f64; LANES]; 9]; G],
+) -> u64 {
     use std::arch::x86_64::*;
     let ld = |x: &[f64; LANES]| unsafe { _mm256_loadu_pd(x.as_ptr()) };
-    let mut m: [__m256d; 6] = [_mm256_setzero_pd(); 6];
-    for (r, x) in m.iter_mut().zip(a.iter()) {
-        *r = ld(x);
-    }
     let one = _mm256_set1_pd(1.0);
     let zero = _mm256_setzero_pd();
     let sign = _mm256_set1_pd(-0.0);
     let eps = _mm256_set1_pd(f64::EPSILON);
     let abs = |x: __m256d| _mm256_andnot_pd(sign, x);
-    let mut q: [__m256d; 9] = [zero; 9];
-    q[0] = one;
-    q[4] = one;
-    q[8] = one;
-    // ||a||_F^2 = diagonal^2 + 2 off-diagonal^2
-    let diag2 = _mm256_add_pd(
-        _mm256_add_pd(_mm256_mul_pd(m[0], m[0]), _mm256_mul_pd(m[1], m[1])),
-        _mm256_mul_pd(m[2], m[2]),
-    );
-    let off2 = _mm256_add_pd(
-        _mm256_add_pd(_mm256_mul_pd(m[3], m[3]), _mm256_mul_pd(m[4], m[4])),
-        _mm256_mul_pd(m[5], m[5]),
-    );
-    let floor = _mm256_mul_pd(
-        eps,
-        _mm256_sqrt_pd(_mm256_add_pd(diag2, _mm256_add_pd(off2, off2))),
-    );
+    let mut m: [[__m256d; 6]; G] = [[zero; 6]; G];
+    let mut q: [[__m256d; 9]; G] = [[zero; 9]; G];
+    let mut floor = [zero; G];
+    for g in 0..G {
+        for (r, x) in m[g].iter_mut().zip(a[g].iter()) {
+            *r = ld(x);
+        }
+        q[g][0] = one;
+        q[g][4] = one;
+        q[g][8] = one;
+        let mg = &m[g];
+        // ||a||_F^2 = diagonal^2 + 2 off-diagonal^2
+        let diag2 = _mm256_add_pd(
+            _mm256_add_pd(_mm256_mul_pd(mg[0], mg[0]), _mm256_mul_pd(mg[1], mg[1])),
+            _mm256_mul_pd(mg[2], mg[2]),
+        );
+        let off2 = _mm256_add_pd(
+            _mm256_add_pd(_mm256_mul_pd(mg[3], mg[3]), _mm256_mul_pd(mg[4], mg[4])),
+            _mm256_mul_pd(mg[5], mg[5]),
+        );
+        floor[g] = _mm256_mul_pd(
+            eps,
+            _mm256_sqrt_pd(_mm256_add_pd(diag2, _mm256_add_pd(off2, off2))),
+        );
+    }
     // (p, q, r, index of a_pq, index of a_rp, index of a_rq)
     const PAIRS: [(usize, usize, usize, usize, usize, usize); 3] =
         [(0, 1, 2, 3, 4, 5), (0, 2, 1, 4, 3, 5), (1, 2, 0, 5, 3, 4)];
@@ -644,54 +672,59 @@ unsafe fn jacobi3_lanes(a: &mut [[f64; LANES]; 6], v: &mut [[f64; LANES]; 9]) ->
     for _sweep in 0..30 {
         let mut any = 0;
         for &(p, qi, _r, ipq, irp, irq) in &PAIRS {
-            let (app, aqq, apq) = (m[p], m[qi], m[ipq]);
-            let small = _mm256_or_pd(
-                _mm256_cmp_pd::<_CMP_LE_OQ>(
-                    abs(apq),
-                    _mm256_mul_pd(eps, _mm256_sqrt_pd(abs(_mm256_mul_pd(app, aqq)))),
-                ),
-                _mm256_cmp_pd::<_CMP_LE_OQ>(abs(apq), floor),
-            );
-            let mask = _mm256_movemask_pd(small);
-            if mask == 0b1111 {
-                continue;
-            }
-            any |= !mask & 0b1111;
-            rotations += u64::from((!mask & 0b1111).count_ones());
-            let theta = _mm256_div_pd(_mm256_sub_pd(aqq, app), _mm256_add_pd(apq, apq));
-            let big = _mm256_cmp_pd::<_CMP_GT_OQ>(abs(theta), _mm256_set1_pd(1e100));
-            let root = _mm256_sqrt_pd(_mm256_fmadd_pd(theta, theta, one));
-            let t_normal = _mm256_div_pd(
-                _mm256_or_pd(_mm256_and_pd(sign, theta), one),
-                _mm256_add_pd(abs(theta), root),
-            );
-            let t_big = _mm256_div_pd(_mm256_set1_pd(0.5), theta);
-            let t = _mm256_blendv_pd(t_normal, t_big, big);
-            let t = _mm256_blendv_pd(t, zero, small);
-            let c = _mm256_div_pd(one, _mm256_sqrt_pd(_mm256_fmadd_pd(t, t, one)));
-            let s = _mm256_mul_pd(t, c);
-            let tapq = _mm256_mul_pd(t, apq);
-            m[p] = _mm256_sub_pd(app, tapq);
-            m[qi] = _mm256_add_pd(aqq, tapq);
-            m[ipq] = _mm256_blendv_pd(zero, apq, small);
-            let (arp, arq) = (m[irp], m[irq]);
-            m[irp] = _mm256_fmsub_pd(c, arp, _mm256_mul_pd(s, arq));
-            m[irq] = _mm256_fmadd_pd(s, arp, _mm256_mul_pd(c, arq));
-            for row in 0..3 {
-                let (vp, vq) = (q[3 * p + row], q[3 * qi + row]);
-                q[3 * p + row] = _mm256_fmsub_pd(c, vp, _mm256_mul_pd(s, vq));
-                q[3 * qi + row] = _mm256_fmadd_pd(s, vp, _mm256_mul_pd(c, vq));
+            for g in 0..G {
+                let (m, q) = (&mut m[g], &mut q[g]);
+                let (app, aqq, apq) = (m[p], m[qi], m[ipq]);
+                let small = _mm256_or_pd(
+                    _mm256_cmp_pd::<_CMP_LE_OQ>(
+                        abs(apq),
+                        _mm256_mul_pd(eps, _mm256_sqrt_pd(abs(_mm256_mul_pd(app, aqq)))),
+                    ),
+                    _mm256_cmp_pd::<_CMP_LE_OQ>(abs(apq), floor[g]),
+                );
+                let mask = _mm256_movemask_pd(small);
+                if mask == 0b1111 {
+                    continue;
+                }
+                any |= !mask & 0b1111;
+                rotations += u64::from((!mask & 0b1111).count_ones());
+                let theta = _mm256_div_pd(_mm256_sub_pd(aqq, app), _mm256_add_pd(apq, apq));
+                let big = _mm256_cmp_pd::<_CMP_GT_OQ>(abs(theta), _mm256_set1_pd(1e100));
+                let root = _mm256_sqrt_pd(_mm256_fmadd_pd(theta, theta, one));
+                let t_normal = _mm256_div_pd(
+                    _mm256_or_pd(_mm256_and_pd(sign, theta), one),
+                    _mm256_add_pd(abs(theta), root),
+                );
+                let t_big = _mm256_div_pd(_mm256_set1_pd(0.5), theta);
+                let t = _mm256_blendv_pd(t_normal, t_big, big);
+                let t = _mm256_blendv_pd(t, zero, small);
+                let c = _mm256_div_pd(one, _mm256_sqrt_pd(_mm256_fmadd_pd(t, t, one)));
+                let s = _mm256_mul_pd(t, c);
+                let tapq = _mm256_mul_pd(t, apq);
+                m[p] = _mm256_sub_pd(app, tapq);
+                m[qi] = _mm256_add_pd(aqq, tapq);
+                m[ipq] = _mm256_blendv_pd(zero, apq, small);
+                let (arp, arq) = (m[irp], m[irq]);
+                m[irp] = _mm256_fmsub_pd(c, arp, _mm256_mul_pd(s, arq));
+                m[irq] = _mm256_fmadd_pd(s, arp, _mm256_mul_pd(c, arq));
+                for row in 0..3 {
+                    let (vp, vq) = (q[3 * p + row], q[3 * qi + row]);
+                    q[3 * p + row] = _mm256_fmsub_pd(c, vp, _mm256_mul_pd(s, vq));
+                    q[3 * qi + row] = _mm256_fmadd_pd(s, vp, _mm256_mul_pd(c, vq));
+                }
             }
         }
         if any == 0 {
             break;
         }
     }
-    for (x, r) in a.iter_mut().zip(m.iter()) {
-        unsafe { _mm256_storeu_pd(x.as_mut_ptr(), *r) };
-    }
-    for (x, r) in v.iter_mut().zip(q.iter()) {
-        unsafe { _mm256_storeu_pd(x.as_mut_ptr(), *r) };
+    for g in 0..G {
+        for (x, r) in a[g].iter_mut().zip(m[g].iter()) {
+            unsafe { _mm256_storeu_pd(x.as_mut_ptr(), *r) };
+        }
+        for (x, r) in v[g].iter_mut().zip(q[g].iter()) {
+            unsafe { _mm256_storeu_pd(x.as_mut_ptr(), *r) };
+        }
     }
     rotations
 }
