@@ -379,6 +379,10 @@ mod avx2 {
         for at in (0..kp).step_by(LANES) {
             unsafe {
                 let done = _mm256_cmp_pd::<_CMP_NEQ_OQ>(load_unchecked(&s.done, at), zero);
+                // a chunk of finished roots is left as it is (as every lane of it would be)
+                if _mm256_movemask_pd(done) == 0b1111 {
+                    continue;
+                }
                 let (psi, dpsi) = (load_unchecked(&s.psi, at), load_unchecked(&s.dpsi, at));
                 let (phi, dphi) = (load_unchecked(&s.phi, at), load_unchecked(&s.dphi, at));
                 let tau = load_unchecked(&s.tau, at);
