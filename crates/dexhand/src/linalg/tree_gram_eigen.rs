@@ -267,7 +267,7 @@ impl TreeGramEigen {
             return Err(LinalgError::NotConverged);
         }
         // descending order
-        sort_indices(&mut self.order, &self.d, true);
+        sort_indices_descending(&mut self.order, &self.d);
         for (dst, &src) in self.order.iter().enumerate() {
             self.values[dst] = self.d[src];
             self.vectors
@@ -576,6 +576,26 @@ impl TreeGramEigen {
             }
             self.d_next[i] = sec.org[i] + sec.tau[i];
         }
+    }
+}
+
+/// `order = 0..n` sorted by `key` descending, ties in index order (as
+/// [`sort_indices`]`(.., true)`): the ascending sort reversed, then each run of equal keys
+/// turned back, because the last update leaves `key` nearly ascending (its roots ascend,
+/// the deflated poles follow), where the ascending insertion sort moves little and the
+/// descending one moves every entry to the front.
+#[inline(always)]
+fn sort_indices_descending(order: &mut [usize], key: &[f64]) {
+    sort_indices(order, key, false);
+    order.reverse();
+    let mut start = 0;
+    while start < order.len() {
+        let mut end = start + 1;
+        while end < order.len() && key[order[end]] == key[order[start]] {
+            end += 1;
+        }
+        order[start..end].reverse();
+        start = end;
     }
 }
 
@@ -895,6 +915,27 @@ mod avx2 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The descending sort by reversed runs is the stable descending insertion sort, ties
+    /// (in index order) included.
+    #[test]
+    fn descending_sort_equals_the_stable_descending_insertion_sort() {
+        let mut seed = 5u64;
+        for n in 0..20 {
+            for _ in 0..20 {
+                let key: Vec<f64> = (0..n)
+                    .map(|_| {
+                        (lcg(&mut seed) * 6.0).round()
+                            + if n % 2 == 0 { 0.0 } else { lcg(&mut seed) }
+                    })
+                    .collect();
+                let (mut a, mut b) = (vec![0; n], vec![0; n]);
+                sort_indices(&mut a, &key, true);
+                sort_indices_descending(&mut b, &key);
+                assert_eq!(a, b, "{key:?}");
+            }
+        }
+    }
 
     fn lcg(seed: &mut u64) -> f64 {
         *seed = seed
