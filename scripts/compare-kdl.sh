@@ -7,7 +7,9 @@
 # Needs the shared folder beside the checkout (or $DEXHAND_SHARED) and Debian's
 # liborocos-kdl-dev (installed here with apt-get when run as root). Each round measures
 # KDL's step and dexhand's steps back to back, so the ratios share the machine's state;
-# the figures reported are medians over rounds. Whole solves run single-threaded on both.
+# the figures reported are medians over rounds, and the per-round ratios (median and range)
+# beside them. Whole solves run single-threaded on both, in 10 chunks of 100 problems with
+# KDL and dexhand interleaved chunk by chunk (the host's speed changes within a run).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROUNDS=${1:-3}

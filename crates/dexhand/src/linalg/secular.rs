@@ -15,7 +15,11 @@
 //! evaluations of `f` (the midpoint's included), the last one after 5-7. (Tried and left
 //! out: LAPACK `dlaed4`'s initial guess, the two nearest poles exact and the rest frozen at
 //! the midpoint, which took more evaluations here; starting the last root at its upper
-//! bound, which halved some and lengthened others.)
+//! bound, which halved some and lengthened others; warm-starting every root from the
+//! previous IK iteration's roots (with the origin moved when a root converged in its
+//! interval's far half), which took 6-8 sweeps as the midpoints do, the Jacobian changing
+//! too much between iterations; stopping a root on a model step below `1e-10` of its offset,
+//! which saved 6 % of the sums only, not worth weakening the stopping test.)
 //!
 //! All roots iterate together: the sums over the poles are laid out with the roots in
 //! [`LANES`]-chunks (one chunk of roots outermost, the poles innermost, four accumulators),
