@@ -25,7 +25,7 @@
 //! `O(m^3)` tridiagonalization and ~200 rotations of the dense QR iteration
 //! ([`super::SymmetricEigen`]): on the hand's Jacobians at random configurations 0.64 x the
 //! dense time (`cargo bench -p dexhand --bench linalg`, `gram_eigen`: 6.8 against 10.5 us on
-//! 2026-12-17 morning, 9.1 against 14.3 us on the slower host of that afternoon), the secular
+//! this host in its fast state, 9.1 against 14.3 us in its slow one), the secular
 //! solves taking 6-7 sweeps per update. When the structure does not apply (one block, more
 //! than [`MAX_SHARED`] shared columns, or more than 64 blocks), [`TreeGramEigen::compute`]
 //! says so and the caller falls back to the dense decomposition.
