@@ -233,7 +233,7 @@ pub fn combine_rows(
 ) -> (u64, usize) {
     let (m, n) = task.jacobian.shape();
     let (blocks, gamma_max) = (task.blocks, task.gamma_max);
-    let (rho, dq, error) = (&mut rho[..n], &mut dq[..n], &task.error[..m]);
+    let (rho, dq) = (&mut rho[..n], &mut dq[..n]);
     let js = task.jacobian.as_slice();
     match rows.column_masks {
         Some(masks) => block_column_norms(js, m, blocks, masks, rho),
@@ -247,12 +247,12 @@ pub fn combine_rows(
     #[cfg(target_arch = "x86_64")]
     let counts = if rows.simd {
         // SAFETY: `rows.simd` is only set when the CPU supports AVX2
-        unsafe { avx2::coefficients(rows, error, blocks, gamma_max, rho, f, dq) }
+        unsafe { avx2::coefficients(rows, task, rho, f, dq) }
     } else {
-        coefficients(rows, error, blocks, gamma_max, rho, f, dq)
+        coefficients(rows, task, rho, f, dq)
     };
     #[cfg(not(target_arch = "x86_64"))]
-    let counts = coefficients(rows, error, blocks, gamma_max, rho, f, dq);
+    let counts = coefficients(rows, task, rho, f, dq);
     let (live, clamped) = counts;
     debug_assert!(live <= rows.k);
     flops += (live * (4 * m + 2 * blocks.len() + 4 * n + 9)) as u64;
@@ -264,9 +264,7 @@ pub fn combine_rows(
 /// `dq = V f` (before the final clamp). Returns `(live components, clamped components)`.
 fn coefficients(
     rows: &WideRows,
-    error: &[f64],
-    blocks: &[(usize, usize)],
-    gamma_max: f64,
+    task: &SdlsTask,
     rho: &[f64],
     f: &mut [f64],
     dq: &mut [f64],
@@ -274,6 +272,11 @@ fn coefficients(
     let WideRows {
         kp, scale, us, vt, ..
     } = *rows;
+    let (error, blocks, gamma_max) = (
+        &task.error[..task.jacobian.nrows()],
+        task.blocks,
+        task.gamma_max,
+    );
     let mut clamped = 0;
     let mut live_count = 0;
     for (c, f4) in f.chunks_exact_mut(LANES).enumerate() {
@@ -343,7 +346,7 @@ fn coefficients(
 /// the same bits.
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
-    use super::{WideRows, LANES};
+    use super::{SdlsTask, WideRows, LANES};
     use crate::linalg::simd::{load_unchecked, store_unchecked};
     use std::arch::x86_64::*;
 
@@ -352,13 +355,16 @@ mod avx2 {
     #[target_feature(enable = "avx2")]
     pub(super) unsafe fn coefficients(
         rows: &WideRows,
-        error: &[f64],
-        blocks: &[(usize, usize)],
-        gamma_max: f64,
+        task: &SdlsTask,
         rho: &[f64],
         f: &mut [f64],
         dq: &mut [f64],
     ) -> (usize, usize) {
+        let (error, blocks, gamma_max) = (
+            &task.error[..task.jacobian.nrows()],
+            task.blocks,
+            task.gamma_max,
+        );
         // the loads and stores below: `us` rows `r < m` and `vt` rows `j < n` of `kp`, chunks
         // of `scale` and `f` below kp, blocks inside `0..m`
         let (m, n, kp) = (error.len(), rho.len(), rows.kp);
@@ -501,13 +507,7 @@ fn combine(t: &SdlsTriples, rho: &mut [f64], dq: &mut [f64]) -> (u64, usize) {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn lcg(seed: &mut u64) -> f64 {
-        *seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (*seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-    }
+    use crate::linalg::testing::lcg;
 
     /// A tree-shaped task: `shared` dense columns, `per_block` private ones per block of
     /// `rows` rows, block `zero_block` (if any) all zero (null singular values), the error

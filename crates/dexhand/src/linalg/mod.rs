@@ -204,6 +204,18 @@ pub fn clamp_max_abs(x: &mut [f64], limit: f64) -> f64 {
     }
 }
 
+/// Helpers shared by the unit tests.
+#[cfg(test)]
+pub(crate) mod testing {
+    /// A uniform number in `[-0.5, 0.5)` from a 64-bit LCG (Knuth's MMIX constants).
+    pub(crate) fn lcg(seed: &mut u64) -> f64 {
+        *seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (*seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    }
+}
+
 #[cfg(test)]
 mod tests {
     #[test]

@@ -916,6 +916,7 @@ mod avx2 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::linalg::testing::lcg;
 
     /// The descending sort by reversed runs is the stable descending insertion sort, ties
     /// (in index order) included.
@@ -936,13 +937,6 @@ mod tests {
                 assert_eq!(a, b, "{key:?}");
             }
         }
-    }
-
-    fn lcg(seed: &mut u64) -> f64 {
-        *seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (*seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
     }
 
     /// A tree-shaped `m x n` matrix: `shared` dense columns, then `per_block` private
