@@ -158,12 +158,23 @@ unsafe fn combine_avx2(t: &SdlsTriples, rho: &mut [f64], dq: &mut [f64]) -> (u64
     combine(t, rho, dq)
 }
 
-/// Euclidean norm of each row block of `x`, summed (the square roots of zero blocks, most of
-/// a Jacobian column's, are skipped: adding their `+0` changes nothing).
+/// Euclidean norm of each row block of `x`, summed. Zero blocks add nothing and skip their
+/// square root: those with `sq = 0`, and, when `touched` gives `x`'s non-zero rows as bits
+/// (`x.len() <= 64`), those it does not touch, without their sums (the same bits either way).
 #[inline(always)]
-fn block_norm_sum(x: &[f64], blocks: &[(usize, usize)]) -> f64 {
+fn block_norm_sum(x: &[f64], blocks: &[(usize, usize)], touched: Option<u64>) -> f64 {
     let mut total = 0.0;
     for &(s, l) in blocks {
+        if let Some(mask) = touched {
+            let rows = if l == 0 {
+                0
+            } else {
+                (u64::MAX >> (64 - l)) << s
+            };
+            if mask & rows == 0 {
+                continue;
+            }
+        }
         let mut sq = 0.0;
         for t in &x[s..s + l] {
             sq += t * t;
@@ -188,35 +199,6 @@ pub struct SdlsTask<'a> {
     pub gamma_max: f64,
 }
 
-/// `rho_j = sum_l ||J_{l,j}||` as [`block_norm_sum`] sums it (the same bits), over the
-/// blocks that the column's non-zero rows (`masks`, bits, `m <= 64`) touch only.
-fn block_column_norms(
-    js: &[f64],
-    m: usize,
-    blocks: &[(usize, usize)],
-    masks: &[u64],
-    rho: &mut [f64],
-) {
-    for ((r, col), &mask) in rho.iter_mut().zip(js.chunks_exact(m)).zip(masks) {
-        let mut total = 0.0;
-        for &(s, l) in blocks {
-            let rows = if l == 0 {
-                0
-            } else {
-                (u64::MAX >> (64 - l)) << s
-            };
-            if mask & rows != 0 {
-                let mut sq = 0.0;
-                for t in &col[s..s + l] {
-                    sq += t * t;
-                }
-                total += f64::sqrt(sq);
-            }
-        }
-        *r = total;
-    }
-}
-
 /// The SDLS combination ([`sdls_combine`]'s formulas) on the row layout of a wide SVD,
 /// across four singular values at a time: with `us = U diag(1/sigma)` and `vt = V` by rows,
 /// `a_i = sum_r e_r us_{r,i} = (u_i . e) / sigma_i`, `N_i / M_i = sigma_i^2 (sum_l
@@ -235,13 +217,8 @@ pub fn combine_rows(
     let (blocks, gamma_max) = (task.blocks, task.gamma_max);
     let (rho, dq) = (&mut rho[..n], &mut dq[..n]);
     let js = task.jacobian.as_slice();
-    match rows.column_masks {
-        Some(masks) => block_column_norms(js, m, blocks, masks, rho),
-        None => {
-            for (r, col) in rho.iter_mut().zip(js.chunks_exact(m)) {
-                *r = block_norm_sum(col, blocks);
-            }
-        }
+    for (j, (r, col)) in rho.iter_mut().zip(js.chunks_exact(m)).enumerate() {
+        *r = block_norm_sum(col, blocks, rows.column_masks.map(|masks| masks[j]));
     }
     let mut flops = (n * (2 * m + 2 * blocks.len())) as u64;
     #[cfg(target_arch = "x86_64")]
@@ -461,7 +438,7 @@ fn combine(t: &SdlsTriples, rho: &mut [f64], dq: &mut [f64]) -> (u64, usize) {
     let (rho, dq, error) = (&mut rho[..n], &mut dq[..n], &error[..m]);
     // rho_j = sum_l ||J_{l,j}||
     for (r, col) in rho.iter_mut().zip(js.chunks_exact(m)) {
-        *r = block_norm_sum(col, blocks);
+        *r = block_norm_sum(col, blocks, None);
     }
     flops += (n * (2 * m + 2 * blocks.len())) as u64;
     let smax = sigma[..count].iter().fold(0.0f64, |a, s| a.max(*s));
@@ -475,7 +452,7 @@ fn combine(t: &SdlsTriples, rho: &mut [f64], dq: &mut [f64]) -> (u64, usize) {
         let ui = &us[i * um..i * um + m];
         let vi = &vs[i * vn..i * vn + n];
         let alpha: f64 = ui.iter().zip(error).map(|(a, b)| a * b).sum();
-        let big_n = block_norm_sum(ui, blocks);
+        let big_n = block_norm_sum(ui, blocks, None);
         // M_i sigma_i = sum_j |v_ji| rho_j and max_j |v_ji|, in one pass
         let mut big_m = 0.0;
         let mut v_inf: f64 = 0.0;

@@ -32,7 +32,7 @@ pub struct GramSvd {
     scale: Vec<f64>,
     /// `(m)` scratch: the non-zero rows of one column of `J`.
     nonzero_rows: Vec<usize>,
-    /// `(n)`: each column's non-zero rows as bits, from the AVX2 far side (`m <= 64`), and
+    /// `(n)`: each column's non-zero rows as bits, from the AVX2 far side (`m <= 32`), and
     /// whether the last wide decomposition set them.
     column_masks: Vec<u64>,
     masks_valid: bool,
@@ -58,7 +58,7 @@ pub struct WideRows<'a> {
     pub us: &'a [f64],
     /// `(n x kp)` row-major: `V`.
     pub vt: &'a [f64],
-    /// `(n)`: the non-zero rows of each column of `J` as bits, when known (`m <= 64`, from
+    /// `(n)`: the non-zero rows of each column of `J` as bits, when known (`m <= 32`, from
     /// the AVX2 far side).
     pub column_masks: Option<&'a [u64]>,
     /// Whether kernels reading this may use AVX2 (the decomposition's choice).
@@ -275,7 +275,7 @@ impl GramSvd {
         let mut flops = (k * m + k) as u64;
         let js = j.as_slice();
         #[cfg(target_arch = "x86_64")]
-        let done = if self.simd && m <= 64 {
+        let done = if self.simd && m <= 8 * LANES {
             let masks = &mut self.column_masks;
             // SAFETY: `simd` is only set when the CPU supports AVX2
             flops += unsafe { avx2::far_side(&self.us, kp, js, m, masks, &mut self.vt) };
@@ -347,7 +347,8 @@ mod avx2 {
     use std::arch::x86_64::*;
 
     /// # Safety
-    /// The CPU must support AVX2, POPCNT and BMI1; `m <= 64`.
+    /// The CPU must support AVX2, POPCNT and BMI1; `m <= 32` (up to eight chunks per row;
+    /// larger `m` take the portable loop).
     #[target_feature(enable = "avx2,popcnt,bmi1")]
     pub(super) unsafe fn far_side(
         us: &[f64],
@@ -357,7 +358,7 @@ mod avx2 {
         masks: &mut [u64],
         vt: &mut [f64],
     ) -> u64 {
-        debug_assert!(m <= 64 && kp % LANES == 0);
+        assert!(m <= kp && kp <= 8 * LANES && kp % LANES == 0);
         for (mask, col) in masks.iter_mut().zip(js.chunks_exact(m)) {
             // SAFETY: the caller's contract
             *mask = unsafe { nonzero_mask(col) };
@@ -373,8 +374,7 @@ mod avx2 {
                 5 => far_side_chunks::<5>(us, js, m, masks, vt),
                 6 => far_side_chunks::<6>(us, js, m, masks, vt),
                 7 => far_side_chunks::<7>(us, js, m, masks, vt),
-                8 => far_side_chunks::<8>(us, js, m, masks, vt),
-                _ => far_side_any(us, kp, js, m, masks, vt),
+                _ => far_side_chunks::<8>(us, js, m, masks, vt),
             }
         }
     }
@@ -467,35 +467,6 @@ mod avx2 {
             }
             for (c, a) in acc.iter().enumerate() {
                 unsafe { store(out, c * LANES, *a) };
-            }
-        }
-        flops
-    }
-
-    /// Any padded row length (chunk by chunk).
-    #[target_feature(enable = "avx2,popcnt,bmi1")]
-    unsafe fn far_side_any(
-        us: &[f64],
-        kp: usize,
-        js: &[f64],
-        m: usize,
-        masks: &[u64],
-        vt: &mut [f64],
-    ) -> u64 {
-        let mut flops = 0;
-        for ((col, out), &mask) in js.chunks_exact(m).zip(vt.chunks_exact_mut(kp)).zip(masks) {
-            // SAFETY (all blocks): as in `far_side_chunks`
-            flops += 2 * (m as u64) * u64::from(mask.count_ones());
-            for at in (0..kp).step_by(LANES) {
-                let mut acc = _mm256_setzero_pd();
-                let mut bits = mask;
-                while bits != 0 {
-                    let r = bits.trailing_zeros() as usize;
-                    bits &= bits - 1;
-                    let x = _mm256_set1_pd(col[r]);
-                    acc = unsafe { _mm256_add_pd(acc, _mm256_mul_pd(load(us, r * kp + at), x)) };
-                }
-                unsafe { store(out, at, acc) };
             }
         }
         flops

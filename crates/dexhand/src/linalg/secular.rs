@@ -302,12 +302,11 @@ mod avx2 {
     /// [`SecularRoots::sums`].
     #[target_feature(enable = "avx2")]
     pub(super) unsafe fn sums(s: &mut SecularRoots, k: usize) {
+        let kp = k.div_ceil(LANES) * LANES;
         // every load and store below is at `at < kp` (chunks) of these arrays
-        let kp_all = k.div_ceil(LANES) * LANES;
         assert!([&s.org, &s.tau, &s.psi, &s.dpsi, &s.phi, &s.dphi, &s.done]
             .iter()
-            .all(|a| a.len() >= kp_all));
-        let kp = k.div_ceil(LANES) * LANES;
+            .all(|a| a.len() >= kp));
         assert!(s.dk.len() >= k && s.zz.len() >= k);
         let one = _mm256_set1_pd(1.0);
         let zero = _mm256_setzero_pd();
@@ -363,14 +362,13 @@ mod avx2 {
     /// [`SecularRoots::step`].
     #[target_feature(enable = "avx2")]
     pub(super) unsafe fn step(s: &mut SecularRoots, k: usize) {
+        let kp = k.div_ceil(LANES) * LANES;
         // every load and store below is at `at < kp` (chunks) of these arrays
-        let kp_all = k.div_ceil(LANES) * LANES;
         assert!([
             &s.psi, &s.dpsi, &s.phi, &s.dphi, &s.tau, &s.lo, &s.hi, &s.lo_pole, &s.hi_pole, &s.done
         ]
         .iter()
-        .all(|a| a.len() >= kp_all));
-        let kp = k.div_ceil(LANES) * LANES;
+        .all(|a| a.len() >= kp));
         let one = _mm256_set1_pd(1.0);
         let zero = _mm256_setzero_pd();
         let half = _mm256_set1_pd(0.5);
