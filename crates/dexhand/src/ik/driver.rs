@@ -419,15 +419,55 @@ impl IkSolve {
         (worst, merit)
     }
 
+    /// Starts the step's active set: every joint on a limit whose component of the
+    /// steepest-descent direction `(J^T e)_j` (weighted task rows, clamped errors) points
+    /// outward starts the step out of the solve, every other joint in. This is the binding
+    /// set of projected-gradient and projected-Newton methods for bounds (Bertsekas 1982,
+    /// "Projected Newton methods for optimization problems with simple constraints"): it
+    /// predicts which joints the active-set loop of [`IkSolve::step`] would take out after a
+    /// first solve, and so saves that solve. On 1000 seeded problems (`dexhand problems --seed
+    /// 1`) SDLS solved 1.39 times per iteration without it and 1.11 with it, for 0.7 % more
+    /// iterations; solved 998, 995, 998 of 1000 on seeds 1, 2, 3 (998, 996, 999 without). A
+    /// joint so predicted stays out even where the solve would have moved it inward (the
+    /// gradient and a damped step can disagree): it waits one iteration. Tried and not kept:
+    /// also requiring that the joint left the previous iteration's solve (1.16 solves per
+    /// iteration, 998, 996, 999 solved: the same within a problem, with state carried between
+    /// iterations); releasing a predicted joint whose residual gradient `J_j^T (e - J dq)`
+    /// points inward after the solve (the KKT test of a bounded least-squares step): 1.28
+    /// solves per iteration, no better success. Not used for the extended methods (ESDLS),
+    /// whose joint-limit rows pull joints inward where `J^T e` does not see it: with it their
+    /// whole-hand sphere grasp (`dexhand scenario run hand-grasp-sphere`) ended on other local
+    /// minima.
+    fn exclude_binding_joints(&mut self, lower: &[f64], upper: &[f64]) {
+        for j in 0..self.q.len() {
+            let at_lower = self.q[j] <= lower[j] + 1e-12;
+            let at_upper = self.q[j] >= upper[j] - 1e-12;
+            if !(at_lower || at_upper) {
+                continue;
+            }
+            let g = self.task.gradient(j);
+            if (at_lower && g < 0.0) || (at_upper && g > 0.0) {
+                self.active[j] = false;
+                self.task.zero_column(j);
+            }
+        }
+    }
+
     /// Builds the task and computes `dq`, keeping every iterate inside the limits.
     fn step(&mut self, model: &HandModel, targets: &Targets) -> Result<StepInfo, IkError> {
         let n = model.dof();
         let s = self.settings;
         // task rows: weighted (and scaled) Jacobian rows and clamped, weighted errors
         self.task.fill(&self.data, targets, &s);
-        self.active.fill(true);
         let enforce = s.limits == LimitHandling::Enforce;
         let (lower, upper) = (model.lower(), model.upper());
+        // the extended methods solve with joint-limit rows that pull joints inward, which the
+        // task's gradient leaves out: they start every step with every joint in
+        let extended = matches!(self.method, IkMethod::ExtendedSdls { .. });
+        self.active.fill(true);
+        if enforce && !extended {
+            self.exclude_binding_joints(lower, upper);
+        }
         let mut total = StepInfo::default();
         // active set: a joint at a limit whose step points outward leaves this step's solve
         for _ in 0..=n {
@@ -498,4 +538,66 @@ fn couplings_ok(model: &HandModel, q: &[f64]) -> bool {
         Coupling::Underactuated { distal, middle } => q[distal] <= q[middle] + 1e-12,
         Coupling::Mimic { .. } => true,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::builtin::shadow_hand;
+
+    /// The binding set: a joint starts a step out of the solve exactly when it sits on a limit
+    /// and `(J^T e)_j` points outward. `J^T e` is computed here from the
+    /// position Jacobian and an unclamped error (a target 2 mm away), independently of the
+    /// task's rows.
+    #[test]
+    fn binding_joints_sit_on_a_limit_and_are_pushed_out() {
+        let model = shadow_hand();
+        let n = model.dof();
+        let (lower, upper) = (model.lower().to_vec(), model.upper().to_vec());
+        let tip = model.tip_index("fftip").unwrap();
+        let mut q: Vec<f64> = (0..n).map(|j| 0.5 * (lower[j] + upper[j])).collect();
+        for (name, at_upper) in [
+            ("WRJ1", false),
+            ("FFJ4", true),
+            ("FFJ3", false),
+            ("FFJ2", true),
+        ] {
+            let j = model.joint_index(name).unwrap();
+            q[j] = if at_upper { upper[j] } else { lower[j] };
+        }
+        let mut ik = IkSolve::new(&model, IkMethod::Sdls, IkSettings::default()).unwrap();
+        let (mut kept_out, mut let_in) = (0, 0);
+        for k in 0..12 {
+            let angle = k as f64 * std::f64::consts::TAU / 12.0;
+            let offset = 0.002 * nalgebra::Vector3::new(angle.cos(), angle.sin(), 0.5).normalize();
+            ik.q.copy_from_slice(&q);
+            forward_kinematics(&model, &mut ik.data, &ik.q).unwrap();
+            compute_jacobians(&model, &mut ik.data);
+            let target = ik.data.tip_position(tip) + offset;
+            let mut targets = Targets::new(&model);
+            targets
+                .set(&model, "fftip", [target.x, target.y, target.z])
+                .unwrap();
+            ik.task.prepare(&model, &targets);
+            ik.task.fill(&ik.data, &targets, &ik.settings);
+            ik.active.fill(true);
+            ik.exclude_binding_joints(&lower, &upper);
+            for j in 0..n {
+                let column = ik.data.jacobian_position.fixed_view::<3, 1>(3 * tip, j);
+                let g = column.dot(&offset);
+                let on_limit = q[j] <= lower[j] || q[j] >= upper[j];
+                let outward = (q[j] <= lower[j] && g < 0.0) || (q[j] >= upper[j] && g > 0.0);
+                assert_eq!(!ik.active[j], outward, "joint {j}, g = {g}");
+                if outward {
+                    kept_out += 1;
+                    // and its column is out of the task
+                    assert!(ik.task.jacobian().column(j).iter().all(|v| *v == 0.0));
+                } else if on_limit {
+                    let_in += 1;
+                }
+            }
+        }
+        // both outcomes occur for joints on a limit over the directions
+        assert!(kept_out > 0 && let_in > 0, "{kept_out} {let_in}");
+    }
 }

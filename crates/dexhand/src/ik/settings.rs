@@ -7,7 +7,9 @@ use crate::error::InputError;
 pub enum LimitHandling {
     /// Every iterate stays inside the limits (default): a joint at a limit whose step points
     /// outward leaves the solve for that step (its column is zeroed and the step re-solved);
-    /// a joint that would cross its limit during the step stops on it.
+    /// a joint at a limit whose steepest-descent component `(J^T e)_j` points outward leaves
+    /// it before the first solve (the binding set, which saves most re-solves); a joint that
+    /// would cross its limit during the step stops on it.
     #[default]
     Enforce,
     /// Limits are ignored (the thesis's plain methods).

@@ -239,6 +239,14 @@ impl Task {
         self.jacobian.as_mut_slice()[j * m..(j + 1) * m].fill(0.0);
     }
 
+    /// `(J^T e)_j`: joint `j`'s component of the steepest-descent direction of the task
+    /// error (minus the gradient of `||e - J dq||^2 / 2` at `dq = 0`).
+    pub fn gradient(&self, j: usize) -> f64 {
+        let m = self.jacobian.nrows();
+        let column = &self.jacobian.as_slice()[j * m..(j + 1) * m];
+        column.iter().zip(&self.error).map(|(a, e)| a * e).sum()
+    }
+
     /// `(m x n)`: the task Jacobian.
     pub fn jacobian(&self) -> &DMatrix<f64> {
         &self.jacobian

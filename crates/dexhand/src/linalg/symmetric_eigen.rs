@@ -285,18 +285,28 @@ impl SymmetricEigen {
         let e = &mut self.off;
         let q = &mut self.q[..];
         let mut flops = 0u64;
+        // an off-diagonal entry is negligible below eps times its neighbours, or below
+        // sqrt(MIN_POSITIVE) ~ 1.5e-154 (LAPACK's `dsteqr` safe-minimum term): in a block of
+        // entries that small the squares underflow, the shifts lose their meaning and the
+        // relative test alone can cycle until the iteration cap
+        let floor = f64::MIN_POSITIVE.sqrt();
         let mut h = n - 1;
         let mut iterations = 0usize;
         while h > 0 {
             // deflate converged trailing entries
-            if e[h - 1].abs() <= f64::EPSILON * (d[h - 1].abs() + d[h].abs()) {
+            if e[h - 1].abs() <= f64::EPSILON * (d[h - 1].abs() + d[h].abs())
+                || e[h - 1].abs() <= floor
+            {
                 e[h - 1] = 0.0;
                 h -= 1;
                 continue;
             }
             // start of the unreduced block ending at h
             let mut l = h - 1;
-            while l > 0 && e[l - 1].abs() > f64::EPSILON * (d[l - 1].abs() + d[l].abs()) {
+            while l > 0
+                && e[l - 1].abs() > f64::EPSILON * (d[l - 1].abs() + d[l].abs())
+                && e[l - 1].abs() > floor
+            {
                 l -= 1;
             }
             iterations += 1;
@@ -508,6 +518,41 @@ mod tests {
             let dot = e.vectors.column(i).dot(&reference.eigenvectors.column(r));
             assert!((dot.abs() - 1.0).abs() < 1e-12, "vector {i}: |dot| = {dot}");
         }
+    }
+
+    #[test]
+    fn a_block_of_vanishing_eigenvalues_deflates() {
+        // the tridiagonal form met by the extended SDLS Gram matrix of a hand with joints out of
+        // the solve (zero columns): a trailing block of entries below 1e-154, where the relative
+        // deflation test alone cycled until the iteration cap (it returned `NotConverged`)
+        let d = [
+            0.0151, 0.0968, 0.0248, 0.0556, 2.25e-3, 1.69e-3, 2.23e-3, 2.52e-3, 8.46e-4, 2.24e-4,
+            6.23e-4, -3.7e-18, -5.0e-18, -1.73e-18, 1.78e-18, -2.98e-47, -4.64e-109, 1.51e-109,
+            1.38e-143, -6.60e-143, 9.76e-160, -9.09e-159, -6.37e-168, -8.40e-171,
+        ];
+        let e = [
+            -0.0360, -9.50e-3, -0.0305, 7.47e-4, -7.96e-4, -1.26e-3, 6.89e-4, 1.04e-3, -1.93e-4,
+            -1.42e-4, 1.01e-16, 4.61e-18, 2.01e-18, -5.16e-19, -9.52e-33, -4.86e-63, 2.40e-94,
+            8.15e-123, 3.88e-139, -2.51e-157, 3.66e-160, -2.41e-163, 2.31e-169,
+        ];
+        let n = d.len();
+        let mut a = DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(&d));
+        for i in 0..n - 1 {
+            a[(i + 1, i)] = e[i];
+            a[(i, i + 1)] = e[i];
+        }
+        // (nalgebra's `symmetric_eigen` returns NaN eigenvalues for this matrix, so the
+        // reference is the reconstruction, orthogonality and the trace)
+        let mut eig = SymmetricEigen::new(n);
+        eig.compute(&a).unwrap();
+        let values = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(eig.values.clone()));
+        let r = &eig.vectors * values * eig.vectors.transpose();
+        assert!((r - &a).norm() < 1e-14 * a.norm(), "reconstruction");
+        let o = eig.vectors.transpose() * &eig.vectors - DMatrix::identity(n, n);
+        assert!(o.norm() < 1e-13, "orthogonality");
+        let trace: f64 = eig.values.iter().sum();
+        assert!((trace - a.trace()).abs() < 1e-15 * a.norm());
+        assert!(eig.values.windows(2).all(|w| w[0] >= w[1]));
     }
 
     #[test]
