@@ -7,9 +7,10 @@
 # Needs the shared folder beside the checkout (or $DEXHAND_SHARED) and Debian's
 # liborocos-kdl-dev (installed here with apt-get when run as root). Each round measures
 # KDL's step and dexhand's steps back to back, so the ratios share the machine's state;
-# the figures reported are medians over rounds, and the per-round ratios (median and range)
-# beside them. Whole solves run single-threaded on both, in 10 chunks of 100 problems with
-# KDL and dexhand interleaved chunk by chunk (the host's speed changes within a run).
+# the figures reported are medians over rounds, with the per-round ratios (median and range)
+# and each side's fastest round over the other's (best/best) beside them. Whole solves run
+# single-threaded on both, in 10 chunks of 100 problems with KDL and dexhand interleaved
+# chunk by chunk (the host's speed changes within a run).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROUNDS=${1:-3}
@@ -74,10 +75,15 @@ for m in dex:
 # paired ratios: each round's dexhand step over the same round's KDL step
 paired = {m: sorted(json.load(open(f"{work}/dex_step_{r}.json"))["step_us"][m] / json.load(open(f"{work}/kdl_step_{r}.json"))["step_us_median"]
                     for r in range(1, rounds + 1)) for m in methods}
+kdl_best = min(json.load(open(f"{work}/kdl_step_{r}.json"))["step_us_median"] for r in range(1, rounds + 1))
+best = {m: min(json.load(open(f"{work}/dex_step_{r}.json"))["step_us"][m] for r in range(1, rounds + 1)) / kdl_best for m in methods}
 out = {"kdl_step_us": kdl_step, "step_us": step, "step_ratio_to_kdl": {m: step[m] / kdl_step for m in methods},
        "reduced_sdls_undamped_step_us": undamped,
        "reduced_sdls_undamped_step_ratio_to_kdl": None if undamped is None else undamped / kdl_step,
        "step_ratio_per_round": paired,
+       # each side's fastest round over the other's fastest: the least noise-affected reading of
+       # what each code can do, and the harsher one when KDL alone has a fast round
+       "step_ratio_best_to_best": best,
        "step_ratio_per_round_median": {m: statistics.median(v) for m, v in paired.items()},
        "kdl_solve": kdl, "solve": dex, "mean_solve_ratio_to_kdl": {m: dex[m]["mean_us"] / kdl["mean_us"] for m in dex},
        "rounds": rounds}
@@ -86,7 +92,7 @@ print(f"KDL step (5 tip Jacobians + SVD + damped solve): {kdl_step:.1f} us (medi
 for m in methods:
     pr = paired[m]
     print(f"  dexhand {m:<14} step (FK + Jacobian + solve) {step[m]:7.2f} us = {step[m] / kdl_step:.3f} x KDL"
-          f"  (per round: median {statistics.median(pr):.3f}, {pr[0]:.3f}-{pr[-1]:.3f})")
+          f"  (per round: median {statistics.median(pr):.3f}, {pr[0]:.3f}-{pr[-1]:.3f}; best/best {best[m]:.3f})")
 if undamped is not None:
     print(f"  dexhand reduced-sdls   step with no damped value       {undamped:7.2f} us = {undamped / kdl_step:.3f} x KDL")
 print(f"KDL solves: {100 * kdl['success_rate']:.1f} % converged, mean {kdl['mean_us']:.0f} us, median {kdl['median_us']:.0f} us")
