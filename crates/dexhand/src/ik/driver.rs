@@ -435,9 +435,13 @@ impl IkSolve {
     /// iterations); releasing a predicted joint whose residual gradient `J_j^T (e - J dq)`
     /// points inward after the solve (the KKT test of a bounded least-squares step): 1.28
     /// solves per iteration, no better success. Not used for the extended methods (ESDLS),
-    /// whose joint-limit rows pull joints inward where `J^T e` does not see it: with it their
-    /// whole-hand sphere grasp (`dexhand scenario run hand-grasp-sphere`) ended on other local
-    /// minima.
+    /// whose joint-limit rows pull joints inward where `J^T e` does not see it. Measured with
+    /// it on them: offline success on the same problems rose (reduced ESDLS 44.9 -> 91.1 %,
+    /// ESDLS 41.6 -> 56.1 %), but the closed loop, whose default IK is one reduced-ESDLS
+    /// iteration per tick, held its grasp with larger force errors (`dexhand run
+    /// grasp-sphere-closed`: mean |F - F*| 0.106 -> 0.234 N, largest 0.83 -> 2.61 N, for
+    /// better tip tracking, free-motion rms 6.18 -> 4.53 mm); kept out until that is
+    /// understood.
     fn exclude_binding_joints(&mut self, lower: &[f64], upper: &[f64]) {
         for j in 0..self.q.len() {
             let at_lower = self.q[j] <= lower[j] + 1e-12;
