@@ -2,7 +2,9 @@
 //! fixture builds the model, the data and seeded configurations outside the timed closure.
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
-use dexhand::kinematics::{compute_jacobians, forward_kinematics, jacobian_derivative};
+use dexhand::kinematics::{
+    compute_jacobians, forward_kinematics, jacobian_derivative, jacobian_derivative_contraction,
+};
 use dexhand::model::builtin::shadow_hand;
 use dexhand::HandData;
 use nalgebra::DMatrix;
@@ -62,6 +64,27 @@ fn bench(c: &mut Criterion) {
                     jacobian_derivative(&model, d, j, &mut dj, None);
                 }
                 black_box(&dj);
+            },
+            BatchSize::SmallInput,
+        )
+    });
+    let lin: Vec<_> = (0..model.n_tips())
+        .map(|t| nalgebra::Vector3::new(0.3, -0.2 + 0.1 * t as f64, 0.5))
+        .collect();
+    let ang = vec![nalgebra::Vector3::zeros(); model.n_tips()];
+    let mut sums = vec![nalgebra::Vector3::zeros(); 2 * model.dof()];
+    let mut contraction = DMatrix::zeros(model.dof(), model.dof());
+    g.bench_function("w^T dJ/dq contraction", |b| {
+        b.iter_batched_ref(
+            || {
+                let mut d = HandData::new(&model);
+                forward_kinematics(&model, &mut d, &qs[3]).unwrap();
+                compute_jacobians(&model, &mut d);
+                d
+            },
+            |d| {
+                jacobian_derivative_contraction(&model, d, &lin, &ang, &mut sums, &mut contraction);
+                black_box(&contraction);
             },
             BatchSize::SmallInput,
         )

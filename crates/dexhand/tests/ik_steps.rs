@@ -528,15 +528,21 @@ fn extended_step_is_independent_of_the_null_space_basis() {
             variant: ReducedVariant::Exact,
             iterations: 3,
         },
+        ExtendedSvd::Reduced {
+            variant: ReducedVariant::Thesis,
+            iterations: 3,
+        },
     ] {
         let mut a = ExtendedSdlsSolver::new(jla, svd);
         let mut b = ExtendedSdlsSolver::new(jla, svd);
         let (mut dq_a, mut dq_b) = (vec![0.0; 24], vec![0.0; 24]);
         a.step(&task.ctx(), &mut dq_a).unwrap();
         b.step_with_rotation(&task.ctx(), &rot, &mut dq_b).unwrap();
-        // exact with a full SVD; the reduced solve is as exact as its inverse iterations,
-        // which converge slowly on the clustered values of the extended system
-        let tol = if svd == ExtendedSvd::Full { 1e-9 } else { 1e-5 };
+        // the full SVD's triples and the reduced solve's estimates (whose start vector turns
+        // with the basis, `ExtendedSdlsSolver::equivariant_start`) do not depend on the basis,
+        // not even after 3 inverse iterations of the thesis variant (before the start turned
+        // with it, that step changed by 0.034 of 0.24 rad)
+        let tol = 1e-9;
         assert_close(&dq_a, &dq_b, tol, "rotated null-space basis");
         assert!(dq_a.iter().any(|v| v.abs() > 1e-6));
     }

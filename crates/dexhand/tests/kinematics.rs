@@ -6,7 +6,8 @@ mod common;
 
 use common::{shared_dir, Rng};
 use dexhand::kinematics::{
-    compute_jacobians, forward_kinematics, jacobian_derivative, tip_jacobian, Frame,
+    compute_jacobians, forward_kinematics, jacobian_derivative, jacobian_derivative_contraction,
+    tip_jacobian, Frame,
 };
 use dexhand::model::builtin::{shadow_hand, SHADOW_JOINTS, SHADOW_TIPS};
 use dexhand::model::io::urdf::load_urdf;
@@ -184,6 +185,74 @@ fn check_jacobian_derivative_fd(model: &HandModel, q: &[f64]) {
     }
 }
 
+/// The contraction `out[(k, j)] = sum_t lin_t . dJp_{t,k}/dq_j + ang_t . dJw_{t,k}/dq_j`
+/// against the same sums over the `n` derivatives of [`jacobian_derivative`] (themselves
+/// checked against finite differences above), with random covectors and one tip left out.
+fn check_contraction(model: &HandModel, q: &[f64], seed: u64) {
+    let (n, nt) = (model.dof(), model.n_tips());
+    let mut data = HandData::new(model);
+    forward_kinematics(model, &mut data, q).unwrap();
+    compute_jacobians(model, &mut data);
+    let mut rng = Rng(seed);
+    let mut covector = |skip: bool| -> nalgebra::Vector3<f64> {
+        let v = nalgebra::Vector3::new(
+            rng.uniform() - 0.5,
+            rng.uniform() - 0.5,
+            rng.uniform() - 0.5,
+        );
+        if skip {
+            nalgebra::Vector3::zeros()
+        } else {
+            v
+        }
+    };
+    let lin: Vec<_> = (0..nt).map(|t| covector(nt > 1 && t == 1)).collect();
+    let ang: Vec<_> = (0..nt).map(|t| covector(nt > 1 && t == 1)).collect();
+    let mut sums = vec![nalgebra::Vector3::zeros(); 2 * n];
+    let mut out = DMatrix::from_element(n, n, f64::NAN);
+    jacobian_derivative_contraction(model, &data, &lin, &ang, &mut sums, &mut out);
+    let (mut d_pos, mut d_rot) = (DMatrix::zeros(3 * nt, n), DMatrix::zeros(3 * nt, n));
+    let mut worst: f64 = 0.0;
+    let mut scale: f64 = 0.0;
+    for j in 0..n {
+        jacobian_derivative(model, &data, j, &mut d_pos, Some(&mut d_rot));
+        for k in 0..n {
+            let want: f64 = (0..nt)
+                .map(|t| {
+                    (0..3)
+                        .map(|r| {
+                            lin[t][r] * d_pos[(3 * t + r, k)] + ang[t][r] * d_rot[(3 * t + r, k)]
+                        })
+                        .sum::<f64>()
+                })
+                .sum();
+            worst = worst.max((out[(k, j)] - want).abs());
+            scale = scale.max(want.abs());
+        }
+    }
+    assert!(
+        worst <= 1e-14 * scale.max(1e-3),
+        "contraction off by {worst:e} (largest entry {scale:e})"
+    );
+    // the position part alone is a Hessian: symmetric
+    let zero = vec![nalgebra::Vector3::zeros(); nt];
+    jacobian_derivative_contraction(model, &data, &lin, &zero, &mut sums, &mut out);
+    let asym = (&out - out.transpose()).amax();
+    assert!(
+        asym <= 1e-15 * out.amax().max(1e-3),
+        "position Hessian asymmetric by {asym:e}"
+    );
+}
+
+#[test]
+fn jacobian_derivative_contraction_equals_the_contracted_derivatives() {
+    let m = shadow_hand();
+    for seed in 0..8 {
+        let q = Rng(100 + seed).configuration(&m);
+        check_contraction(&m, &q, seed);
+    }
+}
+
 #[test]
 fn tip_jacobian_frames() {
     let m = shadow_hand();
@@ -276,4 +345,5 @@ fn urdf_prismatic_and_mimic() {
     assert!((m.lower()[1] + std::f64::consts::PI).abs() < 1e-15);
     check_jacobian_fd(&m, &[0.01, 0.7, -0.3]);
     check_jacobian_derivative_fd(&m, &[0.01, 0.7, -0.3]);
+    check_contraction(&m, &[0.01, 0.7, -0.3], 5);
 }

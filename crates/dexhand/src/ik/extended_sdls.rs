@@ -1,10 +1,13 @@
 //! Extended SDLS with joint-limit avoidance (thesis sec. 3.4.2, Eq. 3.84-3.86).
 
+use super::dls::dense_start;
 use super::reduced_sdls::{ReducedCore, ReducedVariant};
 use super::{sdls_combine, BlockKind, IkError, IkSolver, SdlsTriples, StepContext, StepInfo};
 use crate::error::InputError;
-use crate::kinematics::jacobian_derivative;
-use crate::linalg::{mul, GramSvd, LinalgError, SvdEstimate, SvdEstimateSettings, SymmetricEigen};
+use crate::kinematics::jacobian_derivative_contraction;
+use crate::linalg::{
+    gram_columns, mul, GramSvd, LinalgError, SvdEstimate, SvdEstimateSettings, SymmetricEigen,
+};
 use nalgebra::{DMatrix, Vector3};
 
 /// The joint-limit-avoidance task (Eq. 3.85, 3.86).
@@ -153,8 +156,10 @@ pub struct ExtendedSdlsSolver {
     y: Vec<f64>,
     w: Vec<f64>,
     c: Vec<f64>,
-    dj_full: DMatrix<f64>,
-    dj_orientation: DMatrix<f64>,
+    lin: Vec<Vector3<f64>>,
+    ang: Vec<Vector3<f64>>,
+    sums: Vec<Vector3<f64>>,
+    hess_w: DMatrix<f64>,
     je: DMatrix<f64>,
     ee: Vec<f64>,
     blocks: Vec<(usize, usize)>,
@@ -162,6 +167,8 @@ pub struct ExtendedSdlsSolver {
     estimate: SvdEstimate,
     reduced: ReducedCore,
     rho: Vec<f64>,
+    start: Vec<f64>,
+    joint_start: Vec<f64>,
 }
 
 impl ExtendedSdlsSolver {
@@ -180,8 +187,10 @@ impl ExtendedSdlsSolver {
             y: Vec::new(),
             w: Vec::new(),
             c: Vec::new(),
-            dj_full: DMatrix::zeros(0, 0),
-            dj_orientation: DMatrix::zeros(0, 0),
+            lin: Vec::new(),
+            ang: Vec::new(),
+            sums: Vec::new(),
+            hess_w: DMatrix::zeros(0, 0),
             je: DMatrix::zeros(0, 0),
             ee: Vec::new(),
             blocks: Vec::new(),
@@ -189,6 +198,8 @@ impl ExtendedSdlsSolver {
             estimate: SvdEstimate::new(0, 0, SvdEstimateSettings::default()),
             reduced: ReducedCore::new(0, 0),
             rho: Vec::new(),
+            start: Vec::new(),
+            joint_start: Vec::new(),
         }
     }
 
@@ -214,8 +225,10 @@ impl ExtendedSdlsSolver {
         self.y = vec![0.0; n];
         self.w = vec![0.0; m];
         self.c = vec![0.0; n];
-        self.dj_full = DMatrix::zeros(3 * n_tips, n);
-        self.dj_orientation = DMatrix::zeros(3 * n_tips, n);
+        self.lin = vec![Vector3::zeros(); n_tips];
+        self.ang = vec![Vector3::zeros(); n_tips];
+        self.sums = vec![Vector3::zeros(); 2 * n];
+        self.hess_w = DMatrix::zeros(n, n);
         self.je = DMatrix::zeros(me, n);
         self.ee = vec![0.0; me];
         self.svd = GramSvd::new(me, n);
@@ -233,6 +246,9 @@ impl ExtendedSdlsSolver {
         );
         self.reduced = ReducedCore::new(me, n);
         self.rho = vec![0.0; n];
+        self.start = vec![0.0; me];
+        self.joint_start = vec![0.0; n];
+        dense_start(&mut self.joint_start);
     }
 
     /// The extended system of the last step: `[J; J_add]` and `[e; -c g]`.
@@ -260,8 +276,7 @@ impl ExtendedSdlsSolver {
         let r = n.saturating_sub(m);
         let j = ctx.jacobian;
         // null space of J: the r smallest eigenvectors of J^T J
-        self.jtj.gemm_tr(1.0, j, j, 0.0);
-        let mut flops = (2 * m * n * n) as u64;
+        let mut flops = gram_columns(j, &mut self.jtj);
         self.eigen.compute(&self.jtj)?;
         flops += self.eigen.flops();
         for k in 0..r {
@@ -324,64 +339,69 @@ impl ExtendedSdlsSolver {
         {
             dst[..m].copy_from_slice(src);
         }
-        let oriented = ctx.blocks.iter().any(|b| b.kind != BlockKind::Position);
+        if r == 0 {
+            // no redundancy: no extra rows
+            self.ee.copy_from_slice(ctx.error);
+            return Ok(flops);
+        }
+        // the task's covectors per tip: w over its rows, times the rows' weights
+        self.lin.fill(Vector3::zeros());
+        self.ang.fill(Vector3::zeros());
+        for b in ctx.blocks {
+            let (t, st, wb) = (b.tip, b.start, b.weight);
+            let wl = wb * ctx.orientation_scale;
+            self.lin[t] = wb * Vector3::new(self.w[st], self.w[st + 1], self.w[st + 2]);
+            match b.kind {
+                BlockKind::Position => {}
+                BlockKind::Pose => {
+                    self.ang[t] = wl * Vector3::new(self.w[st + 3], self.w[st + 4], self.w[st + 5]);
+                }
+                BlockKind::Direction { basis, .. } => {
+                    self.ang[t] = wl * (basis[0] * self.w[st + 3] + basis[1] * self.w[st + 4]);
+                }
+            }
+        }
+        // hess_w[(col, j)] = w^T dJ_task[:, col]/dq_j, the rows' own turn left out (below)
+        jacobian_derivative_contraction(
+            ctx.model,
+            ctx.data,
+            &self.lin,
+            &self.ang,
+            &mut self.sums,
+            &mut self.hess_w,
+        );
+        flops += (n * (n + 12 * ctx.model.n_tips())) as u64;
         for jj in 0..n {
-            if !ctx.active[jj] || r == 0 {
+            if !ctx.active[jj] {
                 continue;
             }
-            let orientation = if oriented {
-                Some(&mut self.dj_orientation)
-            } else {
-                None
-            };
-            jacobian_derivative(ctx.model, ctx.data, jj, &mut self.dj_full, orientation);
             // c = (dJ_task/dq_j)^T w over the task rows (weighted, inactive columns zero)
-            let rows = self.dj_full.nrows();
+            self.c
+                .copy_from_slice(&self.hess_w.as_slice()[jj * n..(jj + 1) * n]);
+            for b in ctx.blocks {
+                // the rows b_k^T J_w of a direction block turn with d: d(b_k)/dq_j is
+                // -(b_k . d') d (mod turns within the plane, which keep the row space and so
+                // the null space), with d' = w_j x d: c gets -(ww . d') (d . J_w[:, col])
+                if let BlockKind::Direction { direction, basis } = b.kind {
+                    let (t, st) = (b.tip, b.start);
+                    let wl = b.weight * ctx.orientation_scale;
+                    let ww = basis[0] * self.w[st + 3] + basis[1] * self.w[st + 4];
+                    let jw = &ctx.data.jacobian_orientation;
+                    let col3 = |c: usize| {
+                        Vector3::new(jw[(3 * t, c)], jw[(3 * t + 1, c)], jw[(3 * t + 2, c)])
+                    };
+                    let a = wl * ww.dot(&col3(jj).cross(&direction));
+                    for col in 0..n {
+                        self.c[col] -= a * direction.dot(&col3(col));
+                    }
+                    flops += (8 * n + 20) as u64;
+                }
+            }
             for col in 0..n {
                 if !ctx.active[col] {
                     self.c[col] = 0.0;
-                    continue;
                 }
-                // on slices (one bounds check per block), the sums in the same order
-                let djc = &self.dj_full.as_slice()[col * rows..(col + 1) * rows];
-                let mut s = 0.0;
-                for b in ctx.blocks {
-                    let (t, st, wb) = (b.tip, b.start, b.weight);
-                    for (d, x) in djc[3 * t..3 * t + 3].iter().zip(&self.w[st..st + 3]) {
-                        s += wb * d * x;
-                    }
-                    let wl = wb * ctx.orientation_scale;
-                    match b.kind {
-                        BlockKind::Position => {}
-                        BlockKind::Pose => {
-                            for k in 0..3 {
-                                s +=
-                                    wl * self.dj_orientation[(3 * t + k, col)] * self.w[st + 3 + k];
-                            }
-                        }
-                        BlockKind::Direction { direction, basis } => {
-                            // rows b_k^T J_w with b_k orthogonal to d: d(b_k)/dq_j is
-                            // -(b_k . d') d (mod turns within the plane, which keep the row
-                            // space and so the null space), with d' = w_j x d
-                            let ww = basis[0] * self.w[st + 3] + basis[1] * self.w[st + 4];
-                            let jw = &ctx.data.jacobian_orientation;
-                            let col3 = |mat: &DMatrix<f64>, c: usize| {
-                                Vector3::new(
-                                    mat[(3 * t, c)],
-                                    mat[(3 * t + 1, c)],
-                                    mat[(3 * t + 2, c)],
-                                )
-                            };
-                            let d_dot = col3(jw, jj).cross(&direction);
-                            s += wl
-                                * (ww.dot(&col3(&self.dj_orientation, col))
-                                    - ww.dot(&d_dot) * direction.dot(&col3(jw, col)));
-                        }
-                    }
-                }
-                self.c[col] = s;
             }
-            flops += (3 * n * m) as u64;
             let ne = self.ne.as_slice();
             for k in 0..r {
                 let nk = &ne[k * n..(k + 1) * n];
@@ -395,6 +415,50 @@ impl ExtendedSdlsSolver {
             self.ee[m + k] = -self.jla.gain * self.g[k];
         }
         Ok(flops + r as u64)
+    }
+
+    /// The start vector of the reduced solve's inverse iterations on the extended system:
+    /// the fixed dense start on the task rows and, on the joint-limit rows, `Ne^T s` for a
+    /// fixed dense joint-space vector `s`, scaled to the norm the fixed start has there.
+    ///
+    /// **Why.** `Ne` is any orthonormal basis of the null space of `J`: the eigensolver
+    /// returns one of the `r`-fold (near-)zero eigenvalue of `J^T J`, and which one moves with
+    /// rounding-level changes of its input. The extended step is independent of the basis
+    /// when its singular triples are exact (full SVD; test
+    /// `extended_step_is_independent_of_the_null_space_basis`), but the reduced solve stops
+    /// its inverse iterations after `k` of them (3 by default), from a start vector: a start
+    /// fixed in the coordinates of `Ne` makes the estimates, and so the step, depend on the
+    /// basis. Measured on 2026-12-17 with the fixed start: rotating `Ne` changed a thesis
+    /// (Alg. 4, `k = 3`) step by 14 % (0.034 of 0.24 rad), and the closed loop, whose IK is
+    /// one such step per tick, took other postures after rounding-level changes of the
+    /// eigensolver. `Ne^T s` turns with the basis (`(Ne R)^T s = R^T Ne^T s`), so every
+    /// iterate does, and the estimates and the step do not depend on it.
+    fn equivariant_start(&mut self) {
+        let (m, n) = self.dims;
+        let r = n.saturating_sub(m);
+        dense_start(&mut self.start);
+        if r == 0 {
+            return;
+        }
+        let block = self.start[m..].iter().map(|v| v * v).sum::<f64>().sqrt();
+        let ne = self.ne.as_slice();
+        let mut norm2 = 0.0;
+        for k in 0..r {
+            let z: f64 = ne[k * n..(k + 1) * n]
+                .iter()
+                .zip(&self.joint_start)
+                .map(|(a, b)| a * b)
+                .sum();
+            self.start[m + k] = z;
+            norm2 += z * z;
+        }
+        // |s| = 1; a null space orthogonal to s (not met generically) keeps the fixed start
+        if norm2 > 1e-16 {
+            let scale = block / norm2.sqrt();
+            self.start[m..].iter_mut().for_each(|v| *v *= scale);
+        } else {
+            dense_start(&mut self.start);
+        }
     }
 
     fn solve_extended(&mut self, gamma_max: f64, dq: &mut [f64]) -> Result<StepInfo, LinalgError> {
@@ -448,6 +512,7 @@ impl ExtendedSdlsSolver {
                 variant,
                 iterations,
             } => {
+                self.equivariant_start();
                 info = self.reduced.step(
                     variant,
                     iterations,
@@ -455,8 +520,10 @@ impl ExtendedSdlsSolver {
                     &self.ee,
                     &self.blocks,
                     gamma_max,
+                    Some(&self.start),
                     dq,
                 )?;
+                info.flops += (2 * self.ne.len() + 4 * self.start.len()) as u64;
             }
         }
         Ok(info)

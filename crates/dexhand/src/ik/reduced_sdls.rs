@@ -70,6 +70,7 @@ impl IkSolver for ReducedSdlsSolver {
                 ctx.error,
                 ctx.row_blocks,
                 ctx.gamma_max,
+                None,
                 dq,
             )
             .map_err(|source| IkError::Numerical {
@@ -112,6 +113,9 @@ impl ReducedCore {
         (self.gram.nrows(), self.v.len())
     }
 
+    /// One step; `start` (`(m)`, unit norm) replaces the fixed dense start vector of the
+    /// inverse iterations (each value's start is it with the earlier estimates projected
+    /// out), for a caller whose rows have a basis of their own (the extended method).
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn step(
         &mut self,
@@ -121,6 +125,7 @@ impl ReducedCore {
         error: &[f64],
         blocks: &[(usize, usize)],
         gamma_max: f64,
+        start: Option<&[f64]>,
         dq: &mut [f64],
     ) -> Result<StepInfo, LinalgError> {
         let (m, n) = jacobian.shape();
@@ -171,8 +176,11 @@ impl ReducedCore {
         let (mut estimated, mut damped) = (0usize, 0usize);
         let mut sigma_min = None;
         for i in 0..m {
-            // start: a fixed dense vector with the earlier u's projected out
-            dense_start(&mut self.x);
+            // start: a fixed dense vector (or the caller's) with the earlier u's projected out
+            match start {
+                Some(s) => self.x.copy_from_slice(s),
+                None => dense_start(&mut self.x),
+            }
             for p in 0..i {
                 let d: f64 = (0..m).map(|r| self.u_est[(r, p)] * self.x[r]).sum();
                 for r in 0..m {

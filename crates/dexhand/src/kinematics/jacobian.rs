@@ -98,9 +98,10 @@ pub fn tip_jacobian(
 }
 
 /// Writes `dJ/dq_j`, the derivative of the whole-hand Jacobian along joint `j`, into
-/// `out_position` (and `out_orientation` if given), each `3 n_tips x n`. Needed by the
-/// joint-limit task of the extended SDLS (DESIGN.md section 2: `J_add` from `dJ/dtheta`).
-/// Call [`compute_jacobians`] first.
+/// `out_position` (and `out_orientation` if given), each `3 n_tips x n`. The joint-limit task
+/// of the extended SDLS (DESIGN.md section 2: `J_add` from `dJ/dtheta`) needs only its
+/// contraction with fixed covectors, [`jacobian_derivative_contraction`], which is tested
+/// against this. Call [`compute_jacobians`] first.
 ///
 /// With `w_k = z_k` for a revolute joint and 0 for a prismatic one, for joints `k`, `j` on
 /// tip `t`'s path: if `k` is `j` or an ancestor of `j`, `dJ_k/dq_j = w_k x J_j` (only the tip
@@ -159,6 +160,75 @@ pub fn jacobian_derivative(
                     o[(3 * t + r, k)] = ang[r];
                 }
             }
+        }
+    }
+}
+
+/// The derivative of the Jacobian contracted with fixed per-tip covectors, without forming
+/// any `dJ/dq_j`: `out[(k, j)] = sum_t lin_t . dJp_{t,k}/dq_j + ang_t . dJw_{t,k}/dq_j`
+/// (`n x n`; `lin`, `ang`: `(n_tips)`, one linear and one angular covector per tip, zero for
+/// a tip that does not count). For `ang = 0` it is the Hessian of `sum_t lin_t . p_t(q)`, a
+/// symmetric matrix; the extended SDLS needs it as `d(J^T w)/dq` with `w` held fixed.
+///
+/// From the cases of [`jacobian_derivative`] and `a . (b x c) = b . (c x a)`: with
+/// `S_b = sum_{t moved by b} Jp_{t,b} x lin_t` and `T_b = S_b + w_b x sum_{t moved by b}
+/// ang_t`, `out[(k, j)] = w_k . S_j` when `k` is `j` or an ancestor of `j` (only the tip
+/// moves), `w_j . T_k` when `j` is an ancestor of `k` (the subtree turns rigidly), 0
+/// otherwise. `O(n n_tips + n^2)` against `O(n^2 n_tips)` for the `n` derivatives. `sums`
+/// is scratch of `2 n` vectors. Call [`compute_jacobians`] first. Allocation-free.
+///
+/// # Panics
+/// If `out` is not `n x n`, `lin` or `ang` not `(n_tips)`, or `sums` shorter than `2 n`
+/// (programming errors).
+pub fn jacobian_derivative_contraction(
+    model: &HandModel,
+    data: &HandData,
+    lin: &[Vector3<f64>],
+    ang: &[Vector3<f64>],
+    sums: &mut [Vector3<f64>],
+    out: &mut DMatrix<f64>,
+) {
+    let n = model.dof();
+    let m = 3 * model.n_tips();
+    assert_eq!(out.shape(), (n, n), "contraction: out must be n x n");
+    assert!(
+        lin.len() == model.n_tips() && ang.len() == model.n_tips(),
+        "contraction: one covector per tip"
+    );
+    assert!(sums.len() >= 2 * n, "contraction: 2 n scratch vectors");
+    let (s, t) = sums.split_at_mut(n);
+    s.fill(Vector3::zeros());
+    t[..n].fill(Vector3::zeros());
+    let w = |k: usize| {
+        if model.kinds[k].is_revolute() {
+            data.joint_axes[k]
+        } else {
+            Vector3::zeros()
+        }
+    };
+    let jp = data.jacobian_position.as_slice();
+    for tip in 0..model.n_tips() {
+        let (l, a) = (lin[tip], ang[tip]);
+        for &b in model.support(tip) {
+            let c = &jp[b * m + 3 * tip..b * m + 3 * tip + 3];
+            s[b] += Vector3::new(c[0], c[1], c[2]).cross(&l);
+            t[b] += a;
+        }
+    }
+    for b in 0..n {
+        t[b] = s[b] + w(b).cross(&t[b]);
+    }
+    let dst = out.as_mut_slice();
+    for j in 0..n {
+        let w_j = w(j);
+        for (k, o) in dst[j * n..(j + 1) * n].iter_mut().enumerate() {
+            *o = if model.is_ancestor_or_self(k, j) {
+                w(k).dot(&s[j])
+            } else if model.is_ancestor_or_self(j, k) {
+                w_j.dot(&t[k])
+            } else {
+                0.0
+            };
         }
     }
 }

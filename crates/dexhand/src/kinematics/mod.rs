@@ -11,4 +11,6 @@ pub use configuration::{
 };
 pub use forward::forward_kinematics;
 pub use frame::Frame;
-pub use jacobian::{compute_jacobians, jacobian_derivative, tip_jacobian};
+pub use jacobian::{
+    compute_jacobians, jacobian_derivative, jacobian_derivative_contraction, tip_jacobian,
+};

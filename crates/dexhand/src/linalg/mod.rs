@@ -159,6 +159,65 @@ pub fn gram_rows(a: &nalgebra::DMatrix<f64>, out: &mut nalgebra::DMatrix<f64>) -
     flops
 }
 
+/// `out = a^T a` (full symmetric `n x n`) for `a` (`m x n`). Returns the flops done (2 per
+/// multiply-add actually performed).
+///
+/// Each column's non-zero 3-row chunks are found once (a bit mask; any `m`, the last chunk
+/// may be short), and each pair of columns is summed over the chunks where both are
+/// non-zero only: on a whole-hand Jacobian two columns of different fingers share no chunk
+/// and cost nothing, and the product is a few hundred multiply-adds instead of `m n^2 / 2`.
+pub fn gram_columns(a: &nalgebra::DMatrix<f64>, out: &mut nalgebra::DMatrix<f64>) -> u64 {
+    let (m, n) = a.shape();
+    debug_assert_eq!(out.shape(), (n, n));
+    let src = a.as_slice();
+    let dst = out.as_mut_slice();
+    let chunks = m.div_ceil(3);
+    let mut flops = 0u64;
+    if chunks <= 64 && n <= 64 {
+        let mut masks = [0u64; 64];
+        for (j, mask) in masks.iter_mut().enumerate().take(n) {
+            for (c, blk) in src[j * m..(j + 1) * m].chunks(3).enumerate() {
+                // branch-free "any entry != 0.0" (the shift drops the sign: -0.0 is zero)
+                let bits = blk.iter().fold(0u64, |b, x| b | x.to_bits());
+                *mask |= u64::from(bits << 1 != 0) << c;
+            }
+        }
+        for i in 0..n {
+            let ci = &src[i * m..(i + 1) * m];
+            for j in i..n {
+                let cj = &src[j * m..(j + 1) * m];
+                let mut common = masks[i] & masks[j];
+                let mut sum = 0.0;
+                while common != 0 {
+                    let c = common.trailing_zeros() as usize;
+                    common &= common - 1;
+                    let (lo, hi) = (3 * c, (3 * c + 3).min(m));
+                    for r in lo..hi {
+                        sum += ci[r] * cj[r];
+                    }
+                    flops += 2 * (hi - lo) as u64;
+                }
+                dst[j * n + i] = sum;
+                dst[i * n + j] = sum;
+            }
+        }
+    } else {
+        for i in 0..n {
+            for j in i..n {
+                let sum: f64 = src[i * m..(i + 1) * m]
+                    .iter()
+                    .zip(&src[j * m..(j + 1) * m])
+                    .map(|(x, y)| x * y)
+                    .sum();
+                dst[j * n + i] = sum;
+                dst[i * n + j] = sum;
+            }
+        }
+        flops += (m * n * (n + 1)) as u64;
+    }
+    flops
+}
+
 /// `out = a^T x` for `a` (`m x n`), `x` (`m`), `out` (`n`). Returns flops.
 pub fn mul_transpose(a: &nalgebra::DMatrix<f64>, x: &[f64], out: &mut [f64]) -> u64 {
     let (m, n) = a.shape();
@@ -239,7 +298,15 @@ mod tests {
     #[test]
     fn gram_rows_equals_the_dense_product() {
         let mut st = 3u64;
-        for (m, n) in [(15, 24), (6, 11), (7, 5), (3, 3), (24, 24)] {
+        for (m, n) in [
+            (15, 24),
+            (6, 11),
+            (7, 5),
+            (3, 3),
+            (24, 24),
+            (200, 3),
+            (4, 70),
+        ] {
             let mut a = DMatrix::from_fn(m, n, |_, _| {
                 st = st
                     .wrapping_mul(6364136223846793005)
@@ -257,6 +324,9 @@ mod tests {
             let mut out = DMatrix::zeros(m, m);
             gram_rows(&a, &mut out);
             assert!((out - &a * a.transpose()).norm() < 1e-14, "{m}x{n}");
+            let mut out = DMatrix::from_element(n, n, f64::NAN);
+            gram_columns(&a, &mut out);
+            assert!((out - a.transpose() * &a).norm() < 1e-14, "columns {m}x{n}");
         }
     }
 }
