@@ -6,7 +6,7 @@ use super::{sdls_combine, BlockKind, IkError, IkSolver, SdlsTriples, StepContext
 use crate::error::InputError;
 use crate::kinematics::jacobian_derivative_contraction;
 use crate::linalg::{
-    gram_columns, mul, GramSvd, LinalgError, SvdEstimate, SvdEstimateSettings, SymmetricEigen,
+    mul, GramSvd, LinalgError, OrthonormalComplement, SvdEstimate, SvdEstimateSettings,
 };
 use nalgebra::{DMatrix, Vector3};
 
@@ -133,7 +133,8 @@ pub enum ExtendedSvd {
 }
 
 /// Extended SDLS (Eq. 3.84-3.86) as DESIGN.md reads it. With `Ne` (`n x r`, `r = n - m`) an
-/// orthonormal basis of the null space of `J` (the last `r` eigenvectors of `J^T J`),
+/// orthonormal basis of the null space of `J` (the Householder complement of the right
+/// singular vectors of `J` with `sigma > 1e-7 sigma_max`; any basis gives the same step),
 /// `psi` of Eq. 3.85 with `K_i` treated as a weight (not differentiated), the optimality
 /// condition `g = Ne^T grad psi` (`r` values) and the extra rows `J_add = dg/dq`, where the
 /// basis moves by the minimal rotation `dNe/dq_j = -J^+ (dJ/dq_j) Ne`:
@@ -147,8 +148,8 @@ pub struct ExtendedSdlsSolver {
     jla: JlaSettings,
     svd_mode: ExtendedSvd,
     dims: (usize, usize),
-    jtj: DMatrix<f64>,
-    eigen: SymmetricEigen,
+    range: GramSvd,
+    complement: OrthonormalComplement,
     ne: DMatrix<f64>,
     grad: Vec<f64>,
     hess: Vec<f64>,
@@ -178,8 +179,8 @@ impl ExtendedSdlsSolver {
             jla,
             svd_mode: svd,
             dims: (usize::MAX, 0),
-            jtj: DMatrix::zeros(0, 0),
-            eigen: SymmetricEigen::new(0),
+            range: GramSvd::new(0, 0),
+            complement: OrthonormalComplement::new(0, 0),
             ne: DMatrix::zeros(0, 0),
             grad: Vec::new(),
             hess: Vec::new(),
@@ -216,8 +217,8 @@ impl ExtendedSdlsSolver {
         }
         self.dims = (m, n);
         let me = m + r;
-        self.jtj = DMatrix::zeros(n, n);
-        self.eigen = SymmetricEigen::new(n);
+        self.range = GramSvd::new(m, n);
+        self.complement = OrthonormalComplement::new(n, m.min(n));
         self.ne = DMatrix::zeros(n, r);
         self.grad = vec![0.0; n];
         self.hess = vec![0.0; n];
@@ -275,13 +276,22 @@ impl ExtendedSdlsSolver {
         self.ensure(m, n, ctx.model.n_tips(), ctx.row_blocks);
         let r = n.saturating_sub(m);
         let j = ctx.jacobian;
-        // null space of J: the r smallest eigenvectors of J^T J
-        let mut flops = gram_columns(j, &mut self.jtj);
-        self.eigen.compute(&self.jtj)?;
-        flops += self.eigen.flops();
-        for k in 0..r {
-            self.ne.set_column(k, &self.eigen.vectors.column(m + k));
+        if r == 0 {
+            // no redundancy: no extra rows, the task alone
+            self.je.copy_from(j);
+            self.ee.copy_from_slice(ctx.error);
+            return Ok(0);
         }
+        // the range of J^T: the right singular vectors of J with sigma > 1e-7 sigma_max (the
+        // far side of the SVD from J J^T, from the tree's structure); the null space of J:
+        // an orthonormal basis of their complement, by Householder reflections
+        self.range.compute_blocked(j, ctx.row_blocks)?;
+        let mut flops = self.range.flops();
+        let rank = (0..m)
+            .take_while(|&i| self.range.v.column(i).iter().any(|x| *x != 0.0))
+            .count();
+        self.complement.compute(&self.range.v, rank, &mut self.ne);
+        flops += self.complement.flops();
         if let Some(rot) = rotation {
             let rotated = &self.ne * rot;
             self.ne.copy_from(&rotated);
@@ -312,20 +322,16 @@ impl ExtendedSdlsSolver {
                 .sum();
         }
         flops += (2 * n * r) as u64;
-        // w = (J^+)^T grad = J y, y = sum_i (v_i . grad) / lambda_i v_i over the range of J^T
+        // w = (J^+)^T grad = J y, y = sum_i (v_i . grad) / sigma_i^2 v_i over the range of J^T
         self.y.fill(0.0);
-        let lmax = self.eigen.values[0].max(0.0);
-        for i in 0..m.min(n) {
-            let l = self.eigen.values[i];
-            if l <= 1e-14 * lmax || l <= 0.0 {
-                continue;
-            }
-            let vi = &self.eigen.vectors.as_slice()[i * n..(i + 1) * n];
+        for i in 0..rank {
+            let vi = &self.range.v.as_slice()[i * n..(i + 1) * n];
+            let l = self.range.sigma[i] * self.range.sigma[i];
             let a = vi.iter().zip(&self.grad).map(|(a, b)| a * b).sum::<f64>() / l;
             for (yj, v) in self.y.iter_mut().zip(vi) {
                 *yj += a * v;
             }
-            flops += (4 * n + 1) as u64;
+            flops += (4 * n + 2) as u64;
         }
         flops += mul(j, &self.y, &mut self.w);
         // extended rows
@@ -338,11 +344,6 @@ impl ExtendedSdlsSolver {
             .zip(j.as_slice().chunks_exact(m))
         {
             dst[..m].copy_from_slice(src);
-        }
-        if r == 0 {
-            // no redundancy: no extra rows
-            self.ee.copy_from_slice(ctx.error);
-            return Ok(flops);
         }
         // the task's covectors per tip: w over its rows, times the rows' weights
         self.lin.fill(Vector3::zeros());
@@ -421,9 +422,10 @@ impl ExtendedSdlsSolver {
     /// the fixed dense start on the task rows and, on the joint-limit rows, `Ne^T s` for a
     /// fixed dense joint-space vector `s`, scaled to the norm the fixed start has there.
     ///
-    /// **Why.** `Ne` is any orthonormal basis of the null space of `J`: the eigensolver
-    /// returns one of the `r`-fold (near-)zero eigenvalue of `J^T J`, and which one moves with
-    /// rounding-level changes of its input. The extended step is independent of the basis
+    /// **Why.** `Ne` is any orthonormal basis of the null space of `J` (an eigensolver of
+    /// `J^T J` returns one of its `r`-fold zero eigenvalue, moving with rounding-level changes
+    /// of its input; a Householder complement, one that depends on the range basis). The
+    /// extended step is independent of the basis
     /// when its singular triples are exact (full SVD; test
     /// `extended_step_is_independent_of_the_null_space_basis`), but the reduced solve stops
     /// its inverse iterations after `k` of them (3 by default), from a start vector: a start
@@ -431,7 +433,7 @@ impl ExtendedSdlsSolver {
     /// basis. Measured on 2026-12-17 with the fixed start: rotating `Ne` changed a thesis
     /// (Alg. 4, `k = 3`) step by 14 % (0.034 of 0.24 rad), and the closed loop, whose IK is
     /// one such step per tick, took other postures after rounding-level changes of the
-    /// eigensolver. `Ne^T s` turns with the basis (`(Ne R)^T s = R^T Ne^T s`), so every
+    /// eigensolver (it still does after other rounding-level changes: README, closed loop). `Ne^T s` turns with the basis (`(Ne R)^T s = R^T Ne^T s`), so every
     /// iterate does, and the estimates and the step do not depend on it.
     fn equivariant_start(&mut self) {
         let (m, n) = self.dims;

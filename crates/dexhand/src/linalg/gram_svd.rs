@@ -113,10 +113,7 @@ impl GramSvd {
             self.finish_wide(j, false, flops, true);
             return Ok(());
         }
-        let mut flops = {
-            self.gram.gemm_tr(1.0, j, j, 0.0);
-            (2 * m * n * n) as u64
-        };
+        let mut flops = { super::gram_columns(j, &mut self.gram) };
         self.eigen.compute(&self.gram)?;
         flops += self.eigen.flops();
         let k = n;

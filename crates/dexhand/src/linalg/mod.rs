@@ -6,6 +6,7 @@
 
 pub mod cholesky;
 pub mod gram_svd;
+pub mod orthonormal_complement;
 mod secular;
 #[cfg(target_arch = "x86_64")]
 pub(crate) mod simd;
@@ -16,6 +17,7 @@ pub mod tree_gram_eigen;
 
 pub use cholesky::Cholesky;
 pub use gram_svd::{GramSvd, WideRows};
+pub use orthonormal_complement::OrthonormalComplement;
 pub use smallest_singular::{GramSide, SmallestSingular};
 pub use svd_estimate::{SvdEstimate, SvdEstimateSettings};
 pub use symmetric_eigen::SymmetricEigen;

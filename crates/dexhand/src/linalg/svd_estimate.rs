@@ -112,8 +112,7 @@ impl SvdEstimate {
         let mut flops = if wide {
             super::gram_rows(j, &mut self.gram)
         } else {
-            self.gram.gemm_tr(1.0, j, j, 0.0);
-            (2 * m * n * n) as u64
+            super::gram_columns(j, &mut self.gram)
         };
         let trace: f64 = (0..k).map(|i| self.gram[(i, i)]).sum();
         let eps = 1e-13 * trace.max(f64::MIN_POSITIVE);
