@@ -50,15 +50,17 @@ fn bench(c: &mut Criterion) {
             black_box(&data.jacobian_position);
         })
     });
+    // a fresh HandData with the FK and Jacobians of one configuration
+    let kinematics_at_q3 = || {
+        let mut d = HandData::new(&model);
+        forward_kinematics(&model, &mut d, &qs[3]).unwrap();
+        compute_jacobians(&model, &mut d);
+        d
+    };
     let mut dj = DMatrix::zeros(15, 24);
     g.bench_function("dJ/dq all 24 joints", |b| {
         b.iter_batched_ref(
-            || {
-                let mut d = HandData::new(&model);
-                forward_kinematics(&model, &mut d, &qs[3]).unwrap();
-                compute_jacobians(&model, &mut d);
-                d
-            },
+            kinematics_at_q3,
             |d| {
                 for j in 0..24 {
                     jacobian_derivative(&model, d, j, &mut dj, None);
@@ -76,12 +78,7 @@ fn bench(c: &mut Criterion) {
     let mut contraction = DMatrix::zeros(model.dof(), model.dof());
     g.bench_function("w^T dJ/dq contraction", |b| {
         b.iter_batched_ref(
-            || {
-                let mut d = HandData::new(&model);
-                forward_kinematics(&model, &mut d, &qs[3]).unwrap();
-                compute_jacobians(&model, &mut d);
-                d
-            },
+            kinematics_at_q3,
             |d| {
                 jacobian_derivative_contraction(&model, d, &lin, &ang, &mut sums, &mut contraction);
                 black_box(&contraction);

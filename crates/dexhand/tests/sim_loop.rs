@@ -11,6 +11,14 @@ use dexhand::HandData;
 use nalgebra::Vector3;
 use std::path::Path;
 
+/// The default settings with the slow joint-error gain times `1 + i 1e-12`: a rounding-level
+/// change of the loop from the first tick on (examples/closed_loop_ensemble.rs).
+fn perturbed(i: u32) -> ScenarioSettings {
+    let mut settings = ScenarioSettings::default();
+    settings.loop_settings.joint_correction_gain *= 1.0 + f64::from(i) * 1e-12;
+    settings
+}
+
 #[test]
 fn grasp_reaches_and_holds_the_sphere() {
     let model = shadow_hand();
@@ -28,8 +36,7 @@ fn grasp_reaches_and_holds_the_sphere() {
     // median over the runs of the largest error below 4 N.
     let mut largest = Vec::new();
     for i in 0..5 {
-        let mut settings = ScenarioSettings::default();
-        settings.loop_settings.joint_correction_gain *= 1.0 + i as f64 * 1e-12;
+        let settings = perturbed(i);
         let out = run_scenario(&model, ScenarioKind::GraspSphere, &settings).unwrap();
         let s = &out.summary;
         for f in &s.force {
@@ -58,8 +65,7 @@ fn knob_turns_by_the_asked_angle_with_regrasps() {
     // (8.6 deg) of the asked angle, the median within 0.1 rad (5.7 deg), each with a re-grasp
     let mut errors = Vec::new();
     for i in 0..5 {
-        let mut settings = ScenarioSettings::default();
-        settings.loop_settings.joint_correction_gain *= 1.0 + i as f64 * 1e-12;
+        let settings = perturbed(i);
         let out = run_scenario(&model, ScenarioKind::KnobTurn, &settings).unwrap();
         let s = &out.summary;
         let err = s.knob_angle_error_rad.unwrap();

@@ -97,12 +97,7 @@ mod tests {
     #[test]
     fn the_complement_is_orthonormal_and_orthogonal_to_the_input() {
         let mut st = 11u64;
-        let mut rnd = || {
-            st = st
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (st >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut rnd = || crate::linalg::testing::lcg(&mut st);
         for (n, k, r) in [(24, 15, 9), (24, 12, 9), (5, 0, 5), (6, 6, 0), (7, 3, 2)] {
             let a = DMatrix::from_fn(n, k.max(1), |_, _| rnd());
             // an orthonormal input: the thin Q of a random matrix
