@@ -29,6 +29,10 @@ fn main() {
     let mut args = std::env::args().skip(1);
     let name = args.next().unwrap_or_else(|| "grasp-sphere-closed".into());
     let runs: usize = args.next().and_then(|a| a.parse().ok()).unwrap_or(20);
+    if !(1..=10_000).contains(&runs) {
+        eprintln!("usage: closed_loop_ensemble [SCENARIO] [RUNS in 1..=10000]");
+        std::process::exit(2);
+    }
     let kind = match ScenarioKind::from_name(&name) {
         Ok(k) => k,
         Err(e) => {

@@ -425,16 +425,15 @@ impl ExtendedSdlsSolver {
     /// **Why.** `Ne` is any orthonormal basis of the null space of `J` (an eigensolver of
     /// `J^T J` returns one of its `r`-fold zero eigenvalue, moving with rounding-level changes
     /// of its input; a Householder complement, one that depends on the range basis). The
-    /// extended step is independent of the basis
-    /// when its singular triples are exact (full SVD; test
-    /// `extended_step_is_independent_of_the_null_space_basis`), but the reduced solve stops
-    /// its inverse iterations after `k` of them (3 by default), from a start vector: a start
-    /// fixed in the coordinates of `Ne` makes the estimates, and so the step, depend on the
-    /// basis. Measured on 2026-12-17 with the fixed start: rotating `Ne` changed a thesis
-    /// (Alg. 4, `k = 3`) step by 14 % (0.034 of 0.24 rad), and the closed loop, whose IK is
-    /// one such step per tick, took other postures after rounding-level changes of the
-    /// eigensolver (it still does after other rounding-level changes: README, closed loop). `Ne^T s` turns with the basis (`(Ne R)^T s = R^T Ne^T s`), so every
-    /// iterate does, and the estimates and the step do not depend on it.
+    /// extended step is independent of the basis when its singular triples are exact (full
+    /// SVD; test `extended_step_is_independent_of_the_null_space_basis`), but the reduced
+    /// solve stops its inverse iterations after `k` of them (3 by default), from a start
+    /// vector: a start fixed in the coordinates of `Ne` makes the estimates, and so the step,
+    /// depend on the basis. Measured on 2026-12-17 with the fixed start: rotating `Ne`
+    /// changed a thesis (Alg. 4, `k = 3`) step by 14 % (0.034 of 0.24 rad). `Ne^T s` turns
+    /// with the basis (`(Ne R)^T s = R^T Ne^T s`), so every iterate does, and the estimates
+    /// and the step do not depend on it. (The closed loop still takes other postures after
+    /// other rounding-level changes of the step: README, "The whole hand in one loop".)
     fn equivariant_start(&mut self) {
         let (m, n) = self.dims;
         let r = n.saturating_sub(m);
