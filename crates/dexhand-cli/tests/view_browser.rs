@@ -499,7 +499,7 @@ fn viewer_shows_a_chapter3_knob_turn_and_a_traces_only_control_run() {
     b.goto(&format!("file://{}", knob.join("viewer.html").display()));
     b.wait_viewer();
     let rec = Recording::load(&knob).unwrap();
-    let model = dexhand::scenarios::ModelSource::Official
+    let model = dexhand_experiments::chapter3::ModelSource::Official
         .chains(&["FF", "TH"])
         .unwrap();
     let last = rec.runs[0].frames() - 1;

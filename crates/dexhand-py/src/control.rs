@@ -3,15 +3,15 @@
 
 use crate::convert::{array1, type_name};
 use crate::errors::{guard, scenario_error, value_error};
-use dexhand::control::scenarios::{run_scenario, KEYS};
-use dexhand::control::{Scenario, ScenarioResult};
+use dexhand_experiments::chapter4::{run_joint_scenario, KEYS};
+use dexhand_experiments::chapter4::{JointResult, JointScenario};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString};
 
 /// `(name, description)` of every scenario, in report order.
 #[pyfunction]
 pub fn control_scenarios() -> Vec<(&'static str, &'static str)> {
-    Scenario::ALL
+    JointScenario::ALL
         .iter()
         .map(|s| (s.name(), s.description()))
         .collect()
@@ -23,7 +23,7 @@ pub fn control_keys() -> Vec<(&'static str, &'static str)> {
     KEYS.to_vec()
 }
 
-/// A setting's value as the text `ScenarioSettings::set` parses: bools as `true`/`false`,
+/// A setting's value as the text `JointSettings::set` parses: bools as `true`/`false`,
 /// ints and floats exactly (Rust's shortest round-trip form), strings as given.
 fn setting_text(key: &str, value: &Bound<'_, PyAny>) -> PyResult<String> {
     if value.is_instance_of::<PyBool>() {
@@ -71,7 +71,7 @@ pub fn control_run<'py>(
         let name: String = name
             .extract()
             .map_err(|_| value_error(format!("name: expected a str, got {}", type_name(name))))?;
-        let scenario = Scenario::from_name(&name).map_err(scenario_error)?;
+        let scenario = JointScenario::from_name(&name).map_err(scenario_error)?;
         let mut s = scenario.default_settings();
         if let Some(settings) = settings {
             for (k, v) in settings.iter() {
@@ -82,10 +82,10 @@ pub fn control_run<'py>(
                     .map_err(scenario_error)?;
             }
         }
-        let result: ScenarioResult = py
+        let result: JointResult = py
             .detach(|| {
                 std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                    run_scenario(scenario, &s)
+                    run_joint_scenario(scenario, &s)
                 }))
             })
             .map_err(|p| {

@@ -11,10 +11,11 @@
 //! its panics itself, with [`internal_error_message`]), so no Rust panic reaches the
 //! interpreter as anything but a `DexhandError`. The plain getters cannot panic.
 
-use dexhand::control::{ControlError, ScenarioError};
+use dexhand::control::ControlError;
 use dexhand::ik::IkError;
 use dexhand::linalg::LinalgError;
 use dexhand::{InputError, ModelError};
+use dexhand_experiments::chapter4::JointError;
 use pyo3::exceptions::{PyException, PyValueError};
 use pyo3::PyErr;
 use pyo3::PyResult;
@@ -70,9 +71,9 @@ pub fn linalg_error(e: LinalgError) -> PyErr {
 
 /// A scenario error: unknown names, bad or out-of-range settings are `ValueError`s; a
 /// simulation whose state stopped being finite is a `DexhandError`.
-pub fn scenario_error(e: ScenarioError) -> PyErr {
+pub fn scenario_error(e: JointError) -> PyErr {
     match e {
-        ScenarioError::Control(ControlError::NonFinite { .. }) => dexhand_error(e.to_string()),
+        JointError::Control(ControlError::NonFinite { .. }) => dexhand_error(e.to_string()),
         _ => value_error(e.to_string()),
     }
 }

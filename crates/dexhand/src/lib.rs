@@ -13,7 +13,6 @@ pub mod kinematics;
 pub mod linalg;
 pub mod model;
 pub mod record;
-pub mod scenarios;
 pub mod sim;
 
 pub use data::HandData;

@@ -1,7 +1,6 @@
 //! Actuator model constants, friction, open-loop behaviour and parameter validation.
 
 use dexhand::actuation::*;
-use dexhand::control::{run_scenario, Scenario};
 
 #[test]
 fn reflected_inertia_and_time_constants_match_table_4_2() {
@@ -124,20 +123,6 @@ fn friction_opposes_motion_and_stops_the_joint_without_reversing_it() {
         assert_eq!(s.speed, 0.0, "moved under a drive below friction");
         assert_eq!(s.joint_angle, rest);
     }
-}
-
-#[test]
-fn open_loop_steady_speed_is_below_the_no_load_speed() {
-    let r = run_scenario(Scenario::OpenLoop, &Scenario::OpenLoop.default_settings()).unwrap();
-    let v0 = r.metric("no_load_speed").unwrap();
-    let pos = r.metric("steady_speed_positive").unwrap();
-    let neg = r.metric("steady_speed_negative").unwrap();
-    assert!((v0 - 5.0 / (10.4e-3 * 67.0)).abs() < 1e-9);
-    assert!(pos > 0.5 && pos < v0, "{pos} vs {v0}");
-    assert!(neg < -0.5 && -neg < v0, "{neg} vs {v0}");
-    // crossing the play unloaded, the speed peaks above the loaded steady speed
-    assert!(r.metric("peak_speed").unwrap() > pos);
-    assert!(r.metric("backlash_time_per_half_period").unwrap() > 0.0);
 }
 
 #[test]

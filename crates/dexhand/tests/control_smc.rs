@@ -39,67 +39,6 @@ fn corrected_current_law_converges_and_the_printed_sign_would_diverge() {
 }
 
 #[test]
-fn voltage_never_exceeds_the_saturation() {
-    for (scenario, extra) in [
-        (Scenario::Position, vec![]),
-        (Scenario::Position, vec!["u_max=4"]),
-        (Scenario::Speed, vec![]),
-        (Scenario::Position, vec!["law=sign", "lambda=80"]),
-        (Scenario::Pwm, vec!["duration=0.15"]),
-        (Scenario::OpenLoop, vec!["voltage_amp=30"]),
-    ] {
-        let mut s = scenario.default_settings();
-        s.apply_overrides(&["duration=0.3"]).unwrap();
-        s.apply_overrides(&extra).unwrap();
-        let r = run_scenario(scenario, &s).unwrap();
-        let v = r.trace.column("voltage").unwrap();
-        let peak = v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-        assert!(
-            peak <= s.u_max + 1e-12,
-            "{scenario:?} {extra:?}: {peak} > {}",
-            s.u_max
-        );
-        assert!(
-            peak > 0.5 * s.u_max.min(5.0),
-            "{scenario:?}: the loop should use the voltage"
-        );
-    }
-}
-
-#[test]
-fn reaching_time_falls_and_chattering_rises_with_lambda() {
-    let mut rise = vec![];
-    let mut chatter = vec![];
-    for lambda in [8.0, 30.0, 80.0] {
-        let mut s = Scenario::Position.default_settings();
-        s.apply_overrides(&["duration=0.8", &format!("lambda={lambda}")])
-            .unwrap();
-        let r = run_scenario(Scenario::Position, &s).unwrap();
-        rise.push(r.metric("rise_time").unwrap());
-        chatter.push(r.metric("chatter_current_rms_after_step").unwrap());
-    }
-    assert!(
-        rise[0] > rise[1] && rise[1] > rise[2],
-        "rise times {rise:?}"
-    );
-    assert!(
-        chatter[0] < chatter[1] && chatter[1] < chatter[2],
-        "chattering {chatter:?}"
-    );
-}
-
-#[test]
-fn speed_loop_tracks_with_a_friction_induced_steady_state_error() {
-    let mut s = Scenario::Speed.default_settings();
-    s.apply_overrides(&["duration=0.25"]).unwrap();
-    let r = run_scenario(Scenario::Speed, &s).unwrap();
-    let e = r.metric("steady_state_error").unwrap();
-    // the speed reaches the reference up to a finite error set by the friction
-    assert!(e > 0.0 && e < 0.2 * 5.0, "{e}");
-    assert!(r.metric("rise_time").unwrap() < 0.05);
-}
-
-#[test]
 fn switching_functions() {
     assert_eq!(SwitchLaw::Sign.apply(-0.1), -1.0);
     assert_eq!(SwitchLaw::Sign.apply(0.0), 0.0);

@@ -5,7 +5,6 @@
 use dexhand::kinematics::forward_kinematics;
 use dexhand::model::builtin::shadow_hand;
 use dexhand::record::*;
-use dexhand::sim::{run_scenario, ScenarioKind, ScenarioSettings};
 use dexhand::{HandData, HandModel};
 use proptest::prelude::*;
 
@@ -221,61 +220,4 @@ fn missing_file_is_a_clear_error() {
     let e = Recording::load(&dir).unwrap_err();
     assert!(matches!(e, RecordError::Missing { .. }));
     assert!(e.to_string().contains("not a dexhand run folder"));
-}
-
-/// The closed loop records the measured hand: the FK of each recorded `q` is the fingertip
-/// position of the trace row at the same time, contacts carry the traced normal force, the
-/// sphere and the targets are there.
-#[test]
-fn closed_loop_recording_matches_its_traces() {
-    let model = shadow_hand();
-    let settings = ScenarioSettings {
-        duration: Some(1.25),
-        ..ScenarioSettings::default()
-    };
-    let out = run_scenario(&model, ScenarioKind::GraspSphere, &settings).unwrap();
-    let rec = Recording::from_json(&out.recording.to_json().unwrap()).unwrap();
-    assert_eq!(rec.runs.len(), 1);
-    let run = &rec.runs[0];
-    assert_eq!(run.time_unit, "s");
-    assert!(run.frames() <= MAX_FRAMES);
-    assert_eq!(run.recorded_frames, out.tips.len());
-    assert!(matches!(run.object, Some(ObjectShape::Sphere { .. })));
-    assert_eq!(run.object_position.len(), run.frames());
-    let t = out.tips.column("t").unwrap();
-    let mut touching = 0;
-    for (k, &time) in run.time.iter().enumerate() {
-        let row = t
-            .iter()
-            .position(|&x| x == time)
-            .expect("a trace row at the frame's time");
-        let mut d = HandData::new(&model);
-        forward_kinematics(&model, &mut d, &run.q[k]).unwrap();
-        for (tip, name) in model.tip_names().iter().enumerate() {
-            let p = d.tip_position(tip);
-            for (axis, v) in [("x", p.x), ("y", p.y), ("z", p.z)] {
-                let traced = out.tips.column(&format!("{name}_{axis}")).unwrap()[row];
-                assert!((v - traced).abs() < 1e-12, "{name}_{axis} at t = {time}");
-                let target = out.tips.column(&format!("{name}_{axis}_ref")).unwrap()[row];
-                let recorded = run.targets[k][tip].unwrap();
-                assert_eq!(
-                    recorded[["x", "y", "z"].iter().position(|a| *a == axis).unwrap()],
-                    target
-                );
-            }
-        }
-        for c in &run.contacts[k] {
-            let name = &model.tip_names()[c.tip];
-            let normal = out.tips.column(&format!("{name}_force")).unwrap()[row];
-            let f = (c.force[0].powi(2) + c.force[1].powi(2) + c.force[2].powi(2)).sqrt();
-            assert!(normal > 0.0);
-            // the total force has the traced normal part and a friction part
-            assert!(f >= normal - 1e-9, "{name}: |F| {f} < F_n {normal}");
-            touching += 1;
-        }
-    }
-    assert!(
-        touching > 10,
-        "the grasp touches the sphere ({touching} contact frames)"
-    );
 }

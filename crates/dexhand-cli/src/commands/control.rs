@@ -2,8 +2,8 @@
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
-use dexhand::control::scenarios::{run_scenario_with_progress, KEYS};
-use dexhand::control::{Scenario, ScenarioResult, ScenarioSettings};
+use dexhand_experiments::chapter4::{run_joint_scenario_with_progress, KEYS};
+use dexhand_experiments::chapter4::{JointResult, JointScenario, JointSettings};
 use dexhand_report::{write_csv, write_json, write_text, Figure, LinePlot, Series};
 use rayon::prelude::*;
 use serde_json::{json, Map, Value};
@@ -26,7 +26,7 @@ enum ControlCommand {
     Keys,
     /// Run a scenario (or `all`), writing DIR/NAME/{trace.csv, summary.json, trace.png, trace.svg}.
     Run {
-        /// Scenario name, or `all` (also runs the variants of the thesis figures and writes
+        /// JointScenario name, or `all` (also runs the variants of the thesis figures and writes
         /// DIR/control_report.md).
         name: String,
         /// Output directory.
@@ -45,7 +45,7 @@ enum ControlCommand {
 pub fn run(args: ControlArgs) -> Result<()> {
     match args.command {
         ControlCommand::List => {
-            for s in Scenario::ALL {
+            for s in JointScenario::ALL {
                 println!("{:<14} {}", s.name(), s.description());
             }
             println!(
@@ -69,7 +69,7 @@ pub fn run(args: ControlArgs) -> Result<()> {
             if name == "all" {
                 run_all(&out, &set, !no_plots)
             } else {
-                let scenario = Scenario::from_name(&name)?;
+                let scenario = JointScenario::from_name(&name)?;
                 let job = Job {
                     scenario,
                     dir: scenario.name().to_string(),
@@ -85,19 +85,19 @@ pub fn run(args: ControlArgs) -> Result<()> {
 
 /// One scenario run with its overrides and output folder name.
 struct Job {
-    scenario: Scenario,
+    scenario: JointScenario,
     dir: String,
     overrides: Vec<String>,
 }
 
 struct Done {
     job_dir: String,
-    result: ScenarioResult,
+    result: JointResult,
     wall: f64,
 }
 
 impl Job {
-    fn settings(&self) -> Result<ScenarioSettings> {
+    fn settings(&self) -> Result<JointSettings> {
         let mut s = self.scenario.default_settings();
         s.apply_overrides(&self.overrides)
             .with_context(|| format!("scenario `{}`", self.scenario.name()))?;
@@ -109,7 +109,7 @@ impl Job {
         let start = Instant::now();
         let mut last = -1i64;
         let label = self.dir.clone();
-        let result = run_scenario_with_progress(self.scenario, &settings, &mut |f| {
+        let result = run_joint_scenario_with_progress(self.scenario, &settings, &mut |f| {
             if show_progress {
                 let pct = (f * 100.0) as i64;
                 if pct / 5 != last / 5 {
@@ -134,7 +134,7 @@ impl Job {
     }
 }
 
-pub(crate) fn write_outputs(dir: &Path, r: &ScenarioResult, wall: f64, plots: bool) -> Result<()> {
+pub(crate) fn write_outputs(dir: &Path, r: &JointResult, wall: f64, plots: bool) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     write_csv(&dir.join("trace.csv"), &r.trace.names, &r.trace.columns)?;
     let mut metrics = Map::new();
@@ -171,7 +171,7 @@ pub(crate) fn write_outputs(dir: &Path, r: &ScenarioResult, wall: f64, plots: bo
 /// A panel: y label and `(column, legend, dashed)` entries.
 type PanelSpec = (&'static str, &'static [(&'static str, &'static str, bool)]);
 
-fn figure(r: &ScenarioResult) -> Figure {
+fn figure(r: &JointResult) -> Figure {
     let tr = &r.trace;
     let t = tr.column("t").unwrap_or(&[]).to_vec();
     let groups: [PanelSpec; 5] = [
@@ -256,25 +256,25 @@ fn print_summary(d: &Done) {
     }
 }
 
-/// Scenario variants of the thesis figures run by `all`, besides the defaults.
-fn variants() -> Vec<(Scenario, Vec<&'static str>)> {
+/// JointScenario variants of the thesis figures run by `all`, besides the defaults.
+fn variants() -> Vec<(JointScenario, Vec<&'static str>)> {
     vec![
-        (Scenario::Speed, vec!["xi=5", "gamma=100"]),
-        (Scenario::Speed, vec!["xi=20", "gamma=20"]),
-        (Scenario::Position, vec!["lambda=8"]),
-        (Scenario::Position, vec!["lambda=80"]),
-        (Scenario::Position, vec!["law=sign"]),
-        (Scenario::Sine, vec!["feedforward=true"]),
-        (Scenario::Sampled, vec!["sample_inner=0.02"]),
-        (Scenario::Delay, vec!["delay_model=pade"]),
-        (Scenario::HybridForce, vec!["force_wave=sine"]),
-        (Scenario::HybridTorque, vec!["torque_wave=sine"]),
+        (JointScenario::Speed, vec!["xi=5", "gamma=100"]),
+        (JointScenario::Speed, vec!["xi=20", "gamma=20"]),
+        (JointScenario::Position, vec!["lambda=8"]),
+        (JointScenario::Position, vec!["lambda=80"]),
+        (JointScenario::Position, vec!["law=sign"]),
+        (JointScenario::Sine, vec!["feedforward=true"]),
+        (JointScenario::Sampled, vec!["sample_inner=0.02"]),
+        (JointScenario::Delay, vec!["delay_model=pade"]),
+        (JointScenario::HybridForce, vec!["force_wave=sine"]),
+        (JointScenario::HybridTorque, vec!["torque_wave=sine"]),
     ]
 }
 
 /// Runs every scenario and the thesis variants in parallel and writes `out/control_report.md`.
 pub fn run_all(out: &Path, set: &[String], plots: bool) -> Result<()> {
-    let mut jobs: Vec<Job> = Scenario::ALL
+    let mut jobs: Vec<Job> = JointScenario::ALL
         .into_iter()
         .map(|s| Job {
             scenario: s,
@@ -329,7 +329,7 @@ pub fn run_all(out: &Path, set: &[String], plots: bool) -> Result<()> {
     Ok(())
 }
 
-fn get<'a>(done: &'a [Done], dir: &str) -> Option<&'a ScenarioResult> {
+fn get<'a>(done: &'a [Done], dir: &str) -> Option<&'a JointResult> {
     done.iter().find(|d| d.job_dir == dir).map(|d| &d.result)
 }
 

@@ -5,10 +5,9 @@
 use super::scenario::{print_summary, report_markdown, run_one};
 use anyhow::{Context, Result};
 use clap::Args;
-use dexhand::control::scenarios::run_scenario;
-use dexhand::control::Scenario;
-use dexhand::scenarios::{Budget, ModelSource, ScenarioName};
-use dexhand::sim::{run_scenario as run_closed, ScenarioKind, ScenarioSettings};
+use dexhand_experiments::chapter3::{Budget, Experiment, ModelSource};
+use dexhand_experiments::chapter4::{run_joint_scenario, JointScenario};
+use dexhand_experiments::closed_loop::{run_loop_scenario, LoopScenario, LoopScenarioSettings};
 use dexhand_report::write_text;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -38,17 +37,17 @@ pub fn run(args: DemoArgs) -> Result<()> {
     budget.knob_cycles = budget.knob_cycles.min(2);
     let plots = !args.no_plots;
     let mut outputs = Vec::new();
-    for s in [ScenarioName::HandGraspSphere, ScenarioName::KnobTurn] {
+    for s in [Experiment::HandGraspSphere, Experiment::KnobTurn] {
         let o = run_one(s, Some(ModelSource::Official), &budget, &args.out, plots)?;
         print_summary(&o);
         outputs.push(o);
     }
     // chapter 4: one hybrid force-control run of FFJ3
-    let scenario = Scenario::HybridForce;
+    let scenario = JointScenario::HybridForce;
     let mut settings = scenario.default_settings();
     settings.apply_overrides(&super::scenario::control_overrides(args.quick))?;
     let t = Instant::now();
-    let result = run_scenario(scenario, &settings).context("hybrid-force")?;
+    let result = run_joint_scenario(scenario, &settings).context("hybrid-force")?;
     let wall = t.elapsed().as_secs_f64();
     let control_dir = args.out.join("control");
     let dir = control_dir.join(scenario.name());
@@ -80,13 +79,13 @@ pub fn run(args: DemoArgs) -> Result<()> {
         ));
     }
     // the whole hand in one loop: IK + 20 actuators + contacts
-    let kind = ScenarioKind::GraspSphere;
-    let settings = ScenarioSettings {
+    let kind = LoopScenario::GraspSphere;
+    let settings = LoopScenarioSettings {
         duration: args.quick.then_some(1.2),
-        ..ScenarioSettings::default()
+        ..LoopScenarioSettings::default()
     };
     let model = dexhand::model::builtin::shadow_hand();
-    let closed = run_closed(&model, kind, &settings).context(kind.name())?;
+    let closed = run_loop_scenario(&model, kind, &settings).context(kind.name())?;
     let closed_dir = args.out.join("run").join(kind.name());
     super::run::write_outputs(&closed_dir, &closed, plots)?;
     super::run::print_summary(&closed, &closed_dir);

@@ -12,14 +12,14 @@
 
 use super::scenario::{slug, Output};
 use anyhow::Result;
-use dexhand::control::ScenarioResult;
 use dexhand::ik::Targets;
 use dexhand::record::{
     decimation_indices, ObjectShape, RecordedRun, Recording, FILE_NAME, MAX_FRAMES,
 };
-use dexhand::scenarios::knob_turn::{Phase, TURN_DEG};
-use dexhand::scenarios::SolveTrace;
 use dexhand::HandModel;
+use dexhand_experiments::chapter3::knob_turn::{Phase, TURN_DEG};
+use dexhand_experiments::chapter3::SolveTrace;
+use dexhand_experiments::chapter4::JointResult;
 use std::path::Path;
 
 /// Half length of the knob drawn for the chapter-3 `knob-turn` (the scenario has only the
@@ -125,7 +125,7 @@ pub fn scenario_recording(o: &Output) -> Result<Recording> {
                         solve_run(format!("{table}: {}", t.label), m, t, targets.clone(), csv);
                     run.object = Some(ObjectShape::Sphere {
                         center: g.task.centre,
-                        radius: dexhand::scenarios::grasp_sphere::SPHERE_RADIUS,
+                        radius: dexhand_experiments::chapter3::grasp_sphere::SPHERE_RADIUS,
                     });
                     rec.add_run(run);
                 }
@@ -180,7 +180,7 @@ pub fn scenario_recording(o: &Output) -> Result<Recording> {
 }
 
 /// The recording of a chapter-4 single-joint run: traces only (`trace.csv` over `t`).
-pub fn control_recording(title: &str, r: &ScenarioResult) -> Recording {
+pub fn control_recording(title: &str, r: &JointResult) -> Recording {
     let mut rec = Recording::new(title, format!("dexhand control run {}", r.scenario));
     let t = r.trace.column("t").unwrap_or(&[]);
     let mut run = traces_only(r.scenario.clone(), "trace.csv".into(), "t", t);
@@ -190,7 +190,7 @@ pub fn control_recording(title: &str, r: &ScenarioResult) -> Recording {
 }
 
 /// The closed-loop recording with its trace files.
-pub fn closed_loop_recording(out: &dexhand::sim::ScenarioOutput) -> Recording {
+pub fn closed_loop_recording(out: &dexhand_experiments::closed_loop::LoopOutput) -> Recording {
     let mut rec = out.recording.clone();
     for run in &mut rec.runs {
         for file in ["fingertips.csv", "state.csv", "motors.csv"] {

@@ -3,8 +3,10 @@
 use anyhow::{Context, Result};
 use clap::Args;
 use dexhand::ik::IkMethod;
-use dexhand::sim::scenarios::{run_scenario_with_progress, ScenarioOutput};
-use dexhand::sim::{HandActuation, ScenarioKind, ScenarioSettings};
+use dexhand::sim::HandActuation;
+use dexhand_experiments::closed_loop::{
+    run_loop_scenario_with_progress, LoopOutput, LoopScenario, LoopScenarioSettings,
+};
 use dexhand_report::{write_csv, write_json, Figure, LinePlot, Series};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -54,16 +56,16 @@ pub struct RunArgs {
 /// Runs `dexhand run`.
 pub fn run(args: RunArgs) -> Result<()> {
     if args.name == "list" {
-        for s in ScenarioKind::ALL {
+        for s in LoopScenario::ALL {
             println!("{:<22} {}", s.name(), s.description());
         }
         return Ok(());
     }
-    let kind = ScenarioKind::from_name(&args.name)?;
-    let mut settings = ScenarioSettings {
+    let kind = LoopScenario::from_name(&args.name)?;
+    let mut settings = LoopScenarioSettings {
         duration: args.duration,
         realtime: args.realtime,
-        ..ScenarioSettings::default()
+        ..LoopScenarioSettings::default()
     };
     settings.loop_settings.ik_method = IkMethod::from_name(&args.method).with_context(|| {
         format!(
@@ -98,7 +100,7 @@ pub fn run(args: RunArgs) -> Result<()> {
     let model = dexhand::model::builtin::shadow_hand();
     let mut last = -1i64;
     let label = kind.name();
-    let out = run_scenario_with_progress(&model, kind, &settings, &mut |f| {
+    let out = run_loop_scenario_with_progress(&model, kind, &settings, &mut |f| {
         let pct = (f * 100.0) as i64;
         if pct / 5 != last / 5 {
             last = pct;
@@ -114,7 +116,7 @@ pub fn run(args: RunArgs) -> Result<()> {
     Ok(())
 }
 
-pub(crate) fn write_outputs(dir: &Path, out: &ScenarioOutput, plots: bool) -> Result<()> {
+pub(crate) fn write_outputs(dir: &Path, out: &LoopOutput, plots: bool) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     write_csv(
         &dir.join("motors.csv"),
@@ -156,7 +158,7 @@ fn panel(title: &str, y_label: &str, series: Vec<Option<Series>>) -> LinePlot {
     }
 }
 
-fn figure(out: &ScenarioOutput) -> Figure {
+fn figure(out: &LoopOutput) -> Figure {
     let tips = ["fftip", "mftip", "rftip", "thtip"];
     let mut force = Vec::new();
     let mut error = Vec::new();
@@ -197,7 +199,7 @@ fn figure(out: &ScenarioOutput) -> Figure {
 
 /// The report section of one closed-loop run: what it did and its key figures, beside its plot
 /// (`rel_dir` relative to the report).
-pub(crate) fn report_section(out: &ScenarioOutput, rel_dir: &str) -> String {
+pub(crate) fn report_section(out: &LoopOutput, rel_dir: &str) -> String {
     let s = &out.summary;
     let mut text = format!(
         "\n# The whole hand in one loop (`{}`)\n\n{}: IK `{}` at {} Hz, 20 tendon-driven actuators \
@@ -247,7 +249,7 @@ pub(crate) fn report_section(out: &ScenarioOutput, rel_dir: &str) -> String {
     text
 }
 
-pub(crate) fn print_summary(out: &ScenarioOutput, dir: &Path) {
+pub(crate) fn print_summary(out: &LoopOutput, dir: &Path) {
     let s = &out.summary;
     println!(
         "{} ({:.2} s simulated in {:.2} s, {:.2}x real time; IK {} at {} Hz, {} it/tick)",

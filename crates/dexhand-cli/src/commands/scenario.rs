@@ -2,13 +2,13 @@
 
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
-use dexhand::scenarios::flops::FlopsResult;
-use dexhand::scenarios::grasp_sphere::GraspResult;
-use dexhand::scenarios::index::IndexResult;
-use dexhand::scenarios::jla_norms::JlaNormsResult;
-use dexhand::scenarios::knob_turn::KnobResult;
-use dexhand::scenarios::svd_k_study::SvdKStudyResult;
-use dexhand::scenarios::*;
+use dexhand_experiments::chapter3::flops::FlopsResult;
+use dexhand_experiments::chapter3::grasp_sphere::GraspResult;
+use dexhand_experiments::chapter3::index::IndexResult;
+use dexhand_experiments::chapter3::jla_norms::JlaNormsResult;
+use dexhand_experiments::chapter3::knob_turn::KnobResult;
+use dexhand_experiments::chapter3::svd_k_study::SvdKStudyResult;
+use dexhand_experiments::chapter3::*;
 use dexhand_report::{write_csv, write_json, write_text, Figure, LinePlot, Series};
 use serde_json::{json, Value};
 use std::io::Write;
@@ -51,7 +51,7 @@ enum ScenarioCommand {
 pub fn run(args: ScenarioArgs) -> Result<()> {
     match args.command {
         ScenarioCommand::List => {
-            for s in ScenarioName::ALL {
+            for s in Experiment::ALL {
                 println!("{:<18} {}", s.name(), s.description());
             }
             println!(
@@ -73,10 +73,10 @@ pub fn run(args: ScenarioArgs) -> Result<()> {
                 Budget::default()
             };
             let source = model.as_deref().map(ModelSource::from_name).transpose()?;
-            let names: Vec<ScenarioName> = if name == "all" {
-                ScenarioName::ALL.to_vec()
+            let names: Vec<Experiment> = if name == "all" {
+                Experiment::ALL.to_vec()
             } else {
-                vec![ScenarioName::from_name(&name)?]
+                vec![Experiment::from_name(&name)?]
             };
             let mut outputs = Vec::new();
             for s in names {
@@ -110,7 +110,7 @@ pub fn control_overrides(quick: bool) -> Vec<String> {
 #[allow(clippy::large_enum_variant)]
 pub enum Output {
     /// index-reach / index-unreachable.
-    Index(ScenarioName, IndexResult, f64),
+    Index(Experiment, IndexResult, f64),
     /// jla-norms.
     Jla(JlaNormsResult, f64),
     /// svd-k-study.
@@ -164,7 +164,7 @@ impl Output {
 
 /// Runs one scenario and writes DIR/NAME/{summary.json, *.csv, *.png, *.svg}.
 pub fn run_one(
-    s: ScenarioName,
+    s: Experiment,
     source: Option<ModelSource>,
     budget: &Budget,
     out: &Path,
@@ -184,19 +184,19 @@ pub fn run_one(
     let thesis = source.unwrap_or(ModelSource::Thesis);
     let official = source.unwrap_or(ModelSource::Official);
     let o = match s {
-        ScenarioName::IndexReach | ScenarioName::IndexUnreachable => {
-            let r = index::run_index(thesis, s == ScenarioName::IndexReach, budget, &mut progress)?;
+        Experiment::IndexReach | Experiment::IndexUnreachable => {
+            let r = index::run_index(thesis, s == Experiment::IndexReach, budget, &mut progress)?;
             Output::Index(s, r, 0.0)
         }
-        ScenarioName::JlaNorms => Output::Jla(
+        Experiment::JlaNorms => Output::Jla(
             jla_norms::run_jla_norms(thesis, budget, &mut progress)?,
             0.0,
         ),
-        ScenarioName::SvdKStudy => Output::Svd(
+        Experiment::SvdKStudy => Output::Svd(
             svd_k_study::run_svd_k_study(thesis, budget, &mut progress)?,
             0.0,
         ),
-        ScenarioName::HandGraspSphere => {
+        Experiment::HandGraspSphere => {
             let sources = match source {
                 Some(x) => vec![x],
                 None => vec![ModelSource::Official, ModelSource::Thesis],
@@ -206,13 +206,11 @@ pub fn run_one(
                 0.0,
             )
         }
-        ScenarioName::KnobTurn => Output::Knob(
+        Experiment::KnobTurn => Output::Knob(
             knob_turn::run_knob_turn(official, budget, &mut progress)?,
             0.0,
         ),
-        ScenarioName::Flops => {
-            Output::Flops(flops::run_flops(official, budget, &mut progress)?, 0.0)
-        }
+        Experiment::Flops => Output::Flops(flops::run_flops(official, budget, &mut progress)?, 0.0),
     };
     eprintln!();
     let wall = start.elapsed().as_secs_f64();

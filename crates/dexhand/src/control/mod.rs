@@ -7,8 +7,8 @@
 //! (Eq. 4.45-4.48), [`force_pid::ForcePid`] (Fig. 4.40) and [`torque_pi::TorquePi`]
 //! (Fig. 4.43). [`hybrid::Cascade`] chains them with the zero-order-hold samplers of
 //! [`sampling`]; [`simulation::simulate`] closes the loop with the actuator model, the
-//! feedback delay of [`delay`] and the PWM bridge; [`scenarios`] defines the named scenarios
-//! of the thesis figures and [`metrics`] their figures of merit.
+//! feedback delay of [`delay`] and the PWM bridge; [`metrics`] measures step responses. The
+//! named scenarios of the thesis figures are experiments (crate `dexhand-experiments`).
 #![warn(missing_docs)]
 
 pub mod current_smc;
@@ -19,7 +19,6 @@ pub mod metrics;
 
 pub mod position_smc;
 pub mod sampling;
-pub mod scenarios;
 
 pub mod simulation;
 pub mod speed_smc;
@@ -32,7 +31,6 @@ pub use force_pid::{ForcePid, ForcePidParams};
 pub use hybrid::{Cascade, CascadeOutput, CascadeReference, CascadeSpec, MotionMode, OuterMode};
 pub use position_smc::{PositionReference, PositionSmc, PositionSmcParams};
 pub use sampling::ZohSampler;
-pub use scenarios::{run_scenario, Scenario, ScenarioError, ScenarioResult, ScenarioSettings};
 
 pub use simulation::{simulate, SimOutput, SimulationSetup, Trace};
 pub use speed_smc::{SpeedReference, SpeedSmc, SpeedSmcParams};
@@ -68,7 +66,8 @@ pub enum ControlError {
     },
 }
 
-pub(crate) fn check(
+/// `Ok` when `value` is finite and in `[lo, hi]` (`(lo, hi]` with `open_low`).
+pub fn check(
     name: &'static str,
     value: f64,
     lo: f64,

@@ -22,15 +22,14 @@
 //! - [`contact`]: spring-damper normal force, regularised Coulomb friction, `tau = J^T F`
 //!   (Eq. 4.53);
 //! - [`stages`]: [`ClosedLoop`], its named stages and the [`StageTimer`];
-//! - [`scenarios`]: `grasp-sphere-closed`, `knob-turn-closed`, `sphere-push-closed`, the
-//!   real-time pacing and the run summary.
+//!
+//! The scenarios that drive the loop (planners, pacing, traces, summaries) are experiments and
+//! live in the `dexhand-experiments` crate.
 #![warn(missing_docs)]
 
 pub mod actuated_hand;
 pub mod contact;
 pub mod object;
-pub mod realtime;
-pub mod scenarios;
 pub mod stages;
 
 pub use actuated_hand::{
@@ -38,7 +37,6 @@ pub use actuated_hand::{
 };
 pub use contact::{ContactParams, TipContact};
 pub use object::{Knob, Mount, Object, ObjectSpec, Sphere};
-pub use scenarios::{run_scenario, ScenarioKind, ScenarioOutput, ScenarioSettings};
 pub use stages::{
     ClosedLoop, HybridMode, IkSeed, LoopSettings, PositionFeedback, Stage, StageStat, StageTimer,
 };
@@ -120,7 +118,7 @@ pub enum SimError {
 }
 
 /// `Ok` when `value` is finite and in `[lo, hi]` (`(lo, hi]` with `open_low`).
-pub(crate) fn check(
+pub fn check(
     name: &'static str,
     value: f64,
     lo: f64,

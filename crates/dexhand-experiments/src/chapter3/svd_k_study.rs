@@ -14,12 +14,12 @@
 
 use super::grasp_sphere::SphereGrasp;
 use super::index::IndexTask;
-use super::{run_traced, scenario_settings, Budget, ModelSource, ScenarioError};
-use crate::ik::{ExtendedSdlsSolver, ExtendedSvd, IkMethod, JlaSettings, StepContext, Targets};
-use crate::kinematics::{clamp_to_limits, compute_jacobians, forward_kinematics};
-use crate::linalg::{SvdEstimate, SvdEstimateSettings};
-use crate::model::HandModel;
-use crate::HandData;
+use super::{run_traced, scenario_settings, Budget, ExperimentError, ModelSource};
+use dexhand::ik::{ExtendedSdlsSolver, ExtendedSvd, IkMethod, JlaSettings, StepContext, Targets};
+use dexhand::kinematics::{clamp_to_limits, compute_jacobians, forward_kinematics};
+use dexhand::linalg::{SvdEstimate, SvdEstimateSettings};
+use dexhand::model::HandModel;
+use dexhand::HandData;
 use nalgebra::DMatrix;
 
 /// The values of `k` studied.
@@ -92,13 +92,13 @@ impl SvdKStudyResult {
 /// (weights 1, all joints active, errors clamped to `dx_max` = 3.5 mm as the driver does).
 ///
 /// # Errors
-/// [`ScenarioError`] for an invalid `q` or a failed decomposition.
+/// [`ExperimentError`] for an invalid `q` or a failed decomposition.
 pub fn extended_system(
     model: &HandModel,
     targets: &Targets,
     q: &[f64],
     jla: JlaSettings,
-) -> Result<(DMatrix<f64>, Vec<f64>), ScenarioError> {
+) -> Result<(DMatrix<f64>, Vec<f64>), ExperimentError> {
     let mut data = HandData::new(model);
     forward_kinematics(model, &mut data, q)?;
     compute_jacobians(model, &mut data);
@@ -119,7 +119,7 @@ pub fn extended_system(
             }
         }
     }
-    let (blocks, row_blocks) = crate::ik::position_blocks(&tips, &vec![1.0; tips.len()]);
+    let (blocks, row_blocks) = dexhand::ik::position_blocks(&tips, &vec![1.0; tips.len()]);
     let active = vec![true; n];
     let ctx = StepContext {
         model,
@@ -131,7 +131,7 @@ pub fn extended_system(
         row_blocks: &row_blocks,
         active: &active,
         gamma_max: std::f64::consts::FRAC_PI_4,
-        orientation_scale: crate::ik::IkSettings::default().orientation_scale,
+        orientation_scale: dexhand::ik::IkSettings::default().orientation_scale,
     };
     let mut solver = ExtendedSdlsSolver::new(jla, ExtendedSvd::Full);
     solver.build_extended(&ctx, None)?;
@@ -155,12 +155,12 @@ pub fn reference_sigma(a: &DMatrix<f64>) -> Vec<f64> {
 /// Alg. 3 on `a` for each `k` of `ks`, against `sigma_ref`.
 ///
 /// # Errors
-/// [`ScenarioError::Linalg`].
+/// [`ExperimentError::Linalg`].
 pub fn study_matrix(
     label: &str,
     a: &DMatrix<f64>,
     ks: &[usize],
-) -> Result<MatrixStudy, ScenarioError> {
+) -> Result<MatrixStudy, ExperimentError> {
     let sigma = reference_sigma(a);
     let (m, n) = a.shape();
     let mut rows = Vec::new();
@@ -211,12 +211,12 @@ pub fn study_matrix(
 /// Runs the study on the 6 x 6 and the 24 x 24 extended Jacobians.
 ///
 /// # Errors
-/// [`ScenarioError`].
+/// [`ExperimentError`].
 pub fn run_svd_k_study(
     source: ModelSource,
     budget: &Budget,
     progress: &mut dyn FnMut(f64),
-) -> Result<SvdKStudyResult, ScenarioError> {
+) -> Result<SvdKStudyResult, ExperimentError> {
     let jla = JlaSettings::default();
     // 6 x 6 at the unreachable configuration reached by ESDLS
     let task = IndexTask::new(source, false)?;

@@ -11,11 +11,11 @@
 //! joints 0, clamped into the limits). Methods: ESDLS with full SVD, with Alg. 3 for
 //! k = 3, 5, 7, 10, and reduced ESDLS (the thesis's Alg. 4, k = 3; and the exact variant).
 
-use super::{run_traced, scenario_settings, Budget, ModelSource, ScenarioError, SolveTrace};
-use crate::ik::{ExtendedSvd, IkMethod, JlaSettings, ReducedVariant, Targets};
-use crate::kinematics::{clamp_to_limits, forward_kinematics};
-use crate::model::HandModel;
-use crate::HandData;
+use super::{run_traced, scenario_settings, Budget, ExperimentError, ModelSource, SolveTrace};
+use dexhand::ik::{ExtendedSvd, IkMethod, JlaSettings, ReducedVariant, Targets};
+use dexhand::kinematics::{clamp_to_limits, forward_kinematics};
+use dexhand::model::HandModel;
+use dexhand::HandData;
 use nalgebra::{Matrix4, Vector3, Vector4};
 
 /// Sphere radius (m).
@@ -93,8 +93,8 @@ impl SphereGrasp {
     /// Builds the task.
     ///
     /// # Errors
-    /// [`ScenarioError`] if the model does not build.
-    pub fn new(source: ModelSource) -> Result<Self, ScenarioError> {
+    /// [`ExperimentError`] if the model does not build.
+    pub fn new(source: ModelSource) -> Result<Self, ExperimentError> {
         let model = source.chains(&["FF", "MF", "RF", "LF", "TH"])?;
         let mut q = vec![0.0; model.dof()];
         for (name, deg) in grasp_configuration_deg(source) {
@@ -135,8 +135,8 @@ impl SphereGrasp {
     /// The five targets.
     ///
     /// # Errors
-    /// [`ScenarioError::Input`].
-    pub fn targets(&self) -> Result<Targets, ScenarioError> {
+    /// [`ExperimentError::Input`].
+    pub fn targets(&self) -> Result<Targets, ExperimentError> {
         let mut t = Targets::new(&self.model);
         for (k, name) in self.model.tip_names().iter().enumerate() {
             t.set(&self.model, name, self.contacts[k])?;
@@ -241,12 +241,12 @@ impl GraspResult {
 /// Runs every method of [`grasp_methods`] on each table of `sources`.
 ///
 /// # Errors
-/// [`ScenarioError`].
+/// [`ExperimentError`].
 pub fn run_grasp_sphere(
     sources: &[ModelSource],
     budget: &Budget,
     progress: &mut dyn FnMut(f64),
-) -> Result<Vec<GraspResult>, ScenarioError> {
+) -> Result<Vec<GraspResult>, ExperimentError> {
     let methods = grasp_methods();
     let total = (sources.len() * methods.len()) as f64;
     let mut done = 0.0;

@@ -1,6 +1,6 @@
 //! Each chapter-3 scenario runs on a small budget and its figures are sane.
 
-use dexhand::scenarios::*;
+use dexhand_experiments::chapter3::*;
 
 fn quiet() -> impl FnMut(f64) {
     |_| {}

@@ -18,11 +18,11 @@
 //! from the previous configuration; the tracking error is the tip error after it.
 
 use super::grasp_sphere::grasp_configuration_deg;
-use super::{scenario_settings, Budget, ModelSource, ScenarioError};
-use crate::ik::{ExtendedSvd, IkMethod, IkSolve, JlaSettings, ReducedVariant, Targets};
-use crate::kinematics::{clamp_to_limits, compute_jacobians, forward_kinematics};
-use crate::model::HandModel;
-use crate::HandData;
+use super::{scenario_settings, Budget, ExperimentError, ModelSource};
+use dexhand::ik::{ExtendedSvd, IkMethod, IkSolve, JlaSettings, ReducedVariant, Targets};
+use dexhand::kinematics::{clamp_to_limits, compute_jacobians, forward_kinematics};
+use dexhand::model::HandModel;
+use dexhand::HandData;
 use nalgebra::{Rotation3, Unit, Vector3};
 
 /// Turn per cycle (deg).
@@ -130,7 +130,7 @@ impl KnobRun {
             "regrasp_max_error_mm": regrasp.iter().cloned().fold(0.0, f64::max) * 1e3,
             "total_iterations": self.waypoints.iter().map(|w| w.iterations).sum::<usize>(),
             "wrist_range_deg": {"WRJ2": wrist[0], "WRJ1": wrist[1]},
-            "limits_ok": self.waypoints.iter().all(|w| crate::kinematics::within_limits(model, &w.q, 1e-9)),
+            "limits_ok": self.waypoints.iter().all(|w| dexhand::kinematics::within_limits(model, &w.q, 1e-9)),
             "finite": self.waypoints.iter().all(|w| w.q.iter().all(|v| v.is_finite()) && w.errors.iter().all(|v| v.is_finite())),
         })
     }
@@ -171,12 +171,12 @@ impl KnobResult {
 /// Runs the knob task on `source`'s FF + TH chains.
 ///
 /// # Errors
-/// [`ScenarioError`].
+/// [`ExperimentError`].
 pub fn run_knob_turn(
     source: ModelSource,
     budget: &Budget,
     progress: &mut dyn FnMut(f64),
-) -> Result<KnobResult, ScenarioError> {
+) -> Result<KnobResult, ExperimentError> {
     let model = source.chains(&["FF", "TH"])?;
     let (ff, th) = (
         model.tip_index("fftip").expect("fftip"),

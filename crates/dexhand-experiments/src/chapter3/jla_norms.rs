@@ -3,8 +3,10 @@
 //! reachable and the unreachable target.
 
 use super::index::IndexTask;
-use super::{mean, run_traced, scenario_settings, Budget, ModelSource, ScenarioError, SolveTrace};
-use crate::ik::{ExtendedSvd, IkMethod, JlaSettings};
+use super::{
+    mean, run_traced, scenario_settings, Budget, ExperimentError, ModelSource, SolveTrace,
+};
+use dexhand::ik::{ExtendedSvd, IkMethod, JlaSettings};
 
 /// The norm orders studied.
 pub const ORDERS: [f64; 3] = [2.0, 4.0, 6.0];
@@ -59,12 +61,12 @@ pub fn min_margin(task: &IndexTask, run: &SolveTrace) -> f64 {
 /// Runs ESDLS (full SVD) with p = 2, 4, 6 on both index targets.
 ///
 /// # Errors
-/// [`ScenarioError`] from the model or the driver.
+/// [`ExperimentError`] from the model or the driver.
 pub fn run_jla_norms(
     source: ModelSource,
     budget: &Budget,
     progress: &mut dyn FnMut(f64),
-) -> Result<JlaNormsResult, ScenarioError> {
+) -> Result<JlaNormsResult, ExperimentError> {
     let mut parts = Vec::new();
     let mut done = 0;
     for reachable in [true, false] {

@@ -1,27 +1,27 @@
 //! Named, reproducible scenarios of thesis ch. 4 (Fig. 4.14, 4.25-4.31, 4.35-4.36, 4.41-4.45)
 //! with typed settings, `KEY=VALUE` overrides, and per-scenario metrics.
 //!
-//! [`Scenario::default_settings`] gives each scenario's defaults; [`ScenarioSettings::set`]
+//! [`JointScenario::default_settings`] gives each scenario's defaults; [`JointSettings::set`]
 //! applies one `KEY=VALUE` override (unknown key, unparsable value and out-of-range value are
-//! [`ScenarioError`]s naming the key); [`run_scenario`] simulates and returns the trace and
+//! [`JointError`]s naming the key); [`run_joint_scenario`] simulates and returns the trace and
 //! the metrics. Angles are gearbox angles in rad unless a key says `deg`.
 
-use super::metrics::{self, StepMetrics};
-use super::simulation::{simulate_with_progress, SimOutput, SimulationSetup, Trace};
-use super::{
-    CascadeSpec, ControlError, CurrentSmcParams, DelayModel, ForcePidParams, MotionMode, OuterMode,
-    PositionSmcParams, SpeedSmcParams, SwitchLaw, TorquePiParams, Waveform,
-};
-use crate::actuation::{
+use dexhand::actuation::{
     ActuatorError, ActuatorParams, Backlash, DcMotor, ExternalLoad, Gearbox, Pwm, PwmMode,
     SheathFriction, TrapezoidLoad, Wall,
+};
+use dexhand::control::metrics::{self, StepMetrics};
+use dexhand::control::simulation::{simulate_with_progress, SimOutput, SimulationSetup, Trace};
+use dexhand::control::{
+    CascadeSpec, ControlError, CurrentSmcParams, DelayModel, ForcePidParams, MotionMode, OuterMode,
+    PositionSmcParams, SpeedSmcParams, SwitchLaw, TorquePiParams, Waveform,
 };
 use serde::Serialize;
 use thiserror::Error;
 
 /// Errors of the scenario layer.
 #[derive(Debug, Clone, PartialEq, Error)]
-pub enum ScenarioError {
+pub enum JointError {
     /// No scenario of that name.
     #[error("unknown scenario `{name}` (known: {known})")]
     UnknownScenario {
@@ -69,15 +69,15 @@ pub enum ScenarioError {
     Control(#[from] ControlError),
 }
 
-impl From<ActuatorError> for ScenarioError {
+impl From<ActuatorError> for JointError {
     fn from(e: ActuatorError) -> Self {
-        ScenarioError::Control(ControlError::Actuator(e))
+        JointError::Control(ControlError::Actuator(e))
     }
 }
 
 /// The named scenarios.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-pub enum Scenario {
+pub enum JointScenario {
     /// +-5 V square voltage in open loop (Fig. 4.14).
     OpenLoop,
     /// Speed/current SMC on a +-5 rad/s square (Fig. 4.25-4.27).
@@ -100,126 +100,128 @@ pub enum Scenario {
     HybridTorque,
 }
 
-impl Scenario {
+impl JointScenario {
     /// Every scenario, in report order.
-    pub const ALL: [Scenario; 10] = [
-        Scenario::OpenLoop,
-        Scenario::Speed,
-        Scenario::Position,
-        Scenario::Disturbance,
-        Scenario::Sine,
-        Scenario::Sampled,
-        Scenario::Delay,
-        Scenario::Pwm,
-        Scenario::HybridForce,
-        Scenario::HybridTorque,
+    pub const ALL: [JointScenario; 10] = [
+        JointScenario::OpenLoop,
+        JointScenario::Speed,
+        JointScenario::Position,
+        JointScenario::Disturbance,
+        JointScenario::Sine,
+        JointScenario::Sampled,
+        JointScenario::Delay,
+        JointScenario::Pwm,
+        JointScenario::HybridForce,
+        JointScenario::HybridTorque,
     ];
 
     /// CLI name.
     pub fn name(self) -> &'static str {
         match self {
-            Scenario::OpenLoop => "open-loop",
-            Scenario::Speed => "speed",
-            Scenario::Position => "position",
-            Scenario::Disturbance => "disturbance",
-            Scenario::Sine => "sine",
-            Scenario::Sampled => "sampled",
-            Scenario::Delay => "delay",
-            Scenario::Pwm => "pwm",
-            Scenario::HybridForce => "hybrid-force",
-            Scenario::HybridTorque => "hybrid-torque",
+            JointScenario::OpenLoop => "open-loop",
+            JointScenario::Speed => "speed",
+            JointScenario::Position => "position",
+            JointScenario::Disturbance => "disturbance",
+            JointScenario::Sine => "sine",
+            JointScenario::Sampled => "sampled",
+            JointScenario::Delay => "delay",
+            JointScenario::Pwm => "pwm",
+            JointScenario::HybridForce => "hybrid-force",
+            JointScenario::HybridTorque => "hybrid-torque",
         }
     }
 
     /// One-line description.
     pub fn description(self) -> &'static str {
         match self {
-            Scenario::OpenLoop => {
+            JointScenario::OpenLoop => {
                 "open loop, +-5 V square voltage, 0.2 s period, from 0.6 rad (Fig. 4.14)"
             }
-            Scenario::Speed => "speed/current SMC, +-5 rad/s square, 0.5 s period (Fig. 4.25-4.27)",
-            Scenario::Position => {
+            JointScenario::Speed => {
+                "speed/current SMC, +-5 rad/s square, 0.5 s period (Fig. 4.25-4.27)"
+            }
+            JointScenario::Position => {
                 "position/speed/current SMC, step 0.15 -> 1.15 rad at 0.1 s (Fig. 4.28-4.30)"
             }
-            Scenario::Disturbance => {
+            JointScenario::Disturbance => {
                 "position hold at 0.5 rad against 5x the peak friction torque (Fig. 4.31)"
             }
-            Scenario::Sine => "position SMC on 0.65 + 0.5 sin(2 pi 0.8 t) rad (Fig. 4.36)",
-            Scenario::Sampled => {
+            JointScenario::Sine => "position SMC on 0.65 + 0.5 sin(2 pi 0.8 t) rad (Fig. 4.36)",
+            JointScenario::Sampled => {
                 "position step with 20 ms zero-order-hold sampling of the outer loop"
             }
-            Scenario::Delay => {
+            JointScenario::Delay => {
                 "position step with a 0.4 s feedback delay, exact or Pade (Eq. 4.50)"
             }
-            Scenario::Pwm => "position step, 40 kHz switched PWM against the averaged model",
-            Scenario::HybridForce => {
+            JointScenario::Pwm => "position step, 40 kHz switched PWM against the averaged model",
+            JointScenario::HybridForce => {
                 "hybrid position/speed/force control, 1 N then 0.6 N on a wall (Fig. 4.41-4.42)"
             }
-            Scenario::HybridTorque => {
+            JointScenario::HybridTorque => {
                 "hybrid position/speed/torque control, 0.10/0.06 N m square (Fig. 4.44-4.45)"
             }
         }
     }
 
     /// Parses a CLI name.
-    pub fn from_name(name: &str) -> Result<Self, ScenarioError> {
-        Scenario::ALL
+    pub fn from_name(name: &str) -> Result<Self, JointError> {
+        JointScenario::ALL
             .into_iter()
             .find(|s| s.name() == name)
-            .ok_or_else(|| ScenarioError::UnknownScenario {
+            .ok_or_else(|| JointError::UnknownScenario {
                 name: name.to_string(),
-                known: Scenario::ALL.map(|s| s.name()).join(", "),
+                known: JointScenario::ALL.map(|s| s.name()).join(", "),
             })
     }
 
     /// The scenario's default settings.
-    pub fn default_settings(self) -> ScenarioSettings {
-        let base = ScenarioSettings::default();
+    pub fn default_settings(self) -> JointSettings {
+        let base = JointSettings::default();
         match self {
-            Scenario::OpenLoop => ScenarioSettings {
+            JointScenario::OpenLoop => JointSettings {
                 duration: 0.8,
                 theta0: 0.6,
                 ..base
             },
-            Scenario::Speed => ScenarioSettings {
+            JointScenario::Speed => JointSettings {
                 duration: 1.0,
                 theta0: 0.15,
                 ..base
             },
-            Scenario::Position => base,
-            Scenario::Disturbance => ScenarioSettings {
+            JointScenario::Position => base,
+            JointScenario::Disturbance => JointSettings {
                 theta_to: 0.5,
                 duration: 2.5,
                 ..base
             },
-            Scenario::Sine => ScenarioSettings {
+            JointScenario::Sine => JointSettings {
                 theta0: 0.65,
                 duration: 4.0,
                 ..base
             },
-            Scenario::Sampled => ScenarioSettings {
+            JointScenario::Sampled => JointSettings {
                 sample_outer: 0.02,
                 duration: 4.0,
                 ..base
             },
-            Scenario::Delay => ScenarioSettings {
+            JointScenario::Delay => JointSettings {
                 delay: 0.4,
                 delay_model: DelayModel::Exact,
                 duration: 4.0,
                 ..base
             },
-            Scenario::Pwm => ScenarioSettings {
+            JointScenario::Pwm => JointSettings {
                 dt: 1e-6,
                 record_dt: 2e-5,
                 duration: 0.6,
                 ..base
             },
-            Scenario::HybridForce => ScenarioSettings {
+            JointScenario::HybridForce => JointSettings {
                 theta0: base.wall_angle,
                 duration: 14.0,
                 ..base
             },
-            Scenario::HybridTorque => ScenarioSettings {
+            JointScenario::HybridTorque => JointSettings {
                 theta0: base.wall_angle,
                 duration: 8.3,
                 ..base
@@ -241,7 +243,7 @@ pub enum Wave {
 /// Every setting of every scenario (one flat struct; each scenario reads the keys it needs).
 /// Units are SI (rad, s, V, A, N, N m) unless the name ends in `_deg`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct ScenarioSettings {
+pub struct JointSettings {
     /// Integration step, s.
     pub dt: f64,
     /// Recording period, s.
@@ -384,7 +386,7 @@ pub struct ScenarioSettings {
     pub torque_sine_freq: f64,
 }
 
-impl Default for ScenarioSettings {
+impl Default for JointSettings {
     /// The `position` scenario's defaults.
     fn default() -> Self {
         let m = DcMotor::default();
@@ -469,7 +471,7 @@ impl Default for ScenarioSettings {
     }
 }
 
-/// `(key, range and meaning)` of every setting accepted by [`ScenarioSettings::set`].
+/// `(key, range and meaning)` of every setting accepted by [`JointSettings::set`].
 pub const KEYS: &[(&str, &str)] = &[
     ("dt", "integration step, s, [1e-8, 1e-3]"),
     ("record_dt", "recording period, s, [dt, 10]"),
@@ -561,14 +563,8 @@ pub const KEYS: &[(&str, &str)] = &[
     ("torque_sine_freq", "torque sine frequency, Hz, [0, 1e3]"),
 ];
 
-fn parse_f64(
-    key: &str,
-    value: &str,
-    lo: f64,
-    hi: f64,
-    open_low: bool,
-) -> Result<f64, ScenarioError> {
-    let v: f64 = value.trim().parse().map_err(|_| ScenarioError::BadValue {
+fn parse_f64(key: &str, value: &str, lo: f64, hi: f64, open_low: bool) -> Result<f64, JointError> {
+    let v: f64 = value.trim().parse().map_err(|_| JointError::BadValue {
         key: key.to_string(),
         value: value.to_string(),
         expected: "a number".to_string(),
@@ -577,7 +573,7 @@ fn parse_f64(
     if v.is_finite() && low_ok && v <= hi {
         Ok(v)
     } else {
-        Err(ScenarioError::OutOfRange {
+        Err(JointError::OutOfRange {
             key: key.to_string(),
             value: v,
             expected: format!("{}{lo}, {hi}]", if open_low { "(" } else { "[" }),
@@ -585,29 +581,25 @@ fn parse_f64(
     }
 }
 
-fn parse_choice<T: Copy>(
-    key: &str,
-    value: &str,
-    choices: &[(&str, T)],
-) -> Result<T, ScenarioError> {
+fn parse_choice<T: Copy>(key: &str, value: &str, choices: &[(&str, T)]) -> Result<T, JointError> {
     choices
         .iter()
         .find(|(n, _)| n.eq_ignore_ascii_case(value.trim()))
         .map(|(_, v)| *v)
-        .ok_or_else(|| ScenarioError::BadValue {
+        .ok_or_else(|| JointError::BadValue {
             key: key.to_string(),
             value: value.to_string(),
             expected: choices.iter().map(|c| c.0).collect::<Vec<_>>().join("|"),
         })
 }
 
-fn parse_period(key: &str, value: &str) -> Result<f64, ScenarioError> {
+fn parse_period(key: &str, value: &str) -> Result<f64, JointError> {
     parse_f64(key, value, 0.0, 1e3, false)
 }
 
-impl ScenarioSettings {
+impl JointSettings {
     /// Applies one override. Errors name the key.
-    pub fn set(&mut self, key: &str, value: &str) -> Result<(), ScenarioError> {
+    pub fn set(&mut self, key: &str, value: &str) -> Result<(), JointError> {
         let k = key;
         let v = value;
         macro_rules! num {
@@ -723,7 +715,7 @@ impl ScenarioSettings {
             "torque_sine_amp" => num!(torque_sine_amp, 0.0, 10.0),
             "torque_sine_freq" => num!(torque_sine_freq, 0.0, 1e3),
             _ => {
-                return Err(ScenarioError::UnknownKey {
+                return Err(JointError::UnknownKey {
                     key: key.to_string(),
                     known: KEYS.iter().map(|k| k.0).collect::<Vec<_>>().join(", "),
                 })
@@ -733,12 +725,12 @@ impl ScenarioSettings {
     }
 
     /// Applies `KEY=VALUE` overrides in order.
-    pub fn apply_overrides<S: AsRef<str>>(&mut self, args: &[S]) -> Result<(), ScenarioError> {
+    pub fn apply_overrides<S: AsRef<str>>(&mut self, args: &[S]) -> Result<(), JointError> {
         for a in args {
             let a = a.as_ref();
             let (k, v) = a
                 .split_once('=')
-                .ok_or_else(|| ScenarioError::Malformed { arg: a.to_string() })?;
+                .ok_or_else(|| JointError::Malformed { arg: a.to_string() })?;
             self.set(k.trim(), v.trim())?;
         }
         Ok(())
@@ -789,12 +781,12 @@ impl ScenarioSettings {
     }
 
     /// The simulation this scenario runs with these settings.
-    pub fn setup(&self, scenario: Scenario) -> Result<SimulationSetup, ScenarioError> {
+    pub fn setup(&self, scenario: JointScenario) -> Result<SimulationSetup, JointError> {
         let actuator = self.actuator();
         actuator.validate()?;
         let motion = match scenario {
-            Scenario::OpenLoop => MotionMode::OpenLoop,
-            Scenario::Speed => MotionMode::Speed(SpeedSmcParams {
+            JointScenario::OpenLoop => MotionMode::OpenLoop,
+            JointScenario::Speed => MotionMode::Speed(SpeedSmcParams {
                 c: self.c,
                 law: self.law,
             }),
@@ -805,14 +797,14 @@ impl ScenarioSettings {
             }),
         };
         let outer = match scenario {
-            Scenario::HybridForce => OuterMode::Force(ForcePidParams {
+            JointScenario::HybridForce => OuterMode::Force(ForcePidParams {
                 kp: self.force_kp,
                 ki: self.force_ki,
                 kd: self.force_kd,
                 derivative_filter: self.force_filter,
                 limit_deg: self.force_limit_deg,
             }),
-            Scenario::HybridTorque => OuterMode::Torque(TorquePiParams {
+            JointScenario::HybridTorque => OuterMode::Torque(TorquePiParams {
                 kp: self.torque_kp,
                 ki: self.torque_ki,
                 limit_deg: self.torque_limit_deg,
@@ -836,9 +828,12 @@ impl ScenarioSettings {
             after: self.theta_to,
             at: self.t_step,
         };
-        let hybrid = matches!(scenario, Scenario::HybridForce | Scenario::HybridTorque);
+        let hybrid = matches!(
+            scenario,
+            JointScenario::HybridForce | JointScenario::HybridTorque
+        );
         let theta_ref = match scenario {
-            Scenario::Sine => Waveform::Sine {
+            JointScenario::Sine => Waveform::Sine {
                 before: self.sine_offset,
                 start: 0.0,
                 offset: self.sine_offset,
@@ -864,14 +859,14 @@ impl ScenarioSettings {
             period: self.omega_period,
         };
         let force_ref = match (scenario, self.force_wave) {
-            (Scenario::HybridForce, Wave::Square) => Waveform::Piecewise {
+            (JointScenario::HybridForce, Wave::Square) => Waveform::Piecewise {
                 initial: 0.0,
                 points: vec![
                     (self.force_t_on, self.force_high),
                     (self.force_t_switch, self.force_low),
                 ],
             },
-            (Scenario::HybridForce, Wave::Sine) => Waveform::Sine {
+            (JointScenario::HybridForce, Wave::Sine) => Waveform::Sine {
                 before: 0.0,
                 start: self.force_t_on,
                 offset: self.force_sine_offset,
@@ -881,14 +876,14 @@ impl ScenarioSettings {
             _ => Waveform::Constant(0.0),
         };
         let torque_ref = match (scenario, self.torque_wave) {
-            (Scenario::HybridTorque, Wave::Square) => Waveform::Square {
+            (JointScenario::HybridTorque, Wave::Square) => Waveform::Square {
                 before: 0.0,
                 start: self.torque_t_on,
                 high: self.torque_high,
                 low: self.torque_low,
                 period: 2.0 * self.torque_half_period,
             },
-            (Scenario::HybridTorque, Wave::Sine) => Waveform::Sine {
+            (JointScenario::HybridTorque, Wave::Sine) => Waveform::Sine {
                 before: 0.0,
                 start: self.torque_t_on,
                 offset: self.torque_sine_offset,
@@ -899,7 +894,7 @@ impl ScenarioSettings {
         };
         let load = ExternalLoad {
             wall: if hybrid { Some(self.wall()) } else { None },
-            disturbance: if scenario == Scenario::Disturbance {
+            disturbance: if scenario == JointScenario::Disturbance {
                 Some(TrapezoidLoad {
                     amplitude: self.disturbance_factor * self.peak_friction(),
                     t_on: self.dist_t_on,
@@ -952,15 +947,15 @@ pub struct Metric {
     pub description: String,
 }
 
-/// Result of [`run_scenario`].
+/// Result of [`run_joint_scenario`].
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct ScenarioResult {
-    /// Scenario name.
+pub struct JointResult {
+    /// JointScenario name.
     pub scenario: String,
     /// One-line description.
     pub description: String,
     /// Settings used.
-    pub settings: ScenarioSettings,
+    pub settings: JointSettings,
     /// Recorded columns (the scenario's subset of the trace columns).
     #[serde(skip)]
     pub trace: Trace,
@@ -972,7 +967,7 @@ pub struct ScenarioResult {
     pub simulated_time: f64,
 }
 
-impl ScenarioResult {
+impl JointResult {
     /// The value of the metric `name`.
     pub fn metric(&self, name: &str) -> Option<f64> {
         self.metrics
@@ -1034,24 +1029,24 @@ const POSITION_COLUMNS: &[&str] = &[
     "alpha",
 ];
 
-/// Runs a scenario with its settings. See [`run_scenario_with_progress`].
-pub fn run_scenario(
-    scenario: Scenario,
-    settings: &ScenarioSettings,
-) -> Result<ScenarioResult, ScenarioError> {
-    run_scenario_with_progress(scenario, settings, &mut |_| {})
+/// Runs a scenario with its settings. See [`run_joint_scenario_with_progress`].
+pub fn run_joint_scenario(
+    scenario: JointScenario,
+    settings: &JointSettings,
+) -> Result<JointResult, JointError> {
+    run_joint_scenario_with_progress(scenario, settings, &mut |_| {})
 }
 
 /// Runs a scenario, reporting the fraction done (over all its simulations) to `progress`.
-pub fn run_scenario_with_progress(
-    scenario: Scenario,
-    settings: &ScenarioSettings,
+pub fn run_joint_scenario_with_progress(
+    scenario: JointScenario,
+    settings: &JointSettings,
     progress: &mut dyn FnMut(f64),
-) -> Result<ScenarioResult, ScenarioError> {
+) -> Result<JointResult, JointError> {
     let setup = settings.setup(scenario)?;
     // scenarios that compare against a baseline run twice
     let baseline = match scenario {
-        Scenario::Sampled => Some(SimulationSetup {
+        JointScenario::Sampled => Some(SimulationSetup {
             cascade: CascadeSpec {
                 sample_motion: 0.0,
                 sample_current: 0.0,
@@ -1059,11 +1054,11 @@ pub fn run_scenario_with_progress(
             },
             ..setup.clone()
         }),
-        Scenario::Delay => Some(SimulationSetup {
+        JointScenario::Delay => Some(SimulationSetup {
             delay: 0.0,
             ..setup.clone()
         }),
-        Scenario::Pwm => Some(SimulationSetup {
+        JointScenario::Pwm => Some(SimulationSetup {
             pwm: Pwm {
                 mode: if setup.pwm.mode == PwmMode::Switched {
                     PwmMode::Averaged
@@ -1092,7 +1087,7 @@ pub fn run_scenario_with_progress(
     }
     let mut m = Metrics(vec![]);
     let trace = scenario_metrics(scenario, settings, &setup, &main, base.as_ref(), &mut m);
-    Ok(ScenarioResult {
+    Ok(JointResult {
         scenario: scenario.name().to_string(),
         description: scenario.description().to_string(),
         settings: settings.clone(),
@@ -1109,7 +1104,7 @@ fn col<'a>(tr: &'a Trace, name: &str) -> &'a [f64] {
 
 fn position_step_metrics(
     m: &mut Metrics,
-    s: &ScenarioSettings,
+    s: &JointSettings,
     out: &SimOutput,
     prefix: &str,
     what: &str,
@@ -1175,8 +1170,8 @@ fn position_step_metrics(
 }
 
 fn scenario_metrics(
-    scenario: Scenario,
-    s: &ScenarioSettings,
+    scenario: JointScenario,
+    s: &JointSettings,
     setup: &SimulationSetup,
     out: &SimOutput,
     base: Option<&SimOutput>,
@@ -1187,7 +1182,7 @@ fn scenario_metrics(
     let end = s.duration;
     let act = setup.actuator;
     match scenario {
-        Scenario::OpenLoop => {
+        JointScenario::OpenLoop => {
             let half = s.voltage_period / 2.0;
             let omega = col(tr, "omega");
             let (mut pos, mut neg) = (vec![], vec![]);
@@ -1258,7 +1253,7 @@ fn scenario_metrics(
                 "alpha",
             ])
         }
-        Scenario::Speed => {
+        JointScenario::Speed => {
             let half = s.omega_period / 2.0;
             let omega = col(tr, "omega");
             let mut rise = vec![];
@@ -1361,11 +1356,11 @@ fn scenario_metrics(
                 "alpha",
             ])
         }
-        Scenario::Position => {
+        JointScenario::Position => {
             position_step_metrics(m, s, out, "", "position step");
             tr.select(POSITION_COLUMNS)
         }
-        Scenario::Disturbance => {
+        JointScenario::Disturbance => {
             let amp = s.disturbance_factor * s.peak_friction();
             m.add(
                 "peak_friction",
@@ -1432,7 +1427,7 @@ fn scenario_metrics(
             );
             tr.select(POSITION_COLUMNS)
         }
-        Scenario::Sine => {
+        JointScenario::Sine => {
             let th = col(tr, "theta");
             let r = col(tr, "theta_ref");
             let a = 1.0f64.min(end / 2.0);
@@ -1476,10 +1471,10 @@ fn scenario_metrics(
             );
             tr.select(POSITION_COLUMNS)
         }
-        Scenario::Sampled | Scenario::Delay => {
+        JointScenario::Sampled | JointScenario::Delay => {
             position_step_metrics(m, s, out, "", "this configuration");
             if let Some(b) = base {
-                let what = if scenario == Scenario::Sampled {
+                let what = if scenario == JointScenario::Sampled {
                     "continuous baseline"
                 } else {
                     "baseline without delay"
@@ -1488,7 +1483,7 @@ fn scenario_metrics(
             }
             tr.select(POSITION_COLUMNS)
         }
-        Scenario::Pwm => {
+        JointScenario::Pwm => {
             let (sw, avg) = match (setup.pwm.mode, base) {
                 (PwmMode::Switched, Some(b)) => (out, b),
                 (_, Some(b)) => (b, out),
@@ -1524,7 +1519,7 @@ fn scenario_metrics(
             trace.set_column("current_averaged", col(&avg.trace, "current").to_vec());
             trace
         }
-        Scenario::HybridForce => {
+        JointScenario::HybridForce => {
             let f = col(tr, "force");
             let fr = col(tr, "force_ref");
             match s.force_wave {
@@ -1606,7 +1601,7 @@ fn scenario_metrics(
                 "alpha",
             ])
         }
-        Scenario::HybridTorque => {
+        JointScenario::HybridTorque => {
             let i = col(tr, "current");
             let ir = col(tr, "current_ref");
             let k = act.n_eta() * act.motor.torque_constant;
@@ -1726,7 +1721,7 @@ mod tests {
 
     #[test]
     fn every_key_round_trips_its_default() {
-        let s = ScenarioSettings::default();
+        let s = JointSettings::default();
         let json = serde_json::to_value(&s).unwrap();
         let obj = json.as_object().unwrap();
         assert_eq!(obj.len(), KEYS.len(), "KEYS and the struct fields differ");
@@ -1736,7 +1731,7 @@ mod tests {
                 serde_json::Value::String(x) => x.clone(),
                 other => other.to_string(),
             };
-            let mut t = ScenarioSettings::default();
+            let mut t = JointSettings::default();
             t.set(k, &text).unwrap_or_else(|e| panic!("{k}: {e}"));
             assert_eq!(t, s, "{k}");
         }
@@ -1744,17 +1739,17 @@ mod tests {
 
     #[test]
     fn errors_name_the_key() {
-        let mut s = ScenarioSettings::default();
+        let mut s = JointSettings::default();
         match s.set("nope", "1") {
-            Err(ScenarioError::UnknownKey { key, .. }) => assert_eq!(key, "nope"),
+            Err(JointError::UnknownKey { key, .. }) => assert_eq!(key, "nope"),
             other => panic!("{other:?}"),
         }
         match s.set("la", "-1") {
-            Err(ScenarioError::OutOfRange { key, .. }) => assert_eq!(key, "la"),
+            Err(JointError::OutOfRange { key, .. }) => assert_eq!(key, "la"),
             other => panic!("{other:?}"),
         }
         match s.set("law", "cos") {
-            Err(ScenarioError::BadValue { key, .. }) => assert_eq!(key, "law"),
+            Err(JointError::BadValue { key, .. }) => assert_eq!(key, "law"),
             other => panic!("{other:?}"),
         }
     }

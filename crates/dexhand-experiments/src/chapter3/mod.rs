@@ -21,14 +21,14 @@ pub mod jla_norms;
 pub mod knob_turn;
 pub mod svd_k_study;
 
-use crate::error::{InputError, ModelError};
-use crate::ik::{IkError, IkMethod, IkSettings, IkSolve, Targets};
-use crate::model::builtin::{shadow_table, thesis_table};
-use crate::model::HandModel;
+use dexhand::error::{InputError, ModelError};
+use dexhand::ik::{IkError, IkMethod, IkSettings, IkSolve, Targets};
+use dexhand::model::builtin::{shadow_table, thesis_table};
+use dexhand::model::HandModel;
 
 /// A failure of a scenario run (invalid input or setup; numerical outcomes are results).
 #[derive(Debug, thiserror::Error)]
-pub enum ScenarioError {
+pub enum ExperimentError {
     /// Unknown scenario or model name.
     #[error("unknown {what} '{name}' (known: {known})")]
     Unknown {
@@ -50,12 +50,12 @@ pub enum ScenarioError {
     Ik(#[from] IkError),
     /// A decomposition failed.
     #[error(transparent)]
-    Linalg(#[from] crate::linalg::LinalgError),
+    Linalg(#[from] dexhand::linalg::LinalgError),
 }
 
 /// The chapter-3 scenarios.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ScenarioName {
+pub enum Experiment {
     /// Index finger (with wrist) to a reachable target (Fig. 3.6a, 3.9, 3.10).
     IndexReach,
     /// Index finger (with wrist) toward the unreachable (250, -33, 60) mm (Fig. 3.6b).
@@ -72,9 +72,9 @@ pub enum ScenarioName {
     Flops,
 }
 
-impl ScenarioName {
+impl Experiment {
     /// Every scenario, in report order.
-    pub const ALL: [ScenarioName; 7] = [
+    pub const ALL: [Experiment; 7] = [
         Self::IndexReach,
         Self::IndexUnreachable,
         Self::JlaNorms,
@@ -113,12 +113,12 @@ impl ScenarioName {
     /// The scenario of a CLI name.
     ///
     /// # Errors
-    /// [`ScenarioError::Unknown`].
-    pub fn from_name(name: &str) -> Result<Self, ScenarioError> {
+    /// [`ExperimentError::Unknown`].
+    pub fn from_name(name: &str) -> Result<Self, ExperimentError> {
         Self::ALL
             .into_iter()
             .find(|s| s.name() == name)
-            .ok_or_else(|| ScenarioError::Unknown {
+            .ok_or_else(|| ExperimentError::Unknown {
                 what: "scenario",
                 name: name.to_string(),
                 known: Self::ALL.map(|s| s.name()).join(", "),
@@ -139,12 +139,12 @@ impl ModelSource {
     /// `shadow` (or `official`) and `thesis`.
     ///
     /// # Errors
-    /// [`ScenarioError::Unknown`].
-    pub fn from_name(name: &str) -> Result<Self, ScenarioError> {
+    /// [`ExperimentError::Unknown`].
+    pub fn from_name(name: &str) -> Result<Self, ExperimentError> {
         match name {
             "shadow" | "official" | "shadow-e3m5-right" => Ok(Self::Official),
             "thesis" | "thesis-interpreted" => Ok(Self::Thesis),
-            _ => Err(ScenarioError::Unknown {
+            _ => Err(ExperimentError::Unknown {
                 what: "model (scenarios take shadow or thesis)",
                 name: name.to_string(),
                 known: "shadow, thesis".into(),
@@ -163,8 +163,8 @@ impl ModelSource {
     /// The model made of some chains (`FF`, `MF`, `RF`, `LF`, `TH`) of this table.
     ///
     /// # Errors
-    /// [`ScenarioError::Model`] if the chains do not merge.
-    pub fn chains(self, chains: &[&str]) -> Result<HandModel, ScenarioError> {
+    /// [`ExperimentError::Model`] if the chains do not merge.
+    pub fn chains(self, chains: &[&str]) -> Result<HandModel, ExperimentError> {
         let mut table = match self {
             Self::Official => shadow_table(),
             Self::Thesis => thesis_table(true, chains),
@@ -310,7 +310,7 @@ pub fn scenario_settings(max_iterations: usize, fixed_length: bool) -> IkSetting
 /// recorded configuration (the final iterate when converged).
 ///
 /// # Errors
-/// [`ScenarioError::Input`] / [`ScenarioError::Ik`] from the driver.
+/// [`ExperimentError::Input`] / [`ExperimentError::Ik`] from the driver.
 pub fn run_traced(
     model: &HandModel,
     label: &str,
@@ -318,7 +318,7 @@ pub fn run_traced(
     settings: IkSettings,
     targets: &Targets,
     q0: &[f64],
-) -> Result<(SolveTrace, Vec<f64>), ScenarioError> {
+) -> Result<(SolveTrace, Vec<f64>), ExperimentError> {
     let mut solve = IkSolve::new(
         model,
         method,
@@ -363,9 +363,9 @@ pub fn run_traced(
         t.damped.push(rec.step.damped_values);
     }
     // a converged solve stops before recording its last iterate: append it
-    if report.status == crate::ik::IkStatus::Converged || report.trace.is_empty() {
-        let mut data = crate::HandData::new(model);
-        crate::kinematics::forward_kinematics(model, &mut data, &report.q)?;
+    if report.status == dexhand::ik::IkStatus::Converged || report.trace.is_empty() {
+        let mut data = dexhand::HandData::new(model);
+        dexhand::kinematics::forward_kinematics(model, &mut data, &report.q)?;
         let errs: Vec<f64> = tips
             .iter()
             .map(|&k| (targets.position(k).expect("targeted") - data.tip_position(k)).norm())
@@ -379,7 +379,7 @@ pub fn run_traced(
     t.iterations_to_tolerance = t.max_error.iter().position(|e| *e <= settings.tolerance);
     t.limits_ok =
         t.q.iter()
-            .all(|q| crate::kinematics::within_limits(model, q, 1e-9));
+            .all(|q| dexhand::kinematics::within_limits(model, q, 1e-9));
     let start = t.q.len().saturating_sub(31);
     t.oscillation = t.q[start..]
         .windows(2)
@@ -397,7 +397,7 @@ pub fn run_traced(
 
 /// A readable name of a method and its parameters.
 pub fn method_name(m: &IkMethod) -> String {
-    use crate::ik::ExtendedSvd;
+    use dexhand::ik::ExtendedSvd;
     match m {
         IkMethod::Transpose => "transpose".into(),
         IkMethod::Pseudoinverse { .. } => "pinv".into(),

@@ -3,18 +3,20 @@
 
 use dexhand::kinematics::{compute_jacobians, forward_kinematics};
 use dexhand::model::builtin::shadow_hand;
+use dexhand::record::{ObjectShape, Recording, MAX_FRAMES};
 use dexhand::sim::actuated_hand::HandActuation;
 use dexhand::sim::contact::{compute_contacts, ContactParams, TipContact};
 use dexhand::sim::object::{Object, ObjectSpec, Sphere};
-use dexhand::sim::{run_scenario, ActuatedHand, ScenarioKind, ScenarioSettings, SimError};
+use dexhand::sim::{ActuatedHand, SimError};
 use dexhand::HandData;
+use dexhand_experiments::closed_loop::{run_loop_scenario, LoopScenario, LoopScenarioSettings};
 use nalgebra::Vector3;
 use std::path::Path;
 
 /// The default settings with the slow joint-error gain times `1 + i 1e-12`: a rounding-level
 /// change of the loop from the first tick on (examples/closed_loop_ensemble.rs).
-fn perturbed(i: u32) -> ScenarioSettings {
-    let mut settings = ScenarioSettings::default();
+fn perturbed(i: u32) -> LoopScenarioSettings {
+    let mut settings = LoopScenarioSettings::default();
     settings.loop_settings.joint_correction_gain *= 1.0 + f64::from(i) * 1e-12;
     settings
 }
@@ -37,7 +39,7 @@ fn grasp_reaches_and_holds_the_sphere() {
     let mut largest = Vec::new();
     for i in 0..5 {
         let settings = perturbed(i);
-        let out = run_scenario(&model, ScenarioKind::GraspSphere, &settings).unwrap();
+        let out = run_loop_scenario(&model, LoopScenario::GraspSphere, &settings).unwrap();
         let s = &out.summary;
         for f in &s.force {
             assert!((f.mean_n - 1.0).abs() < 0.6, "run {i}: {:?}", s.force);
@@ -66,7 +68,7 @@ fn knob_turns_by_the_asked_angle_with_regrasps() {
     let mut errors = Vec::new();
     for i in 0..5 {
         let settings = perturbed(i);
-        let out = run_scenario(&model, ScenarioKind::KnobTurn, &settings).unwrap();
+        let out = run_loop_scenario(&model, LoopScenario::KnobTurn, &settings).unwrap();
         let s = &out.summary;
         let err = s.knob_angle_error_rad.unwrap();
         assert!(err.abs() < 0.15, "run {i}: knob error {err} rad");
@@ -174,12 +176,12 @@ fn j0_split_free_motion_and_blocked_distal() {
 #[test]
 fn long_run_stays_finite_and_keeps_j1_le_j2() {
     let model = shadow_hand();
-    let s = ScenarioSettings {
+    let s = LoopScenarioSettings {
         duration: Some(6.0),
         record_every: 10,
-        ..ScenarioSettings::default()
+        ..LoopScenarioSettings::default()
     };
-    let out = run_scenario(&model, ScenarioKind::SpherePush, &s).unwrap();
+    let out = run_loop_scenario(&model, LoopScenario::SpherePush, &s).unwrap();
     for c in out.motors.columns.iter().chain(&out.state.columns) {
         assert!(c.iter().all(|v| v.is_finite()));
     }
@@ -193,13 +195,13 @@ fn long_run_stays_finite_and_keeps_j1_le_j2() {
 #[test]
 fn realtime_stats_come_from_measured_timestamps() {
     let model = shadow_hand();
-    let s = ScenarioSettings {
+    let s = LoopScenarioSettings {
         duration: Some(0.2),
         realtime: true,
-        ..ScenarioSettings::default()
+        ..LoopScenarioSettings::default()
     };
     let t0 = std::time::Instant::now();
-    let out = run_scenario(&model, ScenarioKind::GraspSphere, &s).unwrap();
+    let out = run_loop_scenario(&model, LoopScenario::GraspSphere, &s).unwrap();
     let wall = t0.elapsed().as_secs_f64();
     let sm = &out.summary;
     assert_eq!(sm.ticks, 200);
@@ -286,4 +288,61 @@ fn a_relieved_contact_stops_a_free_joint_inside_the_play() {
     let l = contact_load(tau, 0.5, k);
     assert_eq!(l.torque(0.0, 0.0, 0.0), 0.0);
     assert!(l.torque(0.0, 0.6, 0.0) > tau);
+}
+
+/// The closed loop records the measured hand: the FK of each recorded `q` is the fingertip
+/// position of the trace row at the same time, contacts carry the traced normal force, the
+/// sphere and the targets are there.
+#[test]
+fn closed_loop_recording_matches_its_traces() {
+    let model = shadow_hand();
+    let settings = LoopScenarioSettings {
+        duration: Some(1.25),
+        ..LoopScenarioSettings::default()
+    };
+    let out = run_loop_scenario(&model, LoopScenario::GraspSphere, &settings).unwrap();
+    let rec = Recording::from_json(&out.recording.to_json().unwrap()).unwrap();
+    assert_eq!(rec.runs.len(), 1);
+    let run = &rec.runs[0];
+    assert_eq!(run.time_unit, "s");
+    assert!(run.frames() <= MAX_FRAMES);
+    assert_eq!(run.recorded_frames, out.tips.len());
+    assert!(matches!(run.object, Some(ObjectShape::Sphere { .. })));
+    assert_eq!(run.object_position.len(), run.frames());
+    let t = out.tips.column("t").unwrap();
+    let mut touching = 0;
+    for (k, &time) in run.time.iter().enumerate() {
+        let row = t
+            .iter()
+            .position(|&x| x == time)
+            .expect("a trace row at the frame's time");
+        let mut d = HandData::new(&model);
+        forward_kinematics(&model, &mut d, &run.q[k]).unwrap();
+        for (tip, name) in model.tip_names().iter().enumerate() {
+            let p = d.tip_position(tip);
+            for (axis, v) in [("x", p.x), ("y", p.y), ("z", p.z)] {
+                let traced = out.tips.column(&format!("{name}_{axis}")).unwrap()[row];
+                assert!((v - traced).abs() < 1e-12, "{name}_{axis} at t = {time}");
+                let target = out.tips.column(&format!("{name}_{axis}_ref")).unwrap()[row];
+                let recorded = run.targets[k][tip].unwrap();
+                assert_eq!(
+                    recorded[["x", "y", "z"].iter().position(|a| *a == axis).unwrap()],
+                    target
+                );
+            }
+        }
+        for c in &run.contacts[k] {
+            let name = &model.tip_names()[c.tip];
+            let normal = out.tips.column(&format!("{name}_force")).unwrap()[row];
+            let f = (c.force[0].powi(2) + c.force[1].powi(2) + c.force[2].powi(2)).sqrt();
+            assert!(normal > 0.0);
+            // the total force has the traced normal part and a friction part
+            assert!(f >= normal - 1e-9, "{name}: |F| {f} < F_n {normal}");
+            touching += 1;
+        }
+    }
+    assert!(
+        touching > 10,
+        "the grasp touches the sphere ({touching} contact frames)"
+    );
 }

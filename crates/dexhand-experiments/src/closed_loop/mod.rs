@@ -20,22 +20,22 @@
 //! slot on the wall clock in real-time mode; its start otherwise) and the completion time;
 //! latency = completion - release; a deadline miss is a latency above the IK period.
 
-use super::contact::ContactParams;
-use super::object::{Knob, Mount, ObjectSpec, Sphere};
-use super::stages::{ClosedLoop, LoopSettings, Stage};
-use super::{check, SimError};
-use crate::control::Trace;
-use crate::kinematics::forward_kinematics;
-use crate::model::HandModel;
-use crate::record::{ContactForce, ObjectShape, RecordedRun, Recording};
-use crate::HandData;
+use dexhand::control::Trace;
+use dexhand::kinematics::forward_kinematics;
+use dexhand::model::HandModel;
+use dexhand::record::{ContactForce, ObjectShape, RecordedRun, Recording};
+use dexhand::sim::contact::ContactParams;
+use dexhand::sim::object::{Knob, Mount, ObjectSpec, Sphere};
+use dexhand::sim::stages::{ClosedLoop, LoopSettings, Stage};
+use dexhand::sim::{check, SimError};
+use dexhand::HandData;
 use nalgebra::Vector3;
 use serde::Serialize;
 use std::time::{Duration, Instant};
 
 /// The closed-loop scenarios.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-pub enum ScenarioKind {
+pub enum LoopScenario {
     /// Approach, touch and hold a sphere with 1 N per fingertip.
     GraspSphere,
     /// Turn a knob by a given angle with re-grasps.
@@ -44,33 +44,33 @@ pub enum ScenarioKind {
     SpherePush,
 }
 
-impl ScenarioKind {
+impl LoopScenario {
     /// Every scenario.
-    pub const ALL: [ScenarioKind; 3] = [
-        ScenarioKind::GraspSphere,
-        ScenarioKind::KnobTurn,
-        ScenarioKind::SpherePush,
+    pub const ALL: [LoopScenario; 3] = [
+        LoopScenario::GraspSphere,
+        LoopScenario::KnobTurn,
+        LoopScenario::SpherePush,
     ];
 
     /// CLI name.
     pub fn name(&self) -> &'static str {
         match self {
-            ScenarioKind::GraspSphere => "grasp-sphere-closed",
-            ScenarioKind::KnobTurn => "knob-turn-closed",
-            ScenarioKind::SpherePush => "sphere-push-closed",
+            LoopScenario::GraspSphere => "grasp-sphere-closed",
+            LoopScenario::KnobTurn => "knob-turn-closed",
+            LoopScenario::SpherePush => "sphere-push-closed",
         }
     }
 
     /// One-line description.
     pub fn description(&self) -> &'static str {
         match self {
-            ScenarioKind::GraspSphere => {
+            LoopScenario::GraspSphere => {
                 "FF, MF, RF, TH approach a fixed sphere, touch it and hold 1 N each (IK + 20 motors + contacts)"
             }
-            ScenarioKind::KnobTurn => {
+            LoopScenario::KnobTurn => {
                 "FF, MF turn a knob on an axle by the asked angle with strokes and re-grasps"
             }
-            ScenarioKind::SpherePush => {
+            LoopScenario::SpherePush => {
                 "grasp of a spring-mounted sphere, pushed sideways mid-hold (disturbance)"
             }
         }
@@ -91,16 +91,16 @@ impl ScenarioKind {
     /// Default simulated time, s.
     pub fn default_duration(&self) -> f64 {
         match self {
-            ScenarioKind::GraspSphere => 2.5,
-            ScenarioKind::KnobTurn => 6.0,
-            ScenarioKind::SpherePush => 3.5,
+            LoopScenario::GraspSphere => 2.5,
+            LoopScenario::KnobTurn => 6.0,
+            LoopScenario::SpherePush => 3.5,
         }
     }
 }
 
 /// Settings of a scenario run.
 #[derive(Debug, Clone, PartialEq)]
-pub struct ScenarioSettings {
+pub struct LoopScenarioSettings {
     /// The loop.
     pub loop_settings: LoopSettings,
     /// Simulated time, s (`None`: the scenario's default). Range (0, 1e4].
@@ -127,7 +127,7 @@ pub struct ScenarioSettings {
     pub push_duration: f64,
 }
 
-impl Default for ScenarioSettings {
+impl Default for LoopScenarioSettings {
     fn default() -> Self {
         Self {
             loop_settings: LoopSettings::default(),
@@ -145,7 +145,7 @@ impl Default for ScenarioSettings {
     }
 }
 
-impl ScenarioSettings {
+impl LoopScenarioSettings {
     /// Checks the ranges (the loop settings are checked when the loop is built).
     pub fn validate(&self) -> Result<(), SimError> {
         if let Some(d) = self.duration {
@@ -437,7 +437,7 @@ impl KnobTask {
         model: &HandModel,
         contact: &ContactParams,
         q_open: &[f64],
-        s: &ScenarioSettings,
+        s: &LoopScenarioSettings,
     ) -> Result<Self, SimError> {
         let (j3, j2) = (0.55, 0.42);
         let q_k = joint_config(
@@ -657,9 +657,9 @@ enum Planner {
     Knob(Box<KnobTask>),
 }
 
-/// Result of [`run_scenario`].
+/// Result of [`run_loop_scenario`].
 #[derive(Debug, Clone)]
-pub struct ScenarioOutput {
+pub struct LoopOutput {
     /// Scenario name.
     pub name: &'static str,
     /// Per-motor trace: `t`, then per motor `NAME_ref, NAME_theta, NAME_joint, NAME_current,
@@ -674,7 +674,7 @@ pub struct ScenarioOutput {
     /// The summary.
     pub summary: Summary,
     /// The run for the viewer (the model, measured joint angles, targets, contact forces and
-    /// the object, at the trace rows, decimated to [`crate::record::MAX_FRAMES`]). The CLI
+    /// the object, at the trace rows, decimated to [`dexhand::record::MAX_FRAMES`]). The CLI
     /// adds its trace files and writes it as `recording.json`.
     pub recording: Recording,
 }
@@ -779,7 +779,7 @@ pub struct Summary {
     /// the thread never switched out: the whole (virtual) machine stalled.
     pub deadline_misses_preempted: u64,
     /// The scheduling a paced run was granted (`None` unless `realtime`).
-    pub realtime_scheduling: Option<super::realtime::RealtimeGrant>,
+    pub realtime_scheduling: Option<crate::realtime::RealtimeGrant>,
     /// Per-stage timing.
     pub stages: Vec<StageTiming>,
     /// RMS of the measured fingertip-centre error to the targets over the free-motion
@@ -818,38 +818,38 @@ pub struct Summary {
     pub peak_force_n: f64,
 }
 
-/// Runs a scenario. See [`run_scenario_with_progress`].
-pub fn run_scenario(
+/// Runs a scenario. See [`run_loop_scenario_with_progress`].
+pub fn run_loop_scenario(
     model: &HandModel,
-    kind: ScenarioKind,
-    settings: &ScenarioSettings,
-) -> Result<ScenarioOutput, SimError> {
-    run_scenario_with_progress(model, kind, settings, &mut |_| {})
+    kind: LoopScenario,
+    settings: &LoopScenarioSettings,
+) -> Result<LoopOutput, SimError> {
+    run_loop_scenario_with_progress(model, kind, settings, &mut |_| {})
 }
 
 /// Runs a scenario on `model` (the Shadow Hand), calling `progress(fraction)` ~100 times.
-pub fn run_scenario_with_progress(
+pub fn run_loop_scenario_with_progress(
     model: &HandModel,
-    kind: ScenarioKind,
-    settings: &ScenarioSettings,
+    kind: LoopScenario,
+    settings: &LoopScenarioSettings,
     progress: &mut dyn FnMut(f64),
-) -> Result<ScenarioOutput, SimError> {
+) -> Result<LoopOutput, SimError> {
     settings.validate()?;
     let ls = &settings.loop_settings;
     ls.validate()?;
     let q_open = open_posture(model)?;
     let (planner, object) = match kind {
-        ScenarioKind::GraspSphere => {
+        LoopScenario::GraspSphere => {
             let g = sphere_grasp(model, &ls.contact, &q_open, None)?;
             let o = ObjectSpec::Sphere(g.sphere);
             (Planner::Sphere(g), o)
         }
-        ScenarioKind::SpherePush => {
+        LoopScenario::SpherePush => {
             let g = sphere_grasp(model, &ls.contact, &q_open, Some(Mount::default()))?;
             let o = ObjectSpec::Sphere(g.sphere);
             (Planner::Sphere(g), o)
         }
-        ScenarioKind::KnobTurn => {
+        LoopScenario::KnobTurn => {
             let k = KnobTask::new(model, &ls.contact, &q_open, settings)?;
             let o = ObjectSpec::Knob(k.knob);
             (Planner::Knob(Box::new(k)), o)
@@ -965,10 +965,10 @@ pub fn run_scenario_with_progress(
     cl.timer.reset();
     let scheduling = settings
         .realtime
-        .then(super::realtime::RealtimeScheduling::request);
+        .then(crate::realtime::RealtimeScheduling::request);
     let mut misses_preempted = 0u64;
     let mut switches = if settings.realtime {
-        super::realtime::involuntary_switches()
+        crate::realtime::involuntary_switches()
     } else {
         None
     };
@@ -996,7 +996,7 @@ pub fn run_scenario_with_progress(
                 task.plan(t, cl.object.angle, &measured, &mut targets, &mut forces)
             }
         }
-        if kind == ScenarioKind::SpherePush {
+        if kind == LoopScenario::SpherePush {
             let on = t >= settings.push_start && t < settings.push_start + settings.push_duration;
             cl.push = Vector3::new(if on { settings.push_force } else { 0.0 }, 0.0, 0.0);
         }
@@ -1008,7 +1008,7 @@ pub fn run_scenario_with_progress(
         computes.push(done.duration_since(started).as_secs_f64());
         if settings.realtime {
             // was the loop thread preempted since the last tick ended (spin or compute)?
-            let now_switches = super::realtime::involuntary_switches();
+            let now_switches = crate::realtime::involuntary_switches();
             let preempted = matches!((switches, now_switches), (Some(a), Some(b)) if b > a);
             switches = now_switches;
             if latency > period {
@@ -1147,7 +1147,7 @@ pub fn run_scenario_with_progress(
     }
     let wall = wall_start.elapsed().as_secs_f64();
     // back to normal scheduling before the summary and the recording
-    let realtime_grant = scheduling.map(super::realtime::RealtimeScheduling::finish);
+    let realtime_grant = scheduling.map(crate::realtime::RealtimeScheduling::finish);
     progress(1.0);
     let simulated = cl.time;
 
@@ -1202,9 +1202,9 @@ pub fn run_scenario_with_progress(
         plant_dt_s: ls.plant_dt,
         contact_dt_s: ls.plant_dt * ls.contact_every as f64,
         hybrid: match ls.hybrid {
-            super::HybridMode::Position => "position",
-            super::HybridMode::Force(_) => "force",
-            super::HybridMode::Torque(_) => "torque",
+            dexhand::sim::HybridMode::Position => "position",
+            dexhand::sim::HybridMode::Force(_) => "force",
+            dexhand::sim::HybridMode::Torque(_) => "torque",
         },
         simulated_s: simulated,
         ticks: n_ticks,
@@ -1242,7 +1242,7 @@ pub fn run_scenario_with_progress(
         max_coupling_violation_rad: max_violation,
         peak_force_n: peak_force,
     };
-    Ok(ScenarioOutput {
+    Ok(LoopOutput {
         name: kind.name(),
         motors: Trace {
             names: motor_names,
@@ -1264,11 +1264,11 @@ pub fn run_scenario_with_progress(
     })
 }
 
-/// The CLI name of a method (its [`crate::ik::IkMethod::NAMES`] entry with default
+/// The CLI name of a method (its [`dexhand::ik::IkMethod::NAMES`] entry with default
 /// parameters), or its debug form.
-pub fn method_name(m: &crate::ik::IkMethod) -> String {
-    crate::ik::IkMethod::NAMES
+pub fn method_name(m: &dexhand::ik::IkMethod) -> String {
+    dexhand::ik::IkMethod::NAMES
         .iter()
-        .find(|n| crate::ik::IkMethod::from_name(n).as_ref() == Some(m))
+        .find(|n| dexhand::ik::IkMethod::from_name(n).as_ref() == Some(m))
         .map_or_else(|| format!("{m:?}"), |n| n.to_string())
 }

@@ -10,11 +10,11 @@
 //! - Methods: SDLS, ESDLS (full SVD), ESDLS with Alg. 3 for k = 1, 2, 3, 10, reduced ESDLS
 //!   (the thesis's Alg. 4, k = 3), DLS (default damping rule).
 
-use super::{run_traced, scenario_settings, Budget, ModelSource, ScenarioError, SolveTrace};
-use crate::ik::{DampingRule, ExtendedSvd, IkMethod, JlaSettings, ReducedVariant, Targets};
-use crate::kinematics::forward_kinematics;
-use crate::model::HandModel;
-use crate::HandData;
+use super::{run_traced, scenario_settings, Budget, ExperimentError, ModelSource, SolveTrace};
+use dexhand::ik::{DampingRule, ExtendedSvd, IkMethod, JlaSettings, ReducedVariant, Targets};
+use dexhand::kinematics::forward_kinematics;
+use dexhand::model::HandModel;
+use dexhand::HandData;
 use nalgebra::Point3;
 
 /// Start configuration (deg): WRJ2, WRJ1, FFJ4, FFJ3, FFJ2, FFJ1.
@@ -85,8 +85,8 @@ impl IndexTask {
     /// Builds the task on `source`'s FF chain.
     ///
     /// # Errors
-    /// [`ScenarioError::Model`].
-    pub fn new(source: ModelSource, reachable: bool) -> Result<Self, ScenarioError> {
+    /// [`ExperimentError::Model`].
+    pub fn new(source: ModelSource, reachable: bool) -> Result<Self, ExperimentError> {
         let model = source.chains(&["FF"])?;
         let start: Vec<f64> = START_DEG.iter().map(|d| d.to_radians()).collect();
         let mut data = HandData::new(&model);
@@ -115,8 +115,8 @@ impl IndexTask {
     /// The targets.
     ///
     /// # Errors
-    /// [`ScenarioError::Input`].
-    pub fn targets(&self) -> Result<Targets, ScenarioError> {
+    /// [`ExperimentError::Input`].
+    pub fn targets(&self) -> Result<Targets, ExperimentError> {
         let mut t = Targets::new(&self.model);
         t.set(&self.model, "fftip", self.target)?;
         Ok(t)
@@ -161,13 +161,13 @@ impl IndexResult {
 /// oscillation over the last 30 iterations is measured.
 ///
 /// # Errors
-/// [`ScenarioError`] from the model or the driver.
+/// [`ExperimentError`] from the model or the driver.
 pub fn run_index(
     source: ModelSource,
     reachable: bool,
     budget: &Budget,
     progress: &mut dyn FnMut(f64),
-) -> Result<IndexResult, ScenarioError> {
+) -> Result<IndexResult, ExperimentError> {
     let task = IndexTask::new(source, reachable)?;
     let targets = task.targets()?;
     let settings = scenario_settings(budget.max_iterations, !reachable);

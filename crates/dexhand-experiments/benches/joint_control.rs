@@ -4,13 +4,13 @@
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use dexhand::actuation::{Actuator, ActuatorState, ExternalLoad};
 use dexhand::control::simulation::{simulate, SimulationSetup};
-use dexhand::control::{Scenario, ScenarioSettings};
+use dexhand_experiments::chapter4::{JointScenario, JointSettings};
 use std::time::{Duration, Instant};
 
 fn position_setup() -> SimulationSetup {
-    let mut s: ScenarioSettings = Scenario::Position.default_settings();
+    let mut s: JointSettings = JointScenario::Position.default_settings();
     s.set("duration", "1.0").unwrap();
-    s.setup(Scenario::Position).unwrap()
+    s.setup(JointScenario::Position).unwrap()
 }
 
 fn bench(c: &mut Criterion) {

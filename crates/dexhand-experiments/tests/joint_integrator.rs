@@ -2,7 +2,7 @@
 //! convergence of the closed loop (h against h/2 changes results by < 3 %).
 
 use dexhand::actuation::*;
-use dexhand::control::{run_scenario, Scenario};
+use dexhand_experiments::chapter4::{run_joint_scenario, JointScenario};
 
 /// RK4 of Eq. 4.37 (with the gear ratio) for a constant voltage and load torque.
 fn rk4(p: &ActuatorParams, x: [f64; 3], u: f64, tl: f64, h: f64, n: usize) -> [f64; 3] {
@@ -58,11 +58,15 @@ fn exact_zoh_matches_rk4_while_sliding_against_friction() {
     }
 }
 
-fn run_with_dt(scenario: Scenario, dt: f64, duration: f64) -> dexhand::control::ScenarioResult {
+fn run_with_dt(
+    scenario: JointScenario,
+    dt: f64,
+    duration: f64,
+) -> dexhand_experiments::chapter4::JointResult {
     let mut s = scenario.default_settings();
     s.set("dt", &dt.to_string()).unwrap();
     s.set("duration", &duration.to_string()).unwrap();
-    run_scenario(scenario, &s).unwrap()
+    run_joint_scenario(scenario, &s).unwrap()
 }
 
 fn rel_rms_diff(a: &[f64], b: &[f64]) -> f64 {
@@ -74,9 +78,9 @@ fn rel_rms_diff(a: &[f64], b: &[f64]) -> f64 {
 
 #[test]
 fn halving_the_default_step_changes_the_position_response_by_less_than_3_percent() {
-    let h = Scenario::Position.default_settings().dt;
-    let a = run_with_dt(Scenario::Position, h, 0.6);
-    let b = run_with_dt(Scenario::Position, h / 2.0, 0.6);
+    let h = JointScenario::Position.default_settings().dt;
+    let a = run_with_dt(JointScenario::Position, h, 0.6);
+    let b = run_with_dt(JointScenario::Position, h / 2.0, 0.6);
     let (ta, tb) = (
         a.trace.column("theta").unwrap(),
         b.trace.column("theta").unwrap(),
@@ -106,9 +110,9 @@ fn halving_the_default_step_changes_the_position_response_by_less_than_3_percent
 
 #[test]
 fn halving_the_default_step_changes_the_open_loop_response_by_less_than_3_percent() {
-    let h = Scenario::OpenLoop.default_settings().dt;
-    let a = run_with_dt(Scenario::OpenLoop, h, 0.4);
-    let b = run_with_dt(Scenario::OpenLoop, h / 2.0, 0.4);
+    let h = JointScenario::OpenLoop.default_settings().dt;
+    let a = run_with_dt(JointScenario::OpenLoop, h, 0.4);
+    let b = run_with_dt(JointScenario::OpenLoop, h / 2.0, 0.4);
     for c in ["theta", "omega", "current"] {
         let d = rel_rms_diff(a.trace.column(c).unwrap(), b.trace.column(c).unwrap());
         assert!(d < 0.03, "{c}: {d}");

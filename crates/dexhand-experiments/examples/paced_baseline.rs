@@ -7,7 +7,7 @@
 //! between two consecutive clock reads of the tick's loop is the longest stall seen inside
 //! it.
 //! `cargo run --release -p dexhand --example paced_baseline -- [SECONDS=10] [TICK_US=200]`
-use dexhand::sim::realtime::RealtimeScheduling;
+use dexhand_experiments::realtime::RealtimeScheduling;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 

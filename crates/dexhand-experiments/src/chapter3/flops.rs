@@ -16,11 +16,11 @@
 //! damped count they report is recorded next to the requested `d`. Times are medians of
 //! `budget.timing_repeats` calls (noisy: a shared machine).
 
-use super::{Budget, ModelSource, ScenarioError};
-use crate::ik::{IkMethod, IkSettings, IkSolver, ReducedVariant, StepContext, StepInfo};
-use crate::kinematics::{compute_jacobians, forward_kinematics};
-use crate::model::HandModel;
-use crate::HandData;
+use super::{Budget, ExperimentError, ModelSource};
+use dexhand::ik::{IkMethod, IkSettings, IkSolver, ReducedVariant, StepContext, StepInfo};
+use dexhand::kinematics::{compute_jacobians, forward_kinematics};
+use dexhand::model::HandModel;
+use dexhand::HandData;
 use nalgebra::DMatrix;
 use std::time::Instant;
 
@@ -113,7 +113,10 @@ impl FlopsResult {
 }
 
 /// The square stand-in `[J; s Ne^T]` of the extended system at `q`, all tips targeted.
-fn square_system(model: &HandModel, q: &[f64]) -> Result<(DMatrix<f64>, HandData), ScenarioError> {
+fn square_system(
+    model: &HandModel,
+    q: &[f64],
+) -> Result<(DMatrix<f64>, HandData), ExperimentError> {
     let mut data = HandData::new(model);
     forward_kinematics(model, &mut data, q)?;
     compute_jacobians(model, &mut data);
@@ -169,11 +172,11 @@ pub fn error_with_damped(a: &DMatrix<f64>, d: usize, gamma_max: f64) -> Vec<f64>
 }
 
 fn timed(
-    solver: &mut crate::ik::AnySolver,
+    solver: &mut dexhand::ik::AnySolver,
     ctx: &StepContext,
     dq: &mut [f64],
     repeats: usize,
-) -> Result<(StepInfo, f64), ScenarioError> {
+) -> Result<(StepInfo, f64), ExperimentError> {
     let info = solver.step(ctx, dq)?;
     let mut times = Vec::with_capacity(repeats);
     let mut scratch = vec![0.0; dq.len()];
@@ -198,13 +201,13 @@ fn table(
     k: usize,
     thesis: &[(usize, f64)],
     budget: &Budget,
-) -> Result<FlopsTable, ScenarioError> {
+) -> Result<FlopsTable, ExperimentError> {
     let n = a.ncols();
     let gamma_max = std::f64::consts::FRAC_PI_4;
     // SDLS's end-effector blocks: the rows of `a` in threes
     let m = a.nrows();
     let (blocks, row_blocks) =
-        crate::ik::position_blocks(&(0..m / 3).collect::<Vec<_>>(), &vec![1.0; m / 3]);
+        dexhand::ik::position_blocks(&(0..m / 3).collect::<Vec<_>>(), &vec![1.0; m / 3]);
     let active = vec![true; n];
     let mut rows = Vec::new();
     for &d in ds {
@@ -275,12 +278,12 @@ fn table(
 /// Runs Tables 3.2 (6 x 6, d = 0..3, k = 3) and 3.3 (24 x 24, d = 0..11, k = 7).
 ///
 /// # Errors
-/// [`ScenarioError`].
+/// [`ExperimentError`].
 pub fn run_flops(
     source: ModelSource,
     budget: &Budget,
     progress: &mut dyn FnMut(f64),
-) -> Result<FlopsResult, ScenarioError> {
+) -> Result<FlopsResult, ExperimentError> {
     let index = super::index::IndexTask::new(source, true)?;
     let (a6, d6) = square_system(&index.model, &index.start)?;
     let t6 = table(

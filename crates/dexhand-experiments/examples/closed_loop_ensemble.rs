@@ -10,7 +10,7 @@
 //! `cargo run --release -p dexhand --example closed_loop_ensemble -- grasp-sphere-closed 20`
 //! (knob-turn-closed, sphere-push-closed likewise).
 use dexhand::model::builtin::shadow_hand;
-use dexhand::sim::{run_scenario, ScenarioKind, ScenarioSettings};
+use dexhand_experiments::closed_loop::{run_loop_scenario, LoopScenario, LoopScenarioSettings};
 
 fn quantiles(mut v: Vec<f64>) -> String {
     v.sort_by(f64::total_cmp);
@@ -33,7 +33,7 @@ fn main() {
         eprintln!("usage: closed_loop_ensemble [SCENARIO] [RUNS in 1..=10000]");
         std::process::exit(2);
     }
-    let kind = match ScenarioKind::from_name(&name) {
+    let kind = match LoopScenario::from_name(&name) {
         Ok(k) => k,
         Err(e) => {
             eprintln!("{e}");
@@ -43,9 +43,9 @@ fn main() {
     let model = shadow_hand();
     let (mut mean_err, mut max_err, mut free_rms, mut knob) = (vec![], vec![], vec![], vec![]);
     for i in 0..runs {
-        let mut settings = ScenarioSettings::default();
+        let mut settings = LoopScenarioSettings::default();
         settings.loop_settings.joint_correction_gain *= 1.0 + i as f64 * 1e-12;
-        let s = match run_scenario(&model, kind, &settings) {
+        let s = match run_loop_scenario(&model, kind, &settings) {
             Ok(out) => out.summary,
             Err(e) => {
                 eprintln!("run {i}: {e}");
