@@ -6,7 +6,8 @@
 //! - [`chapter4`]: the single-joint, tendon-driven control scenarios of chapter 4;
 //! - [`closed_loop`]: the whole hand in one loop (thesis sec. 5.2): scenario planners that feed
 //!   the library's [`dexhand::sim::ClosedLoop`], the run loop, traces and summaries;
-//! - [`realtime`]: pacing a run against the wall clock (Linux scheduling).
+//! - [`realtime`]: pacing a run against the wall clock (Linux scheduling);
+//! - [`report`]: the files, plots and report sections of each kind of run.
 //!
 //! The library (`dexhand`) holds the toolkit; this crate holds what a thesis reader or a
 //! benchmark runs with it.
@@ -17,3 +18,4 @@ pub mod chapter3;
 pub mod chapter4;
 pub mod closed_loop;
 pub mod realtime;
+pub mod report;

@@ -5,7 +5,7 @@ use dexhand::kinematics::{compute_jacobians, forward_kinematics};
 use dexhand::model::builtin::shadow_hand;
 use dexhand::record::{ObjectShape, Recording, MAX_FRAMES};
 use dexhand::sim::actuated_hand::HandActuation;
-use dexhand::sim::contact::{compute_contacts, ContactParams, TipContact};
+use dexhand::sim::fingertip_contact::{compute_contacts, ContactParams, TipContact};
 use dexhand::sim::object::{Object, ObjectSpec, Sphere};
 use dexhand::sim::{ActuatedHand, SimError};
 use dexhand::HandData;

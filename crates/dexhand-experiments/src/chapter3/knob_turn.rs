@@ -75,9 +75,9 @@ pub struct Waypoint {
     pub q: Vec<f64>,
 }
 
-/// The knob setup.
+/// The knob of the chapter-3 turn: the circle its two contacts move on.
 #[derive(Debug, Clone)]
-pub struct Knob {
+pub struct KnobCircle {
     /// Centre (m, world).
     pub centre: [f64; 3],
     /// Unit axis.
@@ -142,7 +142,7 @@ pub struct KnobResult {
     /// The model (FF + TH chains).
     pub model: HandModel,
     /// The knob.
-    pub knob: Knob,
+    pub knob: KnobCircle,
     /// Cycles run.
     pub cycles: usize,
     /// One run per method (reduced ESDLS as in the thesis's experiment, ESDLS full SVD).
@@ -313,7 +313,7 @@ pub fn run_knob_turn(
     }
     Ok(KnobResult {
         model,
-        knob: Knob {
+        knob: KnobCircle {
             centre: [centre.x, centre.y, centre.z],
             axis: [axis.x, axis.y, axis.z],
             radius,

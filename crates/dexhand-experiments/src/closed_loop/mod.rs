@@ -24,7 +24,7 @@ use dexhand::control::Trace;
 use dexhand::kinematics::forward_kinematics;
 use dexhand::model::HandModel;
 use dexhand::record::{ContactForce, ObjectShape, RecordedRun, Recording};
-use dexhand::sim::contact::ContactParams;
+use dexhand::sim::fingertip_contact::ContactParams;
 use dexhand::sim::object::{Knob, Mount, ObjectSpec, Sphere};
 use dexhand::sim::stages::{ClosedLoop, LoopSettings, Stage};
 use dexhand::sim::{check, SimError};

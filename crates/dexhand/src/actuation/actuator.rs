@@ -22,8 +22,8 @@
 //! engages the other side. While stuck, `w = 0` and only the current evolves (exact too).
 
 use super::backlash::{resolve_mode, Backlash, BacklashState, Side, TransmissionMode};
-use super::contact::ExternalLoad;
 use super::gearbox::Gearbox;
+use super::joint_load::ExternalLoad;
 use super::motor::DcMotor;
 use super::sheath_friction::{Direction, SheathFriction};
 use super::{check_range, ActuatorError};

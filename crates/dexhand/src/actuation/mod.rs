@@ -2,7 +2,7 @@
 //!
 //! The joint (FFJ3) is driven by a DC motor ([`motor`]) through a gearbox ([`gearbox`]) and a
 //! tendon-sheath transmission with friction ([`sheath_friction`]) and backlash ([`backlash`]);
-//! the fingertip may press on a wall ([`contact`]). [`actuator`] composes the parts and
+//! the fingertip may press on a wall ([`joint_load`]). [`actuator`] composes the parts and
 //! integrates them; [`pwm`] models the H-bridge that applies the voltage.
 //!
 //! Units are SI everywhere (V, A, Ω, H, rad, rad/s, N m, kg m², s). The state is
@@ -15,16 +15,16 @@
 
 pub mod actuator;
 pub mod backlash;
-pub mod contact;
 pub mod gearbox;
+pub mod joint_load;
 pub mod motor;
 pub mod pwm;
 pub mod sheath_friction;
 
 pub use actuator::{Actuator, ActuatorParams, ActuatorState, StepMode};
 pub use backlash::{Backlash, BacklashState, Side, TransmissionMode};
-pub use contact::{joint_torques_from_force, ExternalLoad, LinearisedLoad, TrapezoidLoad, Wall};
 pub use gearbox::Gearbox;
+pub use joint_load::{joint_torques_from_force, ExternalLoad, LinearisedLoad, TrapezoidLoad, Wall};
 pub use motor::DcMotor;
 pub use pwm::{Pwm, PwmMode, PwmState};
 pub use sheath_friction::{Direction, SheathFriction};

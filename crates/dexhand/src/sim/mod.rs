@@ -19,7 +19,7 @@
 //! - [`actuated_hand`]: the motor map (20 motors on 24 joints), the `J0 = J1 + J2` tendon and
 //!   its split, per-motor parameters loadable from TOML;
 //! - [`object`]: a (optionally spring-mounted) sphere and a knob turning about its axis;
-//! - [`contact`]: spring-damper normal force, regularised Coulomb friction, `tau = J^T F`
+//! - [`fingertip_contact`]: spring-damper normal force, regularised Coulomb friction, `tau = J^T F`
 //!   (Eq. 4.53);
 //! - [`stages`]: [`ClosedLoop`], its named stages and the [`StageTimer`];
 //!
@@ -28,14 +28,14 @@
 #![warn(missing_docs)]
 
 pub mod actuated_hand;
-pub mod contact;
+pub mod fingertip_contact;
 pub mod object;
 pub mod stages;
 
 pub use actuated_hand::{
     ActuatedHand, CouplingParams, Drive, HandActuation, MotorSpec, MOTOR_NAMES,
 };
-pub use contact::{ContactParams, TipContact};
+pub use fingertip_contact::{ContactParams, TipContact};
 pub use object::{Knob, Mount, Object, ObjectSpec, Sphere};
 pub use stages::{
     ClosedLoop, HybridMode, IkSeed, LoopSettings, PositionFeedback, Stage, StageStat, StageTimer,

@@ -47,7 +47,7 @@
 //! every step, with the same force band.
 
 use super::actuated_hand::{ActuatedHand, Drive, HandActuation};
-use super::contact::{
+use super::fingertip_contact::{
     compute_contacts, joint_load_torques, object_wrench, ContactParams, TipContact,
 };
 use super::object::{Object, ObjectSpec};

@@ -1,0 +1,1 @@
+//! Report files of the chapter4 runs.

@@ -1,0 +1,1 @@
+//! Report files of the closed_loop runs.

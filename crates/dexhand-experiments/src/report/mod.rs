@@ -1,0 +1,6 @@
+//! Report writers: the files, plots and Markdown sections that the experiments' runs produce
+//! (the CLI calls these; the runners return typed results and write nothing).
+
+pub mod chapter3;
+pub mod chapter4;
+pub mod closed_loop;
