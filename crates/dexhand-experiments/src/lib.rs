@@ -7,7 +7,8 @@
 //! - [`closed_loop`]: the whole hand in one loop (thesis sec. 5.2): scenario planners that feed
 //!   the library's [`dexhand::sim::ClosedLoop`], the run loop, traces and summaries;
 //! - [`realtime`]: pacing a run against the wall clock (Linux scheduling);
-//! - [`report`]: the files, plots and report sections of each kind of run.
+//! - [`report`]: the files, plots and report sections of each kind of run;
+//! - [`settings`]: TOML files and `KEY=VALUE` overrides onto typed settings structs.
 //!
 //! The library (`dexhand`) holds the toolkit; this crate holds what a thesis reader or a
 //! benchmark runs with it.
@@ -19,3 +20,4 @@ pub mod chapter4;
 pub mod closed_loop;
 pub mod realtime;
 pub mod report;
+pub mod settings;
