@@ -12,10 +12,12 @@ pub mod ik;
 pub mod kinematics;
 pub mod linalg;
 pub mod model;
+pub mod prelude;
 pub mod record;
 pub mod scenarios;
 pub mod sim;
 
 pub use data::HandData;
 pub use error::{InputError, ModelError};
+pub use ik::{IkError, IkMethod, IkReport, IkSettings, IkSolve, IkStatus, Targets};
 pub use model::{HandBuilder, HandModel};

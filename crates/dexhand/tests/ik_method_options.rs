@@ -1,7 +1,9 @@
 //! The text form of the damping rules and the per-method options (`damping`, `k`) that the
 //! CLI and the Python bindings share.
 
-use dexhand::ik::{DampingRule, ExtendedSvd, IkMethod};
+use dexhand::ik::{
+    DampingRule, ExtendedSvd, IkError, IkMethod, IkSolver, ReducedVariant, UnknownMethod,
+};
 use dexhand::InputError;
 
 #[test]
@@ -157,4 +159,69 @@ fn settings_reject_a_negative_or_nan_restart_threshold() {
     }
     .validate()
     .is_ok());
+}
+
+#[test]
+fn every_method_name_round_trips_through_display_and_from_str() {
+    for name in IkMethod::NAMES {
+        let m: IkMethod = name.parse().unwrap();
+        assert_eq!(m.to_string(), name);
+        assert_eq!(m.name(), name);
+        assert_eq!(m.to_string().parse::<IkMethod>().unwrap(), m, "{name}");
+        assert_eq!(IkMethod::from_name(name), Some(m));
+        // the name the CLI prints (its solver's name) is the same
+        assert_eq!(m.build().unwrap().name(), name);
+    }
+    assert_eq!(IkMethod::default(), IkMethod::Sdls);
+    assert_eq!(IkMethod::default().to_string(), "sdls");
+    // the parameters are not part of the name: it parses back to the defaults
+    let mut m: IkMethod = "reduced-sdls-exact".parse().unwrap();
+    m.set_iterations(7).unwrap();
+    assert_eq!(m.to_string(), "reduced-sdls-exact");
+    assert_eq!(
+        m.to_string().parse::<IkMethod>().unwrap(),
+        IkMethod::ReducedSdls {
+            variant: ReducedVariant::Exact,
+            iterations: 3
+        }
+    );
+    let reduced_esdls: IkMethod = "reduced-esdls".parse().unwrap();
+    assert!(matches!(
+        reduced_esdls,
+        IkMethod::ExtendedSdls {
+            svd: ExtendedSvd::Reduced { .. },
+            ..
+        }
+    ));
+}
+
+#[test]
+fn an_unknown_method_name_is_a_typed_error_listing_the_known_names() {
+    for text in ["nope", "", "SDLS", " sdls", "reduced_sdls"] {
+        let err = text.parse::<IkMethod>().unwrap_err();
+        assert_eq!(
+            err,
+            UnknownMethod {
+                name: text.to_string()
+            }
+        );
+        assert_eq!(err.known(), IkMethod::NAMES);
+        let message = err.to_string();
+        assert!(message.contains(&format!("'{text}'")), "{message}");
+        for name in IkMethod::NAMES {
+            assert!(message.contains(name), "{message} lacks {name}");
+        }
+        assert_eq!(IkMethod::from_name(text), None);
+        // it converts into the library's input and IK errors
+        let input: InputError = err.clone().into();
+        assert!(
+            matches!(&input, InputError::Parse { what: "IK method", text: t, reason }
+                if t == text && reason.contains("reduced-esdls")),
+            "{input}"
+        );
+        assert!(matches!(
+            IkError::from(err),
+            IkError::Input(InputError::Parse { .. })
+        ));
+    }
 }

@@ -5,7 +5,9 @@ mod common;
 
 use common::shared_dir;
 use dexhand::kinematics::{forward_kinematics, parse_configuration};
-use dexhand::model::builtin::{shadow_hand, thesis_table};
+use dexhand::model::builtin::{
+    shadow_hand, thesis_rows, thesis_table, ThesisColumn, THESIS_MISPRINTS,
+};
 use dexhand::model::io::dh::{load_dh_file, parse_dh_str, DhTableKind};
 use dexhand::model::io::urdf::parse_urdf_str;
 use dexhand::model::load_model;
@@ -36,7 +38,7 @@ fn thesis_tables_load_with_lower_upper_limits() {
 
 #[test]
 fn thesis_printed_whole_hand_is_refused_with_the_reason() {
-    // printed as is, LF and TH disagree with FF about the wrist (DESIGN.md section 1)
+    // printed as is, LF and TH disagree with FF about the wrist (docs/DESIGN.md section 1)
     let err = thesis_table(false, &["FF", "MF", "RF", "LF", "TH"])
         .build()
         .unwrap_err();
@@ -57,6 +59,212 @@ fn thesis_printed_whole_hand_is_refused_with_the_reason() {
     for c in ["FF", "MF", "RF", "LF", "TH"] {
         thesis_table(false, &[c]).build().unwrap();
     }
+}
+
+const THESIS_CHAINS: [&str; 5] = ["FF", "MF", "RF", "LF", "TH"];
+
+#[test]
+fn thesis_interpreted_is_the_print_except_at_the_listed_misprints() {
+    let mut differences = 0;
+    for chain in THESIS_CHAINS {
+        let printed = thesis_rows(false, chain).unwrap();
+        let interpreted = thesis_rows(true, chain).unwrap();
+        assert_eq!(printed.len(), interpreted.len(), "{chain}");
+        for (p, i) in printed.iter().zip(&interpreted) {
+            assert_eq!(p.number, i.number, "{chain}");
+            for column in ThesisColumn::ALL {
+                let fixes: Vec<_> = THESIS_MISPRINTS
+                    .iter()
+                    .filter(|f| f.chain == chain && f.row == p.number && f.column == column)
+                    .collect();
+                assert!(
+                    fixes.len() <= 1,
+                    "{chain} row {} {column:?} fixed twice",
+                    p.number
+                );
+                match fixes.first() {
+                    None => assert_eq!(p.get(column), i.get(column), "{chain} {}", p.number),
+                    Some(fix) => {
+                        assert_eq!(p.get(column), fix.printed, "{fix:?}");
+                        assert_eq!(i.get(column), fix.repaired, "{fix:?}");
+                        assert_ne!(fix.printed, fix.repaired, "{fix:?}");
+                        assert!(!fix.why.is_empty());
+                        differences += 1;
+                    }
+                }
+            }
+        }
+    }
+    // every listed misprint names a cell of the print (none is silently skipped)
+    assert_eq!(differences, THESIS_MISPRINTS.len());
+    assert!(thesis_rows(true, "XX").is_none());
+    assert!(thesis_table(true, &["XX"]).chains.is_empty());
+}
+
+/// A configuration inside the limits that moves every joint (the one the snapshot below was
+/// recorded at).
+fn spread_configuration(m: &dexhand::HandModel) -> Vec<f64> {
+    (0..m.dof())
+        .map(|i| {
+            let f = 0.25 + 0.5 * ((i * 7 % 11) as f64 / 10.0);
+            m.lower()[i] + (m.upper()[i] - m.lower()[i]) * f
+        })
+        .collect()
+}
+
+#[test]
+fn thesis_fingertips_match_the_snapshot_of_the_two_copy_tables() {
+    // recorded from the built-in thesis tables when the printed and the interpreted table were
+    // two full copies, before the interpreted one was derived from the misprint list
+    // (interpreted, chains, fingertip positions in m)
+    type Snapshot = (bool, &'static [&'static str], &'static [[f64; 3]]);
+    let cases: [Snapshot; 4] = [
+        (
+            true,
+            &THESIS_CHAINS,
+            &[
+                [
+                    0.0029704916487099326,
+                    -0.09044857435126381,
+                    0.30420006828324664,
+                ],
+                [
+                    -0.031212122862662662,
+                    -0.08765097928626368,
+                    0.3463118942389295,
+                ],
+                [
+                    -0.0611236890766822,
+                    -0.07469210851205131,
+                    0.34289019912976526,
+                ],
+                [
+                    -0.033165040158051884,
+                    -0.08700323322406661,
+                    0.2973697414619225,
+                ],
+                [
+                    0.02280463049728568,
+                    -0.07552739225837839,
+                    0.3489496447738165,
+                ],
+            ],
+        ),
+        (
+            false,
+            &["FF"],
+            &[[
+                -0.06089137463976598,
+                0.07044857435126382,
+                0.2809562498495532,
+            ]],
+        ),
+        (
+            false,
+            &["LF"],
+            &[[
+                -0.09246830462455176,
+                0.0459153385455439,
+                0.27852054847730934,
+            ]],
+        ),
+        (
+            false,
+            &["TH"],
+            &[[
+                -0.0008518026911530701,
+                -0.07347343730865055,
+                0.22334207853842186,
+            ]],
+        ),
+    ];
+    for (interpreted, chains, tips) in cases {
+        let m = thesis_table(interpreted, chains).build().unwrap();
+        let mut data = HandData::new(&m);
+        forward_kinematics(&m, &mut data, &spread_configuration(&m)).unwrap();
+        assert_eq!(m.n_tips(), tips.len());
+        for (t, expected) in tips.iter().enumerate() {
+            let p = data.tip_position(t);
+            for k in 0..3 {
+                assert!(
+                    (p[k] - expected[k]).abs() < 1e-12,
+                    "{chains:?} interpreted={interpreted} tip {t}: {p:?}"
+                );
+            }
+        }
+    }
+    // the built-in names are these tables
+    for (name, interpreted, chains) in [
+        ("thesis", true, &THESIS_CHAINS[..]),
+        ("thesis-ff", true, &["FF"][..]),
+        ("thesis-printed-ff", false, &["FF"][..]),
+    ] {
+        let a = load_model(name).unwrap();
+        let b = thesis_table(interpreted, chains).build().unwrap();
+        assert_eq!(a.joint_names(), b.joint_names(), "{name}");
+        let q = spread_configuration(&a);
+        let (mut da, mut db) = (HandData::new(&a), HandData::new(&b));
+        forward_kinematics(&a, &mut da, &q).unwrap();
+        forward_kinematics(&b, &mut db, &q).unwrap();
+        for t in 0..a.n_tips() {
+            assert_eq!(da.tip_position(t), db.tip_position(t), "{name}");
+        }
+    }
+}
+
+#[test]
+fn each_thesis_repair_does_what_its_reason_says() {
+    // joint axis (z of its frame) and origin at q = 0, in the forearm frame, mm
+    let frames = |interpreted: bool, chain: &str| {
+        let m = thesis_table(interpreted, &[chain]).build().unwrap();
+        let mut data = HandData::new(&m);
+        forward_kinematics(&m, &mut data, &vec![0.0; m.dof()]).unwrap();
+        let joints: Vec<_> = (0..m.dof())
+            .map(|i| {
+                let x = data.joint_poses[i];
+                let axis = x.rotation.matrix().column(2).into_owned();
+                (m.joint_names()[i].clone(), axis, x.translation.vector * 1e3)
+            })
+            .collect();
+        (joints, data.tip_position(0) * 1e3)
+    };
+    let find = |joints: &[(String, nalgebra::Vector3<f64>, nalgebra::Vector3<f64>)], n: &str| {
+        let (_, axis, origin) = joints.iter().find(|j| j.0 == n).unwrap();
+        (*axis, *origin)
+    };
+    let parallel = |a: nalgebra::Vector3<f64>, b: nalgebra::Vector3<f64>| a.cross(&b).norm() < 1e-9;
+    // the palm faces -y, the little finger is on the -x side, fingers point +z
+    // wrist twist: printed, the index finger is mirrored onto the little finger's side
+    let (_, printed_tip) = frames(false, "FF");
+    let (_, tip) = frames(true, "FF");
+    assert!((printed_tip.x + 33.0).abs() < 1e-9 && (tip.x - 33.0).abs() < 1e-9);
+    // LFJ5 twist: printed, LFJ3 is not a flexion axis like FFJ3 (+x)
+    let (printed, _) = frames(false, "LF");
+    let (repaired, _) = frames(true, "LF");
+    let x = nalgebra::Vector3::x();
+    assert!(!parallel(find(&printed, "LFJ3").0, x));
+    assert!(parallel(find(&repaired, "LFJ3").0, x));
+    // thumb base: printed on the back of the hand (y > -10 mm, the wrist axes), repaired on
+    // the palm side; the THJ5 axis is the same
+    let (printed, _) = frames(false, "TH");
+    let (repaired, _) = frames(true, "TH");
+    let (p5, r5) = (find(&printed, "THJ5"), find(&repaired, "THJ5"));
+    assert!((p5.1.y - (-1.5)).abs() < 1e-9 && (r5.1.y - (-18.5)).abs() < 1e-9);
+    assert!((p5.0 - r5.0).norm() < 1e-12);
+    // THJ4 offset: printed, the phalanx after THJ4 (joint 3 of WRJ2, WRJ1, THJ5, THJ4, row 22,
+    // row 23, THJ1) runs back towards the wrist (-z)
+    let next = |joints: &[(String, _, nalgebra::Vector3<f64>)]| joints[4].2.z - joints[3].2.z;
+    assert!(next(&printed) < 0.0 && next(&repaired) > 0.0);
+    // thumb middle: the joint parallel to THJ1 is THJ2, the one parallel to THJ4 is THJ3
+    assert!(parallel(
+        find(&repaired, "THJ2").0,
+        find(&repaired, "THJ1").0
+    ));
+    assert!(parallel(
+        find(&repaired, "THJ3").0,
+        find(&repaired, "THJ4").0
+    ));
+    assert_eq!(find(&repaired, "THJ2").1, find(&repaired, "THJ3").1);
 }
 
 #[test]

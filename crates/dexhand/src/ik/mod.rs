@@ -1,7 +1,8 @@
 //! Whole-hand inverse kinematics: the SDLS family of the thesis's chapter 3, every method on
 //! the whole tree (all targeted fingertips' rows at once; the wrist columns are shared).
 //!
-//! - [`IkMethod`] is the user-facing descriptor of a method and its parameters;
+//! - [`IkMethod`] is the user-facing descriptor of a method and its parameters, named by its
+//!   CLI name (`Display`; `FromStr` gives the method with its default parameters);
 //! - each method is one file with one stateful solver implementing [`IkSolver`], owning its
 //!   preallocated workspace;
 //! - [`IkSolve`] is the driver: it iterates FK -> task -> step -> limits -> update, stops on
@@ -111,49 +112,38 @@ impl IkMethod {
         "reduced-esdls",
     ];
 
-    /// The method of a CLI name, with default parameters.
+    /// The method of a CLI name, with default parameters (`None` for an unknown name; the
+    /// [`FromStr`](std::str::FromStr) impl gives the error instead).
     pub fn from_name(name: &str) -> Option<Self> {
-        Some(match name {
-            "transpose" => Self::Transpose,
-            "pinv" => Self::Pseudoinverse { truncation: 1e-3 },
-            "dls" => Self::Dls {
-                rule: DampingRule::default(),
-                iterations: 2,
-            },
-            "dls-values" => Self::DlsPerValue {
-                rule: DampingRule::SmallestSingular {
-                    max_joint_change: 0.2,
-                },
-                lambda: 1e-3,
-                max_values: 6,
-                iterations: 3,
-            },
-            "sdls" => Self::Sdls,
-            "reduced-sdls" => Self::ReducedSdls {
+        name.parse().ok()
+    }
+
+    /// The CLI name of the method, one of [`IkMethod::NAMES`] (also its [`Display`]
+    /// form and the name of its solver, [`IkSolver::name`]). The parameters are not part of
+    /// it: parsing the name gives the method with its default parameters.
+    ///
+    /// [`Display`]: std::fmt::Display
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Transpose => "transpose",
+            Self::Pseudoinverse { .. } => "pinv",
+            Self::Dls { .. } => "dls",
+            Self::DlsPerValue { .. } => "dls-values",
+            Self::Sdls => "sdls",
+            Self::ReducedSdls {
                 variant: ReducedVariant::Thesis,
-                iterations: 3,
-            },
-            "reduced-sdls-exact" => Self::ReducedSdls {
+                ..
+            } => "reduced-sdls",
+            Self::ReducedSdls {
                 variant: ReducedVariant::Exact,
-                iterations: 3,
+                ..
+            } => "reduced-sdls-exact",
+            Self::ExtendedSdls { svd, .. } => match svd {
+                ExtendedSvd::Full => "esdls",
+                ExtendedSvd::Estimated { .. } => "esdls-estimate",
+                ExtendedSvd::Reduced { .. } => "reduced-esdls",
             },
-            "esdls" => Self::ExtendedSdls {
-                jla: JlaSettings::default(),
-                svd: ExtendedSvd::Full,
-            },
-            "esdls-estimate" => Self::ExtendedSdls {
-                jla: JlaSettings::default(),
-                svd: ExtendedSvd::Estimated { iterations: 3 },
-            },
-            "reduced-esdls" => Self::ExtendedSdls {
-                jla: JlaSettings::default(),
-                svd: ExtendedSvd::Reduced {
-                    variant: ReducedVariant::Thesis,
-                    iterations: 3,
-                },
-            },
-            _ => return None,
-        })
+        }
     }
 
     /// Replaces the damping rule of `dls` and `dls-values` (the CLI's `--damping`, the
@@ -307,6 +297,108 @@ impl IkMethod {
                 AnySolver::ExtendedSdls(Box::new(ExtendedSdlsSolver::new(jla, svd)))
             }
         })
+    }
+}
+
+/// SDLS, the CLI's default method.
+impl Default for IkMethod {
+    fn default() -> Self {
+        Self::Sdls
+    }
+}
+
+/// The CLI name ([`IkMethod::name`]), without the parameters.
+impl std::fmt::Display for IkMethod {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Parses a CLI name ([`IkMethod::NAMES`]) into the method with its default parameters, as
+/// the CLI's `--method` does before `--damping` and `--k` apply.
+impl std::str::FromStr for IkMethod {
+    type Err = UnknownMethod;
+
+    fn from_str(name: &str) -> Result<Self, UnknownMethod> {
+        Ok(match name {
+            "transpose" => Self::Transpose,
+            "pinv" => Self::Pseudoinverse { truncation: 1e-3 },
+            "dls" => Self::Dls {
+                rule: DampingRule::default(),
+                iterations: 2,
+            },
+            "dls-values" => Self::DlsPerValue {
+                rule: DampingRule::SmallestSingular {
+                    max_joint_change: 0.2,
+                },
+                lambda: 1e-3,
+                max_values: 6,
+                iterations: 3,
+            },
+            "sdls" => Self::Sdls,
+            "reduced-sdls" => Self::ReducedSdls {
+                variant: ReducedVariant::Thesis,
+                iterations: 3,
+            },
+            "reduced-sdls-exact" => Self::ReducedSdls {
+                variant: ReducedVariant::Exact,
+                iterations: 3,
+            },
+            "esdls" => Self::ExtendedSdls {
+                jla: JlaSettings::default(),
+                svd: ExtendedSvd::Full,
+            },
+            "esdls-estimate" => Self::ExtendedSdls {
+                jla: JlaSettings::default(),
+                svd: ExtendedSvd::Estimated { iterations: 3 },
+            },
+            "reduced-esdls" => Self::ExtendedSdls {
+                jla: JlaSettings::default(),
+                svd: ExtendedSvd::Reduced {
+                    variant: ReducedVariant::Thesis,
+                    iterations: 3,
+                },
+            },
+            _ => {
+                return Err(UnknownMethod {
+                    name: name.to_string(),
+                })
+            }
+        })
+    }
+}
+
+/// A method name that is not one of [`IkMethod::NAMES`] (the error of parsing an
+/// [`IkMethod`]); its message lists the known names.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown IK method '{name}' (methods: {known})", known = IkMethod::NAMES.join(", "))]
+pub struct UnknownMethod {
+    /// The name given.
+    pub name: String,
+}
+
+impl UnknownMethod {
+    /// The names that are known.
+    pub fn known(&self) -> &'static [&'static str] {
+        &IkMethod::NAMES
+    }
+}
+
+/// As [`InputError::Parse`] of an "IK method", the reason listing the known names.
+impl From<UnknownMethod> for InputError {
+    fn from(e: UnknownMethod) -> Self {
+        InputError::Parse {
+            what: "IK method",
+            text: e.name,
+            reason: format!("known methods: {}", IkMethod::NAMES.join(", ")),
+        }
+    }
+}
+
+/// As [`IkError::Input`].
+impl From<UnknownMethod> for IkError {
+    fn from(e: UnknownMethod) -> Self {
+        IkError::Input(e.into())
     }
 }
 

@@ -1,8 +1,9 @@
 //! Built-in hands: dexhand's own data for the Shadow Dexterous Hand E3M5 (right), and the
-//! thesis's Appendix A tables (as printed, and with the sign misprints repaired).
+//! thesis's Appendix A table, kept once as printed, with the list of its misprints
+//! ([`THESIS_MISPRINTS`]) from which the interpreted (repaired) table is derived.
 //!
 //! The official rows were written from the numbers of the DH table derived from the official
-//! URDF (`sr_hand_e3m5_right.urdf`; DESIGN.md section 1): they reproduce its fingertip frames.
+//! URDF (`sr_hand_e3m5_right.urdf`; docs/DESIGN.md section 1): they reproduce its fingertip frames.
 //! Positions are in the URDF root frame (`world` = `rh_forearm`): DH frame 0 sits at the
 //! WRJ2 origin `(0, -10, 213.01)` mm with `z0 = +y`, `x0 = +z`, `y0 = +x` of the forearm.
 //! The thesis tables keep the thesis's lengths (21-33 mm off the real hand) and are only for
@@ -17,7 +18,7 @@ use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
 /// The built-in model names accepted by [`by_name`] and the CLI's `--model`.
 pub const NAMES: [&str; 4] = ["shadow", "thesis", "thesis-ff", "thesis-printed-ff"];
 
-/// Joint names of the Shadow Hand in the thesis order (DESIGN.md section 0).
+/// Joint names of the Shadow Hand in the thesis order (docs/DESIGN.md section 0).
 pub const SHADOW_JOINTS: [&str; 24] = [
     "WRJ2", "WRJ1", "FFJ4", "FFJ3", "FFJ2", "FFJ1", "MFJ4", "MFJ3", "MFJ2", "MFJ1", "RFJ4", "RFJ3",
     "RFJ2", "RFJ1", "LFJ5", "LFJ4", "LFJ3", "LFJ2", "LFJ1", "THJ5", "THJ4", "THJ3", "THJ2", "THJ1",
@@ -95,32 +96,21 @@ pub fn shadow_table() -> DhTable {
     }
 }
 
-/// The thesis's Appendix A table for some chains (`FF`, `MF`, `RF`, `LF`, `TH`):
-/// `interpreted = true` repairs the sign misprints (DESIGN.md section 1), `false` keeps the
-/// print (then the LF and TH chains disagree with the others about the wrist, and
-/// [`DhTable::build`] refuses to merge them). The thesis's `theta` is the joint coordinate;
-/// limits are the printed ones, reordered to `[lower, upper]`.
+/// The thesis's Appendix A table for some chains (`FF`, `MF`, `RF`, `LF`, `TH`; other names
+/// are skipped): `interpreted = true` applies the repairs of [`THESIS_MISPRINTS`] to the print
+/// (docs/DESIGN.md section 1), `false` keeps the print (then the LF and TH chains disagree with
+/// the others about the wrist, and [`DhTable::build`] refuses to merge them). The thesis's
+/// `theta` is the joint coordinate; limits are the printed ones, reordered to
+/// `[lower, upper]`.
 pub fn thesis_table(interpreted: bool, chains: &[&str]) -> DhTable {
     let chains = chains
         .iter()
         .filter_map(|c| {
-            let rows = match (interpreted, *c) {
-                (false, "FF") => THESIS_PRINTED_FF,
-                (false, "MF") => THESIS_PRINTED_MF,
-                (false, "RF") => THESIS_PRINTED_RF,
-                (false, "LF") => THESIS_PRINTED_LF,
-                (false, "TH") => THESIS_PRINTED_TH,
-                (true, "FF") => THESIS_INTERPRETED_FF,
-                (true, "MF") => THESIS_INTERPRETED_MF,
-                (true, "RF") => THESIS_INTERPRETED_RF,
-                (true, "LF") => THESIS_INTERPRETED_LF,
-                (true, "TH") => THESIS_INTERPRETED_TH,
-                _ => return None,
-            };
+            let rows = thesis_rows(interpreted, c)?;
             Some(DhChain {
                 name: c.to_string(),
                 tip: format!("{}tip", c.to_ascii_lowercase()),
-                rows: rows.iter().map(ThesisRow::to_row).collect(),
+                rows: rows.into_iter().map(ThesisRow::to_row).collect(),
             })
         })
         .collect();
@@ -135,6 +125,346 @@ pub fn thesis_table(interpreted: bool, chains: &[&str]) -> DhTable {
         underactuated: underactuated(),
     }
 }
+
+/// The rows of one chain of Appendix A in the thesis's units (`None` for a chain it does not
+/// have): as printed, or (`interpreted = true`) with [`THESIS_MISPRINTS`] repaired.
+pub fn thesis_rows(interpreted: bool, chain: &str) -> Option<Vec<ThesisRow>> {
+    let (_, printed) = THESIS_PRINTED.iter().find(|(c, _)| *c == chain)?;
+    let mut rows = printed.to_vec();
+    if interpreted {
+        for fix in THESIS_MISPRINTS.iter().filter(|f| f.chain == chain) {
+            let row = rows
+                .iter_mut()
+                .find(|r| r.number == fix.row)
+                .expect("every misprint names a printed row of its chain");
+            debug_assert_eq!(row.get(fix.column), fix.printed, "{fix:?}");
+            row.set(fix.column, fix.repaired);
+        }
+    }
+    Some(rows)
+}
+
+/// A row of the thesis's Appendix A, in its units (mm, degrees).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ThesisRow {
+    /// The thesis's row (joint) number; the wrist rows 1 and 2 are printed in every chain.
+    pub number: u32,
+    /// Joint name.
+    pub joint: &'static str,
+    /// Link length `a` (mm).
+    pub a_mm: f64,
+    /// Link offset `d` (mm).
+    pub d_mm: f64,
+    /// Link twist `alpha` (deg).
+    pub alpha_deg: f64,
+    /// Constant added to the joint coordinate (deg).
+    pub offset_deg: f64,
+    /// Lower limit (deg).
+    pub lower_deg: f64,
+    /// Upper limit (deg).
+    pub upper_deg: f64,
+}
+
+/// A column of Appendix A.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ThesisColumn {
+    /// The joint the row rotates (its name, from the row number).
+    Joint,
+    /// `a` (mm).
+    A,
+    /// `d` (mm).
+    D,
+    /// `alpha` (deg).
+    Alpha,
+    /// `theta` offset (deg).
+    Offset,
+    /// Lower limit (deg).
+    Lower,
+    /// Upper limit (deg).
+    Upper,
+}
+
+impl ThesisColumn {
+    /// Every column, in the order of [`ThesisRow`]'s fields.
+    pub const ALL: [Self; 7] = [
+        Self::Joint,
+        Self::A,
+        Self::D,
+        Self::Alpha,
+        Self::Offset,
+        Self::Lower,
+        Self::Upper,
+    ];
+}
+
+/// One cell of Appendix A: a joint name or a number in the thesis's units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ThesisValue {
+    /// A joint name ([`ThesisColumn::Joint`]).
+    Joint(&'static str),
+    /// A number (mm or deg, the other columns).
+    Number(f64),
+}
+
+impl ThesisRow {
+    /// The cell in `column`.
+    pub fn get(&self, column: ThesisColumn) -> ThesisValue {
+        match column {
+            ThesisColumn::Joint => ThesisValue::Joint(self.joint),
+            ThesisColumn::A => ThesisValue::Number(self.a_mm),
+            ThesisColumn::D => ThesisValue::Number(self.d_mm),
+            ThesisColumn::Alpha => ThesisValue::Number(self.alpha_deg),
+            ThesisColumn::Offset => ThesisValue::Number(self.offset_deg),
+            ThesisColumn::Lower => ThesisValue::Number(self.lower_deg),
+            ThesisColumn::Upper => ThesisValue::Number(self.upper_deg),
+        }
+    }
+
+    fn set(&mut self, column: ThesisColumn, value: ThesisValue) {
+        use ThesisValue::{Joint, Number};
+        match (column, value) {
+            (ThesisColumn::Joint, Joint(name)) => self.joint = name,
+            (ThesisColumn::A, Number(v)) => self.a_mm = v,
+            (ThesisColumn::D, Number(v)) => self.d_mm = v,
+            (ThesisColumn::Alpha, Number(v)) => self.alpha_deg = v,
+            (ThesisColumn::Offset, Number(v)) => self.offset_deg = v,
+            (ThesisColumn::Lower, Number(v)) => self.lower_deg = v,
+            (ThesisColumn::Upper, Number(v)) => self.upper_deg = v,
+            _ => panic!("a misprint's value {value:?} does not fit its column {column:?}"),
+        }
+    }
+
+    fn to_row(self) -> DhRow {
+        DhRow {
+            joint: self.joint.to_string(),
+            a: self.a_mm * 1e-3,
+            d: self.d_mm * 1e-3,
+            alpha: self.alpha_deg.to_radians(),
+            theta_offset: self.offset_deg.to_radians(),
+            lower: self.lower_deg.to_radians(),
+            upper: self.upper_deg.to_radians(),
+        }
+    }
+}
+
+/// One misprint of Appendix A and its repair: the cell of `chain`'s row `row` in `column` is
+/// printed as `printed` and read as `repaired` (docs/DESIGN.md section 1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Misprint {
+    /// The chain (`FF`, `MF`, `RF`, `LF`, `TH`).
+    pub chain: &'static str,
+    /// The thesis's row number within that chain.
+    pub row: u32,
+    /// The column.
+    pub column: ThesisColumn,
+    /// The value as printed.
+    pub printed: ThesisValue,
+    /// The repaired value.
+    pub repaired: ThesisValue,
+    /// Why the print is wrong, in short.
+    pub why: &'static str,
+}
+
+const WRIST_TWIST: &str = "the wrist row is shared by every chain: LF and TH print -90, as the \
+    real hand's WRJ2 row; +90 turns all after it by 180 deg about the forearm's axis (the index \
+    finger lands on the little finger's side and flexes towards the back of the hand)";
+const THUMB_BASE: &str = "offset -90 puts the thumb base 8.5 mm from the wrist axes towards \
+    the back of the hand; +90 puts it on the palm side, as the real hand's (8.6 mm); alpha \
+    negated as well keeps the THJ5 axis, since Rz(180) Rx(-alpha) and Rx(alpha) turn z alike";
+const THUMB_MIDDLE: &str = "rows 22 and 23 share one origin (a = d = 0 in row 22); at q = 0 \
+    the row-22 axis is parallel to THJ1's and the row-23 axis to THJ4's, as the real hand's \
+    THJ2 and THJ3 axes are: the names swap, and the limits with them";
+
+/// The misprints of Appendix A that the interpreted table repairs ([`thesis_table`] with
+/// `interpreted = true`): every cell not listed is read as printed.
+pub const THESIS_MISPRINTS: &[Misprint] = &[
+    wrist_twist("FF"),
+    wrist_twist("MF"),
+    wrist_twist("RF"),
+    Misprint {
+        chain: "LF",
+        row: 15,
+        column: ThesisColumn::Alpha,
+        printed: ThesisValue::Number(-90.0),
+        repaired: ThesisValue::Number(90.0),
+        why: "with -90 the LFJ3-LFJ1 axes lie along the palm's length and the finger sticks out \
+            sideways; +90, as the real hand's LFJ5 row, makes them parallel to the other \
+            fingers' flexion axes",
+    },
+    Misprint {
+        chain: "TH",
+        row: 2,
+        column: ThesisColumn::Alpha,
+        printed: ThesisValue::Number(-45.0),
+        repaired: ThesisValue::Number(45.0),
+        why: THUMB_BASE,
+    },
+    Misprint {
+        chain: "TH",
+        row: 2,
+        column: ThesisColumn::Offset,
+        printed: ThesisValue::Number(-90.0),
+        repaired: ThesisValue::Number(90.0),
+        why: THUMB_BASE,
+    },
+    Misprint {
+        chain: "TH",
+        row: 21,
+        column: ThesisColumn::Offset,
+        printed: ThesisValue::Number(90.0),
+        repaired: ThesisValue::Number(-90.0),
+        why: "+90 points the 38 mm phalanx from THJ4 back at the wrist; -90, as the real hand's \
+            THJ4 row, points it away",
+    },
+    thumb_middle(
+        22,
+        ThesisColumn::Joint,
+        ThesisValue::Joint("THJ3"),
+        ThesisValue::Joint("THJ2"),
+    ),
+    thumb_middle(
+        22,
+        ThesisColumn::Lower,
+        ThesisValue::Number(-15.0),
+        ThesisValue::Number(-30.0),
+    ),
+    thumb_middle(
+        22,
+        ThesisColumn::Upper,
+        ThesisValue::Number(15.0),
+        ThesisValue::Number(30.0),
+    ),
+    thumb_middle(
+        23,
+        ThesisColumn::Joint,
+        ThesisValue::Joint("THJ2"),
+        ThesisValue::Joint("THJ3"),
+    ),
+    thumb_middle(
+        23,
+        ThesisColumn::Lower,
+        ThesisValue::Number(-30.0),
+        ThesisValue::Number(-15.0),
+    ),
+    thumb_middle(
+        23,
+        ThesisColumn::Upper,
+        ThesisValue::Number(30.0),
+        ThesisValue::Number(15.0),
+    ),
+];
+
+const fn wrist_twist(chain: &'static str) -> Misprint {
+    Misprint {
+        chain,
+        row: 1,
+        column: ThesisColumn::Alpha,
+        printed: ThesisValue::Number(90.0),
+        repaired: ThesisValue::Number(-90.0),
+        why: WRIST_TWIST,
+    }
+}
+
+const fn thumb_middle(
+    row: u32,
+    column: ThesisColumn,
+    printed: ThesisValue,
+    repaired: ThesisValue,
+) -> Misprint {
+    Misprint {
+        chain: "TH",
+        row,
+        column,
+        printed,
+        repaired,
+        why: THUMB_MIDDLE,
+    }
+}
+
+/// A printed row: number, joint, `a` (mm), `d` (mm), `alpha` (deg), offset (deg),
+/// `[lower, upper]` (deg).
+const fn row(
+    number: u32,
+    joint: &'static str,
+    a_mm: f64,
+    d_mm: f64,
+    alpha_deg: f64,
+    offset_deg: f64,
+    [lower_deg, upper_deg]: [f64; 2],
+) -> ThesisRow {
+    ThesisRow {
+        number,
+        joint,
+        a_mm,
+        d_mm,
+        alpha_deg,
+        offset_deg,
+        lower_deg,
+        upper_deg,
+    }
+}
+
+/// Appendix A as printed, one table per chain; joint names from the row numbers, limits
+/// reordered to `[lower, upper]`.
+const THESIS_PRINTED: [(&str, &[ThesisRow]); 5] = [
+    (
+        "FF",
+        &[
+            row(1, "WRJ2", 20.0, 0.0, 90.0, 0.0, [-30.0, 10.0]),
+            row(2, "WRJ1", 80.0, 33.0, 90.0, 0.0, [-45.0, 35.0]),
+            row(3, "FFJ4", 0.0, 0.0, -90.0, 0.0, [-25.0, 25.0]),
+            row(4, "FFJ3", 45.0, 0.0, 0.0, 0.0, [-10.0, 90.0]),
+            row(5, "FFJ2", 25.0, 0.0, 0.0, 0.0, [0.0, 90.0]),
+            row(6, "FFJ1", 24.0, 0.0, 0.0, 0.0, [0.0, 90.0]),
+        ],
+    ),
+    (
+        "MF",
+        &[
+            row(1, "WRJ2", 20.0, 0.0, 90.0, 0.0, [-30.0, 10.0]),
+            row(2, "WRJ1", 90.0, 11.0, 90.0, 0.0, [-45.0, 35.0]),
+            row(7, "MFJ4", 0.0, 0.0, -90.0, 0.0, [-25.0, 25.0]),
+            row(8, "MFJ3", 45.0, 0.0, 0.0, 0.0, [-10.0, 90.0]),
+            row(9, "MFJ2", 25.0, 0.0, 0.0, 0.0, [0.0, 90.0]),
+            row(10, "MFJ1", 24.0, 0.0, 0.0, 0.0, [0.0, 90.0]),
+        ],
+    ),
+    (
+        "RF",
+        &[
+            row(1, "WRJ2", 20.0, 0.0, 90.0, 0.0, [-30.0, 10.0]),
+            row(2, "WRJ1", 80.0, -11.0, 90.0, 0.0, [-45.0, 35.0]),
+            row(11, "RFJ4", 0.0, 0.0, -90.0, 0.0, [-25.0, 25.0]),
+            row(12, "RFJ3", 45.0, 0.0, 0.0, 0.0, [-10.0, 90.0]),
+            row(13, "RFJ2", 25.0, 0.0, 0.0, 0.0, [0.0, 90.0]),
+            row(14, "RFJ1", 24.0, 0.0, 0.0, 0.0, [0.0, 90.0]),
+        ],
+    ),
+    (
+        "LF",
+        &[
+            row(1, "WRJ2", 20.0, 0.0, -90.0, 0.0, [-30.0, 10.0]),
+            row(2, "WRJ1", 0.0, -50.02, -55.0, -90.0, [-45.0, 35.0]),
+            row(15, "LFJ5", 26.2, 67.1027, -90.0, 90.0, [0.0, 40.0]),
+            row(16, "LFJ4", 0.0, 0.0, -90.0, 55.0, [-25.0, 25.0]),
+            row(17, "LFJ3", 45.0, 0.0, 0.0, 0.0, [-10.0, 90.0]),
+            row(18, "LFJ2", 25.0, 0.0, 0.0, 0.0, [0.0, 90.0]),
+            row(19, "LFJ1", 24.0, 0.0, 0.0, 0.0, [0.0, 90.0]),
+        ],
+    ),
+    (
+        "TH",
+        &[
+            row(1, "WRJ2", 20.0, 0.0, -90.0, 0.0, [-30.0, 10.0]),
+            row(2, "WRJ1", 8.5, 20.88, -45.0, -90.0, [-45.0, 35.0]),
+            row(20, "THJ5", 0.0, 41.35, -90.0, 0.0, [-60.0, 60.0]),
+            row(21, "THJ4", 38.0, 0.0, 90.0, 90.0, [0.0, 75.0]),
+            row(22, "THJ3", 0.0, 0.0, -90.0, 0.0, [-15.0, 15.0]),
+            row(23, "THJ2", 32.0, 0.0, 90.0, 0.0, [-30.0, 30.0]),
+            row(24, "THJ1", 25.0, 0.0, 0.0, 0.0, [-90.0, 10.0]),
+        ],
+    ),
+];
 
 const CHAINS: [&str; 5] = ["FF", "MF", "RF", "LF", "TH"];
 
@@ -152,33 +482,6 @@ fn frame0() -> IsometryMatrix3<f64> {
         Translation3::new(0.0, -0.010, 0.21301),
         Rotation3::from_matrix_unchecked(r),
     )
-}
-
-/// A row of the thesis's Appendix A, in its units (mm, degrees).
-struct ThesisRow {
-    #[allow(dead_code)]
-    number: u32,
-    joint: &'static str,
-    a_mm: f64,
-    d_mm: f64,
-    alpha_deg: f64,
-    offset_deg: f64,
-    lower_deg: f64,
-    upper_deg: f64,
-}
-
-impl ThesisRow {
-    fn to_row(&self) -> DhRow {
-        DhRow {
-            joint: self.joint.to_string(),
-            a: self.a_mm * 1e-3,
-            d: self.d_mm * 1e-3,
-            alpha: self.alpha_deg.to_radians(),
-            theta_offset: self.offset_deg.to_radians(),
-            lower: self.lower_deg.to_radians(),
-            upper: self.upper_deg.to_radians(),
-        }
-    }
 }
 
 // Official rows: (joint, a [m], d [m], alpha [rad], theta_offset [rad]).
@@ -256,664 +559,4 @@ const OFFICIAL_LIMITS: &[(&str, f64, f64)] = &[
     ("THJ3", -12.0, 12.0),
     ("THJ2", -40.0, 40.0),
     ("THJ1", -15.0, 90.0),
-];
-const THESIS_PRINTED_FF: &[ThesisRow] = &[
-    ThesisRow {
-        number: 1,
-        joint: "WRJ2",
-        a_mm: 20.0,
-        d_mm: 0.0,
-        alpha_deg: 90.0,
-        offset_deg: 0.0,
-        lower_deg: -30.0,
-        upper_deg: 10.0,
-    },
-    ThesisRow {
-        number: 2,
-        joint: "WRJ1",
-        a_mm: 80.0,
-        d_mm: 33.0,
-        alpha_deg: 90.0,
-        offset_deg: 0.0,
-        lower_deg: -45.0,
-        upper_deg: 35.0,
-    },
-    ThesisRow {
-        number: 3,
-        joint: "FFJ4",
-        a_mm: 0.0,
-        d_mm: 0.0,
-        alpha_deg: -90.0,
-        offset_deg: 0.0,
-        lower_deg: -25.0,
-        upper_deg: 25.0,
-    },
-    ThesisRow {
-        number: 4,
-        joint: "FFJ3",
-        a_mm: 45.0,
-        d_mm: 0.0,
-        alpha_deg: 0.0,
-        offset_deg: 0.0,
-        lower_deg: -10.0,
-        upper_deg: 90.0,
-    },
-    ThesisRow {
-        number: 5,
-        joint: "FFJ2",
-        a_mm: 25.0,
-        d_mm: 0.0,
-        alpha_deg: 0.0,
-        offset_deg: 0.0,
-        lower_deg: 0.0,
-        upper_deg: 90.0,
-    },
-    ThesisRow {
-        number: 6,
-        joint: "FFJ1",
-        a_mm: 24.0,
-        d_mm: 0.0,
-        alpha_deg: 0.0,
-        offset_deg: 0.0,
-        lower_deg: 0.0,
-        upper_deg: 90.0,
-    },
-];
-const THESIS_PRINTED_MF: &[ThesisRow] = &[
-    ThesisRow {
-        number: 1,
-        joint: "WRJ2",
-        a_mm: 20.0,
-        d_mm: 0.0,
-        alpha_deg: 90.0,
-        offset_deg: 0.0,
-        lower_deg: -30.0,
-        upper_deg: 10.0,
-    },
-    ThesisRow {
-        number: 2,
-        joint: "WRJ1",
-        a_mm: 90.0,
-        d_mm: 11.0,
-        alpha_deg: 90.0,
-        offset_deg: 0.0,
-        lower_deg: -45.0,
-        upper_deg: 35.0,
-    },
-    ThesisRow {
-        number: 7,
-        joint: "MFJ4",
-        a_mm: 0.0,
-        d_mm: 0.0,
-        alpha_deg: -90.0,
-        offset_deg: 0.0,
-        lower_deg: -25.0,
-        upper_deg: 25.0,
-    },
-    ThesisRow {
-        number: 8,
-        joint: "MFJ3",
-        a_mm: 45.0,
-        d_mm: 0.0,
-        alpha_deg: 0.0,
-        offset_deg: 0.0,
-        lower_deg: -10.0,
-        upper_deg: 90.0,
-    },
-    ThesisRow {
-        number: 9,
-        joint: "MFJ2",
-        a_mm: 25.0,
-        d_mm: 0.0,
-        alpha_deg: 0.0,
-        offset_deg: 0.0,
-        lower_deg: 0.0,
-        upper_deg: 90.0,
-    },
-    ThesisRow {
-        number: 10,
-        joint: "MFJ1",
-        a_mm: 24.0,
-        d_mm: 0.0,
-        alpha_deg: 0.0,
-        offset_deg: 0.0,
-        lower_deg: 0.0,
-        upper_deg: 90.0,
-    },
-];
-const THESIS_PRINTED_RF: &[ThesisRow] = &[
-    ThesisRow {
-        number: 1,
-        joint: "WRJ2",
-        a_mm: 20.0,
-        d_mm: 0.0,
-        alpha_deg: 90.0,
-        offset_deg: 0.0,
-        lower_deg: -30.0,
-        upper_deg: 10.0,
-    },
-    ThesisRow {
-        number: 2,
-        joint: "WRJ1",
-        a_mm: 80.0,
-        d_mm: -11.0,
-        alpha_deg: 90.0,
-        offset_deg: 0.0,
-        lower_deg: -45.0,
-        upper_deg: 35.0,
-    },
-    ThesisRow {
-        number: 11,
-        joint: "RFJ4",
-        a_mm: 0.0,
-        d_mm: 0.0,
-        alpha_deg: -90.0,
-        offset_deg: 0.0,
-        lower_deg: -25.0,
-        upper_deg: 25.0,
-    },
-    ThesisRow {
-        number: 12,
-        joint: "RFJ3",
-        a_mm: 45.0,
-        d_mm: 0.0,
-        alpha_deg: 0.0,
-        offset_deg: 0.0,
-        lower_deg: -10.0,
-        upper_deg: 90.0,
-    },
-    ThesisRow {
-        number: 13,
-        joint: "RFJ2",
-        a_mm: 25.0,
-        d_mm: 0.0,
-        alpha_deg: 0.0,
-        offset_deg: 0.0,
-        lower_deg: 0.0,
-        upper_deg: 90.0,
-    },
-    ThesisRow {
-        number: 14,
-        joint: "RFJ1",
-        a_mm: 24.0,
-        d_mm: 0.0,
-        alpha_deg: 0.0,
-        offset_deg: 0.0,
-        lower_deg: 0.0,
-        upper_deg: 90.0,
-    },
-];
-const THESIS_PRINTED_LF: &[ThesisRow] = &[
-    ThesisRow {
-        number: 1,
-        joint: "WRJ2",
-        a_mm: 20.0,
-        d_mm: 0.0,
-        alpha_deg: -90.0,
-        offset_deg: 0.0,
-        lower_deg: -30.0,
-        upper_deg: 10.0,
-    },
-    ThesisRow {
-        number: 2,
-        joint: "WRJ1",
-        a_mm: 0.0,
-        d_mm: -50.02,
-        alpha_deg: -55.0,
-        offset_deg: -90.0,
-        lower_deg: -45.0,
-        upper_deg: 35.0,
-    },
-    ThesisRow {
-        number: 15,
-        joint: "LFJ5",
-        a_mm: 26.2,
-        d_mm: 67.1027,
-        alpha_deg: -90.0,
-        offset_deg: 90.0,
-        lower_deg: 0.0,
-        upper_deg: 40.0,
-    },
-    ThesisRow {
-        number: 16,
-        joint: "LFJ4",
-        a_mm: 0.0,
-        d_mm: 0.0,
-        alpha_deg: -90.0,
-        offset_deg: 55.0,
-        lower_deg: -25.0,
-        upper_deg: 25.0,
-    },
-    ThesisRow {
-        number: 17,
-        joint: "LFJ3",
-        a_mm: 45.0,
-        d_mm: 0.0,
-        alpha_deg: 0.0,
-        offset_deg: 0.0,
-        lower_deg: -10.0,
-        upper_deg: 90.0,
-    },
-    ThesisRow {
-        number: 18,
-        joint: "LFJ2",
-        a_mm: 25.0,
-        d_mm: 0.0,
-        alpha_deg: 0.0,
-        offset_deg: 0.0,
-        lower_deg: 0.0,
-        upper_deg: 90.0,
-    },
-    ThesisRow {
-        number: 19,
-        joint: "LFJ1",
-        a_mm: 24.0,
-        d_mm: 0.0,
-        alpha_deg: 0.0,
-        offset_deg: 0.0,
-        lower_deg: 0.0,
-        upper_deg: 90.0,
-    },
-];
-const THESIS_PRINTED_TH: &[ThesisRow] = &[
-    ThesisRow {
-        number: 1,
-        joint: "WRJ2",
-        a_mm: 20.0,
-        d_mm: 0.0,
-        alpha_deg: -90.0,
-        offset_deg: 0.0,
-        lower_deg: -30.0,
-        upper_deg: 10.0,
-    },
-    ThesisRow {
-        number: 2,
-        joint: "WRJ1",
-        a_mm: 8.5,
-        d_mm: 20.88,
-        alpha_deg: -45.0,
-        offset_deg: -90.0,
-        lower_deg: -45.0,
-        upper_deg: 35.0,
-    },
-    ThesisRow {
-        number: 20,
-        joint: "THJ5",
-        a_mm: 0.0,
-        d_mm: 41.35,
-        alpha_deg: -90.0,
-        offset_deg: 0.0,
-        lower_deg: -60.0,
-        upper_deg: 60.0,
-    },
-    ThesisRow {
-        number: 21,
-        joint: "THJ4",
-        a_mm: 38.0,
-        d_mm: 0.0,
-        alpha_deg: 90.0,
-        offset_deg: 90.0,
-        lower_deg: 0.0,
-        upper_deg: 75.0,
-    },
-    ThesisRow {
-        number: 22,
-        joint: "THJ3",
-        a_mm: 0.0,
-        d_mm: 0.0,
-        alpha_deg: -90.0,
-        offset_deg: 0.0,
-        lower_deg: -15.0,
-        upper_deg: 15.0,
-    },
-    ThesisRow {
-        number: 23,
-        joint: "THJ2",
-        a_mm: 32.0,
-        d_mm: 0.0,
-        alpha_deg: 90.0,
-        offset_deg: 0.0,
-        lower_deg: -30.0,
-        upper_deg: 30.0,
-    },
-    ThesisRow {
-        number: 24,
-        joint: "THJ1",
-        a_mm: 25.0,
-        d_mm: 0.0,
-        alpha_deg: 0.0,
-        offset_deg: 0.0,
-        lower_deg: -90.0,
-        upper_deg: 10.0,
-    },
-];
-const THESIS_INTERPRETED_FF: &[ThesisRow] = &[
-    ThesisRow {
-        number: 1,
-        joint: "WRJ2",
-        a_mm: 20.0,
-        d_mm: 0.0,
-        alpha_deg: -90.0,
-        offset_deg: 0.0,
-        lower_deg: -30.0,
-        upper_deg: 10.0,
-    },
-    ThesisRow {
-        number: 2,
-        joint: "WRJ1",
-        a_mm: 80.0,
-        d_mm: 33.0,
-        alpha_deg: 90.0,
-        offset_deg: 0.0,
-        lower_deg: -45.0,
-        upper_deg: 35.0,
-    },
-    ThesisRow {
-        number: 3,
-        joint: "FFJ4",
-        a_mm: 0.0,
-        d_mm: 0.0,
-        alpha_deg: -90.0,
-        offset_deg: 0.0,
-        lower_deg: -25.0,
-        upper_deg: 25.0,
-    },
-    ThesisRow {
-        number: 4,
-        joint: "FFJ3",
-        a_mm: 45.0,
-        d_mm: 0.0,
-        alpha_deg: 0.0,
-        offset_deg: 0.0,
-        lower_deg: -10.0,
-        upper_deg: 90.0,
-    },
-    ThesisRow {
-        number: 5,
-        joint: "FFJ2",
-        a_mm: 25.0,
-        d_mm: 0.0,
-        alpha_deg: 0.0,
-        offset_deg: 0.0,
-        lower_deg: 0.0,
-        upper_deg: 90.0,
-    },
-    ThesisRow {
-        number: 6,
-        joint: "FFJ1",
-        a_mm: 24.0,
-        d_mm: 0.0,
-        alpha_deg: 0.0,
-        offset_deg: 0.0,
-        lower_deg: 0.0,
-        upper_deg: 90.0,
-    },
-];
-const THESIS_INTERPRETED_MF: &[ThesisRow] = &[
-    ThesisRow {
-        number: 1,
-        joint: "WRJ2",
-        a_mm: 20.0,
-        d_mm: 0.0,
-        alpha_deg: -90.0,
-        offset_deg: 0.0,
-        lower_deg: -30.0,
-        upper_deg: 10.0,
-    },
-    ThesisRow {
-        number: 2,
-        joint: "WRJ1",
-        a_mm: 90.0,
-        d_mm: 11.0,
-        alpha_deg: 90.0,
-        offset_deg: 0.0,
-        lower_deg: -45.0,
-        upper_deg: 35.0,
-    },
-    ThesisRow {
-        number: 7,
-        joint: "MFJ4",
-        a_mm: 0.0,
-        d_mm: 0.0,
-        alpha_deg: -90.0,
-        offset_deg: 0.0,
-        lower_deg: -25.0,
-        upper_deg: 25.0,
-    },
-    ThesisRow {
-        number: 8,
-        joint: "MFJ3",
-        a_mm: 45.0,
-        d_mm: 0.0,
-        alpha_deg: 0.0,
-        offset_deg: 0.0,
-        lower_deg: -10.0,
-        upper_deg: 90.0,
-    },
-    ThesisRow {
-        number: 9,
-        joint: "MFJ2",
-        a_mm: 25.0,
-        d_mm: 0.0,
-        alpha_deg: 0.0,
-        offset_deg: 0.0,
-        lower_deg: 0.0,
-        upper_deg: 90.0,
-    },
-    ThesisRow {
-        number: 10,
-        joint: "MFJ1",
-        a_mm: 24.0,
-        d_mm: 0.0,
-        alpha_deg: 0.0,
-        offset_deg: 0.0,
-        lower_deg: 0.0,
-        upper_deg: 90.0,
-    },
-];
-const THESIS_INTERPRETED_RF: &[ThesisRow] = &[
-    ThesisRow {
-        number: 1,
-        joint: "WRJ2",
-        a_mm: 20.0,
-        d_mm: 0.0,
-        alpha_deg: -90.0,
-        offset_deg: 0.0,
-        lower_deg: -30.0,
-        upper_deg: 10.0,
-    },
-    ThesisRow {
-        number: 2,
-        joint: "WRJ1",
-        a_mm: 80.0,
-        d_mm: -11.0,
-        alpha_deg: 90.0,
-        offset_deg: 0.0,
-        lower_deg: -45.0,
-        upper_deg: 35.0,
-    },
-    ThesisRow {
-        number: 11,
-        joint: "RFJ4",
-        a_mm: 0.0,
-        d_mm: 0.0,
-        alpha_deg: -90.0,
-        offset_deg: 0.0,
-        lower_deg: -25.0,
-        upper_deg: 25.0,
-    },
-    ThesisRow {
-        number: 12,
-        joint: "RFJ3",
-        a_mm: 45.0,
-        d_mm: 0.0,
-        alpha_deg: 0.0,
-        offset_deg: 0.0,
-        lower_deg: -10.0,
-        upper_deg: 90.0,
-    },
-    ThesisRow {
-        number: 13,
-        joint: "RFJ2",
-        a_mm: 25.0,
-        d_mm: 0.0,
-        alpha_deg: 0.0,
-        offset_deg: 0.0,
-        lower_deg: 0.0,
-        upper_deg: 90.0,
-    },
-    ThesisRow {
-        number: 14,
-        joint: "RFJ1",
-        a_mm: 24.0,
-        d_mm: 0.0,
-        alpha_deg: 0.0,
-        offset_deg: 0.0,
-        lower_deg: 0.0,
-        upper_deg: 90.0,
-    },
-];
-const THESIS_INTERPRETED_LF: &[ThesisRow] = &[
-    ThesisRow {
-        number: 1,
-        joint: "WRJ2",
-        a_mm: 20.0,
-        d_mm: 0.0,
-        alpha_deg: -90.0,
-        offset_deg: 0.0,
-        lower_deg: -30.0,
-        upper_deg: 10.0,
-    },
-    ThesisRow {
-        number: 2,
-        joint: "WRJ1",
-        a_mm: 0.0,
-        d_mm: -50.02,
-        alpha_deg: -55.0,
-        offset_deg: -90.0,
-        lower_deg: -45.0,
-        upper_deg: 35.0,
-    },
-    ThesisRow {
-        number: 15,
-        joint: "LFJ5",
-        a_mm: 26.2,
-        d_mm: 67.1027,
-        alpha_deg: 90.0,
-        offset_deg: 90.0,
-        lower_deg: 0.0,
-        upper_deg: 40.0,
-    },
-    ThesisRow {
-        number: 16,
-        joint: "LFJ4",
-        a_mm: 0.0,
-        d_mm: 0.0,
-        alpha_deg: -90.0,
-        offset_deg: 55.0,
-        lower_deg: -25.0,
-        upper_deg: 25.0,
-    },
-    ThesisRow {
-        number: 17,
-        joint: "LFJ3",
-        a_mm: 45.0,
-        d_mm: 0.0,
-        alpha_deg: 0.0,
-        offset_deg: 0.0,
-        lower_deg: -10.0,
-        upper_deg: 90.0,
-    },
-    ThesisRow {
-        number: 18,
-        joint: "LFJ2",
-        a_mm: 25.0,
-        d_mm: 0.0,
-        alpha_deg: 0.0,
-        offset_deg: 0.0,
-        lower_deg: 0.0,
-        upper_deg: 90.0,
-    },
-    ThesisRow {
-        number: 19,
-        joint: "LFJ1",
-        a_mm: 24.0,
-        d_mm: 0.0,
-        alpha_deg: 0.0,
-        offset_deg: 0.0,
-        lower_deg: 0.0,
-        upper_deg: 90.0,
-    },
-];
-const THESIS_INTERPRETED_TH: &[ThesisRow] = &[
-    ThesisRow {
-        number: 1,
-        joint: "WRJ2",
-        a_mm: 20.0,
-        d_mm: 0.0,
-        alpha_deg: -90.0,
-        offset_deg: 0.0,
-        lower_deg: -30.0,
-        upper_deg: 10.0,
-    },
-    ThesisRow {
-        number: 2,
-        joint: "WRJ1",
-        a_mm: 8.5,
-        d_mm: 20.88,
-        alpha_deg: 45.0,
-        offset_deg: 90.0,
-        lower_deg: -45.0,
-        upper_deg: 35.0,
-    },
-    ThesisRow {
-        number: 20,
-        joint: "THJ5",
-        a_mm: 0.0,
-        d_mm: 41.35,
-        alpha_deg: -90.0,
-        offset_deg: 0.0,
-        lower_deg: -60.0,
-        upper_deg: 60.0,
-    },
-    ThesisRow {
-        number: 21,
-        joint: "THJ4",
-        a_mm: 38.0,
-        d_mm: 0.0,
-        alpha_deg: 90.0,
-        offset_deg: -90.0,
-        lower_deg: 0.0,
-        upper_deg: 75.0,
-    },
-    ThesisRow {
-        number: 22,
-        joint: "THJ2",
-        a_mm: 0.0,
-        d_mm: 0.0,
-        alpha_deg: -90.0,
-        offset_deg: 0.0,
-        lower_deg: -30.0,
-        upper_deg: 30.0,
-    },
-    ThesisRow {
-        number: 23,
-        joint: "THJ3",
-        a_mm: 32.0,
-        d_mm: 0.0,
-        alpha_deg: 90.0,
-        offset_deg: 0.0,
-        lower_deg: -15.0,
-        upper_deg: 15.0,
-    },
-    ThesisRow {
-        number: 24,
-        joint: "THJ1",
-        a_mm: 25.0,
-        d_mm: 0.0,
-        alpha_deg: 0.0,
-        offset_deg: 0.0,
-        lower_deg: -90.0,
-        upper_deg: 10.0,
-    },
 ];

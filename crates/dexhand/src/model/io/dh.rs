@@ -1,7 +1,7 @@
 //! Denavit-Hartenberg tables: the in-memory [`DhTable`] and the TOML file format of
 //! `shadow_hand_dh.toml`.
 //!
-//! Convention (DESIGN.md section 0): standard (distal) DH,
+//! Convention (docs/DESIGN.md section 0): standard (distal) DH,
 //! `T_{i-1,i} = Rz(theta_i + offset_i) Tz(d_i) Tx(a_i) Rx(alpha_i)`, with `theta_i = q_i` the
 //! joint coordinate. Eq. 3.2 of the thesis prints three wrong entries of this matrix; dexhand
 //! uses the textbook one. Row `i` of a chain rotates about `z_{i-1}`, so in the tree joint `i`
@@ -75,7 +75,7 @@ impl DhTable {
     /// # Errors
     /// [`ModelError::InconsistentSharedJoint`] when two chains place one named joint
     /// differently (the thesis's printed tables do this: their LF and TH wrist twist has the
-    /// other sign, DESIGN.md section 1).
+    /// other sign, docs/DESIGN.md section 1).
     pub fn to_builder(&self) -> Result<HandBuilder, ModelError> {
         let mut builder = HandBuilder::new(self.name.clone()).base(self.base);
         // (joint, chain that defined it)
