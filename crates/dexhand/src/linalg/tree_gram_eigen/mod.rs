@@ -1,0 +1,286 @@
+//! Eigendecomposition of the Gram matrix `J J^T` of a **tree** Jacobian, from its structure.
+//!
+//! In a hand, a finger's joint moves one fingertip only: with the rows of `J` grouped in
+//! end-effector blocks (one per tip), every column is either *private* (non-zero in one block
+//! only) or *shared* (the wrist's two joints, non-zero in every block). Then
+//!
+//! `J J^T = blockdiag(J_1 J_1^T, ..., J_p J_p^T) + sum_s w_s w_s^T`,
+//!
+//! with `J_l` the private columns of block `l` (restricted to its rows) and `w_s` the shared
+//! columns: a block-diagonal matrix of 3 x 3 blocks plus a rank-`r` term (`r = 2` for the
+//! Shadow Hand). The blocks are decomposed on their own (a 3 x 3 eigenproblem each, by cyclic
+//! Jacobi, four blocks at a time in the lanes of one AVX2 register), and each shared column is
+//! then added as a symmetric rank-one update `D + z z^T` of the current
+//! eigendecomposition (Bunch, Nielsen & Sorensen 1978, the step of Cuppen's divide and
+//! conquer): the new eigenvalues are the roots of the secular equation
+//! `f(lambda) = 1 + sum_j z_j^2 / (d_j - lambda) = 0`, one in each interval between poles,
+//! found in coordinates shifted to the nearer pole so that every difference `d_j - lambda_i`
+//! is accurate; the eigenvectors come from Gu & Eisenstat's (1994) recomputed `z_hat`
+//! (`z_hat_j^2 = prod_i (lambda_i - d_j) / prod_{i != j} (d_i - d_j)`), which makes them
+//! orthogonal to working precision however close the roots are. Components with a negligible
+//! `z_j`, and pairs of nearly equal poles (FF, MF and RF in the same posture give identical
+//! blocks), are deflated first (Dongarra & Sorensen 1987; `tol = 8 eps max(|d|, ||z||^2)`).
+//!
+//! The work is `O(m^2)` per secular solve and one `m x k x k` product per update, against the
+//! `O(m^3)` tridiagonalization and ~200 rotations of the dense QR iteration
+//! ([`super::SymmetricEigen`]): on the hand's Jacobians at random configurations about 0.64 x
+//! the dense time, the secular solves taking 6-7 sweeps per update (`docs/BENCHMARKS.md`
+//! section 7). When the structure does not apply (one block, more than [`MAX_SHARED`] shared
+//! columns, or more than 64 blocks), [`TreeGramEigen::compute`] says so and the caller falls
+//! back to the dense decomposition.
+//!
+//! Parts: this file holds the workspace, [`TreeGramEigen::compute`] and the classification of
+//! the columns into private and shared; `blocks` the per-block Gram matrices and their
+//! eigendecompositions; `jacobi` the cyclic Jacobi kernels of the blocks; `rank_one` the
+//! rank-one updates of the shared columns; `sort` the index sorts of the eigenvalues.
+
+mod blocks;
+mod jacobi;
+mod rank_one;
+mod sort;
+#[cfg(test)]
+mod tests;
+
+use super::secular::SecularRoots;
+use super::{all_finite, LinalgError, LANES};
+use blocks::BlockWork;
+use nalgebra::DMatrix;
+use sort::sort_indices_descending;
+
+/// The most shared columns handled as rank-one updates (beyond, the dense path is cheaper).
+pub const MAX_SHARED: usize = 4;
+
+/// Workspace and result of the structured eigendecomposition of `J J^T` (`m x m`).
+#[derive(Debug, Clone)]
+pub struct TreeGramEigen {
+    /// `(m)`: eigenvalues, descending, after a successful [`TreeGramEigen::compute`].
+    pub values: Vec<f64>,
+    /// `(m x m)`: orthonormal eigenvectors as columns, in the order of `values`.
+    pub vectors: DMatrix<f64>,
+    /// Leading dimension of `e` and `e_next`: `m` padded to a multiple of `4 LANES`.
+    mp: usize,
+    /// One Gram matrix and eigen workspace per row block (rebuilt when the blocks change).
+    blocks: Vec<BlockWork>,
+    /// `(m)`: the block of each row.
+    block_of_row: Vec<u32>,
+    /// Indices of the shared columns of the last `compute`.
+    shared: Vec<usize>,
+    /// `(m)`: the current eigenvalues, aligned with the columns of `e`.
+    d: Vec<f64>,
+    /// `(mp x m)` column-major, padding rows zero: the current eigenvectors.
+    e: Vec<f64>,
+    /// `(mp x m)`: the next eigenvectors.
+    e_next: Vec<f64>,
+    /// `(mp)`: a shared column of `J`, padded.
+    w: Vec<f64>,
+    /// `(m)`: `z = E^T w`.
+    z: Vec<f64>,
+    /// `(m)`: eigenvalues aligned with `e_next`.
+    d_next: Vec<f64>,
+    /// `(m)`: sort order of `d` (ascending), then of the result.
+    order: Vec<usize>,
+    /// `(m)`: the poles in ascending order (modified by deflating rotations).
+    ds: Vec<f64>,
+    /// `(m)`: `z` in the same order.
+    zs: Vec<f64>,
+    /// `(m)`: whether each sorted component was deflated.
+    deflated: Vec<bool>,
+    /// `(m)`: the sorted indices kept for the secular equation.
+    kept: Vec<usize>,
+    /// `(m)`: offsets in `e` of the kept columns.
+    cols: Vec<usize>,
+    /// The secular equation's roots.
+    sec: SecularRoots,
+    /// Use the AVX2 + FMA kernels (detected at construction; `false` runs the portable code,
+    /// which the tests compare against).
+    simd: bool,
+    /// `(m x mp)`: `diff[i * mp + j] = d_j - lambda_i` (kept indices, padded rows).
+    diff: Vec<f64>,
+    /// `(m)`: Gu-Eisenstat's recomputed weights.
+    zhat: Vec<f64>,
+    /// `(2 mp)`: two eigenvectors of the update in the kept coordinates (the SIMD path makes
+    /// two at a time).
+    y: Vec<f64>,
+    flops: u64,
+}
+
+impl TreeGramEigen {
+    /// A workspace for `m`-row Jacobians.
+    pub fn new(m: usize) -> Self {
+        // whole groups of four chunks, so the vector loops over a column have no remainder
+        let mp = m.div_ceil(4 * LANES) * 4 * LANES;
+        Self {
+            values: vec![0.0; m],
+            vectors: DMatrix::zeros(m, m),
+            mp,
+            blocks: Vec::new(),
+            block_of_row: vec![0; m],
+            shared: Vec::with_capacity(MAX_SHARED),
+            d: vec![0.0; m],
+            e: vec![0.0; mp * m],
+            e_next: vec![0.0; mp * m],
+            w: vec![0.0; mp],
+            z: vec![0.0; m],
+            d_next: vec![0.0; m],
+            order: vec![0; m],
+            ds: vec![0.0; m],
+            zs: vec![0.0; m],
+            deflated: vec![false; m],
+            kept: vec![0; m],
+            cols: vec![0; m],
+            sec: SecularRoots::new(m),
+            simd: super::simd_available(),
+            diff: vec![0.0; m * mp],
+            zhat: vec![0.0; mp],
+            y: vec![0.0; 2 * mp],
+            flops: 0,
+        }
+    }
+
+    /// Rows `m`.
+    pub fn dim(&self) -> usize {
+        self.values.len()
+    }
+
+    /// Flops of the last successful [`TreeGramEigen::compute`].
+    pub fn flops(&self) -> u64 {
+        self.flops
+    }
+
+    /// Decomposes `J J^T` for `j` (`m x n`) with its rows grouped in `blocks` (`(start, len)`,
+    /// contiguous, covering `0..m` in order). Returns `Ok(false)` without a result when the
+    /// structure does not apply: fewer than two blocks (or more than 64), blocks that do not
+    /// tile the rows, or more than [`MAX_SHARED`] columns non-zero in more than one block.
+    /// Allocation-free once the block sizes have been seen.
+    ///
+    /// # Errors
+    /// [`LinalgError::Dimension`] for a wrong row count, [`LinalgError::NotConverged`] for
+    /// non-finite entries.
+    pub fn compute(
+        &mut self,
+        j: &DMatrix<f64>,
+        blocks: &[(usize, usize)],
+    ) -> Result<bool, LinalgError> {
+        let m = self.dim();
+        if j.nrows() != m {
+            return Err(LinalgError::Dimension {
+                expected: (m, j.ncols()),
+                got: j.shape(),
+            });
+        }
+        if !all_finite(j.as_slice()) {
+            return Err(LinalgError::NotConverged);
+        }
+        if !self.set_blocks(blocks) {
+            return Ok(false);
+        }
+        #[cfg(target_arch = "x86_64")]
+        {
+            if self.simd {
+                // SAFETY: `simd` is only set when the CPU supports AVX2 and FMA
+                return unsafe { self.decompose_avx2(j) };
+            }
+        }
+        self.decompose(j)
+    }
+
+    /// [`TreeGramEigen::decompose`] compiled for AVX2 + FMA (runtime-dispatched).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma,popcnt,bmi1")]
+    unsafe fn decompose_avx2(&mut self, j: &DMatrix<f64>) -> Result<bool, LinalgError> {
+        self.decompose(j)
+    }
+
+    #[inline(always)]
+    fn decompose(&mut self, j: &DMatrix<f64>) -> Result<bool, LinalgError> {
+        let (m, n, mp) = (self.dim(), j.ncols(), self.mp);
+        // classify the columns: private to one block (accumulated into its Gram matrix at
+        // once) or shared by several
+        self.shared.clear();
+        for blk in &mut self.blocks {
+            blk.gram.fill(0.0);
+        }
+        let js = j.as_slice();
+        let mut flops = 0u64;
+        for c in 0..n {
+            let col = &js[c * m..(c + 1) * m];
+            // the blocks this column touches, as bits (branch-free; -0.0 counts as zero)
+            let mut touched = 0u64;
+            for (&x, &b) in col.iter().zip(&self.block_of_row) {
+                touched |= u64::from(x.to_bits() << 1 != 0) << b;
+            }
+            if touched.count_ones() > 1 {
+                if self.shared.len() == MAX_SHARED {
+                    return Ok(false);
+                }
+                self.shared.push(c);
+            } else if touched != 0 {
+                let blk = &mut self.blocks[touched.trailing_zeros() as usize];
+                let (s, l) = (blk.start, blk.len);
+                let x = &col[s..s + l];
+                for q in 0..l {
+                    for p in q..l {
+                        blk.gram[q * l + p] += x[p] * x[q];
+                    }
+                }
+                flops += (l * (l + 1)) as u64;
+            }
+        }
+        // the block-diagonal part: each block decomposed on its own
+        self.e.fill(0.0);
+        for blk in &mut self.blocks {
+            let l = blk.len;
+            for q in 0..l {
+                for p in q + 1..l {
+                    blk.gram[p * l + q] = blk.gram[q * l + p];
+                }
+            }
+        }
+        flops += self.decompose_blocks()?;
+        for blk in &self.blocks {
+            let (s, l) = (blk.start, blk.len);
+            for q in 0..l {
+                self.d[s + q] = blk.values[q];
+                self.e[(s + q) * mp + s..(s + q) * mp + s + l]
+                    .copy_from_slice(&blk.vectors[q * l..(q + 1) * l]);
+            }
+        }
+        // the shared columns, one rank-one update each
+        for t in 0..self.shared.len() {
+            let c = self.shared[t];
+            self.w[..m].copy_from_slice(&js[c * m..(c + 1) * m]);
+            for (i, zi) in self.z.iter_mut().enumerate() {
+                *zi = dot_lanes(&self.e[i * mp..(i + 1) * mp], &self.w);
+            }
+            flops += (2 * m * m) as u64;
+            flops += self.rank_one_update();
+        }
+        // finite entries whose squares overflow would leave infinities or NaN here: an error,
+        // as the dense path reports them, never a silent NaN
+        if !self.d.iter().all(|x| x.is_finite()) || !all_finite(&self.e) {
+            return Err(LinalgError::NotConverged);
+        }
+        // descending order
+        sort_indices_descending(&mut self.order, &self.d);
+        for (dst, &src) in self.order.iter().enumerate() {
+            self.values[dst] = self.d[src];
+            self.vectors
+                .column_mut(dst)
+                .copy_from_slice(&self.e[src * mp..src * mp + m]);
+        }
+        self.flops = flops;
+        Ok(true)
+    }
+}
+
+/// `sum x_i y_i` over whole [`LANES`]-chunks, lane-wise partial sums added at the end.
+#[inline(always)]
+fn dot_lanes(x: &[f64], y: &[f64]) -> f64 {
+    let mut acc = [0.0; LANES];
+    for (x4, y4) in x.chunks_exact(LANES).zip(y.chunks_exact(LANES)) {
+        for t in 0..LANES {
+            acc[t] += x4[t] * y4[t];
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3])
+}

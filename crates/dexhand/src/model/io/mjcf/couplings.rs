@@ -1,0 +1,75 @@
+//! Couplings between joints: a `<tendon><fixed>` over a joint and its child with equal positive
+//! coefficients (underactuated), and a linear `<equality><joint>` (mimic).
+
+use super::attrs::numbers;
+use super::tree::Walker;
+use super::xml::Element;
+use crate::error::ModelError;
+use crate::model::builder::HandBuilder;
+
+pub(super) fn read_couplings(
+    root: &Element,
+    walker: &Walker,
+    mut builder: HandBuilder,
+) -> Result<HandBuilder, ModelError> {
+    let index = |name: &str, what: &'static str| -> Result<usize, ModelError> {
+        walker
+            .joints
+            .iter()
+            .position(|j| j.name == name)
+            .ok_or_else(|| ModelError::UnknownName {
+                what,
+                name: name.to_string(),
+            })
+    };
+    for section in root.children.iter().filter(|c| c.name == "tendon") {
+        for fixed in section.children.iter().filter(|c| c.name == "fixed") {
+            let mut terms = Vec::new();
+            for j in fixed.children.iter().filter(|c| c.name == "joint") {
+                let name = j.attr("joint").ok_or_else(|| j.missing("joint", ""))?;
+                let coef = j.attr("coef").ok_or_else(|| j.missing("coef", ""))?;
+                let coef = numbers::<1>(j, "coef", coef)?[0];
+                terms.push((index(name, "tendon joint")?, coef));
+            }
+            if let [(a, ca), (b, cb)] = terms[..] {
+                let is_child_of = |child: usize, parent: usize| {
+                    walker.joints[child].parent.as_deref()
+                        == Some(walker.joints[parent].name.as_str())
+                };
+                let (distal, middle) = if is_child_of(a, b) {
+                    (a, b)
+                } else if is_child_of(b, a) {
+                    (b, a)
+                } else {
+                    continue;
+                };
+                if ca == cb && ca > 0.0 {
+                    builder = builder
+                        .underactuated(&walker.joints[distal].name, &walker.joints[middle].name);
+                }
+            }
+        }
+    }
+    for section in root.children.iter().filter(|c| c.name == "equality") {
+        for eq in section.children.iter().filter(|c| c.name == "joint") {
+            let j1 = eq.attr("joint1").ok_or_else(|| eq.missing("joint1", ""))?;
+            let Some(j2) = eq.attr("joint2") else {
+                continue;
+            };
+            let (i1, i2) = (index(j1, "equality joint")?, index(j2, "equality joint")?);
+            let poly = match eq.attr("polycoef") {
+                Some(v) => numbers::<5>(eq, "polycoef", v)?,
+                None => [0.0, 1.0, 0.0, 0.0, 0.0],
+            };
+            if poly[2..].iter().all(|c| *c == 0.0) {
+                builder = builder.mimic(
+                    &walker.joints[i1].name,
+                    &walker.joints[i2].name,
+                    poly[1],
+                    poly[0],
+                );
+            }
+        }
+    }
+    Ok(builder)
+}

@@ -1,0 +1,217 @@
+//! MJCF (MuJoCo XML) loader: the subset robot hands use, parsed with `quick-xml` into one
+//! [`HandBuilder`].
+//!
+//! Read:
+//! - `<include file>` anywhere: replaced by the children of the included file's `<mujoco>`
+//!   element; the path is relative to the directory of the main file (MuJoCo's rule);
+//! - `<compiler angle="degree|radian" eulerseq="xyz" autolimits>`: MuJoCo's defaults (degrees,
+//!   `xyz`, autolimits on). Angles in degrees are `euler`, `axisangle`, and a hinge's `range`
+//!   and `ref`; quaternions and slide ranges are never converted;
+//! - `<default>` classes, nested (a class inherits its parent's `joint` and `site` defaults),
+//!   the top-level one being `main`; an element takes its own `class`, else the nearest
+//!   enclosing `childclass` (of a `<body>` or `<frame>`, the element's own body included),
+//!   else `main`;
+//! - the `<worldbody>` tree: `<body>` and `<frame>` poses from `pos` and one of `quat`
+//!   (`w x y z`, normalised), `axisangle`, `euler` (per `eulerseq`: lower case about the moving
+//!   axes, upper case about the fixed ones), `xyaxes`, `zaxis`;
+//! - `<joint>` of type `hinge` (the default) or `slide` with `axis` (default `0 0 1`), `pos`
+//!   (a point of the axis in the body frame), `range`, `limited` and `ref`. A body's joints act
+//!   in file order, each about its own anchor, as in `mj_kinematics`:
+//!   `X_body(q) = X_body0 T(p_1) R(a_1, q_1 - ref_1) T(-p_1) T(p_2) ...`. A hinge without limits
+//!   gets `[-pi, pi]` (one turn, as for a URDF continuous joint); a slide needs a range.
+//!   `ball`, `free` and `<freejoint>` are refused ([`ModelError::UnsupportedJoint`]);
+//! - `<site>`: fingertips (see below);
+//! - couplings: a `<tendon><fixed>` over two joints, one the parent of the other, with equal
+//!   positive coefficients (the Shadow Hand's `J0 = J1 + J2`, one motor) is
+//!   [`crate::model::Coupling::Underactuated`] with the child as the distal joint; an
+//!   `<equality><joint joint1 joint2 polycoef="c0 c1 0 0 0">` is
+//!   [`crate::model::Coupling::Mimic`] `q1 = c1 q2 + c0`. Other tendons are transmissions,
+//!   not kinematic relations, and are not read; so are equalities with a nonlinear
+//!   polynomial or without `joint2`.
+//!
+//! Everything else (geoms, inertials, assets, actuators, sensors...) does not change the
+//! kinematics and is skipped.
+//!
+//! **Fingertips.** By default: every named `<site>` carried by a *finger-end* joint (a moving
+//! joint with no moving descendant), named after the site; a finger-end joint that carries no
+//! site gives one tip at the frame of its deepest body, named after that body. Sites on the
+//! palm (the Menagerie's `grasp_site`) are not tips. [`MjcfOptions::tips`] names the tips
+//! instead, each as a site or body plus an offset in its frame, which is how a model without
+//! fingertip sites (the Menagerie Shadow Hand) gets its real fingertips:
+//! `right_hand.xml#fftip=rh_ffdistal@0,0,0.026;...` (see [`MjcfOptions::parse`]).
+//!
+//! Every number must be finite; every joint needs a name (dexhand addresses joints by name).
+//!
+//! Parts: this file holds the options and the entry points; `xml` the element tree read by
+//! `quick-xml`; `include` the splicing of `<include>`; `attrs` numbers, words, the compiler
+//! settings and the lookup through default classes; `orientation` the poses (`pos` and the
+//! five orientation attributes); `defaults` the `<default>` classes; `tree` the walk of the
+//! body and frame tree; `joint` one `<joint>`; `tips` the fingertips; `couplings` the tendon
+//! and equality couplings.
+
+mod attrs;
+mod couplings;
+mod defaults;
+mod include;
+mod joint;
+mod orientation;
+mod tips;
+mod tree;
+mod xml;
+
+use crate::error::ModelError;
+use crate::model::builder::{HandBuilder, TipSpec};
+use crate::model::HandModel;
+use attrs::Compiler;
+use couplings::read_couplings;
+use defaults::{read_defaults, ClassDefaults};
+use include::expand_includes;
+use nalgebra::{IsometryMatrix3, Vector3};
+use std::collections::HashMap;
+use std::path::Path;
+use std::rc::Rc;
+use tree::Walker;
+use xml::parse_xml;
+
+/// A fingertip chosen by the caller: a site's or body's frame moved by `offset`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MjcfTip {
+    /// Tip name in the model (e.g. `fftip`).
+    pub name: String,
+    /// A `<site>` name, or else a `<body>` name.
+    pub frame: String,
+    /// Offset of the tip in that frame (m); the tip keeps the frame's orientation.
+    pub offset: Vector3<f64>,
+}
+
+/// Options of the MJCF loader.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct MjcfOptions {
+    /// The fingertips; `None`: the default rule of the module doc.
+    pub tips: Option<Vec<MjcfTip>>,
+}
+
+impl MjcfOptions {
+    /// Parses the tip list of a model specification, `NAME=FRAME[@x,y,z];...` (offsets in m),
+    /// e.g. `fftip=rh_ffdistal@0,0,0.026;thtip=rh_thdistal@0,0,0.0275`.
+    ///
+    /// # Errors
+    /// [`ModelError::Malformed`] naming the entry (`path` only names the model in it).
+    pub fn parse(text: &str, path: &Path) -> Result<Self, ModelError> {
+        let bad = |item: &str, why: &str| ModelError::Malformed {
+            path: path.to_path_buf(),
+            message: format!("tip '{item}': {why} (expected NAME=SITE_OR_BODY[@x,y,z])"),
+        };
+        let mut tips = Vec::new();
+        for item in text.split(';').map(str::trim).filter(|s| !s.is_empty()) {
+            let (name, rest) = item.split_once('=').ok_or_else(|| bad(item, "no '='"))?;
+            let (frame, offset) = match rest.split_once('@') {
+                None => (rest, Vector3::zeros()),
+                Some((f, o)) => {
+                    let v: Vec<f64> = o
+                        .split(',')
+                        .map(|x| x.trim().parse::<f64>())
+                        .collect::<Result<_, _>>()
+                        .map_err(|e| bad(item, &format!("offset: {e}")))?;
+                    if v.len() != 3 || v.iter().any(|x| !x.is_finite()) {
+                        return Err(bad(item, "the offset needs 3 finite numbers"));
+                    }
+                    (f, Vector3::new(v[0], v[1], v[2]))
+                }
+            };
+            let (name, frame) = (name.trim(), frame.trim());
+            if name.is_empty() || frame.is_empty() {
+                return Err(bad(item, "empty name"));
+            }
+            tips.push(MjcfTip {
+                name: name.to_string(),
+                frame: frame.to_string(),
+                offset,
+            });
+        }
+        if tips.is_empty() {
+            return Err(bad(text, "no tip given"));
+        }
+        Ok(Self { tips: Some(tips) })
+    }
+}
+
+/// Reads an MJCF file (and its includes) and builds the model.
+///
+/// # Errors
+/// [`ModelError::Io`] for an unreadable file or include (naming it),
+/// [`ModelError::Malformed`] for invalid XML or a root that is not `<mujoco>`,
+/// [`ModelError::MissingAttribute`], [`ModelError::BadAttribute`] (bad numbers, counts or
+/// words), [`ModelError::UnsupportedJoint`], [`ModelError::UnknownName`] (a class, tendon
+/// joint or tip frame that does not exist), and the checks of [`HandBuilder::build`].
+pub fn load_mjcf(path: &Path, options: &MjcfOptions) -> Result<HandModel, ModelError> {
+    let text = read(path)?;
+    parse_mjcf_str(&text, path, options)?.build()
+}
+
+/// Parses MJCF text into a builder; `path` names the source in errors and locates includes
+/// (relative to its directory).
+///
+/// # Errors
+/// As [`load_mjcf`].
+pub fn parse_mjcf_str(
+    text: &str,
+    path: &Path,
+    options: &MjcfOptions,
+) -> Result<HandBuilder, ModelError> {
+    let file = Rc::new(path.to_path_buf());
+    let mut root = parse_xml(text, &file)?;
+    if root.name != "mujoco" {
+        return Err(ModelError::Malformed {
+            path: path.to_path_buf(),
+            message: format!("the root element is <{}>, not <mujoco>", root.name),
+        });
+    }
+    let base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let mut stack = vec![path.to_path_buf()];
+    expand_includes(&mut root, &base_dir, &mut stack)?;
+
+    let compiler = Compiler::read(&root)?;
+    let mut classes = HashMap::new();
+    for d in root.children.iter().filter(|c| c.name == "default") {
+        read_defaults(d, &ClassDefaults::default(), true, &mut classes)?;
+    }
+    let mut walker = Walker {
+        compiler,
+        classes,
+        joints: Vec::new(),
+        has_moving_child: Vec::new(),
+        bodies: Vec::new(),
+        sites: Vec::new(),
+    };
+    for w in root.children.iter().filter(|c| c.name == "worldbody") {
+        walker.walk(w, None, IsometryMatrix3::identity(), None)?;
+    }
+
+    let name = root
+        .attr("model")
+        .map(str::to_string)
+        .or_else(|| path.file_stem().map(|s| s.to_string_lossy().into_owned()))
+        .unwrap_or_else(|| "mjcf".into());
+    let mut builder = HandBuilder::new(name);
+    let joint_name = |j: Option<usize>| j.map(|j| walker.joints[j].name.clone());
+    for j in &walker.joints {
+        builder = builder.joint(j.clone());
+    }
+    for tip in walker.tips(options)? {
+        builder = builder.tip(TipSpec {
+            name: tip.0,
+            parent: joint_name(tip.1),
+            offset: tip.2,
+        });
+    }
+    builder = read_couplings(&root, &walker, builder)?;
+    Ok(builder)
+}
+
+pub(super) fn read(path: &Path) -> Result<String, ModelError> {
+    std::fs::read_to_string(path).map_err(|source| ModelError::Io {
+        path: path.to_path_buf(),
+        source,
+    })
+}
