@@ -75,11 +75,10 @@ fn grasp_sphere_contacts_lie_on_the_sphere_and_a_method_grasps() {
     assert!(runs.iter().all(|t| t.finite && t.limits_ok));
     // The tips start 84-100 mm from their contacts. Whether one of the seven ESDLS variants
     // reaches 0.1 mm within the budget is a coin flip here: the whole-hand extended system
-    // passes near its algorithmic singularities, and rounding-level changes of the step
-    // (the summation order of J^T J, measured on 2026-12-17) switched the outcomes of every
-    // variant, from "the exact reduced variant converges (0.004 mm)" to "none does, the best
-    // ends at 22 mm" and back. What holds in every such build: the best variant ends below
-    // 25 mm, a quarter of the start.
+    // passes near its algorithmic singularities, and rounding-level changes of the step (such
+    // as the summation order of J^T J) switch every variant between "converges" and "ends
+    // some 20 mm away" (docs/BENCHMARKS.md). What holds whatever the rounding: the best
+    // variant ends below 25 mm, a quarter of the start.
     let best = runs
         .iter()
         .map(|t| *t.max_error.last().unwrap())
@@ -119,5 +118,125 @@ fn flops_rows_are_consistent() {
             assert!(row.times.iter().all(|x| x.is_finite() && *x >= 0.0));
             assert!(row.sdls_damped.abs_diff(row.d) <= 1);
         }
+    }
+}
+
+fn run_quick(e: Experiment) -> ExperimentOutput {
+    run_experiment(e, None, &Budget::quick(), &mut quiet()).unwrap()
+}
+
+#[test]
+fn run_experiment_dispatches_on_the_experiment_and_names_its_summary() {
+    let o = run_quick(Experiment::IndexUnreachable);
+    assert_eq!(o.experiment, Experiment::IndexUnreachable);
+    assert_eq!(o.name(), "index-unreachable");
+    let ExperimentResult::Index(r) = &o.result else {
+        panic!("an index result")
+    };
+    assert!(!r.task.reachable);
+    assert_eq!(r.task.model.dof(), 6);
+    assert_eq!(r.runs.len(), index::index_methods().len());
+    let s = o.summary();
+    assert_eq!(s["scenario"], "index-unreachable");
+    assert_eq!(s["wall_time_s"].as_f64(), Some(o.wall_time_s));
+    assert!(o.wall_time_s > 0.0);
+}
+
+#[test]
+fn every_trace_file_a_recording_names_is_written_with_its_time_column() {
+    use dexhand::record::Recording;
+    use dexhand_experiments::report::chapter3::write_experiment;
+    let out = tempfile::tempdir().unwrap();
+    for e in Experiment::ALL {
+        let o = run_quick(e);
+        let dir = write_experiment(out.path(), &o, false).unwrap();
+        assert_eq!(dir, out.path().join(e.name()));
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap())
+                .unwrap();
+        assert_eq!(summary["scenario"], e.name());
+        let rec = Recording::load(&dir).unwrap();
+        assert!(!rec.runs.is_empty(), "{}", e.name());
+        for run in &rec.runs {
+            assert!(!run.traces.is_empty(), "{}: {}", e.name(), run.label);
+            for t in &run.traces {
+                let text = std::fs::read_to_string(dir.join(&t.file))
+                    .unwrap_or_else(|err| panic!("{}: {}: {err}", e.name(), t.file));
+                let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+                assert_eq!(header[0], t.time_column, "{}: {}", e.name(), t.file);
+            }
+        }
+    }
+}
+
+#[test]
+fn a_trace_csv_has_one_name_per_column_and_one_row_per_iterate() {
+    use dexhand_experiments::report::chapter3::{knob_columns, trace_columns};
+    let o = run_quick(Experiment::IndexReach);
+    let ExperimentResult::Index(r) = &o.result else {
+        panic!("an index result")
+    };
+    let joints = r.task.model.joint_names().to_vec();
+    let tips = vec!["fftip".to_string()];
+    for t in &r.runs {
+        let (names, cols) = trace_columns(t, &tips, &joints);
+        assert_eq!(names.len(), cols.len());
+        assert_eq!(names.len(), 3 + tips.len() + joints.len() + 1);
+        assert!(cols.iter().all(|c| c.len() == t.q.len()), "{}", t.label);
+        // the final iterate of a converged solve takes no step
+        assert_eq!(
+            cols.last().unwrap().iter().filter(|f| f.is_nan()).count(),
+            t.q.len() - t.flops.len()
+        );
+    }
+    let k =
+        knob_turn::run_knob_turn(ModelSource::Official, &Budget::quick(), &mut quiet()).unwrap();
+    let joints = k.model.joint_names().to_vec();
+    for run in &k.runs {
+        let (names, cols) = knob_columns(run, &joints);
+        assert_eq!(names.len(), cols.len());
+        assert_eq!(
+            names[names.len() - joints.len()],
+            format!("{}_deg", joints[0])
+        );
+        assert!(cols.iter().all(|c| c.len() == run.waypoints.len()));
+    }
+}
+
+#[test]
+fn the_report_has_a_section_per_output_in_order_and_demotes_the_control_report() {
+    use dexhand_experiments::report::chapter3::{report_markdown, summary_text};
+    let outputs = vec![
+        run_quick(Experiment::SvdKStudy),
+        run_quick(Experiment::IndexReach),
+    ];
+    let control = tempfile::tempdir().unwrap();
+    std::fs::write(
+        control.path().join("control_report.md"),
+        "# Control\n\ntext\n## Run\n",
+    )
+    .unwrap();
+    let budget = Budget::quick();
+    let with = report_markdown(&outputs, Some(control.path()), &budget);
+    assert!(with.starts_with(
+        "# dexhand against the thesis: chapter 3 (inverse kinematics) and chapter 4 (control)\n"
+    ));
+    let svd = with.find("## `svd-k-study`").unwrap();
+    let index = with.find("## `index-reach`").unwrap();
+    let ch4 = with.find("# Chapter 4: control").unwrap();
+    assert!(svd < index && index < ch4);
+    assert!(with.contains("\n## Control\n\ntext\n### Run\n"));
+    assert!(with.contains(&format!("Budget: {} iterations", budget.max_iterations)));
+    let without = report_markdown(&outputs, None, &budget);
+    assert!(!without.contains("chapter 4") && !without.contains("Chapter 4"));
+    // the control report only adds its section (and the title's mention)
+    assert_eq!(
+        with[..ch4].replacen(" and chapter 4 (control)", "", 1),
+        without
+    );
+    for o in &outputs {
+        let text = summary_text(o);
+        assert!(text.starts_with(&format!("{} (", o.name())));
+        assert!(text.ends_with('\n') && text.lines().count() > 1);
     }
 }

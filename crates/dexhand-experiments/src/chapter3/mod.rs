@@ -1,5 +1,6 @@
 //! The chapter-3 IK experiments of the thesis as named, reproducible scenarios: data and
-//! runners that return results (plots and files are the CLI's job).
+//! runners that return results (their files, plots and report sections are written by
+//! [`crate::report::chapter3`]).
 //!
 //! | name | thesis | runner |
 //! |---|---|---|
@@ -11,7 +12,8 @@
 //! | `flops` | Tables 3.2, 3.3 | [`flops::run_flops`] |
 //!
 //! Every runner takes a [`Budget`] (so tests run small) and returns a typed result with a
-//! `summary()` (the key figures as JSON). Underspecified thesis setups (targets, sphere, knob)
+//! `summary()` (the key figures as JSON); [`run_experiment`] runs any of them by name and
+//! returns an [`ExperimentOutput`]. Underspecified thesis setups (targets, sphere, knob)
 //! are chosen here and documented on each runner and in its summary.
 
 pub mod flops;
@@ -19,7 +21,10 @@ pub mod grasp_sphere;
 pub mod index;
 pub mod jla_norms;
 pub mod knob_turn;
+mod output;
 pub mod svd_k_study;
+
+pub use output::{run_experiment, ExperimentOutput, ExperimentResult};
 
 use dexhand::error::{InputError, ModelError};
 use dexhand::ik::{IkError, IkMethod, IkSettings, IkSolve, Targets};

@@ -4,3 +4,7 @@
 pub mod chapter3;
 pub mod chapter4;
 pub mod closed_loop;
+mod error;
+pub mod recording;
+
+pub use error::{create_dir, WriteError};
