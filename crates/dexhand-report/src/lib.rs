@@ -6,12 +6,15 @@
 //! * CSV of named `f64` columns ([`csv_string`]).
 //! * Line plots ([`LinePlot`], one panel) and stacked panels sharing the x axis
 //!   ([`Figure`]), rendered to PNG and SVG with an embedded font (DejaVu Sans from the
-//!   `dejavu` crate), so no system font is needed.
+//!   `dejavu` crate), so no system font is needed. Tick rules ([`Ticks`]), durations shown
+//!   in s/ms/us/ns ([`TimeUnit`], [`LinePlot::y_unit_seconds`]); see the `plot` module docs
+//!   for what every plot does on its own (integer ticks, label formats, legend placement,
+//!   NaN/inf gaps).
 #![warn(missing_docs)]
 
 mod plot;
 
-pub use plot::{Figure, LinePlot, Series};
+pub use plot::{Figure, LinePlot, Series, Ticks, TimeUnit};
 
 use std::fs;
 use std::io::Write;

@@ -1,5 +1,30 @@
 //! Line plots rendered with plotters to PNG (bitmap) and SVG, text drawn with an embedded
 //! DejaVu Sans font through plotters' `ab_glyph` backend.
+//!
+//! What a reader gets without asking:
+//! * integer ticks on an axis whose values are all integers spanning at least 2 (iterations,
+//!   counts), see [`Ticks`];
+//! * tick labels with the fewest decimals that tell neighbours apart, the same on the whole
+//!   axis, never `-0`, with a shared engineering exponent (`0.2e-6`, `10e6`) for tiny or huge
+//!   values;
+//! * label areas sized to the measured tick labels, so no tick label is clipped;
+//! * the legend in a corner of the plot that covers no line, or right of the plot;
+//! * NaN, inf (and |v| > 1e300) points are not drawn: the line has a gap there and the
+//!   series' legend entry says how many points were left out (`(no data)` when none is
+//!   left); a panel without any drawable point says `no data`;
+//! * a constant series gets a non-zero range around its value.
+//!
+//! Durations in seconds (latencies) are shown in s, ms, us or ns through
+//! [`LinePlot::y_unit_seconds`], [`LinePlot::x_unit_seconds`], [`Figure::x_unit_seconds`] or,
+//! by hand, [`TimeUnit`].
+
+mod draw;
+mod layout;
+mod legend;
+mod ticks;
+mod units;
+
+pub use units::TimeUnit;
 
 use crate::{commit, temp_sibling, write_text, ReportError};
 use plotters::prelude::*;
@@ -8,7 +33,11 @@ use std::path::{Path, PathBuf};
 use std::sync::Once;
 
 const FONT: &str = "sans-serif";
-const MAX_POINTS: usize = 4000;
+
+/// Largest figure width (px); wider requests are narrowed.
+const MAX_WIDTH: u32 = 4000;
+/// Largest figure height (px); taller figures get shorter panels.
+const MAX_HEIGHT: u32 = 8000;
 
 fn register_fonts() {
     static ONCE: Once = Once::new();
@@ -26,7 +55,7 @@ pub struct Series {
     pub name: String,
     /// Abscissae.
     pub x: Vec<f64>,
-    /// Ordinates (same length as `x`; non-finite points are skipped).
+    /// Ordinates (same length as `x`; non-finite points are left out, leaving a gap).
     pub y: Vec<f64>,
     /// Draw dashed (e.g. for references).
     pub dashed: bool,
@@ -67,13 +96,70 @@ pub struct LinePlot {
 impl LinePlot {
     /// Writes `stem.png` and `stem.svg` (800 x 500). Returns both paths.
     pub fn write_png_svg(&self, stem: &Path) -> Result<(PathBuf, PathBuf), ReportError> {
-        Figure {
-            title: String::new(),
-            panels: vec![self.clone()],
-            width: 800,
-            panel_height: 500,
+        Figure::from(self.clone()).write_png_svg(stem)
+    }
+
+    /// Reads every y value as a duration in seconds and shows it in the [`TimeUnit`] its
+    /// largest magnitude calls for: the values are scaled and the label's unit is replaced
+    /// (`latency (s)` with values near 2e-5 becomes `latency (us)` with values near 20).
+    #[must_use]
+    pub fn y_unit_seconds(mut self) -> Self {
+        let unit = TimeUnit::for_seconds(self.series.iter().flat_map(|s| s.y.iter().copied()));
+        for s in &mut self.series {
+            unit.scale_all(&mut s.y);
         }
-        .write_png_svg(stem)
+        self.y_label = unit.label(&self.y_label);
+        self
+    }
+
+    /// As [`LinePlot::y_unit_seconds`], for x (for one plot; in a [`Figure`] use
+    /// [`Figure::x_unit_seconds`], which keeps the shared x axis in one unit).
+    #[must_use]
+    pub fn x_unit_seconds(self) -> Self {
+        let unit = TimeUnit::for_seconds(self.series.iter().flat_map(|s| s.x.iter().copied()));
+        scale_x(self, unit)
+    }
+}
+
+fn scale_x(mut p: LinePlot, unit: TimeUnit) -> LinePlot {
+    for s in &mut p.series {
+        unit.scale_all(&mut s.x);
+    }
+    p.x_label = unit.label(&p.x_label);
+    p
+}
+
+/// How an axis chooses its tick step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Ticks {
+    /// Integer steps when every drawn value on the axis is an integer and they span at least
+    /// 2 (so 0/1-valued data such as a step reference still gets 0.2 steps), else any nice
+    /// step.
+    #[default]
+    Auto,
+    /// Integer steps (1, 2, 5, 10, ...) only: no `2.5` tick.
+    Integer,
+    /// Any nice step m * 10^e, m in {1, 2, 5}.
+    Real,
+}
+
+impl Ticks {
+    fn integer(self, values: impl Iterator<Item = f64>) -> bool {
+        match self {
+            Self::Integer => true,
+            Self::Real => false,
+            Self::Auto => {
+                let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+                for v in values {
+                    if !ticks::is_integer(v) {
+                        return false;
+                    }
+                    lo = lo.min(v);
+                    hi = hi.max(v);
+                }
+                hi - lo >= 2.0 || lo == hi
+            }
+        }
     }
 }
 
@@ -84,10 +170,26 @@ pub struct Figure {
     pub title: String,
     /// Panels from top to bottom.
     pub panels: Vec<LinePlot>,
-    /// Width in pixels.
+    /// Width in pixels (clamped to 240..=4000).
     pub width: u32,
-    /// Height of each panel in pixels.
+    /// Height of each panel in pixels (clamped to 120..=4000; panels shrink so that the
+    /// figure is at most 8000 px high).
     pub panel_height: u32,
+    /// Tick step of the shared x axis.
+    pub x_ticks: Ticks,
+    /// Tick step of each panel's y axis, by panel index (missing entries: [`Ticks::Auto`]).
+    pub y_ticks: Vec<Ticks>,
+}
+
+impl From<LinePlot> for Figure {
+    /// A figure of one panel, 800 x 500, no figure title.
+    fn from(plot: LinePlot) -> Self {
+        Self {
+            width: 800,
+            panel_height: 500,
+            ..Self::new("", vec![plot])
+        }
+    }
 }
 
 impl Figure {
@@ -98,15 +200,49 @@ impl Figure {
             panels,
             width: 900,
             panel_height: 260,
+            x_ticks: Ticks::Auto,
+            y_ticks: Vec::new(),
         }
     }
 
-    fn size(&self) -> (u32, u32) {
+    /// The same figure with the x-axis tick rule `ticks`.
+    #[must_use]
+    pub fn with_x_ticks(mut self, ticks: Ticks) -> Self {
+        self.x_ticks = ticks;
+        self
+    }
+
+    /// The same figure with the y-axis tick rule `ticks` on panel `panel`.
+    #[must_use]
+    pub fn with_y_ticks(mut self, panel: usize, ticks: Ticks) -> Self {
+        if self.y_ticks.len() <= panel {
+            self.y_ticks.resize(panel + 1, Ticks::Auto);
+        }
+        self.y_ticks[panel] = ticks;
+        self
+    }
+
+    /// Reads every x value of every panel as seconds and shows the shared x axis in the one
+    /// [`TimeUnit`] the largest magnitude calls for (see [`LinePlot::y_unit_seconds`]).
+    #[must_use]
+    pub fn x_unit_seconds(mut self) -> Self {
+        let all = self.panels.iter().flat_map(|p| p.series.iter());
+        let unit = TimeUnit::for_seconds(all.flat_map(|s| s.x.iter().copied()));
+        self.panels = self.panels.into_iter().map(|p| scale_x(p, unit)).collect();
+        self
+    }
+
+    /// Pixel size of the figure and of each panel, within the size limits.
+    fn size(&self) -> (u32, u32, u32) {
+        let width = self.width.clamp(240, MAX_WIDTH);
         let title = if self.title.is_empty() { 0 } else { 40 };
-        (
-            self.width,
-            title + self.panel_height * self.panels.len().max(1) as u32,
-        )
+        let n = self.panels.len().max(1) as u32;
+        let panel = self
+            .panel_height
+            .clamp(120, 4000)
+            .min((MAX_HEIGHT - title) / n)
+            .max(1);
+        (width, title + panel * n, panel)
     }
 
     /// Writes `stem.png` and `stem.svg` atomically. Returns both paths.
@@ -127,10 +263,11 @@ impl Figure {
                 message: e.to_string(),
             }
         };
+        let (w, h, _) = self.size();
         // png: render to a temporary sibling (the encoder picks the format by extension)
         let tmp = temp_sibling(&png);
         {
-            let root = BitMapBackend::new(&tmp, self.size()).into_drawing_area();
+            let root = BitMapBackend::new(&tmp, (w, h)).into_drawing_area();
             let r = self
                 .draw(&root)
                 .and_then(|_| root.present().map_err(|e| e.to_string().into()));
@@ -142,7 +279,7 @@ impl Figure {
         commit(&tmp, &png)?;
         let mut text = String::new();
         {
-            let root = SVGBackend::with_string(&mut text, self.size()).into_drawing_area();
+            let root = SVGBackend::with_string(&mut text, (w, h)).into_drawing_area();
             self.draw(&root)
                 .and_then(|_| root.present().map_err(|e| e.to_string().into()))
                 .map_err(err(&svg))?;
@@ -159,148 +296,44 @@ impl Figure {
         DB::ErrorType: 'static,
     {
         root.fill(&WHITE)?;
-        let area = if self.title.is_empty() {
+        let (width, _, panel_height) = self.size();
+        let body = if self.title.is_empty() {
             root.clone()
         } else {
-            root.titled(&self.title, (FONT, 18).into_font().style(FontStyle::Bold))?
+            let (top, body) = root.split_vertically(40);
+            draw::title(&top, &self.title, width as i32)?;
+            body
         };
-        let n = self.panels.len().max(1);
-        let areas = area.split_evenly((n, 1));
-        // shared x range
-        let xs = self
+        if self.panels.is_empty() {
+            return Ok(());
+        }
+        let prepared: Vec<draw::Prepared> = self
             .panels
             .iter()
-            .flat_map(|p| p.series.iter())
-            .flat_map(|s| s.x.iter().copied());
-        let (x0, x1) = range(xs);
-        for (panel, a) in self.panels.iter().zip(areas.iter()) {
-            draw_panel(panel, a, (x0, x1))?;
+            .enumerate()
+            .map(|(k, p)| draw::Prepared::new(p, self.y_ticks.get(k).copied().unwrap_or_default()))
+            .collect();
+        let xs = || prepared.iter().flat_map(|p| p.points()).map(|(x, _)| x);
+        let x_integer = self.x_ticks.integer(xs());
+        let x_range = ticks::data_range(xs(), x_integer, 0.0);
+        let inputs: Vec<layout::PanelInput> = self
+            .panels
+            .iter()
+            .zip(&prepared)
+            .map(|(p, d)| d.input(p))
+            .collect();
+        let layouts = layout::layout(
+            width as i32,
+            panel_height as i32,
+            (x_range, x_integer),
+            &inputs,
+        );
+        let areas = body.split_evenly((self.panels.len(), 1));
+        for (((p, d), l), a) in self.panels.iter().zip(&prepared).zip(&layouts).zip(&areas) {
+            draw::panel(a, p, d, l)?;
         }
         Ok(())
     }
-}
-
-fn range(v: impl Iterator<Item = f64>) -> (f64, f64) {
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for x in v.filter(|x| x.is_finite()) {
-        lo = lo.min(x);
-        hi = hi.max(x);
-    }
-    if !lo.is_finite() {
-        return (0.0, 1.0);
-    }
-    if hi - lo < 1e-12 {
-        let pad = if lo.abs() > 1e-12 {
-            0.05 * lo.abs()
-        } else {
-            1.0
-        };
-        return (lo - pad, hi + pad);
-    }
-    (lo, hi)
-}
-
-/// Min/max decimation to at most about `MAX_POINTS` points, keeping the envelope.
-fn decimate(x: &[f64], y: &[f64]) -> Vec<(f64, f64)> {
-    let pts: Vec<(f64, f64)> = x
-        .iter()
-        .zip(y)
-        .filter(|(a, b)| a.is_finite() && b.is_finite())
-        .map(|(a, b)| (*a, *b))
-        .collect();
-    if pts.len() <= MAX_POINTS {
-        return pts;
-    }
-    let bucket = pts.len().div_ceil(MAX_POINTS / 2);
-    let mut out = Vec::with_capacity(MAX_POINTS + 2);
-    for chunk in pts.chunks(bucket) {
-        let (mut imin, mut imax) = (0, 0);
-        for (k, p) in chunk.iter().enumerate() {
-            if p.1 < chunk[imin].1 {
-                imin = k;
-            }
-            if p.1 > chunk[imax].1 {
-                imax = k;
-            }
-        }
-        let (a, b) = if imin < imax {
-            (imin, imax)
-        } else {
-            (imax, imin)
-        };
-        out.push(chunk[a]);
-        if b != a {
-            out.push(chunk[b]);
-        }
-    }
-    out
-}
-
-const COLORS: [RGBColor; 6] = [
-    RGBColor(31, 119, 180),
-    RGBColor(214, 39, 40),
-    RGBColor(44, 160, 44),
-    RGBColor(255, 127, 14),
-    RGBColor(148, 103, 189),
-    RGBColor(23, 190, 207),
-];
-
-fn draw_panel<DB: DrawingBackend>(
-    p: &LinePlot,
-    area: &DrawingArea<DB, plotters::coord::Shift>,
-    (x0, x1): (f64, f64),
-) -> Result<(), Box<dyn std::error::Error>>
-where
-    DB::ErrorType: 'static,
-{
-    let (mut y0, mut y1) = range(p.series.iter().flat_map(|s| s.y.iter().copied()));
-    let pad = 0.05 * (y1 - y0);
-    y0 -= pad;
-    y1 += pad;
-    let mut chart = ChartBuilder::on(area)
-        .caption(&p.title, (FONT, 18))
-        .margin(8)
-        .x_label_area_size(40)
-        .y_label_area_size(70)
-        .build_cartesian_2d(x0..x1, y0..y1)?;
-    chart
-        .configure_mesh()
-        .x_desc(&p.x_label)
-        .y_desc(&p.y_label)
-        .label_style((FONT, 14))
-        .axis_desc_style((FONT, 15))
-        .light_line_style(RGBColor(235, 235, 235))
-        .draw()?;
-    for (k, s) in p.series.iter().enumerate() {
-        let color = COLORS[k % COLORS.len()];
-        let pts = decimate(&s.x, &s.y);
-        let style = ShapeStyle::from(&color).stroke_width(if s.dashed { 2 } else { 1 });
-        if s.dashed {
-            chart
-                .draw_series(DashedLineSeries::new(pts, 8, 5, style))?
-                .label(&s.name)
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-                });
-        } else {
-            chart
-                .draw_series(LineSeries::new(pts, style))?
-                .label(&s.name)
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-                });
-        }
-    }
-    if p.series.iter().any(|s| !s.name.is_empty()) {
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(180, 180, 180))
-            .label_font((FONT, 14))
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()?;
-    }
-    Ok(())
 }
 
 #[cfg(test)]
@@ -338,5 +371,42 @@ mod tests {
         let text = std::fs::read_to_string(&svg).unwrap();
         assert!(text.contains("<svg") && text.contains("sine"));
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2);
+    }
+
+    #[test]
+    fn seconds_are_rescaled_with_their_label() {
+        let p = LinePlot {
+            y_label: "latency (s)".into(),
+            x_label: "t (s)".into(),
+            series: vec![Series::new("l", vec![0.0, 0.002], vec![1e-5, 2.5e-5])],
+            ..Default::default()
+        };
+        let p = p.y_unit_seconds().x_unit_seconds();
+        assert_eq!(p.y_label, "latency (us)");
+        assert_eq!(p.x_label, "t (ms)");
+        assert!((p.series[0].y[1] - 25.0).abs() < 1e-9);
+        assert!((p.series[0].x[1] - 2.0).abs() < 1e-12);
+        // one unit for the shared x axis: the largest panel decides
+        let panel = |t: f64| LinePlot {
+            x_label: "t (s)".into(),
+            series: vec![Series::new("a", vec![0.0, t], vec![0.0, 1.0])],
+            ..Default::default()
+        };
+        let fig = Figure::new("", vec![panel(0.5), panel(2e-5)]).x_unit_seconds();
+        assert!(fig.panels.iter().all(|p| p.x_label == "t (ms)"));
+        assert_eq!(fig.panels[1].series[0].x[1], 2e-5 * 1e3);
+    }
+
+    #[test]
+    fn tick_rules_resolve() {
+        assert!(Ticks::Auto.integer([0.0, 3.0].into_iter()));
+        assert!(Ticks::Auto.integer([4.0, 4.0].into_iter()));
+        assert!(!Ticks::Auto.integer([0.0, 2.5].into_iter()));
+        assert!(!Ticks::Auto.integer([0.0, 1.0, 0.0].into_iter()));
+        assert!(!Ticks::Auto.integer(std::iter::empty()));
+        assert!(Ticks::Integer.integer([0.5].into_iter()));
+        assert!(!Ticks::Real.integer([1.0].into_iter()));
+        let f = Figure::new("", vec![]).with_y_ticks(2, Ticks::Real);
+        assert_eq!(f.y_ticks, [Ticks::Auto, Ticks::Auto, Ticks::Real]);
     }
 }
