@@ -1,10 +1,205 @@
-//! Error enums at the library's boundaries.
+//! Error enums at the library's boundaries, and the one range check every module uses.
 //!
-//! Two channels (STYLE.md practice 9): invalid *input* is one of these typed errors, carrying the
-//! offending file, name or value; numerical *outcomes* (an IK that stalls, say) are reported in
-//! the result structs of the algorithms, never as an error.
+//! Two channels: invalid *input* is one of these typed errors, carrying the offending file,
+//! name or value; numerical *outcomes* (an IK that stalls, say) are reported in the result
+//! structs of the algorithms, never as an error.
+//!
+//! A setting outside its documented range is an [`OutOfRange`], made by [`check_range`] from a
+//! [`Range`] that also writes the "expected" text, so the message's words and the numbers
+//! checked cannot disagree. Every module's error enum wraps it in one variant
+//! (`OutOfRange(#[from] OutOfRange)`), so `check_range(..)?` works in each.
 
+use std::fmt;
+use std::ops::Bound;
 use std::path::PathBuf;
+
+/// The values a setting may take: an interval (closed, half-open, open or one-sided) of
+/// finite numbers, and the unit it is in.
+///
+/// Its [`Display`](fmt::Display) is the "expected" text of an [`OutOfRange`]: `[1e-8, 0.01] s`,
+/// `(0, 1]`, `>= 1`, `> 0 m`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Range {
+    low: Bound<f64>,
+    high: Bound<f64>,
+    unit: &'static str,
+}
+
+impl Range {
+    /// `[lo, hi]`.
+    pub const fn closed(lo: f64, hi: f64) -> Self {
+        Self::new(Bound::Included(lo), Bound::Included(hi))
+    }
+
+    /// `(lo, hi]`.
+    pub const fn open_low(lo: f64, hi: f64) -> Self {
+        Self::new(Bound::Excluded(lo), Bound::Included(hi))
+    }
+
+    /// `[lo, hi)`.
+    pub const fn open_high(lo: f64, hi: f64) -> Self {
+        Self::new(Bound::Included(lo), Bound::Excluded(hi))
+    }
+
+    /// `(lo, hi)`.
+    pub const fn open(lo: f64, hi: f64) -> Self {
+        Self::new(Bound::Excluded(lo), Bound::Excluded(hi))
+    }
+
+    /// `[lo, inf)`: every finite value `>= lo`.
+    pub const fn at_least(lo: f64) -> Self {
+        Self::new(Bound::Included(lo), Bound::Unbounded)
+    }
+
+    /// `(lo, inf)`: every finite value `> lo`.
+    pub const fn above(lo: f64) -> Self {
+        Self::new(Bound::Excluded(lo), Bound::Unbounded)
+    }
+
+    /// `(lo, hi]` when `open_low`, else `[lo, hi]`.
+    pub const fn from_bounds(lo: f64, hi: f64, open_low: bool) -> Self {
+        if open_low {
+            Self::open_low(lo, hi)
+        } else {
+            Self::closed(lo, hi)
+        }
+    }
+
+    const fn new(low: Bound<f64>, high: Bound<f64>) -> Self {
+        Self {
+            low,
+            high,
+            unit: "",
+        }
+    }
+
+    /// The same range with a unit (or a few words) written after it: `"s"`, `"N/m"`.
+    pub const fn unit(self, unit: &'static str) -> Self {
+        Self { unit, ..self }
+    }
+
+    /// Whether `value` is finite and inside the range (NaN and infinities never are).
+    pub fn contains(&self, value: f64) -> bool {
+        let low_ok = match self.low {
+            Bound::Included(lo) => value >= lo,
+            Bound::Excluded(lo) => value > lo,
+            Bound::Unbounded => true,
+        };
+        let high_ok = match self.high {
+            Bound::Included(hi) => value <= hi,
+            Bound::Excluded(hi) => value < hi,
+            Bound::Unbounded => true,
+        };
+        value.is_finite() && low_ok && high_ok
+    }
+}
+
+/// Writes a bound or a value short: plain decimals for moderate magnitudes, `1e-8` and `1e4`
+/// style otherwise (the form a user types in a settings file).
+struct Number(f64);
+
+impl fmt::Display for Number {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let x = self.0;
+        if !x.is_finite() || x == 0.0 || (1e-3..1e4).contains(&x.abs()) {
+            write!(f, "{x}")
+        } else {
+            write!(f, "{x:e}")
+        }
+    }
+}
+
+impl fmt::Display for Range {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match (self.low, self.high) {
+            (Bound::Unbounded, Bound::Unbounded) => write!(f, "a finite number")?,
+            (Bound::Included(lo), Bound::Unbounded) => write!(f, ">= {}", Number(lo))?,
+            (Bound::Excluded(lo), Bound::Unbounded) => write!(f, "> {}", Number(lo))?,
+            (Bound::Unbounded, Bound::Included(hi)) => write!(f, "<= {}", Number(hi))?,
+            (Bound::Unbounded, Bound::Excluded(hi)) => write!(f, "< {}", Number(hi))?,
+            (low, high) => {
+                let (open, lo) = match low {
+                    Bound::Included(lo) => ('[', lo),
+                    Bound::Excluded(lo) => ('(', lo),
+                    Bound::Unbounded => unreachable!("matched above"),
+                };
+                let (close, hi) = match high {
+                    Bound::Included(hi) => (']', hi),
+                    Bound::Excluded(hi) => (')', hi),
+                    Bound::Unbounded => unreachable!("matched above"),
+                };
+                write!(f, "{open}{}, {}{close}", Number(lo), Number(hi))?;
+            }
+        }
+        if !self.unit.is_empty() {
+            write!(f, " {}", self.unit)?;
+        }
+        Ok(())
+    }
+}
+
+/// What an out-of-range setting should have been.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Expected {
+    /// A value inside this range.
+    Within(Range),
+    /// A condition that is not an interval of the value alone (e.g. "a divisor of the IK
+    /// period"), in words.
+    Condition(&'static str),
+}
+
+impl fmt::Display for Expected {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Within(range) => range.fmt(f),
+            Self::Condition(words) => f.write_str(words),
+        }
+    }
+}
+
+/// A setting is NaN, infinite or outside its documented range.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error("`{name}` = {} is out of range: expected {expected}", Number(*.value))]
+pub struct OutOfRange {
+    /// Setting name, as in the struct field or settings key.
+    pub name: &'static str,
+    /// The value given.
+    pub value: f64,
+    /// What it should have been.
+    pub expected: Expected,
+}
+
+impl OutOfRange {
+    /// `name = value` is not in `range`.
+    pub fn new(name: &'static str, value: f64, range: Range) -> Self {
+        Self {
+            name,
+            value,
+            expected: Expected::Within(range),
+        }
+    }
+
+    /// `name = value` breaks a condition stated in words.
+    pub fn condition(name: &'static str, value: f64, condition: &'static str) -> Self {
+        Self {
+            name,
+            value,
+            expected: Expected::Condition(condition),
+        }
+    }
+}
+
+/// `Ok` when `value` is finite and inside `range`, else an [`OutOfRange`] naming the setting.
+///
+/// Each module's error converts from it, so `check_range("dt", dt, Range::closed(..))?` is
+/// the one way to check a setting's range.
+pub fn check_range(name: &'static str, value: f64, range: Range) -> Result<(), OutOfRange> {
+    if range.contains(value) {
+        Ok(())
+    } else {
+        Err(OutOfRange::new(name, value, range))
+    }
+}
 
 /// A hand model could not be read or built.
 #[derive(Debug, thiserror::Error)]
@@ -205,13 +400,101 @@ pub enum InputError {
         applies_to: &'static str,
     },
     /// A setting lies outside its documented range.
-    #[error("{name} = {value} is out of range: {range}")]
-    OutOfRange {
-        /// Setting name.
-        name: &'static str,
-        /// Value given.
-        value: f64,
-        /// The allowed range, in words.
-        range: &'static str,
-    },
+    #[error(transparent)]
+    OutOfRange(#[from] OutOfRange),
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ranges_write_their_bounds_and_unit() {
+        let cases = [
+            (Range::closed(1e-8, 1e-2).unit("s"), "[1e-8, 0.01] s"),
+            (Range::open_low(0.0, 1e4), "(0, 1e4]"),
+            (Range::open_high(0.0, 1.0), "[0, 1)"),
+            (Range::open(-0.5, 2.5).unit("rad"), "(-0.5, 2.5) rad"),
+            (Range::at_least(1.0), ">= 1"),
+            (Range::above(0.0).unit("m"), "> 0 m"),
+            (Range::from_bounds(1.0, 1000.0, true), "(1, 1000]"),
+            (Range::from_bounds(-360.0, 360.0, false), "[-360, 360]"),
+        ];
+        for (range, text) in cases {
+            assert_eq!(range.to_string(), text);
+        }
+    }
+
+    #[test]
+    fn ranges_hold_their_bounds_as_written_and_never_a_non_finite_value() {
+        let closed = Range::closed(0.0, 1.0);
+        assert!(closed.contains(0.0) && closed.contains(1.0) && closed.contains(0.5));
+        assert!(!closed.contains(-1e-300) && !closed.contains(1.0 + 1e-15));
+        let open = Range::open(0.0, 1.0);
+        assert!(!open.contains(0.0) && !open.contains(1.0) && open.contains(0.5));
+        assert!(!Range::open_low(0.0, 1.0).contains(0.0));
+        assert!(Range::open_low(0.0, 1.0).contains(1.0));
+        assert!(Range::open_high(0.0, 1.0).contains(0.0));
+        assert!(!Range::open_high(0.0, 1.0).contains(1.0));
+        assert!(Range::at_least(1.0).contains(1.0) && Range::at_least(1.0).contains(1e300));
+        assert!(!Range::above(0.0).contains(0.0) && Range::above(0.0).contains(1e-300));
+        for range in [closed, open, Range::at_least(0.0), Range::above(-1.0)] {
+            for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                assert!(!range.contains(bad), "{range} holds {bad}");
+                assert!(check_range("x", bad, range).is_err());
+            }
+        }
+    }
+
+    #[test]
+    fn the_message_names_the_setting_the_value_and_the_range_checked() {
+        let e = check_range("dt", -1.0, Range::closed(1e-8, 1e-2).unit("s")).unwrap_err();
+        assert_eq!(
+            e,
+            OutOfRange {
+                name: "dt",
+                value: -1.0,
+                expected: Expected::Within(Range::closed(1e-8, 1e-2).unit("s")),
+            }
+        );
+        assert_eq!(
+            e.to_string(),
+            "`dt` = -1 is out of range: expected [1e-8, 0.01] s"
+        );
+        let e = OutOfRange::condition("plant_dt", 3e-5, "a divisor of the IK period");
+        assert_eq!(
+            e.to_string(),
+            "`plant_dt` = 3e-5 is out of range: expected a divisor of the IK period"
+        );
+        assert!(check_range("dt", 1e-5, Range::closed(1e-8, 1e-2)).is_ok());
+    }
+
+    /// Every module's error wraps the one error and says exactly its message.
+    #[test]
+    fn every_error_enum_says_the_same_message() {
+        use crate::actuation::ActuatorError;
+        use crate::control::ControlError;
+        use crate::sim::SimError;
+        let e = OutOfRange::new("lever", 2.0, Range::open_low(0.0, 1.0).unit("m"));
+        let text = e.to_string();
+        assert_eq!(text, "`lever` = 2 is out of range: expected (0, 1] m");
+        assert_eq!(InputError::from(e).to_string(), text);
+        assert_eq!(ActuatorError::from(e).to_string(), text);
+        assert_eq!(ControlError::from(e).to_string(), text);
+        assert_eq!(SimError::from(e).to_string(), text);
+    }
+
+    /// The kept thin wrappers check the same range and keep only the unit of the old text.
+    #[test]
+    fn the_module_wrappers_check_the_one_range() {
+        let e = crate::sim::check("ik_dx_max", 0.0, 0.0, 1.0, true, "(0, 1] m").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "`ik_dx_max` = 0 is out of range: expected (0, 1] m"
+        );
+        assert!(crate::sim::check("ik_dx_max", 1.0, 0.0, 1.0, true, "(0, 1] m").is_ok());
+        let e = crate::control::check("c", -1.0, 0.0, 1e7, false).unwrap_err();
+        assert_eq!(e.to_string(), "`c` = -1 is out of range: expected [0, 1e7]");
+        assert!(crate::control::check("c", 1e7, 0.0, 1e7, false).is_ok());
+    }
 }

@@ -1,6 +1,7 @@
 //! Actuator model constants, friction, open-loop behaviour and parameter validation.
 
 use dexhand::actuation::*;
+use dexhand::error::OutOfRange;
 
 #[test]
 fn reflected_inertia_and_time_constants_match_table_4_2() {
@@ -130,14 +131,20 @@ fn invalid_parameters_are_errors_naming_the_parameter() {
     let mut p = ActuatorParams::default();
     p.motor.inductance = -1e-3;
     match Actuator::new(p, 5e-6) {
-        Err(ActuatorError::OutOfRange { name, .. }) => assert_eq!(name, "inductance"),
+        Err(ActuatorError::OutOfRange(OutOfRange { name, .. })) => assert_eq!(name, "inductance"),
         other => panic!("{other:?}"),
     }
     let p = ActuatorParams::default();
     assert!(matches!(
         Actuator::new(p, 0.0),
-        Err(ActuatorError::OutOfRange { name: "dt", .. })
+        Err(ActuatorError::OutOfRange(OutOfRange { name: "dt", .. }))
     ));
+    // the message names the setting and the value, and the range it was checked against
+    let e = Actuator::new(ActuatorParams::default(), -1.0).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "`dt` = -1 is out of range: expected [1e-8, 0.01] s"
+    );
     let mut p = ActuatorParams::default();
     p.gearbox.efficiency = f64::NAN;
     assert!(p.validate().is_err());

@@ -26,7 +26,8 @@ use super::gearbox::Gearbox;
 use super::joint_load::ExternalLoad;
 use super::motor::DcMotor;
 use super::sheath_friction::{Direction, SheathFriction};
-use super::{check_range, ActuatorError};
+use super::ActuatorError;
+use crate::error::{check_range, OutOfRange, Range};
 use nalgebra::{Matrix3, Matrix3x2, SMatrix, Vector2, Vector3};
 use serde::Serialize;
 
@@ -170,7 +171,7 @@ impl Actuator {
     /// range [1e-8, 1e-2]).
     pub fn new(params: ActuatorParams, dt: f64) -> Result<Self, ActuatorError> {
         params.validate()?;
-        check_range("dt", dt, 1e-8, 1e-2, false, "[1e-8, 1e-2] s")?;
+        check_range("dt", dt, Range::closed(1e-8, 1e-2).unit("s"))?;
         let m = &params.motor;
         let g = &params.gearbox;
         let j = params.inertia();
@@ -187,11 +188,9 @@ impl Actuator {
         let phi = e.fixed_view::<3, 3>(0, 0).into_owned();
         let gamma = e.fixed_view::<3, 2>(0, 3).into_owned();
         if phi.iter().chain(gamma.iter()).any(|x| !x.is_finite()) {
-            return Err(ActuatorError::OutOfRange {
-                name: "dt",
-                value: dt,
-                expected: "a step whose discretisation is finite",
-            });
+            return Err(
+                OutOfRange::condition("dt", dt, "a step whose discretisation is finite").into(),
+            );
         }
         Ok(Self {
             params,

@@ -15,7 +15,8 @@
 //! friction (sec. 4.1.3); at rest the joint sticks while the net drive is inside the friction
 //! band (Karnopp). The play half-width is not given in the thesis: 0.03 rad by default.
 
-use super::{check_range, ActuatorError};
+use super::ActuatorError;
+use crate::error::{check_range, Range};
 use serde::Serialize;
 
 /// Backlash parameters.
@@ -34,7 +35,11 @@ impl Default for Backlash {
 impl Backlash {
     /// Checks the half-width.
     pub fn validate(&self) -> Result<(), ActuatorError> {
-        check_range("backlash", self.half_width, 0.0, 0.5, false, "[0, 0.5] rad")
+        Ok(check_range(
+            "backlash",
+            self.half_width,
+            Range::closed(0.0, 0.5).unit("rad"),
+        )?)
     }
 }
 

@@ -4,7 +4,8 @@
 //! viscous terms `Fv`, `FG` neglected as in Table 4.2), where
 //! `J = Jm N^2 eta + JG` is the inertia reflected to the gearbox output.
 
-use super::{check_range, ActuatorError, DcMotor};
+use super::{ActuatorError, DcMotor};
+use crate::error::{check_range, Range};
 use serde::Serialize;
 
 /// Gearbox parameters.
@@ -32,9 +33,13 @@ impl Default for Gearbox {
 impl Gearbox {
     /// Checks every parameter against its documented range.
     pub fn validate(&self) -> Result<(), ActuatorError> {
-        check_range("ratio", self.ratio, 1.0, 1e4, false, "[1, 1e4]")?;
-        check_range("efficiency", self.efficiency, 0.0, 1.0, true, "(0, 1]")?;
-        check_range("inertia", self.inertia, 0.0, 1.0, false, "[0, 1] kg m^2")?;
+        check_range("ratio", self.ratio, Range::closed(1.0, 1e4))?;
+        check_range("efficiency", self.efficiency, Range::open_low(0.0, 1.0))?;
+        check_range(
+            "inertia",
+            self.inertia,
+            Range::closed(0.0, 1.0).unit("kg m^2"),
+        )?;
         Ok(())
     }
 

@@ -7,7 +7,8 @@
 //! never pulls). The joint torque is `tau = J^T F` (Eq. 4.53), which for the straight finger
 //! is `L F`; [`joint_torques_from_force`] applies Eq. 4.53 for any fingertip Jacobian.
 
-use super::{check_range, ActuatorError};
+use super::ActuatorError;
+use crate::error::{check_range, Range};
 use nalgebra::{DMatrix, DVector, Vector3};
 use serde::Serialize;
 
@@ -42,14 +43,19 @@ impl Wall {
         check_range(
             "wall_angle",
             self.angle,
-            -3.2,
-            3.2,
-            false,
-            "[-3.2, 3.2] rad",
+            Range::closed(-3.2, 3.2).unit("rad"),
         )?;
-        check_range("wall_k", self.stiffness, 0.0, 1e7, false, "[0, 1e7] N/m")?;
-        check_range("wall_d", self.damping, 0.0, 1e4, false, "[0, 1e4] N s/m")?;
-        check_range("lever", self.lever, 0.0, 1.0, true, "(0, 1] m")?;
+        check_range(
+            "wall_k",
+            self.stiffness,
+            Range::closed(0.0, 1e7).unit("N/m"),
+        )?;
+        check_range(
+            "wall_d",
+            self.damping,
+            Range::closed(0.0, 1e4).unit("N s/m"),
+        )?;
+        check_range("lever", self.lever, Range::open_low(0.0, 1.0).unit("m"))?;
         Ok(())
     }
 
@@ -97,20 +103,14 @@ impl TrapezoidLoad {
         check_range(
             "disturbance amplitude",
             self.amplitude,
-            -100.0,
-            100.0,
-            false,
-            "[-100, 100] N m",
+            Range::closed(-100.0, 100.0).unit("N m"),
         )?;
-        check_range("dist_ramp", self.ramp, 0.0, 1e3, false, "[0, 1e3] s")?;
-        check_range("dist_t_on", self.t_on, 0.0, 1e4, false, "[0, 1e4] s")?;
+        check_range("dist_ramp", self.ramp, Range::closed(0.0, 1e3).unit("s"))?;
+        check_range("dist_t_on", self.t_on, Range::closed(0.0, 1e4).unit("s"))?;
         check_range(
             "dist_t_off",
             self.t_off,
-            self.t_on + self.ramp,
-            1e4,
-            false,
-            ">= dist_t_on + dist_ramp",
+            Range::closed(self.t_on + self.ramp, 1e4).unit("s (from dist_t_on + dist_ramp)"),
         )?;
         Ok(())
     }

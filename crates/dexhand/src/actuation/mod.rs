@@ -9,7 +9,7 @@
 //! `(i, w, th, backlash state)`: motor current, gearbox-output (load-side) speed and angle,
 //! and the engaged/free state of the backlash together with the joint-side angle.
 //!
-//! Departures from the printed thesis follow `shared/DESIGN.md` section 3 and are stated in
+//! Departures from the printed thesis follow `docs/DESIGN.md` section 3 and are stated in
 //! the doc comment of the item that makes them.
 #![warn(missing_docs)]
 
@@ -29,21 +29,15 @@ pub use motor::DcMotor;
 pub use pwm::{Pwm, PwmMode, PwmState};
 pub use sheath_friction::{Direction, SheathFriction};
 
+use crate::error::OutOfRange;
 use thiserror::Error;
 
 /// Invalid actuator or contact parameter, returned by the `validate()` methods and constructors.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ActuatorError {
     /// A parameter is NaN, infinite or outside its documented range.
-    #[error("parameter `{name}` = {value} is invalid: expected {expected}")]
-    OutOfRange {
-        /// Parameter name, as in the struct field.
-        name: &'static str,
-        /// The offending value.
-        value: f64,
-        /// The documented range.
-        expected: &'static str,
-    },
+    #[error(transparent)]
+    OutOfRange(#[from] OutOfRange),
     /// Two arrays that must agree in size do not.
     #[error("dimension mismatch for `{name}`: expected {expected}, got {got}")]
     Dimension {
@@ -54,26 +48,4 @@ pub enum ActuatorError {
         /// Actual size.
         got: usize,
     },
-}
-
-/// Checks that `value` is finite and lies in `[lo, hi]` (closed), or `(lo, hi]` when
-/// `open_low` is true.
-pub(crate) fn check_range(
-    name: &'static str,
-    value: f64,
-    lo: f64,
-    hi: f64,
-    open_low: bool,
-    expected: &'static str,
-) -> Result<(), ActuatorError> {
-    let low_ok = if open_low { value > lo } else { value >= lo };
-    if value.is_finite() && low_ok && value <= hi {
-        Ok(())
-    } else {
-        Err(ActuatorError::OutOfRange {
-            name,
-            value,
-            expected,
-        })
-    }
 }

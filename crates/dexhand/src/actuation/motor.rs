@@ -4,7 +4,8 @@
 //! back-emf `Vb = Kv w_m` of Eq. 4.2 uses the motor-shaft speed `w_m = N w`) and
 //! `T_M = Kt i` (Eq. 4.4).
 
-use super::{check_range, ActuatorError};
+use super::ActuatorError;
+use crate::error::{check_range, Range};
 use serde::Serialize;
 
 /// DC motor parameters (Maxon motor of the Shadow Hand, Table 4.2).
@@ -40,35 +41,27 @@ impl DcMotor {
         check_range(
             "resistance",
             self.resistance,
-            0.0,
-            1e4,
-            true,
-            "(0, 1e4] ohm",
+            Range::open_low(0.0, 1e4).unit("ohm"),
         )?;
-        check_range("inductance", self.inductance, 0.0, 10.0, true, "(0, 10] H")?;
+        check_range(
+            "inductance",
+            self.inductance,
+            Range::open_low(0.0, 10.0).unit("H"),
+        )?;
         check_range(
             "speed_constant",
             self.speed_constant,
-            0.0,
-            10.0,
-            true,
-            "(0, 10] V s/rad",
+            Range::open_low(0.0, 10.0).unit("V s/rad"),
         )?;
         check_range(
             "torque_constant",
             self.torque_constant,
-            0.0,
-            10.0,
-            true,
-            "(0, 10] N m/A",
+            Range::open_low(0.0, 10.0).unit("N m/A"),
         )?;
         check_range(
             "rotor_inertia",
             self.rotor_inertia,
-            0.0,
-            1.0,
-            true,
-            "(0, 1] kg m^2",
+            Range::open_low(0.0, 1.0).unit("kg m^2"),
         )?;
         Ok(())
     }

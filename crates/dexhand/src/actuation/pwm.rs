@@ -12,7 +12,8 @@
 //! waveform over each integration step, so the step must be much shorter than the period to
 //! resolve the ripple.
 
-use super::{check_range, ActuatorError};
+use super::ActuatorError;
+use crate::error::{check_range, Range};
 use serde::Serialize;
 
 /// Averaged or switched bridge.
@@ -59,8 +60,16 @@ pub struct PwmState {
 impl Pwm {
     /// Checks the supply and frequency.
     pub fn validate(&self) -> Result<(), ActuatorError> {
-        check_range("pwm_supply", self.supply, 0.0, 1000.0, true, "(0, 1000] V")?;
-        check_range("pwm_freq", self.frequency, 1.0, 1e7, false, "[1, 1e7] Hz")?;
+        check_range(
+            "pwm_supply",
+            self.supply,
+            Range::open_low(0.0, 1000.0).unit("V"),
+        )?;
+        check_range(
+            "pwm_freq",
+            self.frequency,
+            Range::closed(1.0, 1e7).unit("Hz"),
+        )?;
         Ok(())
     }
 

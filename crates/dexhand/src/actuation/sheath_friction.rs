@@ -10,7 +10,8 @@
 //! Static friction equals kinetic friction (sec. 4.1.3); sticking is handled in
 //! [`crate::actuation::backlash`].
 
-use super::{check_range, ActuatorError};
+use super::ActuatorError;
+use crate::error::{check_range, Range};
 use serde::Serialize;
 
 /// Direction of motion (or of the net drive at rest), selecting a row of Table 4.1.
@@ -85,32 +86,19 @@ impl SheathFriction {
     /// Checks the coefficients and ranges.
     pub fn validate(&self) -> Result<(), ActuatorError> {
         for a in self.positive.iter().chain(self.negative.iter()) {
-            check_range(
-                "friction coefficient",
-                *a,
-                -1e6,
-                1e6,
-                false,
-                "finite, |a| <= 1e6",
-            )?;
+            check_range("friction coefficient", *a, Range::closed(-1e6, 1e6))?;
         }
         check_range(
             "min_angle_deg",
             self.min_angle_deg,
-            -360.0,
-            360.0,
-            false,
-            "[-360, 360] deg",
+            Range::closed(-360.0, 360.0).unit("deg"),
         )?;
         check_range(
             "max_angle_deg",
             self.max_angle_deg,
-            self.min_angle_deg,
-            360.0,
-            true,
-            "(min_angle_deg, 360] deg",
+            Range::open_low(self.min_angle_deg, 360.0).unit("deg (above min_angle_deg)"),
         )?;
-        check_range("friction_scale", self.scale, 0.0, 100.0, false, "[0, 100]")?;
+        check_range("friction_scale", self.scale, Range::closed(0.0, 100.0))?;
         Ok(())
     }
 

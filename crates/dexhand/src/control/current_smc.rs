@@ -14,8 +14,9 @@
 //! (unstable: it drives `s_i` away from 0) and its `a2 i + a3 w` lacks the factor `1/a1`
 //! (it would add `Ra/La i` volts instead of `Ra i`).
 
-use super::{check, sign0, ControlError, Measurement};
+use super::{sign0, ControlError, Measurement};
 use crate::actuation::ActuatorParams;
+use crate::error::{check_range, Range};
 use serde::Serialize;
 
 /// Current-SMC gains.
@@ -42,9 +43,13 @@ impl Default for CurrentSmcParams {
 impl CurrentSmcParams {
     /// Checks the gains.
     pub fn validate(&self) -> Result<(), ControlError> {
-        check("xi", self.xi, 0.0, 1e6, false)?;
-        check("gamma", self.gamma, 0.0, 1e6, false)?;
-        check("u_max", self.u_max, 0.0, 1000.0, true)
+        check_range("xi", self.xi, Range::closed(0.0, 1e6))?;
+        check_range("gamma", self.gamma, Range::closed(0.0, 1e6))?;
+        Ok(check_range(
+            "u_max",
+            self.u_max,
+            Range::open_low(0.0, 1000.0),
+        )?)
     }
 }
 

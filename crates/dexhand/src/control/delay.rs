@@ -6,7 +6,8 @@
 //! `(1 - tau/2 s) / (1 + tau/2 s)`, realised as `y = 2 z - x` with the low-pass state
 //! `dz/dt = (2/tau)(x - z)` discretised exactly at the step.
 
-use super::{check, ControlError};
+use super::ControlError;
+use crate::error::{check_range, OutOfRange, Range};
 use serde::Serialize;
 
 /// Delay model choice.
@@ -30,15 +31,12 @@ pub struct TransportDelay {
 impl TransportDelay {
     /// Delay of `round(tau / dt)` steps, initially filled with `initial`.
     pub fn new(tau: f64, dt: f64, initial: f64) -> Result<Self, ControlError> {
-        check("delay", tau, 0.0, 100.0, false)?;
-        check("dt", dt, 0.0, 1.0, true)?;
+        check_range("delay", tau, Range::closed(0.0, 100.0))?;
+        check_range("dt", dt, Range::open_low(0.0, 1.0))?;
         let n = (tau / dt).round();
         if n > 5e7 {
-            return Err(ControlError::OutOfRange {
-                name: "delay",
-                value: tau,
-                expected: format!("at most 5e7 steps of dt = {dt}"),
-            });
+            let range = Range::closed(0.0, 5e7 * dt).unit("s (at most 5e7 steps of dt)");
+            return Err(OutOfRange::new("delay", tau, range).into());
         }
         Ok(Self {
             buffer: vec![initial; n as usize],
@@ -71,8 +69,8 @@ pub struct PadeDelay {
 impl PadeDelay {
     /// Pade model of the delay `tau` (s) at the step `dt`, at rest at `initial`.
     pub fn new(tau: f64, dt: f64, initial: f64) -> Result<Self, ControlError> {
-        check("delay", tau, 0.0, 100.0, false)?;
-        check("dt", dt, 0.0, 1.0, true)?;
+        check_range("delay", tau, Range::closed(0.0, 100.0))?;
+        check_range("dt", dt, Range::open_low(0.0, 1.0))?;
         let k = if tau > 0.0 {
             1.0 - (-2.0 * dt / tau).exp()
         } else {

@@ -9,7 +9,8 @@
 //! output stays within `+-limit_deg` (anti-windup; the limit is a dexhand choice, 20 deg).
 //! The loop is meant to be stepped at its sampling period (20 ms in the real-time set-up).
 
-use super::{check, ControlError, Measurement};
+use super::{ControlError, Measurement};
+use crate::error::{check_range, Range};
 use serde::Serialize;
 
 /// Force-PID gains.
@@ -42,11 +43,19 @@ impl Default for ForcePidParams {
 impl ForcePidParams {
     /// Checks the gains.
     pub fn validate(&self) -> Result<(), ControlError> {
-        check("force_kp", self.kp, 0.0, 1e4, false)?;
-        check("force_ki", self.ki, 0.0, 1e4, false)?;
-        check("force_kd", self.kd, 0.0, 1e4, false)?;
-        check("force_filter", self.derivative_filter, 0.0, 10.0, false)?;
-        check("force_limit_deg", self.limit_deg, 0.0, 180.0, true)
+        check_range("force_kp", self.kp, Range::closed(0.0, 1e4))?;
+        check_range("force_ki", self.ki, Range::closed(0.0, 1e4))?;
+        check_range("force_kd", self.kd, Range::closed(0.0, 1e4))?;
+        check_range(
+            "force_filter",
+            self.derivative_filter,
+            Range::closed(0.0, 10.0),
+        )?;
+        Ok(check_range(
+            "force_limit_deg",
+            self.limit_deg,
+            Range::open_low(0.0, 180.0),
+        )?)
     }
 }
 

@@ -38,6 +38,7 @@ pub use torque_pi::{TorquePi, TorquePiParams};
 pub use waveform::Waveform;
 
 use crate::actuation::{ActuatorError, ActuatorParams, Direction, SheathFriction};
+use crate::error::{check_range, OutOfRange, Range};
 use serde::Serialize;
 use thiserror::Error;
 
@@ -48,15 +49,8 @@ pub enum ControlError {
     #[error(transparent)]
     Actuator(#[from] ActuatorError),
     /// A controller or simulation parameter is NaN, infinite or out of its range.
-    #[error("setting `{name}` = {value} is invalid: expected {expected}")]
-    OutOfRange {
-        /// Setting name.
-        name: &'static str,
-        /// Offending value.
-        value: f64,
-        /// Documented range.
-        expected: String,
-    },
+    #[error(transparent)]
+    OutOfRange(#[from] OutOfRange),
     /// The simulated state stopped being finite (a numerical failure, never expected for
     /// parameters in their documented ranges).
     #[error("the simulation state became non-finite at t = {time} s")]
@@ -67,6 +61,9 @@ pub enum ControlError {
 }
 
 /// `Ok` when `value` is finite and in `[lo, hi]` (`(lo, hi]` with `open_low`).
+///
+/// Deprecated: a thin wrapper kept for callers outside the library; use
+/// [`check_range`] with a [`Range`], which also carries the unit.
 pub fn check(
     name: &'static str,
     value: f64,
@@ -74,17 +71,11 @@ pub fn check(
     hi: f64,
     open_low: bool,
 ) -> Result<(), ControlError> {
-    let low_ok = if open_low { value > lo } else { value >= lo };
-    if value.is_finite() && low_ok && value <= hi {
-        Ok(())
-    } else {
-        let l = if open_low { "(" } else { "[" };
-        Err(ControlError::OutOfRange {
-            name,
-            value,
-            expected: format!("{l}{lo}, {hi}]"),
-        })
-    }
+    Ok(check_range(
+        name,
+        value,
+        Range::from_bounds(lo, hi, open_low),
+    )?)
 }
 
 /// What the controllers measure. Which loop reads which field is stated by each controller.

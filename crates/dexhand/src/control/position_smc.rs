@@ -11,8 +11,9 @@
 //! (8, 30, 80 in Fig. 4.28-4.30). `w* = 0` unless feed-forward is asked for; `sign` may
 //! replace `tanh`.
 
-use super::{check, ControlError, Measurement, NominalFriction, SwitchLaw};
+use super::{ControlError, Measurement, NominalFriction, SwitchLaw};
 use crate::actuation::ActuatorParams;
+use crate::error::{check_range, Range};
 use serde::Serialize;
 
 /// Position-SMC settings.
@@ -59,8 +60,8 @@ pub struct PositionSmc {
 impl PositionSmc {
     /// Builds the controller from its settings and the nominal actuator parameters.
     pub fn new(params: PositionSmcParams, actuator: &ActuatorParams) -> Result<Self, ControlError> {
-        check("lambda", params.lambda, 0.0, 1e5, true)?;
-        check("c", params.c, 0.0, 1e7, false)?;
+        check_range("lambda", params.lambda, Range::open_low(0.0, 1e5))?;
+        check_range("c", params.c, Range::closed(0.0, 1e7))?;
         actuator.validate()?;
         Ok(Self {
             b1: actuator.b1(),

@@ -5,7 +5,8 @@
 //! `n = round(T / dt)` steps (at least 1), and the controller output is held in between.
 //! A period of 0 means "every step" (the continuous-time controller, emulated at the step).
 
-use super::{check, ControlError};
+use super::ControlError;
+use crate::error::{check_range, Range};
 
 /// Step-counting ZOH sampler.
 #[derive(Debug, Clone, PartialEq)]
@@ -18,9 +19,13 @@ pub struct ZohSampler {
 impl ZohSampler {
     /// Sampler with `period` (s, 0 or in `[dt, 1e3]`) for the integration step `dt` (s, > 0).
     pub fn new(period: f64, dt: f64) -> Result<Self, ControlError> {
-        check("dt", dt, 0.0, 1.0, true)?;
+        check_range("dt", dt, Range::open_low(0.0, 1.0))?;
         if period != 0.0 {
-            check("sample period", period, dt * (1.0 - 1e-9), 1e3, false)?;
+            check_range(
+                "sample period",
+                period,
+                Range::closed(dt * (1.0 - 1e-9), 1e3),
+            )?;
         }
         let every = if period == 0.0 {
             1

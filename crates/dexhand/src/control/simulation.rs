@@ -17,12 +17,13 @@
 //! controllers of the thesis's Simulink model are emulated at the integration step.
 
 use super::{
-    check, Cascade, CascadeReference, CascadeSpec, ControlError, DelayModel, FeedbackDelay,
-    Measurement, MotionMode, OuterMode, Waveform,
+    Cascade, CascadeReference, CascadeSpec, ControlError, DelayModel, FeedbackDelay, Measurement,
+    MotionMode, OuterMode, Waveform,
 };
 use crate::actuation::{
     Actuator, ActuatorParams, ActuatorState, ExternalLoad, Pwm, PwmMode, PwmState,
 };
+use crate::error::{check_range, OutOfRange, Range};
 use serde::Serialize;
 
 /// Names of the recorded columns, in order. SI units: s, rad, rad/s, A, V, N.
@@ -179,25 +180,24 @@ impl Default for SimulationSetup {
 impl SimulationSetup {
     /// Checks the scalar settings (the parts are checked when built).
     pub fn validate(&self) -> Result<(), ControlError> {
-        check("dt", self.dt, 1e-8, 1e-3, false)?;
-        check("duration", self.duration, 0.0, 1e4, true)?;
-        check(
+        check_range("dt", self.dt, Range::closed(1e-8, 1e-3))?;
+        check_range("duration", self.duration, Range::open_low(0.0, 1e4))?;
+        check_range(
             "record_dt",
             self.record_dt,
-            self.dt * (1.0 - 1e-9),
-            10.0,
-            false,
+            Range::closed(self.dt * (1.0 - 1e-9), 10.0),
         )?;
-        check("theta0", self.initial_theta, -10.0, 10.0, false)?;
-        check("delay", self.delay, 0.0, 100.0, false)?;
-        check("chatter_filter", self.chatter_filter, 0.0, 10.0, true)?;
+        check_range("theta0", self.initial_theta, Range::closed(-10.0, 10.0))?;
+        check_range("delay", self.delay, Range::closed(0.0, 100.0))?;
+        check_range(
+            "chatter_filter",
+            self.chatter_filter,
+            Range::open_low(0.0, 10.0),
+        )?;
         let steps = self.duration / self.dt;
         if steps > 4e9 {
-            return Err(ControlError::OutOfRange {
-                name: "duration",
-                value: self.duration,
-                expected: format!("at most 4e9 steps of dt = {}", self.dt),
-            });
+            let range = Range::open_low(0.0, 4e9 * self.dt).unit("s (at most 4e9 steps of dt)");
+            return Err(OutOfRange::new("duration", self.duration, range).into());
         }
         self.load.validate()?;
         self.pwm.validate()?;

@@ -10,8 +10,9 @@
 //! `T_l_hat` the nominal friction ([`super::NominalFriction`]). `c` is not given in the
 //! thesis: 1000 1/s by default.
 
-use super::{check, ControlError, Measurement, NominalFriction, SwitchLaw};
+use super::{ControlError, Measurement, NominalFriction, SwitchLaw};
 use crate::actuation::ActuatorParams;
+use crate::error::{check_range, Range};
 use serde::Serialize;
 
 /// Speed-SMC settings.
@@ -53,7 +54,7 @@ pub struct SpeedSmc {
 impl SpeedSmc {
     /// Builds the controller from its settings and the nominal actuator parameters.
     pub fn new(params: SpeedSmcParams, actuator: &ActuatorParams) -> Result<Self, ControlError> {
-        check("c", params.c, 0.0, 1e7, false)?;
+        check_range("c", params.c, Range::closed(0.0, 1e7))?;
         actuator.validate()?;
         Ok(Self {
             b1: actuator.b1(),

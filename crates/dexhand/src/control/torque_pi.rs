@@ -6,7 +6,8 @@
 //! anti-windup (the integral stops growing while the output is saturated in its direction),
 //! as the thesis notes for both torque tests. No derivative: the current is fast (sec. 4.4.5).
 
-use super::{check, ControlError, Measurement};
+use super::{ControlError, Measurement};
+use crate::error::{check_range, Range};
 use serde::Serialize;
 
 /// Torque-PI gains.
@@ -33,9 +34,13 @@ impl Default for TorquePiParams {
 impl TorquePiParams {
     /// Checks the gains.
     pub fn validate(&self) -> Result<(), ControlError> {
-        check("torque_kp", self.kp, 0.0, 1e5, false)?;
-        check("torque_ki", self.ki, 0.0, 1e5, false)?;
-        check("torque_limit_deg", self.limit_deg, 0.0, 180.0, true)
+        check_range("torque_kp", self.kp, Range::closed(0.0, 1e5))?;
+        check_range("torque_ki", self.ki, Range::closed(0.0, 1e5))?;
+        Ok(check_range(
+            "torque_limit_deg",
+            self.limit_deg,
+            Range::open_low(0.0, 180.0),
+        )?)
     }
 }
 

@@ -1,6 +1,6 @@
 //! Damping rules of the DLS family (thesis sec. 3.2, Eq. 3.37-3.46), as DESIGN.md reads them.
 
-use crate::error::InputError;
+use crate::error::{check_range, InputError, Range};
 use crate::linalg::Cholesky;
 
 /// How the DLS damping factor `lambda` (m, the unit of a singular value) is chosen.
@@ -57,63 +57,27 @@ impl DampingRule {
     /// # Errors
     /// [`InputError::OutOfRange`] naming the parameter.
     pub fn validate(&self) -> Result<(), InputError> {
-        let pos = |name, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(InputError::OutOfRange {
-                    name,
-                    value: v,
-                    range: "finite, > 0",
-                })
-            }
-        };
+        let positive = |name, v: f64| check_range(name, v, Range::above(0.0));
         match *self {
-            Self::Fixed { lambda } => {
-                if lambda.is_finite() && lambda >= 0.0 {
-                    Ok(())
-                } else {
-                    Err(InputError::OutOfRange {
-                        name: "lambda",
-                        value: lambda,
-                        range: "finite, >= 0",
-                    })
-                }
-            }
+            Self::Fixed { lambda } => check_range("lambda", lambda, Range::at_least(0.0)),
             Self::MaxCondition { kappa_max } => {
-                if kappa_max.is_finite() && kappa_max > 1.0 {
-                    Ok(())
-                } else {
-                    Err(InputError::OutOfRange {
-                        name: "kappa_max",
-                        value: kappa_max,
-                        range: "finite, > 1",
-                    })
-                }
+                check_range("kappa_max", kappa_max, Range::above(1.0))
             }
             Self::MaxJointChange { max_joint_change }
             | Self::SmallestSingular { max_joint_change } => {
-                pos("max_joint_change", max_joint_change)
+                positive("max_joint_change", max_joint_change)
             }
-            Self::MaxRelativeError { max_relative_error } => {
-                if max_relative_error > 0.0 && max_relative_error < 1.0 {
-                    Ok(())
-                } else {
-                    Err(InputError::OutOfRange {
-                        name: "max_relative_error",
-                        value: max_relative_error,
-                        range: "in (0, 1)",
-                    })
-                }
-            }
+            Self::MaxRelativeError { max_relative_error } => check_range(
+                "max_relative_error",
+                max_relative_error,
+                Range::open(0.0, 1.0),
+            ),
             Self::NakamuraChiaverini {
                 epsilon,
                 lambda_max,
-            } => {
-                pos("epsilon", epsilon)?;
-                pos("lambda_max", lambda_max)
-            }
-        }
+            } => positive("epsilon", epsilon).and_then(|()| positive("lambda_max", lambda_max)),
+        }?;
+        Ok(())
     }
 
     /// Parses the text form the CLI's `--damping` and the Python option `damping` take:

@@ -3,7 +3,7 @@
 use super::dls::dense_start;
 use super::reduced_sdls::{ReducedCore, ReducedVariant};
 use super::{sdls_combine, BlockKind, IkError, IkSolver, SdlsTriples, StepContext, StepInfo};
-use crate::error::InputError;
+use crate::error::{check_range, InputError, Range};
 use crate::kinematics::jacobian_derivative_contraction;
 use crate::linalg::{
     mul, GramSvd, LinalgError, OrthonormalComplement, SvdEstimate, SvdEstimateSettings,
@@ -41,41 +41,11 @@ impl JlaSettings {
     /// # Errors
     /// [`InputError::OutOfRange`] naming the field.
     pub fn validate(&self) -> Result<(), InputError> {
-        let ok = |name, v: f64, good: bool, range| {
-            if good {
-                Ok(())
-            } else {
-                Err(InputError::OutOfRange {
-                    name,
-                    value: v,
-                    range,
-                })
-            }
-        };
-        ok(
-            "p",
-            self.p,
-            self.p.is_finite() && self.p >= 2.0,
-            "finite, >= 2",
-        )?;
-        ok(
-            "tau",
-            self.tau,
-            self.tau.is_finite() && self.tau > 0.0,
-            "finite, > 0 (rad)",
-        )?;
-        ok(
-            "k_max",
-            self.k_max,
-            self.k_max.is_finite() && self.k_max >= 0.0,
-            "finite, >= 0",
-        )?;
-        ok(
-            "gain",
-            self.gain,
-            self.gain.is_finite() && self.gain >= 0.0,
-            "finite, >= 0",
-        )
+        check_range("p", self.p, Range::at_least(2.0))?;
+        check_range("tau", self.tau, Range::above(0.0).unit("rad"))?;
+        check_range("k_max", self.k_max, Range::at_least(0.0))?;
+        check_range("gain", self.gain, Range::at_least(0.0))?;
+        Ok(())
     }
 
     /// The weight `K_i` of Eq. 3.86 (its third case read `lower <= theta <= lower + tau`):

@@ -40,7 +40,7 @@ pub use task::{position_blocks, BlockKind, Task, TaskBlock};
 pub use transpose::TransposeSolver;
 
 use crate::data::HandData;
-use crate::error::InputError;
+use crate::error::{check_range, InputError, OutOfRange, Range};
 use crate::model::HandModel;
 use nalgebra::DMatrix;
 
@@ -185,11 +185,8 @@ impl IkMethod {
     /// `k = 0`.
     pub fn set_iterations(&mut self, k: usize) -> Result<(), InputError> {
         if k == 0 {
-            return Err(InputError::OutOfRange {
-                name: "k (inverse iterations)",
-                value: 0.0,
-                range: ">= 1",
-            });
+            let range = Range::at_least(1.0);
+            return Err(OutOfRange::new("k (inverse iterations)", 0.0, range).into());
         }
         match self {
             Self::Dls { iterations, .. }
@@ -214,41 +211,19 @@ impl IkMethod {
     /// # Errors
     /// [`InputError::OutOfRange`] naming the parameter.
     pub fn validate(&self) -> Result<(), InputError> {
-        let positive = |name, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(InputError::OutOfRange {
-                    name,
-                    value: v,
-                    range: "finite, > 0",
-                })
-            }
+        let positive = |name, v: f64| -> Result<(), InputError> {
+            Ok(check_range(name, v, Range::above(0.0))?)
         };
-        let at_least_one = |name, v: usize| {
-            if v >= 1 {
-                Ok(())
-            } else {
-                Err(InputError::OutOfRange {
-                    name,
-                    value: v as f64,
-                    range: ">= 1",
-                })
-            }
+        let at_least_one = |name, v: usize| -> Result<(), InputError> {
+            Ok(check_range(name, v as f64, Range::at_least(1.0))?)
         };
         match *self {
             Self::Transpose | Self::Sdls => Ok(()),
-            Self::Pseudoinverse { truncation } => {
-                if truncation.is_finite() && (0.0..1.0).contains(&truncation) {
-                    Ok(())
-                } else {
-                    Err(InputError::OutOfRange {
-                        name: "truncation",
-                        value: truncation,
-                        range: "in [0, 1)",
-                    })
-                }
-            }
+            Self::Pseudoinverse { truncation } => Ok(check_range(
+                "truncation",
+                truncation,
+                Range::open_high(0.0, 1.0),
+            )?),
             Self::Dls { rule, iterations } => {
                 rule.validate()?;
                 at_least_one("iterations", iterations)

@@ -1,6 +1,6 @@
 //! Settings of the IK driver, with documented defaults and validation.
 
-use crate::error::InputError;
+use crate::error::{InputError, OutOfRange};
 
 /// How the driver treats joint limits.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -109,11 +109,7 @@ impl IkSettings {
             if ok {
                 Ok(())
             } else {
-                Err(InputError::OutOfRange {
-                    name,
-                    value: v,
-                    range,
-                })
+                Err(OutOfRange::condition(name, v, range))
             }
         };
         check(

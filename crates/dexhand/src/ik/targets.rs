@@ -1,7 +1,7 @@
 //! Fingertip targets: a position (and weight) for any subset of the model's tips, and
 //! optionally an orientation: the whole tip frame, or one tip axis (the contact normal).
 
-use crate::error::InputError;
+use crate::error::{check_range, InputError, Range};
 use crate::model::HandModel;
 use nalgebra::{Quaternion, Unit, UnitQuaternion, Vector3};
 
@@ -173,13 +173,7 @@ impl Targets {
         weight: f64,
     ) -> Result<&mut Self, InputError> {
         let t = tip(model, name)?;
-        if !(weight.is_finite() && weight > 0.0) {
-            return Err(InputError::OutOfRange {
-                name: "tip weight",
-                value: weight,
-                range: "finite and > 0",
-            });
-        }
+        check_range("tip weight", weight, Range::above(0.0))?;
         self.weights[t] = weight;
         Ok(self)
     }

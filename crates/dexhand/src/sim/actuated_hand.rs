@@ -34,10 +34,11 @@
 //! ([`crate::actuation::ActuatorParams::default`]). [`HandActuation::from_toml_str`] loads
 //! overrides: a `[default]` table applied to every motor, then `[motor.NAME]` tables.
 
-use super::{check, SimError};
+use super::SimError;
 use crate::actuation::{
     Actuator, ActuatorParams, ActuatorState, ExternalLoad, LinearisedLoad, TrapezoidLoad,
 };
+use crate::error::{check_range, OutOfRange, Range};
 use crate::model::{Coupling, HandModel};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -101,22 +102,16 @@ impl Default for CouplingParams {
 impl CouplingParams {
     /// Checks the ranges.
     pub fn validate(&self) -> Result<(), SimError> {
-        check(
+        check_range(
             "return_stiffness",
             self.return_stiffness,
-            0.0,
-            100.0,
-            true,
-            "(0, 100] N m/rad",
+            Range::open_low(0.0, 100.0).unit("N m/rad"),
         )?;
-        check(
+        Ok(check_range(
             "max_split_step",
             self.max_split_step,
-            0.0,
-            1.0,
-            true,
-            "(0, 1] rad",
-        )
+            Range::open_low(0.0, 1.0).unit("rad"),
+        )?)
     }
 }
 
@@ -252,11 +247,8 @@ impl HandActuation {
     /// Checks every motor and the coupling.
     pub fn validate(&self) -> Result<(), SimError> {
         if self.motors.len() != MOTOR_NAMES.len() {
-            return Err(SimError::OutOfRange {
-                name: "motors",
-                value: self.motors.len() as f64,
-                expected: "20 motor parameter sets",
-            });
+            let count = self.motors.len() as f64;
+            return Err(OutOfRange::condition("motors", count, "20 motor parameter sets").into());
         }
         for (k, p) in self.motors.iter().enumerate() {
             p.validate().map_err(|source| SimError::Motor {

@@ -23,8 +23,9 @@
 //! moment), and the actuators see the load torque `tau_load = -Q` (positive opposing motion).
 
 use super::object::Object;
-use super::{check, SimError};
+use super::SimError;
 use crate::data::HandData;
+use crate::error::{check_range, Range};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
@@ -61,32 +62,27 @@ impl Default for ContactParams {
 impl ContactParams {
     /// Checks the ranges.
     pub fn validate(&self) -> Result<(), SimError> {
-        check(
+        check_range(
             "contact stiffness",
             self.stiffness,
-            0.0,
-            1e6,
-            true,
-            "(0, 1e6] N/m",
+            Range::open_low(0.0, 1e6).unit("N/m"),
         )?;
-        check(
+        check_range(
             "contact damping",
             self.damping,
-            0.0,
-            1e3,
-            false,
-            "[0, 1e3] N s/m",
+            Range::closed(0.0, 1e3).unit("N s/m"),
         )?;
-        check("friction", self.friction, 0.0, 5.0, false, "[0, 5]")?;
-        check("slip_speed", self.slip_speed, 0.0, 1.0, true, "(0, 1] m/s")?;
-        check(
+        check_range("friction", self.friction, Range::closed(0.0, 5.0))?;
+        check_range(
+            "slip_speed",
+            self.slip_speed,
+            Range::open_low(0.0, 1.0).unit("m/s"),
+        )?;
+        Ok(check_range(
             "tip_radius",
             self.tip_radius,
-            0.0,
-            0.05,
-            false,
-            "[0, 0.05] m",
-        )
+            Range::closed(0.0, 0.05).unit("m"),
+        )?)
     }
 }
 

@@ -43,7 +43,7 @@ pub use stages::{
 
 use crate::actuation::ActuatorError;
 use crate::control::ControlError;
-use crate::error::InputError;
+use crate::error::{InputError, OutOfRange, Range};
 use crate::ik::IkError;
 use std::path::PathBuf;
 use thiserror::Error;
@@ -52,15 +52,8 @@ use thiserror::Error;
 #[derive(Debug, Error)]
 pub enum SimError {
     /// A setting is NaN, infinite or outside its documented range.
-    #[error("setting `{name}` = {value} is invalid: expected {expected}")]
-    OutOfRange {
-        /// Setting name.
-        name: &'static str,
-        /// Offending value.
-        value: f64,
-        /// Documented range.
-        expected: &'static str,
-    },
+    #[error(transparent)]
+    OutOfRange(#[from] OutOfRange),
     /// A name (motor, joint, tip, scenario, IK method) refers to nothing.
     #[error("unknown {what} `{name}` (known: {known})")]
     UnknownName {
@@ -118,6 +111,11 @@ pub enum SimError {
 }
 
 /// `Ok` when `value` is finite and in `[lo, hi]` (`(lo, hi]` with `open_low`).
+///
+/// Deprecated: a thin wrapper kept for callers outside the library; use
+/// [`check_range`](crate::error::check_range) with a [`Range`], which writes the expected
+/// text from the numbers. Of `expected` only the unit after the interval (`"(0, 1] m"` gives
+/// `m`) is kept, so the message's numbers are the ones checked.
 pub fn check(
     name: &'static str,
     value: f64,
@@ -126,14 +124,10 @@ pub fn check(
     open_low: bool,
     expected: &'static str,
 ) -> Result<(), SimError> {
-    let low_ok = if open_low { value > lo } else { value >= lo };
-    if value.is_finite() && low_ok && value <= hi {
-        Ok(())
-    } else {
-        Err(SimError::OutOfRange {
-            name,
-            value,
-            expected,
-        })
-    }
+    let unit = match expected.rfind([']', ')']) {
+        Some(end) => expected[end + 1..].trim(),
+        None => expected,
+    };
+    let range = Range::from_bounds(lo, hi, open_low).unit(unit);
+    Ok(crate::error::check_range(name, value, range)?)
 }

@@ -6,7 +6,8 @@
 //! the surface velocity at the closest point; and is advanced by [`Object::step`] under the
 //! contact forces it receives. Frames: the model's world frame, SI units.
 
-use super::{check, SimError};
+use super::SimError;
+use crate::error::{check_range, Range};
 use nalgebra::Vector3;
 use serde::Serialize;
 
@@ -77,54 +78,54 @@ impl ObjectSpec {
             ObjectSpec::None => Ok(()),
             ObjectSpec::Sphere(s) => {
                 for c in s.center {
-                    check("sphere center", c, -10.0, 10.0, false, "[-10, 10] m")?;
+                    check_range("sphere center", c, Range::closed(-10.0, 10.0).unit("m"))?;
                 }
-                check("sphere radius", s.radius, 0.0, 1.0, true, "(0, 1] m")?;
+                check_range(
+                    "sphere radius",
+                    s.radius,
+                    Range::open_low(0.0, 1.0).unit("m"),
+                )?;
                 if let Some(m) = s.mount {
-                    check("mount mass", m.mass, 0.0, 100.0, true, "(0, 100] kg")?;
-                    check(
+                    check_range("mount mass", m.mass, Range::open_low(0.0, 100.0).unit("kg"))?;
+                    check_range(
                         "mount stiffness",
                         m.stiffness,
-                        0.0,
-                        1e6,
-                        false,
-                        "[0, 1e6] N/m",
+                        Range::closed(0.0, 1e6).unit("N/m"),
                     )?;
-                    check(
+                    check_range(
                         "mount damping",
                         m.damping,
-                        0.0,
-                        1e4,
-                        false,
-                        "[0, 1e4] N s/m",
+                        Range::closed(0.0, 1e4).unit("N s/m"),
                     )?;
                 }
                 Ok(())
             }
             ObjectSpec::Knob(k) => {
                 for c in k.center {
-                    check("knob center", c, -10.0, 10.0, false, "[-10, 10] m")?;
+                    check_range("knob center", c, Range::closed(-10.0, 10.0).unit("m"))?;
                 }
                 let a = Vector3::from(k.axis).norm();
-                check("knob axis norm", a, 1e-9, 1e9, true, "a non-zero axis")?;
-                check("knob radius", k.radius, 0.0, 1.0, true, "(0, 1] m")?;
-                check(
+                check_range(
+                    "knob axis norm",
+                    a,
+                    Range::open_low(1e-9, 1e9).unit("(a non-zero axis)"),
+                )?;
+                check_range("knob radius", k.radius, Range::open_low(0.0, 1.0).unit("m"))?;
+                check_range(
                     "knob half_length",
                     k.half_length,
-                    0.0,
-                    1.0,
-                    true,
-                    "(0, 1] m",
+                    Range::open_low(0.0, 1.0).unit("m"),
                 )?;
-                check("knob inertia", k.inertia, 0.0, 10.0, true, "(0, 10] kg m^2")?;
-                check(
+                check_range(
+                    "knob inertia",
+                    k.inertia,
+                    Range::open_low(0.0, 10.0).unit("kg m^2"),
+                )?;
+                Ok(check_range(
                     "knob damping",
                     k.damping,
-                    0.0,
-                    100.0,
-                    false,
-                    "[0, 100] N m s/rad",
-                )
+                    Range::closed(0.0, 100.0).unit("N m s/rad"),
+                )?)
             }
         }
     }

@@ -57,6 +57,7 @@ use crate::control::{
     MotionMode, OuterMode, PositionSmcParams, TorquePiParams,
 };
 use crate::data::HandData;
+use crate::error::OutOfRange;
 use crate::ik::{IkMethod, IkReport, IkSettings, IkSolve, IkStatus, Targets};
 use crate::kinematics::{compute_jacobians, forward_kinematics};
 use crate::model::HandModel;
@@ -304,11 +305,8 @@ impl LoopSettings {
         let n = self.substeps();
         let period = 1.0 / self.ik_rate;
         if ((n as f64) * self.plant_dt - period).abs() > 1e-6 * period || self.plant_dt > period {
-            return Err(SimError::OutOfRange {
-                name: "plant_dt",
-                value: self.plant_dt,
-                expected: "a divisor of the IK period 1 / ik_rate",
-            });
+            let divisor = "a divisor of the IK period 1 / ik_rate";
+            return Err(OutOfRange::condition("plant_dt", self.plant_dt, divisor).into());
         }
         check(
             "contact_every",
