@@ -1,4 +1,4 @@
-//! IK benchmarks (STYLE.md practice 15): one step (FK + Jacobian + the method's solve, with
+//! IK benchmarks: one step (FK + Jacobian + the method's solve, with
 //! the driver's limit handling) of every method on the 24-joint hand, and whole solves of
 //! seeded reachable problems, and one step with pose blocks (`ik_step_pose`). Fixtures are
 //! built outside the timed closures; the states a step is timed at come from real solves (the

@@ -1,4 +1,4 @@
-//! FK + full whole-hand Jacobian of the 24-joint Shadow Hand (STYLE.md practice 15): the
+//! FK + full whole-hand Jacobian of the 24-joint Shadow Hand: the
 //! fixture builds the model, the data and seeded configurations outside the timed closure.
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
@@ -6,28 +6,14 @@ use dexhand::kinematics::{
     compute_jacobians, forward_kinematics, jacobian_derivative, jacobian_derivative_contraction,
 };
 use dexhand::model::builtin::shadow_hand;
+use dexhand::random::SplitMix64;
 use dexhand::HandData;
 use nalgebra::DMatrix;
 use std::hint::black_box;
 
 fn configurations(model: &dexhand::HandModel, count: usize) -> Vec<Vec<f64>> {
-    let mut s: u64 = 42;
-    let mut uniform = move || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (s >> 11) as f64 / (1u64 << 53) as f64
-    };
-    (0..count)
-        .map(|_| {
-            model
-                .lower()
-                .iter()
-                .zip(model.upper())
-                .map(|(l, u)| l + (u - l) * uniform())
-                .collect()
-        })
-        .collect()
+    let mut rng = SplitMix64::new(42);
+    (0..count).map(|_| rng.configuration(model)).collect()
 }
 
 fn bench(c: &mut Criterion) {

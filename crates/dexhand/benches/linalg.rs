@@ -2,13 +2,13 @@
 //! dense Householder + QR iteration ([`SymmetricEigen`], after forming `J J^T`) against the
 //! tree-structured one ([`TreeGramEigen`]: 3 x 3 blocks plus one rank-one update per wrist
 //! joint), and the whole thin SVD both ways ([`GramSvd`]). The fixture builds seeded in-limit
-//! configurations' Jacobians outside the timed closures (STYLE.md practice 15).
+//! configurations' Jacobians outside the timed closures.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use dexhand::ik::problems::SplitMix64;
 use dexhand::kinematics::{compute_jacobians, forward_kinematics};
 use dexhand::linalg::{gram_rows, GramSvd, SymmetricEigen, TreeGramEigen};
 use dexhand::model::builtin::shadow_hand;
+use dexhand::random::SplitMix64;
 use dexhand::HandData;
 use nalgebra::DMatrix;
 use std::hint::black_box;
@@ -17,7 +17,7 @@ use std::hint::black_box;
 fn jacobians(count: usize) -> Vec<DMatrix<f64>> {
     let model = shadow_hand();
     let mut data = HandData::new(&model);
-    let mut rng = SplitMix64(7);
+    let mut rng = SplitMix64::new(7);
     (0..count)
         .map(|_| {
             let q = rng.configuration(&model);

@@ -62,7 +62,7 @@ fn friction_values_at_0_and_90_degrees() {
         (f.load_side_magnitude(0.0, Direction::Positive, n_eta) - n_eta * 1.376147477e-3).abs()
             < 1e-12
     );
-    // the figure: peak over 0.15..0.5 rad ~ 0.071 N m
+    // peak over 0.15..0.5 rad ~ 0.071 N m
     let peak = f.peak_load_side(0.15, 0.5, n_eta);
     assert!((peak - 0.071).abs() < 1e-3, "{peak}");
 }

@@ -370,7 +370,7 @@ fn pose_rate(
     (converged, count)
 }
 
-/// The acceptance test: pose targets from FK of random in-limit configurations are
+/// Pose targets from FK of random in-limit configurations are
 /// reached to 0.1 mm and 0.1 deg (checked against FK of the reported `q`) by every method
 /// that converges on position targets (`ik_solve.rs`), with the rates per method printed.
 /// Kinds: the whole frame of every tip (30 rows for 24 joints, consistent because the

@@ -1,11 +1,12 @@
 //! The IK driver on the whole hand: convergence on reachable targets, stalls on unreachable
 //! ones, joint limits at every iterate, couplings, subsets, weights, determinism.
 
-use dexhand::ik::problems::{reachable_problems, SplitMix64};
+use dexhand::ik::problems::reachable_problems;
 use dexhand::ik::*;
 use dexhand::kinematics::within_limits;
 use dexhand::model::builtin::shadow_hand;
 use dexhand::model::Coupling;
+use dexhand::random::SplitMix64;
 
 fn settings_with_trace() -> IkSettings {
     IkSettings {
@@ -50,7 +51,7 @@ fn reachable_targets_converge_inside_the_limits_for_every_method() {
             }
         }
         // ESDLS with the thesis's JLA gains (c = 0.3, K_max = 10, K not differentiated)
-        // oscillates where joints enter the weight ramps: measured ~25/60 here (see
+        // oscillates where joints enter the weight ramps: it converges on ~25 of 60 (see
         // `esdls_lowers_the_joint_limit_objective` for what it buys)
         let need = if name.contains("esdls") { 0.35 } else { 0.95 };
         assert!(
@@ -234,7 +235,7 @@ fn bad_input_is_a_typed_error() {
 #[test]
 fn random_starts_never_leave_the_limits() {
     let model = shadow_hand();
-    let mut rng = SplitMix64(5);
+    let mut rng = SplitMix64::new(5);
     let problems = reachable_problems(&model, 10, 77);
     let mut ik = IkSolve::new(
         &model,

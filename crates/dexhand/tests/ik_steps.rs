@@ -540,8 +540,8 @@ fn extended_step_is_independent_of_the_null_space_basis() {
         b.step_with_rotation(&task.ctx(), &rot, &mut dq_b).unwrap();
         // the full SVD's triples and the reduced solve's estimates (whose start vector turns
         // with the basis, `ExtendedSdlsSolver::equivariant_start`) do not depend on the basis,
-        // not even after 3 inverse iterations of the thesis variant (before the start turned
-        // with it, that step changed by 0.034 of 0.24 rad)
+        // not even after 3 inverse iterations of the thesis variant (a start fixed in the
+        // basis's coordinates changes that step by 0.034 of 0.24 rad)
         let tol = 1e-9;
         assert_close(&dq_a, &dq_b, tol, "rotated null-space basis");
         assert!(dq_a.iter().any(|v| v.abs() > 1e-6));

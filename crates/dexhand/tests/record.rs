@@ -4,6 +4,7 @@
 
 use dexhand::kinematics::forward_kinematics;
 use dexhand::model::builtin::shadow_hand;
+use dexhand::random::SplitMix64;
 use dexhand::record::*;
 use dexhand::{HandData, HandModel};
 use proptest::prelude::*;
@@ -45,12 +46,7 @@ proptest! {
             prop_assert_eq!(&back, &rec);
             let rebuilt = back.models[0].to_model().unwrap();
             prop_assert_eq!(rebuilt.joint_names(), model.joint_names());
-            let mut s = seed;
-            let q: Vec<f64> = (0..model.dof()).map(|j| {
-                s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-                let u = (s >> 11) as f64 / (1u64 << 53) as f64;
-                model.lower()[j] + u * (model.upper()[j] - model.lower()[j])
-            }).collect();
+            let q = SplitMix64::new(seed).configuration(&model);
             for (a, b) in tips_and_joints(&model, &q).iter().zip(tips_and_joints(&rebuilt, &q)) {
                 for k in 0..3 {
                     prop_assert!((a[k] - b[k]).abs() < 1e-12, "{:?} vs {:?}", a, b);

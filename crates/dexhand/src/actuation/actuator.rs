@@ -1,7 +1,7 @@
 //! The composed joint actuator and its integrator (thesis Eq. 4.1-4.16, 4.37).
 //!
 //! State `(i, w, th)` plus the backlash state and the joint-side angle ([`ActuatorState`]).
-//! Between mode changes the model is linear (Eq. 4.37 with the gear ratio, DESIGN.md):
+//! Between mode changes the model is linear (Eq. 4.37 with the gear ratio, docs/DESIGN.md):
 //!
 //! ```text
 //! di/dt  = a1 u - a2 i - a3 w,   a1 = 1/La, a2 = Ra/La, a3 = Kv N/La
@@ -83,7 +83,7 @@ impl ActuatorParams {
         u / (self.motor.speed_constant * self.gearbox.ratio)
     }
 
-    /// Load-side friction magnitude at the joint angle, N m (Table 4.1, DESIGN.md units).
+    /// Load-side friction magnitude at the joint angle, N m (Table 4.1, docs/DESIGN.md units).
     #[inline]
     pub fn friction_torque(&self, theta_joint: f64, dir: Direction) -> f64 {
         self.friction

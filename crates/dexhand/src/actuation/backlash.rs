@@ -4,7 +4,7 @@
 //! The gap `d = th - th_joint` between the gearbox angle and the joint angle lives in
 //! `[-b, b]`, `b` the play half-width. While `|d| < b` the gearbox is **free** (`alpha = 1`
 //! in Eq. 4.10): it crosses the play with no load, `T_l = 0` (the dead-zone torque of
-//! Eq. 4.14-4.15 is zero inside the zone, and DESIGN.md reads `alpha` as a state, not a
+//! Eq. 4.14-4.15 is zero inside the zone, and docs/DESIGN.md reads `alpha` as a state, not a
 //! constant). At `d = +b` (side [`Side::Positive`]) the flexor tendon is taut and the gearbox
 //! drives the joint forward; at `d = -b` the extensor drives it back (`alpha = 0`), and the
 //! load is `T_l = Fc(th_joint, dir) + T_object` (Eq. 4.10).
@@ -22,7 +22,7 @@ use serde::Serialize;
 /// Backlash parameters.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Backlash {
-    /// Play half-width `b`, rad of gearbox angle. Default 0.03 (DESIGN.md). Range [0, 0.5].
+    /// Play half-width `b`, rad of gearbox angle. Default 0.03 (docs/DESIGN.md). Range [0, 0.5].
     pub half_width: f64,
 }
 

@@ -1,7 +1,7 @@
 //! Contact and external loads on the joint (`T_object` of thesis Eq. 4.10; Eq. 4.52-4.53).
 //!
 //! The thesis could not simulate force (sec. 4.3.4). dexhand adds a spring-damper wall for the
-//! fingertip (DESIGN.md section 3): the fingertip of the straight finger sits at the lever
+//! fingertip (docs/DESIGN.md section 3): the fingertip of the straight finger sits at the lever
 //! `L` from the FFJ3 axis, penetrates the wall by `x = L (th_joint - th_wall)` when the joint
 //! passes the wall angle, and feels the normal force `F = max(0, k x + d L w_joint)` (a wall
 //! never pulls). The joint torque is `tau = J^T F` (Eq. 4.53), which for the straight finger

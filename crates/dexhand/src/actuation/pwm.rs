@@ -7,10 +7,10 @@
 //! period start, as a PWM peripheral does. The period start is then the middle of the `-U0`
 //! phase, where the current ripple crosses its mean, which is where motor drivers sample the
 //! current. (Latching at the ripple valley, as edge-aligned PWM would, biases the measured
-//! current by half the ripple; the current SMC's `Ra i` term turns that bias into a runaway.) [`PwmMode::Averaged`] applies `u` itself (the
-//! period average, the default); [`PwmMode::Switched`] applies the exact mean of the switched
-//! waveform over each integration step, so the step must be much shorter than the period to
-//! resolve the ripple.
+//! current by half the ripple; the current SMC's `Ra i` term turns that bias into a
+//! runaway.) [`PwmMode::Averaged`] applies `u` itself (the period average, the default);
+//! [`PwmMode::Switched`] applies the exact mean of the switched waveform over each
+//! integration step, so the step must be much shorter than the period to resolve the ripple.
 
 use super::ActuatorError;
 use crate::error::{check_range, Range};

@@ -1,7 +1,7 @@
 //! Tendon-sheath (plus motor-gearbox) friction, identified as a polynomial of the joint angle
 //! (thesis Eq. 4.11, Table 4.1).
 //!
-//! How dexhand reads Table 4.1 (DESIGN.md section 3): "1.4554 10e-8" means 1.4554e-8; the
+//! How dexhand reads Table 4.1 (docs/DESIGN.md section 3): "1.4554 10e-8" means 1.4554e-8; the
 //! polynomial variable is the **joint angle in degrees** (joint side of the backlash), clipped
 //! to the identified range [-10, 90] deg; the polynomial value is a **motor-side torque in
 //! mN m**, signed as a reaction (negative for positive motion). The load-side friction

@@ -9,7 +9,7 @@
 //! u = La (xi sgn(s_i) + gamma s_i) + Ra i + Kv N w,   saturated to [-u_max, u_max]
 //! ```
 //!
-//! **Departure from print (DESIGN.md):** the printed Eq. 4.44,
+//! **Departure from print (docs/DESIGN.md):** the printed Eq. 4.44,
 //! `u = (1/a1)(-xi sgn - gamma s) + a2 i + a3 w`, has the sign of the switching term reversed
 //! (unstable: it drives `s_i` away from 0) and its `a2 i + a3 w` lacks the factor `1/a1`
 //! (it would add `Ra/La i` volts instead of `Ra i`).

@@ -4,7 +4,7 @@
 //! angle**, is added to the position reference (the cascade of Fig. 4.15.a): more force
 //! asked, more displacement into the object. Gains of Fig. 4.41: `Kp = 1.5`, `Ki = 1.5`,
 //! `Kd = 0.3` (deg/N, deg/(N s), deg s/N). The derivative acts on the error through a
-//! first-order filter (time constant 50 ms, DESIGN.md), which produces the position-reference
+//! first-order filter (time constant 50 ms, docs/DESIGN.md), which produces the position-reference
 //! peaks the thesis notes at each new force reference. The integral is clamped so that the
 //! output stays within `+-limit_deg` (anti-windup; the limit is a dexhand choice, 20 deg).
 //! The loop is meant to be stepped at its sampling period (20 ms in the real-time set-up).

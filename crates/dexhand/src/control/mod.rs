@@ -3,7 +3,7 @@
 //!
 //! Each controller is a small struct with `step(reference, &Measurement, dt) -> command`:
 //! [`current_smc::CurrentSmc`] (voltage from a current reference, Eq. 4.42-4.44 as corrected
-//! by DESIGN.md), [`speed_smc::SpeedSmc`] (Eq. 4.38-4.41), [`position_smc::PositionSmc`]
+//! by docs/DESIGN.md), [`speed_smc::SpeedSmc`] (Eq. 4.38-4.41), [`position_smc::PositionSmc`]
 //! (Eq. 4.45-4.48), [`force_pid::ForcePid`] (Fig. 4.40) and [`torque_pi::TorquePi`]
 //! (Fig. 4.43). [`hybrid::Cascade`] chains them with the zero-order-hold samplers of
 //! [`sampling`]; [`simulation::simulate`] closes the loop with the actuator model, the
@@ -126,7 +126,7 @@ pub fn sign0(x: f64) -> f64 {
 
 /// The nominal load model the controllers know: friction of Table 4.1 only, evaluated at the
 /// measured gearbox angle (the controllers do not know the backlash state, contact or
-/// disturbance torques; DESIGN.md: `T_l_hat` is the nominal friction model only).
+/// disturbance torques; docs/DESIGN.md: `T_l_hat` is the nominal friction model only).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NominalFriction {
     friction: SheathFriction,

@@ -6,7 +6,7 @@
 //! i* = (|dw*/dt + lambda w* - lambda w + b2 T_l_hat| + c |s|) / b1 * tanh(s)   (Eq. 4.48)
 //! ```
 //!
-//! with `b1 = N eta Kt / J`, `b2 = 1/J` (with the gear ratio, DESIGN.md), `T_l_hat` the
+//! with `b1 = N eta Kt / J`, `b2 = 1/J` (with the gear ratio, docs/DESIGN.md), `T_l_hat` the
 //! nominal friction only, `c` = 1000 1/s (not in the thesis), `lambda` = 30 1/s by default
 //! (8, 30, 80 in Fig. 4.28-4.30). `w* = 0` unless feed-forward is asked for; `sign` may
 //! replace `tanh`.

@@ -6,7 +6,7 @@
 //! i* = (|dw*/dt + b2 T_l_hat| + c |s|) / b1 * tanh(s)        (Eq. 4.41 with tanh for sign)
 //! ```
 //!
-//! with `b1 = N eta Kt / J`, `b2 = 1/J` (Eq. 4.37 with the gear ratio, DESIGN.md) and
+//! with `b1 = N eta Kt / J`, `b2 = 1/J` (Eq. 4.37 with the gear ratio, docs/DESIGN.md) and
 //! `T_l_hat` the nominal friction ([`super::NominalFriction`]). `c` is not given in the
 //! thesis: 1000 1/s by default.
 

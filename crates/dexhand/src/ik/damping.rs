@@ -1,4 +1,4 @@
-//! Damping rules of the DLS family (thesis sec. 3.2, Eq. 3.37-3.46), as DESIGN.md reads them.
+//! Damping rules of the DLS family (thesis sec. 3.2, Eq. 3.37-3.46), as docs/DESIGN.md reads them.
 
 use crate::error::{check_range, InputError, Range};
 use crate::linalg::Cholesky;

@@ -12,7 +12,7 @@ use nalgebra::DMatrix;
 /// Rules that need `sigma_min` get it from Alg. 1 (Maciejewski & Klein): inverse iteration
 /// `u' = (J J^T + eps I)^-1 u`, `sigma^2 = 1/||u'|| - eps`, `u = u'/||u'||`, repeated
 /// `iterations` times per step and warm-started from the previous step's `u` (a single solve
-/// from `e_m` is biased, DESIGN.md section 2). `sigma_max` (Eq. 3.39 only) comes from power
+/// from `e_m` is biased, docs/DESIGN.md section 2). `sigma_max` (Eq. 3.39 only) comes from power
 /// iteration on `J J^T`, also warm-started. A tiny `eps = 1e-13 tr(J J^T)` is always added to
 /// the diagonal so the factor exists at exact singularities. The manipulability (Eq. 3.37) is
 /// reported from the same factor when it is computed.

@@ -5,7 +5,7 @@ use super::{DampingRule, IkError, IkSolver, StepContext, StepInfo};
 use crate::linalg::{gram_rows, mul_transpose, Cholesky};
 use nalgebra::DMatrix;
 
-/// Per-value damping, Eq. 3.56-3.64 as DESIGN.md reads them: with a small uniform `lambda`,
+/// Per-value damping, Eq. 3.56-3.64 as docs/DESIGN.md reads them: with a small uniform `lambda`,
 /// `H = J J^T + lambda^2 I` and `G = H`; for the smallest values in turn, Alg. 1 on `H`
 /// estimates `sigma_i` and `u_i`, the rule gives `mu_i`; while `mu_i > lambda`,
 /// `G += (mu_i^2 - lambda^2) u_i u_i^T` (the print's "u u'" is the unit outer product) and `H`

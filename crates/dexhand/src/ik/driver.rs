@@ -235,7 +235,7 @@ impl IkSolve {
         let mut blocked = false;
         // the best error of the current run (since the start or the last restart)
         let mut run_best = f64::INFINITY;
-        let mut kicker = super::problems::SplitMix64(0x5EED);
+        let mut kicker = crate::random::SplitMix64::new(0x5EED);
         loop {
             forward_kinematics(model, &mut self.data, &self.q)?;
             let (max_error, merit) = self.tip_errors(targets);
@@ -425,23 +425,13 @@ impl IkSolve {
     /// set of projected-gradient and projected-Newton methods for bounds (Bertsekas 1982,
     /// "Projected Newton methods for optimization problems with simple constraints"): it
     /// predicts which joints the active-set loop of [`IkSolve::step`] would take out after a
-    /// first solve, and so saves that solve. On 1000 seeded problems (`dexhand problems --seed
-    /// 1`) SDLS solved 1.39 times per iteration without it and 1.11 with it, for 0.7 % more
-    /// iterations; solved 998, 995, 998 of 1000 on seeds 1, 2, 3 (998, 996, 999 without). A
-    /// joint so predicted stays out even where the solve would have moved it inward (the
-    /// gradient and a damped step can disagree): it waits one iteration. Tried and not kept:
-    /// also requiring that the joint left the previous iteration's solve (1.16 solves per
-    /// iteration, 998, 996, 999 solved: the same within a problem, with state carried between
-    /// iterations); releasing a predicted joint whose residual gradient `J_j^T (e - J dq)`
-    /// points inward after the solve (the KKT test of a bounded least-squares step): 1.28
-    /// solves per iteration, no better success. Not used for the extended methods (ESDLS),
-    /// whose joint-limit rows pull joints inward where `J^T e` does not see it. Measured with
-    /// it on them: offline success on the same problems rose (reduced ESDLS 44.9 -> 91.1 %,
-    /// ESDLS 41.6 -> 56.1 %), but the closed loop, whose default IK is one reduced-ESDLS
-    /// iteration per tick, held its grasp with larger force errors (`dexhand run
-    /// grasp-sphere-closed`: mean |F - F*| 0.106 -> 0.234 N, largest 0.83 -> 2.61 N, for
-    /// better tip tracking, free-motion rms 6.18 -> 4.53 mm); kept out until that is
-    /// understood.
+    /// first solve, and so saves that solve (SDLS solves about 1.1 times per iteration with
+    /// it, 1.4 without: docs/BENCHMARKS.md section 6). A joint so predicted stays out even
+    /// where the solve would have moved it inward (the gradient and a damped step can
+    /// disagree): it waits one iteration. Not used for the extended methods (ESDLS), whose
+    /// joint-limit rows pull joints inward where `J^T e` does not see it: with it, the closed
+    /// loop (one reduced-ESDLS iteration per tick) held its grasp with larger force errors
+    /// (docs/BENCHMARKS.md section 15).
     fn exclude_binding_joints(&mut self, lower: &[f64], upper: &[f64]) {
         for j in 0..self.q.len() {
             let at_lower = self.q[j] <= lower[j] + 1e-12;

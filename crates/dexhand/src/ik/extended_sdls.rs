@@ -102,7 +102,7 @@ pub enum ExtendedSvd {
     },
 }
 
-/// Extended SDLS (Eq. 3.84-3.86) as DESIGN.md reads it. With `Ne` (`n x r`, `r = n - m`) an
+/// Extended SDLS (Eq. 3.84-3.86) as docs/DESIGN.md reads it. With `Ne` (`n x r`, `r = n - m`) an
 /// orthonormal basis of the null space of `J` (the Householder complement of the right
 /// singular vectors of `J` with `sigma > 1e-7 sigma_max`; any basis gives the same step),
 /// `psi` of Eq. 3.85 with `K_i` treated as a weight (not differentiated), the optimality
@@ -399,11 +399,11 @@ impl ExtendedSdlsSolver {
     /// SVD; test `extended_step_is_independent_of_the_null_space_basis`), but the reduced
     /// solve stops its inverse iterations after `k` of them (3 by default), from a start
     /// vector: a start fixed in the coordinates of `Ne` makes the estimates, and so the step,
-    /// depend on the basis. Measured on 2026-12-17 with the fixed start: rotating `Ne`
-    /// changed a thesis (Alg. 4, `k = 3`) step by 14 % (0.034 of 0.24 rad). `Ne^T s` turns
-    /// with the basis (`(Ne R)^T s = R^T Ne^T s`), so every iterate does, and the estimates
-    /// and the step do not depend on it. (The closed loop still takes other postures after
-    /// other rounding-level changes of the step: README, "The whole hand in one loop".)
+    /// depend on the basis (by 14 % of a thesis step, Alg. 4 with `k = 3`: docs/BENCHMARKS.md
+    /// section 8). `Ne^T s` turns with the basis (`(Ne R)^T s = R^T Ne^T s`), so every
+    /// iterate does, and the estimates and the step do not depend on it. (The closed loop
+    /// still takes other postures after other rounding-level changes of the step:
+    /// docs/DESIGN.md section 4, "Sensitivity".)
     fn equivariant_start(&mut self) {
         let (m, n) = self.dims;
         let r = n.saturating_sub(m);

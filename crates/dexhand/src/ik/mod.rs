@@ -359,7 +359,7 @@ pub trait IkSolver {
     fn step(&mut self, ctx: &StepContext, dq: &mut [f64]) -> Result<StepInfo, IkError>;
 }
 
-/// The closed set of solvers, dispatched by `match` (STYLE.md practice 7).
+/// The closed set of solvers, dispatched by `match`.
 #[allow(missing_docs)]
 #[derive(Debug, Clone)]
 pub enum AnySolver {

@@ -50,7 +50,7 @@ pub fn direction_error(target: &Unit<Vector3<f64>>, current: &Unit<Vector3<f64>>
 }
 
 /// Two unit vectors `b1`, `b2` with `(d, b1, b2)` orthonormal: a basis of the rotations that
-/// change the direction `d` (the rows of a direction target, DESIGN.md's "3 + 2"). `b1` is
+/// change the direction `d` (the rows of a direction target, docs/DESIGN.md's "3 + 2"). `b1` is
 /// `d x e_k / |d x e_k|` for the coordinate axis `e_k` least aligned with `d`, `b2 = d x b1`.
 pub fn orthonormal_complement(d: &Unit<Vector3<f64>>) -> [Vector3<f64>; 2] {
     let (ax, ay, az) = (d.x.abs(), d.y.abs(), d.z.abs());

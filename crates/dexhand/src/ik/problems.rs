@@ -1,39 +1,13 @@
 //! Seeded, reproducible IK problems: fingertip targets from FK of random in-limit
 //! configurations (so every problem is reachable), as the benchmarks, the `dexhand problems`
-//! command and the KDL comparison use them.
+//! command and the KDL comparison use them. The configurations come from
+//! [`SplitMix64::configuration`], so a seed gives the same problems on every machine.
 
 use super::Targets;
 use crate::data::HandData;
 use crate::kinematics::forward_kinematics;
 use crate::model::HandModel;
-
-/// A small deterministic generator (SplitMix64): the same seed gives the same problems on
-/// every machine.
-#[derive(Debug, Clone)]
-pub struct SplitMix64(pub u64);
-
-impl SplitMix64 {
-    /// The next 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in `[0, 1)`.
-    pub fn uniform(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    /// A configuration uniform inside the limits of `model`.
-    pub fn configuration(&mut self, model: &HandModel) -> Vec<f64> {
-        (0..model.dof())
-            .map(|j| model.lower()[j] + (model.upper()[j] - model.lower()[j]) * self.uniform())
-            .collect()
-    }
-}
+use crate::random::SplitMix64;
 
 /// One reachable problem.
 #[derive(Debug, Clone)]
@@ -46,7 +20,7 @@ pub struct Problem {
 
 /// `count` reachable problems with every tip targeted, from seed `seed`.
 pub fn reachable_problems(model: &HandModel, count: usize, seed: u64) -> Vec<Problem> {
-    let mut rng = SplitMix64(seed);
+    let mut rng = SplitMix64::new(seed);
     let mut data = HandData::new(model);
     (0..count)
         .map(|_| {

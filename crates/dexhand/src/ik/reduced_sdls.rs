@@ -11,7 +11,7 @@ use nalgebra::DMatrix;
 pub enum ReducedVariant {
     /// The thesis's Alg. 4: stop at the first value whose SDLS component is not clamped.
     /// This assumes the clamped components are the smallest ones; on the whole hand they often
-    /// are not, and then the step differs from SDLS's (DESIGN.md, "known limitation").
+    /// are not, and then the step differs from SDLS's (docs/DESIGN.md, "known limitation").
     Thesis,
     /// Continue past undamped values until no remaining component *can* be clamped, then stop:
     /// the step equals SDLS's (up to the estimates' accuracy, iterated to convergence). The
@@ -22,7 +22,7 @@ pub enum ReducedVariant {
     Exact,
 }
 
-/// Reduced SDLS, Alg. 4 / Eq. 3.80-3.83 read as DESIGN.md prescribes: on
+/// Reduced SDLS, Alg. 4 / Eq. 3.80-3.83 read as docs/DESIGN.md prescribes: on
 /// `H = J J^T + eps I` (`eps = 1e-13 tr`), estimate the smallest value by inverse iteration,
 /// `v = J^T u / sigma`, and SDLS's `N, M, gamma, phi`; a clamped component adds
 /// `(sigma^2 / s - sigma^2) u u^T` to `G` (`s = gamma_i / ||phi_i||_inf`), so that the

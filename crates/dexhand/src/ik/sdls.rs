@@ -4,7 +4,7 @@ use super::{IkError, IkSolver, StepContext, StepInfo};
 use crate::linalg::{clamp_max_abs, lanes, GramSvd, WideRows, LANES};
 use nalgebra::DMatrix;
 
-/// SDLS (Buss & Kim 2005; thesis sec. 3.4, Eq. 3.65-3.74 as DESIGN.md reads them). With the
+/// SDLS (Buss & Kim 2005; thesis sec. 3.4, Eq. 3.65-3.74 as docs/DESIGN.md reads them). With the
 /// SVD `J = sum sigma_i u_i v_i^T` and the rows grouped in end-effector blocks `l` (one per
 /// targeted tip: 3, 6 or 5 rows, [`StepContext::row_blocks`]):
 /// `rho_j = sum_l ||J_{l,j}||`, `N_i = sum_l ||u_{l,i}||`,
@@ -18,8 +18,9 @@ use nalgebra::DMatrix;
 /// The SVD comes from the eigenpairs of `J J^T` ([`GramSvd::compute_blocked`]): for the whole
 /// hand, whose fingers share only the wrist, from the tree structure (five 3 x 3 blocks and
 /// one rank-one update per wrist joint, [`crate::linalg::TreeGramEigen`]), otherwise by the
-/// dense QR iteration. The extended and estimated variants keep the dense path, so the closed
-/// loop's default IK (reduced ESDLS) is unchanged bit for bit.
+/// dense QR iteration. The extended and estimated variants keep the dense path: the closed
+/// loop's default IK (reduced ESDLS) is sensitive to its step at the rounding level
+/// (docs/DESIGN.md section 4, "Sensitivity").
 ///
 /// For a wide `J` the combination runs across the singular values four at a time on the
 /// SVD's row layout ([`GramSvd::wide_rows`], [`combine_rows`]): the same formulas as
@@ -484,7 +485,7 @@ fn combine(t: &SdlsTriples, rho: &mut [f64], dq: &mut [f64]) -> (u64, usize) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::linalg::testing::lcg;
+    use crate::random::SplitMix64;
 
     /// A tree-shaped task: `shared` dense columns, `per_block` private ones per block of
     /// `rows` rows, block `zero_block` (if any) all zero (null singular values), the error
@@ -498,7 +499,7 @@ mod tests {
         e_scale: f64,
         seed: u64,
     ) -> (DMatrix<f64>, Vec<f64>, Vec<(usize, usize)>) {
-        let mut s = seed;
+        let mut rng = SplitMix64::new(seed);
         let m = n_blocks * rows;
         let n = shared + n_blocks * per_block;
         let mut j = DMatrix::zeros(m, n);
@@ -506,11 +507,13 @@ mod tests {
             for r in 0..m {
                 let owner = (c >= shared).then(|| (c - shared) / per_block);
                 if owner.is_none_or(|b| b == r / rows) && zero_block != Some(r / rows) {
-                    j[(r, c)] = lcg(&mut s);
+                    j[(r, c)] = rng.uniform_in(-0.5, 0.5);
                 }
             }
         }
-        let e = (0..m).map(|_| e_scale * lcg(&mut s)).collect();
+        let e = (0..m)
+            .map(|_| e_scale * rng.uniform_in(-0.5, 0.5))
+            .collect();
         let blocks = (0..n_blocks).map(|b| (b * rows, rows)).collect();
         (j, e, blocks)
     }

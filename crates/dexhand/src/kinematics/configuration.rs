@@ -1,6 +1,6 @@
 //! Configuration operations: reading, checking and clamping `q`. These (and the IK's
 //! integrate step) are the only places that change a configuration, so limits are applied
-//! in one place (STYLE.md practice 12).
+//! in one place.
 
 use crate::error::InputError;
 use crate::model::HandModel;

@@ -11,7 +11,7 @@ use nalgebra::{IsometryMatrix3, Rotation3, Translation3};
 /// For joint `i` with parent `p`: `X_i = X_p * placement_i * motion_i(q_i)`, with
 /// `motion = Rot(axis, q)` (revolute) or `Trans(q axis)` (prismatic); tip `t` on joint `j`:
 /// `X_t = X_j * offset_t`. For a DH model this is the product of the textbook DH matrices
-/// (DESIGN.md section 0). Allocation-free.
+/// (docs/DESIGN.md section 0). Allocation-free.
 ///
 /// # Errors
 /// [`InputError::WrongLength`] if `q.len() != model.dof()`, [`InputError::NotFinite`] for a NaN

@@ -8,7 +8,7 @@ use nalgebra::{DMatrix, Vector3};
 /// Fills `data.jacobian_position` and `data.jacobian_orientation` (each `3 n_tips x n`,
 /// world-aligned) for the configuration of the last `forward_kinematics` call.
 ///
-/// Column `j` of tip `t`'s block (DESIGN.md section 2): for a revolute joint on the tip's
+/// Column `j` of tip `t`'s block (docs/DESIGN.md section 2): for a revolute joint on the tip's
 /// path, `z_j x (p_t - o_j)` (linear) and `z_j` (angular); for a prismatic one, `z_j` and 0;
 /// zero for a joint not on the path. The wrist joints are on every tip's path, so they appear
 /// in every block: this is the whole-hand Jacobian (15 x 24 for the Shadow Hand's positions).
@@ -99,7 +99,7 @@ pub fn tip_jacobian(
 
 /// Writes `dJ/dq_j`, the derivative of the whole-hand Jacobian along joint `j`, into
 /// `out_position` (and `out_orientation` if given), each `3 n_tips x n`. The joint-limit task
-/// of the extended SDLS (DESIGN.md section 2: `J_add` from `dJ/dtheta`) needs only its
+/// of the extended SDLS (docs/DESIGN.md section 2: `J_add` from `dJ/dtheta`) needs only its
 /// contraction with fixed covectors, [`jacobian_derivative_contraction`], which is tested
 /// against this. Call [`compute_jacobians`] first.
 ///

@@ -212,13 +212,8 @@ mod tests {
     use super::*;
 
     fn spd(n: usize, seed: u64) -> DMatrix<f64> {
-        let mut s = seed;
-        let a = DMatrix::from_fn(n, n + 3, |_, _| {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        });
+        let mut rng = crate::random::SplitMix64::new(seed);
+        let a = DMatrix::from_fn(n, n + 3, |_, _| rng.uniform_in(-0.5, 0.5));
         &a * a.transpose() + DMatrix::identity(n, n) * 1e-3
     }
 

@@ -268,12 +268,16 @@ pub fn clamp_max_abs(x: &mut [f64], limit: f64) -> f64 {
 /// Helpers shared by the unit tests.
 #[cfg(test)]
 pub(crate) mod testing {
-    /// A uniform number in `[-0.5, 0.5)` from a 64-bit LCG (Knuth's MMIX constants).
-    pub(crate) fn lcg(seed: &mut u64) -> f64 {
-        *seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (*seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    use crate::random::SplitMix64;
+
+    /// A uniform number in `[-0.5, 0.5)` from the [`SplitMix64`] whose state is `*state`
+    /// (advanced). Deprecated name, kept for callers not yet on
+    /// `SplitMix64::uniform_in(-0.5, 0.5)`.
+    pub(crate) fn lcg(state: &mut u64) -> f64 {
+        let mut rng = SplitMix64(*state);
+        let x = rng.uniform_in(-0.5, 0.5);
+        *state = rng.0;
+        x
     }
 }
 
@@ -299,7 +303,7 @@ mod tests {
 
     #[test]
     fn gram_rows_equals_the_dense_product() {
-        let mut st = 3u64;
+        let mut rng = crate::random::SplitMix64::new(3);
         for (m, n) in [
             (15, 24),
             (6, 11),
@@ -309,12 +313,7 @@ mod tests {
             (200, 3),
             (4, 70),
         ] {
-            let mut a = DMatrix::from_fn(m, n, |_, _| {
-                st = st
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
-                (st >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-            });
+            let mut a = DMatrix::from_fn(m, n, |_, _| rng.uniform_in(-0.5, 0.5));
             // block sparsity like a hand Jacobian: zero some 3-row blocks of some columns
             for j in 0..n {
                 for r in 0..m {

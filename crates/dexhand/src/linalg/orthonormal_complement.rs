@@ -96,8 +96,8 @@ mod tests {
 
     #[test]
     fn the_complement_is_orthonormal_and_orthogonal_to_the_input() {
-        let mut st = 11u64;
-        let mut rnd = || crate::linalg::testing::lcg(&mut st);
+        let mut rng = crate::random::SplitMix64::new(11);
+        let mut rnd = || rng.uniform_in(-0.5, 0.5);
         for (n, k, r) in [(24, 15, 9), (24, 12, 9), (5, 0, 5), (6, 6, 0), (7, 3, 2)] {
             let a = DMatrix::from_fn(n, k.max(1), |_, _| rnd());
             // an orthonormal input: the thin Q of a random matrix

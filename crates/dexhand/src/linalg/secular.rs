@@ -12,14 +12,8 @@
 //! at the iterate, and the model's root in the interval is taken (a quadratic); a bracket
 //! updated from the sign of `f` and bisection safeguard it. The first step is taken from the
 //! midpoint evaluation itself. On the hand's Jacobians an inner root is done after 4-5
-//! evaluations of `f` (the midpoint's included), the last one after 5-7. (Tried and left
-//! out: LAPACK `dlaed4`'s initial guess, the two nearest poles exact and the rest frozen at
-//! the midpoint, which took more evaluations here; starting the last root at its upper
-//! bound, which halved some and lengthened others; warm-starting every root from the
-//! previous IK iteration's roots (with the origin moved when a root converged in its
-//! interval's far half), which took 6-8 sweeps as the midpoints do, the Jacobian changing
-//! too much between iterations; stopping a root on a model step below `1e-10` of its offset,
-//! which saved 6 % of the sums only, not worth weakening the stopping test.)
+//! evaluations of `f` (the midpoint's included), the last one after 5-7 (docs/BENCHMARKS.md
+//! section 7; the other starts and stopping tests measured are in its section 15).
 //!
 //! All roots iterate together: the sums over the poles are laid out with the roots in
 //! [`LANES`]-chunks (one chunk of roots outermost, the poles innermost, four accumulators),
@@ -472,13 +466,8 @@ mod tests {
     /// every root is found in a handful of sweeps.
     #[test]
     fn roots_are_in_their_intervals_and_zero_f() {
-        let mut seed = 17u64;
-        let mut next = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::random::SplitMix64::new(17);
+        let mut next = || rng.uniform();
         let kernels: &[bool] = if crate::linalg::simd_available() {
             &[false, true]
         } else {
@@ -505,10 +494,12 @@ mod tests {
                 );
                 for i in 0..k {
                     let lambda = s.org[i] + s.tau[i];
+                    // the last interval's closed end is the root itself for k = 1
+                    // (`lambda = d + z^2`), met to rounding
                     let upper = if i + 1 < k {
                         s.dk[i + 1]
                     } else {
-                        s.dk[k - 1] + znorm2
+                        (s.dk[k - 1] + znorm2) * (1.0 + 2.0 * f64::EPSILON)
                     };
                     assert!(lambda > s.dk[i] && lambda <= upper, "root {i} outside");
                     let (mut f, mut size) = (1.0, 1.0);

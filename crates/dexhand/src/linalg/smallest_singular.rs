@@ -4,7 +4,7 @@
 //! Alg. 1 runs on `J J^T + lambda^2 I` and yields the output vector `u_m`; Alg. 2 runs on
 //! `J^T J + lambda^2 I` and yields the input vector `v_m`. Both are the same iteration on a
 //! different Gram matrix: `x' = (G + lambda^2 I)^-1 x`, `sigma^2 = 1 / ||x'|| - lambda^2`,
-//! `x = x' / ||x'||`. One solve from `e_m` is biased (DESIGN.md section 2), so the iteration
+//! `x = x' / ||x'||`. One solve from `e_m` is biased (docs/DESIGN.md section 2), so the iteration
 //! is repeated `iterations` times and can be warm-started from the previous call's vector.
 //! On a wide `J` (fewer rows than columns, as the hand's 15 x 24), `J^T J` is singular and
 //! Alg. 2 finds the null space (`sigma = 0`): "both algorithms are unable to estimate neither
@@ -128,15 +128,8 @@ mod tests {
     use super::*;
 
     fn with_spectrum(m: usize, n: usize, s: &[f64]) -> DMatrix<f64> {
-        let mut st = 17u64;
-        let mut rnd = |r: usize, c: usize| {
-            DMatrix::from_fn(r, c, |_, _| {
-                st = st
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
-                (st >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-            })
-        };
+        let mut rng = crate::random::SplitMix64::new(17);
+        let mut rnd = |r: usize, c: usize| DMatrix::from_fn(r, c, |_, _| rng.uniform_in(-0.5, 0.5));
         let u = rnd(m, m).qr().q();
         let v = rnd(n, n).qr().q();
         let mut d = DMatrix::zeros(m, n);

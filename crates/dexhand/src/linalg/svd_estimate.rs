@@ -1,7 +1,7 @@
 //! Algorithm 3 of the thesis: estimate the smallest `d` (or all) singular triples of a matrix
 //! by repeated inverse iteration on its Gram matrix, each found value deflated to the top.
 //!
-//! Read as DESIGN.md section 2 prescribes:
+//! Read as docs/DESIGN.md section 2 prescribes:
 //! - `H_0 = J J^T + eps I` with a tiny `eps = 1e-13 tr(J J^T)` keeps the Cholesky factor
 //!   defined when `J` is singular; `eps` is subtracted from each estimate.
 //! - Each value `i` starts from a fixed dense vector with the earlier `u`'s projected out
@@ -207,15 +207,8 @@ mod tests {
 
     /// A matrix with a known spectrum: `U diag(s) V^T` from seeded orthogonal factors.
     fn with_spectrum(m: usize, n: usize, s: &[f64], seed: u64) -> DMatrix<f64> {
-        let mut st = seed;
-        let mut rnd = |r: usize, c: usize| {
-            DMatrix::from_fn(r, c, |_, _| {
-                st = st
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
-                (st >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-            })
-        };
+        let mut rng = crate::random::SplitMix64::new(seed);
+        let mut rnd = |r: usize, c: usize| DMatrix::from_fn(r, c, |_, _| rng.uniform_in(-0.5, 0.5));
         let u = rnd(m, m).qr().q();
         let v = rnd(n, n).qr().q();
         let mut d = DMatrix::zeros(m, n);

@@ -35,7 +35,7 @@ impl JointKind {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Coupling {
     /// The Shadow Hand's distal pair: `q[distal] <= q[middle]`, both driven by one motor
-    /// through `J0 = q[distal] + q[middle]` (DESIGN.md section 1). The IK treats the pair as
+    /// through `J0 = q[distal] + q[middle]` (docs/DESIGN.md section 1). The IK treats the pair as
     /// independent unless asked to honour the inequality.
     Underactuated {
         /// Index of J1 (the distal joint).

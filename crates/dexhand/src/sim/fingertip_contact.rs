@@ -8,7 +8,7 @@
 //! `p_c = p_tip - tip_radius n`.
 //!
 //! **Normal force.** Penetration `delta = -gap`; `F_n = max(0, k delta + d delta')` while
-//! `delta > 0`, else 0 (k = 1000 N/m as DESIGN.md sec. 3; d = 5 N s/m, see
+//! `delta > 0`, else 0 (k = 1000 N/m as docs/DESIGN.md sec. 3; d = 5 N s/m, see
 //! [`ContactParams::damping`]). So there is no
 //! force without touching and a contact never pulls (the damper is cut at zero).
 //!
@@ -33,9 +33,9 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ContactParams {
-    /// Normal stiffness `k`, N/m. Default 1000 (DESIGN.md sec. 3). Range (0, 1e6].
+    /// Normal stiffness `k`, N/m. Default 1000 (docs/DESIGN.md sec. 3). Range (0, 1e6].
     pub stiffness: f64,
-    /// Normal damping `d`, N s/m. Default 5 (not DESIGN.md's single-joint 0.5: through the
+    /// Normal damping `d`, N s/m. Default 5 (not docs/DESIGN.md's single-joint 0.5: through the
     /// reflected motor inertia, ~0.018 kg at the fingertip, 0.5 gives a damping ratio of
     /// ~0.06 and the closed-loop grasp bounces; 5 gives ~0.6). Range [0, 1e3].
     pub damping: f64,
