@@ -347,7 +347,7 @@ pub enum InputError {
     /// A value is NaN or infinite.
     #[error("{name}: value {value} is not finite")]
     NotFinite {
-        /// Name of the entry (joint name, tip name, "q[3]").
+        /// Name of the entry (joint name, tip name, `q[3]`).
         name: String,
         /// The value.
         value: f64,

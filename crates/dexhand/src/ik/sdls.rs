@@ -23,7 +23,7 @@ use nalgebra::DMatrix;
 /// (docs/DESIGN.md section 4, "Sensitivity").
 ///
 /// For a wide `J` the combination runs across the singular values four at a time on the
-/// SVD's row layout ([`GramSvd::wide_rows`], [`combine_rows`]): the same formulas as
+/// SVD's row layout ([`GramSvd::wide_rows`], `combine_rows`): the same formulas as
 /// [`sdls_combine`], summed in another order (equal to rounding).
 #[derive(Debug, Clone)]
 pub struct SdlsSolver {
