@@ -145,10 +145,10 @@ fn settings_reject_a_negative_or_nan_restart_threshold() {
         assert!(
             matches!(
                 s.validate(),
-                Err(InputError::OutOfRange {
+                Err(InputError::OutOfRange(dexhand::error::OutOfRange {
                     name: "restart_below",
                     ..
-                })
+                }))
             ),
             "{bad}"
         );

@@ -8,7 +8,7 @@
 //! `p_c = p_tip - tip_radius n`.
 //!
 //! **Normal force.** Penetration `delta = -gap`; `F_n = max(0, k delta + d delta')` while
-//! `delta > 0`, else 0 (k = 1000 N/m as DESIGN.md sec. 3; d = 5 N s/m, see
+//! `delta > 0`, else 0 (k = 1000 N/m as docs/DESIGN.md sec. 3; d = 5 N s/m, see
 //! [`ContactParams::damping`]). So there is no
 //! force without touching and a contact never pulls (the damper is cut at zero).
 //!
@@ -23,8 +23,9 @@
 //! moment), and the actuators see the load torque `tau_load = -Q` (positive opposing motion).
 
 use super::object::Object;
-use super::{check, SimError};
+use super::SimError;
 use crate::data::HandData;
+use crate::error::{check_range, Range};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
@@ -32,9 +33,9 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ContactParams {
-    /// Normal stiffness `k`, N/m. Default 1000 (DESIGN.md sec. 3). Range (0, 1e6].
+    /// Normal stiffness `k`, N/m. Default 1000 (docs/DESIGN.md sec. 3). Range (0, 1e6].
     pub stiffness: f64,
-    /// Normal damping `d`, N s/m. Default 5 (not DESIGN.md's single-joint 0.5: through the
+    /// Normal damping `d`, N s/m. Default 5 (not docs/DESIGN.md's single-joint 0.5: through the
     /// reflected motor inertia, ~0.018 kg at the fingertip, 0.5 gives a damping ratio of
     /// ~0.06 and the closed-loop grasp bounces; 5 gives ~0.6). Range [0, 1e3].
     pub damping: f64,
@@ -61,32 +62,27 @@ impl Default for ContactParams {
 impl ContactParams {
     /// Checks the ranges.
     pub fn validate(&self) -> Result<(), SimError> {
-        check(
+        check_range(
             "contact stiffness",
             self.stiffness,
-            0.0,
-            1e6,
-            true,
-            "(0, 1e6] N/m",
+            Range::open_low(0.0, 1e6).unit("N/m"),
         )?;
-        check(
+        check_range(
             "contact damping",
             self.damping,
-            0.0,
-            1e3,
-            false,
-            "[0, 1e3] N s/m",
+            Range::closed(0.0, 1e3).unit("N s/m"),
         )?;
-        check("friction", self.friction, 0.0, 5.0, false, "[0, 5]")?;
-        check("slip_speed", self.slip_speed, 0.0, 1.0, true, "(0, 1] m/s")?;
-        check(
+        check_range("friction", self.friction, Range::closed(0.0, 5.0))?;
+        check_range(
+            "slip_speed",
+            self.slip_speed,
+            Range::open_low(0.0, 1.0).unit("m/s"),
+        )?;
+        Ok(check_range(
             "tip_radius",
             self.tip_radius,
-            0.0,
-            0.05,
-            false,
-            "[0, 0.05] m",
-        )
+            Range::closed(0.0, 0.05).unit("m"),
+        )?)
     }
 }
 
