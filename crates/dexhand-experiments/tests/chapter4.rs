@@ -183,3 +183,63 @@ fn speed_loop_tracks_with_a_friction_induced_steady_state_error() {
     assert!(e > 0.0 && e < 0.2 * 5.0, "{e}");
     assert!(r.metric("rise_time").unwrap() < 0.05);
 }
+
+#[test]
+fn the_report_reads_only_folders_that_run_all_writes() {
+    use dexhand_experiments::report::chapter4::{report_jobs, report_markdown};
+    let jobs = report_jobs(&[]);
+    let dirs: Vec<&str> = jobs.iter().map(|j| j.dir.as_str()).collect();
+    let mut unique = dirs.clone();
+    unique.sort_unstable();
+    unique.dedup();
+    assert_eq!(unique.len(), dirs.len(), "two runs write one folder");
+    for s in JointScenario::ALL {
+        assert!(dirs.contains(&s.name()), "{}", s.name());
+    }
+    // with no runs every table row reads `n/a`; each row names its folder as (`dir`)
+    let md = report_markdown(&[]);
+    let mut rows = 0;
+    for part in md.split("(`").skip(1) {
+        let dir = part.split('`').next().unwrap();
+        assert!(
+            dirs.contains(&dir),
+            "the report reads `{dir}`, which no run writes"
+        );
+        rows += 1;
+    }
+    assert!(rows >= 20, "{rows} rows");
+    assert!(!md.contains("holds in the model"));
+    // every variant's overrides are valid on top of its scenario's defaults
+    for j in &jobs {
+        j.settings(None)
+            .unwrap_or_else(|e| panic!("{}: {e}", j.dir));
+    }
+    let with_set = report_jobs(&["duration=0.1".to_string()]);
+    assert!(with_set
+        .iter()
+        .all(|j| j.overrides.first().map(String::as_str) == Some("duration=0.1")));
+}
+
+#[test]
+fn summary_json_holds_the_metrics_and_settings_that_reproduce_the_run() {
+    use dexhand_experiments::report::chapter4::summary_json;
+    let sc = JointScenario::HybridTorque;
+    let mut s = sc.default_settings();
+    s.apply_overrides(&["duration=0.2", "torque_wave=sine", "law=sign"])
+        .unwrap();
+    let r = run_joint_scenario(sc, &s).unwrap();
+    let summary = summary_json(&r, 0.5);
+    assert_eq!(summary["scenario"], "hybrid-torque");
+    let metrics = summary["metrics"].as_object().unwrap();
+    assert_eq!(metrics.len(), r.metrics.len());
+    for m in &r.metrics {
+        assert_eq!(metrics[&m.name].as_f64(), m.value, "{}", m.name);
+        assert_eq!(summary["metric_units"][&m.name], m.unit.as_str());
+    }
+    assert_eq!(summary["real_time_factor"].as_f64(), Some(0.2 / 0.5));
+    // the settings block reads back as the settings of the run
+    let back: JointSettings = serde_json::from_value(summary["settings"].clone()).unwrap();
+    assert_eq!(back, s);
+    assert_eq!(summary["settings"]["law"], "Sign");
+    assert_eq!(summary["settings"]["torque_wave"], "sine");
+}

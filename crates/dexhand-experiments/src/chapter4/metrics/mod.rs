@@ -1,0 +1,136 @@
+//! The figures of merit of each scenario, one file per scenario: each reads the run's trace
+//! (and the baseline run of the scenarios that compare against one), adds its metrics and
+//! returns the trace columns the scenario records.
+
+mod baseline;
+mod disturbance;
+mod hybrid_force;
+mod hybrid_torque;
+mod open_loop;
+mod position;
+mod pwm;
+mod sine;
+mod speed;
+
+use super::{JointScenario, JointSettings};
+use dexhand::control::metrics::StepMetrics;
+use dexhand::control::simulation::{SimOutput, SimulationSetup, Trace};
+use serde::Serialize;
+
+/// One figure of merit.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Metric {
+    /// Name (snake_case).
+    pub name: String,
+    /// Value, or `None` when it does not exist (e.g. never settles).
+    pub value: Option<f64>,
+    /// Unit.
+    pub unit: String,
+    /// What it is.
+    pub description: String,
+}
+
+/// What the metrics of a scenario read: its settings and setup, the simulation's output and,
+/// for `sampled`, `delay` and `pwm`, the baseline run.
+#[derive(Clone, Copy)]
+pub(super) struct ScenarioRun<'a> {
+    /// The settings the scenario ran with.
+    pub settings: &'a JointSettings,
+    /// The simulation built from them.
+    pub setup: &'a SimulationSetup,
+    /// The simulation's output.
+    pub out: &'a SimOutput,
+    /// The baseline run, for the scenarios that compare against one.
+    pub base: Option<&'a SimOutput>,
+}
+
+/// The metrics of `scenario` added to `m`; returns the trace columns the scenario records.
+pub(super) fn scenario_metrics(
+    scenario: JointScenario,
+    run: &ScenarioRun<'_>,
+    m: &mut Metrics,
+) -> Trace {
+    match scenario {
+        JointScenario::OpenLoop => open_loop::open_loop(run, m),
+        JointScenario::Speed => speed::speed(run, m),
+        JointScenario::Position => position::position(run, m),
+        JointScenario::Disturbance => disturbance::disturbance(run, m),
+        JointScenario::Sine => sine::sine(run, m),
+        JointScenario::Sampled => baseline::sampled(run, m),
+        JointScenario::Delay => baseline::delay(run, m),
+        JointScenario::Pwm => pwm::pwm(run, m),
+        JointScenario::HybridForce => hybrid_force::hybrid_force(run, m),
+        JointScenario::HybridTorque => hybrid_torque::hybrid_torque(run, m),
+    }
+}
+
+/// The metrics of one run, in the order they are added.
+pub(super) struct Metrics(pub Vec<Metric>);
+
+impl Metrics {
+    /// Adds one metric (a non-finite value is `None`).
+    pub fn add(&mut self, name: &str, value: Option<f64>, unit: &str, description: &str) {
+        self.0.push(Metric {
+            name: name.to_string(),
+            value: value.filter(|v| v.is_finite()),
+            unit: unit.to_string(),
+            description: description.to_string(),
+        });
+    }
+
+    /// Adds the step-response metrics of `m` (rise, settling, overshoot, steady-state error),
+    /// each named `{prefix}...`, described as `{what}: ...`.
+    pub fn step(&mut self, prefix: &str, m: &StepMetrics, unit: &str, what: &str) {
+        self.add(
+            &format!("{prefix}rise_time"),
+            m.rise_time,
+            "s",
+            &format!("{what}: 10-90 % rise time"),
+        );
+        self.add(
+            &format!("{prefix}settling_time_5pct"),
+            m.settling_time_5pct,
+            "s",
+            &format!("{what}: time from the step to stay within the 5 % band (none: never)"),
+        );
+        self.add(
+            &format!("{prefix}overshoot"),
+            m.overshoot_pct,
+            "%",
+            &format!("{what}: overshoot"),
+        );
+        self.add(
+            &format!("{prefix}steady_state_error"),
+            m.steady_state_error,
+            unit,
+            &format!("{what}: mean reference minus response over the last 10 % of the window"),
+        );
+    }
+}
+
+/// The columns every position-step scenario records.
+pub(super) const POSITION_COLUMNS: &[&str] = &[
+    "t",
+    "theta_ref",
+    "theta",
+    "theta_joint",
+    "omega",
+    "current_ref",
+    "current",
+    "voltage",
+    "alpha",
+];
+
+/// The column `name` of `tr` (empty if absent).
+pub(super) fn col<'a>(tr: &'a Trace, name: &str) -> &'a [f64] {
+    tr.column(name).unwrap_or(&[])
+}
+
+/// The mean of `v` (`None` if empty).
+pub(super) fn mean_of(v: &[f64]) -> Option<f64> {
+    if v.is_empty() {
+        None
+    } else {
+        Some(v.iter().sum::<f64>() / v.len() as f64)
+    }
+}

@@ -1,1 +1,0 @@
-//! Report files of the chapter4 runs.
