@@ -44,25 +44,72 @@ pub struct Problem {
     pub targets: Targets,
 }
 
+/// An endless stream of reachable problems (every tip targeted) from seed `seed`: its first
+/// `count` items are [`reachable_problems`]`(model, count, seed)`, so a caller can write any
+/// number of problems in constant memory.
+#[derive(Debug, Clone)]
+pub struct ReachableProblems<'a> {
+    model: &'a HandModel,
+    rng: SplitMix64,
+    data: HandData,
+}
+
+impl<'a> ReachableProblems<'a> {
+    /// The stream of seed `seed` for `model`.
+    pub fn new(model: &'a HandModel, seed: u64) -> Self {
+        Self {
+            model,
+            rng: SplitMix64(seed),
+            data: HandData::new(model),
+        }
+    }
+}
+
+impl Iterator for ReachableProblems<'_> {
+    type Item = Problem;
+
+    fn next(&mut self) -> Option<Problem> {
+        let model = self.model;
+        let q = self.rng.configuration(model);
+        forward_kinematics(model, &mut self.data, &q).expect("in-limit configuration is valid");
+        let mut targets = Targets::new(model);
+        for t in 0..model.n_tips() {
+            let p = self.data.tip_position(t);
+            targets
+                .set(model, &model.tip_names()[t], [p.x, p.y, p.z])
+                .expect("FK positions of an in-limit configuration are valid targets");
+        }
+        Some(Problem {
+            q_source: q,
+            targets,
+        })
+    }
+}
+
 /// `count` reachable problems with every tip targeted, from seed `seed`.
 pub fn reachable_problems(model: &HandModel, count: usize, seed: u64) -> Vec<Problem> {
-    let mut rng = SplitMix64(seed);
-    let mut data = HandData::new(model);
-    (0..count)
-        .map(|_| {
-            let q = rng.configuration(model);
-            forward_kinematics(model, &mut data, &q).expect("in-limit configuration is valid");
-            let mut targets = Targets::new(model);
+    ReachableProblems::new(model, seed).take(count).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_stream_is_the_seeded_sequence_of_fk_targets() {
+        let model = crate::model::builtin::shadow_hand();
+        let mut rng = SplitMix64(3);
+        let mut data = HandData::new(&model);
+        let streamed: Vec<Problem> = ReachableProblems::new(&model, 3).take(6).collect();
+        for p in &streamed {
+            assert_eq!(p.q_source, rng.configuration(&model));
+            forward_kinematics(&model, &mut data, &p.q_source).unwrap();
             for t in 0..model.n_tips() {
-                let p = data.tip_position(t);
-                targets
-                    .set(model, &model.tip_names()[t], [p.x, p.y, p.z])
-                    .expect("FK positions are finite");
+                assert_eq!(p.targets.position(t), Some(&data.tip_position(t)));
             }
-            Problem {
-                q_source: q,
-                targets,
-            }
-        })
-        .collect()
+        }
+        let listed = reachable_problems(&model, 4, 3);
+        assert_eq!(listed.len(), 4);
+        assert_eq!(listed[3].q_source, streamed[3].q_source);
+    }
 }

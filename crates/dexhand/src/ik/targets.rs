@@ -59,6 +59,14 @@ pub struct Targets {
 }
 
 impl Targets {
+    /// The largest target coordinate accepted (m, in absolute value): a hand's workspace is
+    /// metres at most, and beyond about `1e150` the squared tip errors of a solve overflow.
+    pub const MAX_COORDINATE: f64 = 1e3;
+
+    /// The range of tip weights accepted: the ratio of two tips' weights stays within `1e12`,
+    /// which the solvers' Gram matrices carry in `f64`; a weight of `1e300` overflows them.
+    pub const WEIGHT_RANGE: std::ops::RangeInclusive<f64> = 1e-6..=1e6;
+
     /// No tip targeted.
     pub fn new(model: &HandModel) -> Self {
         Self {
@@ -84,6 +92,16 @@ impl Targets {
             return Err(InputError::NotFinite {
                 name: format!("target of {name}"),
                 value: *v,
+            });
+        }
+        if let Some(v) = position.iter().find(|v| v.abs() > Self::MAX_COORDINATE) {
+            return Err(InputError::Parse {
+                what: "target",
+                text: name.to_string(),
+                reason: format!(
+                    "coordinate {v:e} m is beyond the bound |x| <= {} m",
+                    Self::MAX_COORDINATE
+                ),
             });
         }
         self.positions[t] = Some(Vector3::from(position));
@@ -162,16 +180,28 @@ impl Targets {
         Ok(self)
     }
 
-    /// Sets tip `name`'s weight (finite, `> 0`).
+    /// Sets tip `name`'s weight (finite, `> 0`, in [`Targets::WEIGHT_RANGE`]).
     ///
     /// # Errors
-    /// [`InputError::UnknownTip`] or [`InputError::OutOfRange`].
+    /// [`InputError::UnknownTip`], [`InputError::OutOfRange`], or [`InputError::Parse`] for a
+    /// positive weight outside [`Targets::WEIGHT_RANGE`].
     pub fn set_weight(
         &mut self,
         model: &HandModel,
         name: &str,
         weight: f64,
     ) -> Result<&mut Self, InputError> {
+        if weight.is_finite() && weight > 0.0 && !Self::WEIGHT_RANGE.contains(&weight) {
+            return Err(InputError::Parse {
+                what: "tip weight of",
+                text: name.to_string(),
+                reason: format!(
+                    "weight {weight:e} is outside [{:e}, {:e}]",
+                    Self::WEIGHT_RANGE.start(),
+                    Self::WEIGHT_RANGE.end()
+                ),
+            });
+        }
         let t = tip(model, name)?;
         if !(weight.is_finite() && weight > 0.0) {
             return Err(InputError::OutOfRange {
@@ -337,8 +367,14 @@ fn unit_direction(what: &str, v: [f64; 3]) -> Result<Unit<Vector3<f64>>, InputEr
             value: *x,
         });
     }
+    // scaled by the largest component first, so a long direction's norm cannot overflow
     let v = Vector3::from(v);
-    let norm = v.norm();
+    let scale = v.amax();
+    let norm = if scale > 0.0 {
+        scale * (v / scale).norm()
+    } else {
+        0.0
+    };
     if !(norm > 1e-12) {
         return Err(InputError::NotUnit {
             name: what.to_string(),
@@ -346,5 +382,43 @@ fn unit_direction(what: &str, v: [f64; 3]) -> Result<Unit<Vector3<f64>>, InputEr
             need: "a non-zero direction",
         });
     }
-    Ok(Unit::new_normalize(v))
+    Ok(Unit::new_normalize(v / scale))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn coordinates_weights_and_directions_out_of_range_are_refused_by_name() {
+        let m = crate::model::builtin::shadow_hand();
+        let mut t = Targets::new(&m);
+        let e = t.set(&m, "fftip", [1e300, 0.0, 0.4]).unwrap_err();
+        assert!(
+            e.to_string().contains("fftip") && e.to_string().contains("1e300"),
+            "{e}"
+        );
+        t.set(&m, "fftip", [Targets::MAX_COORDINATE, 0.0, 0.4])
+            .unwrap();
+        let e = t.set_weight(&m, "fftip", 1e300).unwrap_err();
+        assert!(
+            e.to_string().contains("fftip") && e.to_string().contains("1e300"),
+            "{e}"
+        );
+        t.set_weight(&m, "fftip", 1e6).unwrap();
+        // a long direction is the same direction as a short one
+        let d = [1e300, 1e300, 0.0];
+        t.set_direction(&m, "thtip", [0.0, 0.0, 0.4], d).unwrap();
+        let OrientationTarget::Direction { direction, .. } = *t.orientation(4) else {
+            panic!("a direction target");
+        };
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        assert!((direction.into_inner() - Vector3::new(h, h, 0.0)).norm() < 1e-15);
+        let e = t
+            .set_direction(&m, "thtip", [0.0, 0.0, 0.4], [0.0; 3])
+            .unwrap_err();
+        assert!(e.to_string().contains("norm 0"), "{e}");
+        let e = Targets::parse(&m, "fftip=1e300,0,0.4").unwrap_err();
+        assert!(e.to_string().contains("fftip"), "{e}");
+    }
 }

@@ -61,15 +61,29 @@ pub fn configuration_from_pairs<S: AsRef<str>>(
 
 /// Parses a configuration from text: either `n` comma-separated values in model joint order,
 /// or comma-separated `NAME=VALUE` pairs (joints not named are 0). Values are in rad (m for
-/// prismatic joints). An empty text is the zero configuration.
+/// prismatic joints). An empty text and an empty entry (`1,,2`, a trailing comma) are errors:
+/// a configuration left out is the caller's default, not a silent zero.
 ///
 /// # Errors
-/// [`InputError::Parse`] for a value that is not a number, and the errors of
-/// [`configuration_from_pairs`] and [`check_configuration`].
+/// [`InputError::Parse`] for an empty text or entry (naming its position, from 1) and a value
+/// that is not a number, and the errors of [`configuration_from_pairs`] and
+/// [`check_configuration`].
 pub fn parse_configuration(model: &HandModel, text: &str) -> Result<Vec<f64>, InputError> {
     let text = text.trim();
     if text.is_empty() {
-        return Ok(vec![0.0; model.dof()]);
+        return Err(InputError::Parse {
+            what: "configuration",
+            text: String::new(),
+            reason: "empty (give one value per joint, or NAME=VALUE pairs)".into(),
+        });
+    }
+    let entries: Vec<&str> = text.split(',').map(str::trim).collect();
+    if let Some(k) = entries.iter().position(|s| s.is_empty()) {
+        return Err(InputError::Parse {
+            what: "configuration",
+            text: text.to_string(),
+            reason: format!("entry {} is empty", k + 1),
+        });
     }
     let number = |s: &str| -> Result<f64, InputError> {
         s.trim().parse::<f64>().map_err(|e| InputError::Parse {
@@ -80,17 +94,20 @@ pub fn parse_configuration(model: &HandModel, text: &str) -> Result<Vec<f64>, In
     };
     if text.contains('=') {
         let mut pairs = Vec::new();
-        for item in text.split(',').filter(|s| !s.trim().is_empty()) {
+        for item in entries {
             let (name, value) = item.split_once('=').ok_or_else(|| InputError::Parse {
                 what: "NAME=VALUE pair",
-                text: item.trim().to_string(),
+                text: item.to_string(),
                 reason: "expected NAME=VALUE (do not mix with plain values)".into(),
             })?;
             pairs.push((name.trim().to_string(), number(value)?));
         }
         configuration_from_pairs(model, &pairs)
     } else {
-        let q = text.split(',').map(number).collect::<Result<Vec<_>, _>>()?;
+        let q = entries
+            .into_iter()
+            .map(number)
+            .collect::<Result<Vec<_>, _>>()?;
         check_configuration(model, &q)?;
         Ok(q)
     }
@@ -109,4 +126,26 @@ pub fn within_limits(model: &HandModel, q: &[f64], tol: f64) -> bool {
         .zip(model.lower())
         .zip(model.upper())
         .all(|((v, l), u)| *v >= l - tol && *v <= u + tol)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn empty_texts_and_entries_are_errors_naming_the_position() {
+        let m = crate::model::builtin::shadow_hand();
+        for (text, needle) in [
+            ("", "empty"),
+            ("  ", "empty"),
+            ("1,,2", "entry 2 is empty"),
+            ("FFJ3=0.1,,FFJ4=0.2", "entry 2 is empty"),
+            ("FFJ3=0.1,", "entry 2 is empty"),
+        ] {
+            let e = parse_configuration(&m, text).unwrap_err();
+            assert!(e.to_string().contains(needle), "{text:?}: {e}");
+        }
+        let q = parse_configuration(&m, "FFJ3=0.5 , THJ1=-0.2").unwrap();
+        assert_eq!((q[3], q[23]), (0.5, -0.2));
+    }
 }

@@ -17,6 +17,7 @@
 //! For a tall matrix (`m > n`) the same runs on `J^T J` and `u = J v / sigma` (Eq. 3.79).
 
 use super::{Cholesky, LinalgError};
+use crate::error::InputError;
 use nalgebra::DMatrix;
 
 /// Settings of [`SvdEstimate`].
@@ -33,6 +34,28 @@ impl Default for SvdEstimateSettings {
         Self {
             iterations: 3,
             warm_start: false,
+        }
+    }
+}
+
+impl SvdEstimateSettings {
+    /// The largest `iterations` accepted: the inverse iteration converges linearly, so a few
+    /// tens of iterations reach rounding level, and the cap bounds the work of a mistyped `k`.
+    pub const MAX_ITERATIONS: usize = 1000;
+
+    /// Checks that `iterations` is in `1..=MAX_ITERATIONS`.
+    ///
+    /// # Errors
+    /// [`InputError::OutOfRange`] naming `iterations`.
+    pub fn validate(&self) -> Result<(), InputError> {
+        if (1..=Self::MAX_ITERATIONS).contains(&self.iterations) {
+            Ok(())
+        } else {
+            Err(InputError::OutOfRange {
+                name: "iterations (k)",
+                value: self.iterations as f64,
+                range: "1..=1000",
+            })
         }
     }
 }
@@ -320,6 +343,20 @@ mod tests {
         sorted.sort_by(|a, b| a.partial_cmp(b).unwrap());
         for (x, y) in e.sigma.iter().zip(&sorted) {
             assert!((x - y).abs() < 1e-6, "{x} vs {y}");
+        }
+    }
+
+    #[test]
+    fn settings_bound_the_iterations() {
+        let with = |iterations| SvdEstimateSettings {
+            iterations,
+            warm_start: false,
+        };
+        assert!(with(1).validate().is_ok());
+        assert!(with(SvdEstimateSettings::MAX_ITERATIONS).validate().is_ok());
+        for k in [0, SvdEstimateSettings::MAX_ITERATIONS + 1, usize::MAX] {
+            let e = with(k).validate().unwrap_err();
+            assert!(e.to_string().contains("iterations"), "{e}");
         }
     }
 }
