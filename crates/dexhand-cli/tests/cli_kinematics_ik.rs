@@ -242,14 +242,15 @@ fn ik_batch_solves_in_order_and_reports_bad_lines() {
         ])
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    // bad lines make the exit non-zero, after every line's result is written
     let summary = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{summary}");
     assert!(summary.contains("43 problems"), "{summary}");
     assert!(summary.contains("3 errors"), "{summary}");
+    assert!(
+        summary.contains("3 of 43 problems failed (lines 41, 42, 43)"),
+        "{summary}"
+    );
     let lines: Vec<Value> = std::fs::read_to_string(&out_path)
         .unwrap()
         .lines()

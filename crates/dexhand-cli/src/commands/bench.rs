@@ -1,8 +1,8 @@
 //! `dexhand bench ik`: the speed of every IK method on the built-in hand, with fixed seeds.
 
 use super::ik::percentile;
-use anyhow::Context;
-use dexhand::ik::problems::reachable_problems;
+use anyhow::{bail, Context};
+use dexhand::ik::problems::ReachableProblems;
 use dexhand::ik::{IkMethod, IkSettings, IkSolve, IkStatus};
 use serde_json::{json, Map, Value};
 use std::time::Instant;
@@ -18,13 +18,14 @@ pub struct BenchArgs {
 enum BenchWhat {
     /// Median time per step and per whole solve of each IK method.
     Ik {
-        /// Problems per method for the whole solves.
-        #[arg(long, default_value_t = 200)]
-        problems: usize,
+        /// Problems per method for the whole solves, 1..=100000 (the steps are timed on
+        /// the first 200).
+        #[arg(long, default_value_t = 200, value_parser = clap::value_parser!(u64).range(1..=MAX_PROBLEMS))]
+        problems: u64,
         /// Seed of the problems.
         #[arg(long, default_value_t = 7)]
         seed: u64,
-        /// Only these methods (comma list; default all).
+        /// Only these methods (comma list, each once; default all).
         #[arg(long)]
         methods: Option<String>,
         /// Print JSON {"step_us": {...}, "step_undamped_us": {method: {"median", "steps",
@@ -34,6 +35,9 @@ enum BenchWhat {
         json: bool,
     },
 }
+
+/// The most problems per method: 100000 whole solves of every method take tens of minutes.
+const MAX_PROBLEMS: u64 = 100_000;
 
 /// Runs `dexhand bench ik`.
 pub fn run(args: BenchArgs) -> anyhow::Result<()> {
@@ -48,19 +52,34 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         Some(m) => m.split(',').map(|s| s.trim().to_string()).collect(),
         None => IkMethod::NAMES.iter().map(|s| s.to_string()).collect(),
     };
-    let set = reachable_problems(&model, problems.max(1), seed);
+    // every name checked before the first timing
+    let mut methods = Vec::with_capacity(names.len());
+    for (k, name) in names.iter().enumerate() {
+        let method = IkMethod::from_name(name).with_context(|| {
+            format!(
+                "--methods: unknown method '{name}' (methods: {})",
+                IkMethod::NAMES.join(", ")
+            )
+        })?;
+        if names[..k].contains(name) {
+            bail!("--methods: '{name}' is given twice");
+        }
+        methods.push(method);
+    }
+    let problems = usize::try_from(problems).context("--problems")?;
+    // the problems are made afresh for each method (the same seed, the same problems), so
+    // memory does not grow with --problems
+    let set = || ReachableProblems::new(&model, seed).take(problems);
     let mut step_us = Map::new();
     let mut step_undamped_us = Map::new();
     let mut solve_us = Map::new();
-    for name in &names {
-        let method =
-            IkMethod::from_name(name).with_context(|| format!("unknown method '{name}'"))?;
+    for (name, method) in names.iter().zip(methods) {
         let mut ik = IkSolve::new(&model, method, IkSettings::default())?;
         // steps: the first 5 iterations of each problem from mid-range, each timed alone
         // (and apart, the steps that damped no singular value: the reduced methods' best case)
         let mut steps = Vec::new();
         let mut undamped = Vec::new();
-        for p in set.iter().take(200) {
+        for p in set().take(200) {
             let mut q = model.mid_range();
             for _ in 0..5 {
                 let t0 = Instant::now();
@@ -76,10 +95,10 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         let n_undamped = undamped.len();
         let step_undamped = (!undamped.is_empty()).then(|| percentile(&mut undamped, 0.5));
         // whole solves
-        let mut times = Vec::with_capacity(set.len());
+        let mut times = Vec::with_capacity(problems);
         let mut converged = 0usize;
         let mut iterations = 0usize;
-        for p in &set {
+        for p in set() {
             let t0 = Instant::now();
             let r = ik.solve(&model, &p.targets, None)?;
             times.push(t0.elapsed().as_secs_f64() * 1e6);
@@ -89,12 +108,12 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         let mean = times.iter().sum::<f64>() / times.len() as f64;
         let step = percentile(&mut steps, 0.5);
         let (median, p95) = (percentile(&mut times, 0.5), percentile(&mut times, 0.95));
-        let rate = converged as f64 / set.len() as f64;
+        let rate = converged as f64 / problems as f64;
         if !json {
             eprintln!(
                 "{name:<20} step {step:8.2} us   solve median {median:9.1} us  p95 {p95:9.1} us  mean {mean:9.1} us  converged {:.1} %  mean iterations {:.1}",
                 100.0 * rate,
-                iterations as f64 / set.len() as f64
+                iterations as f64 / problems as f64
             );
         }
         if !json {
@@ -113,10 +132,10 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         solve_us.insert(
             name.clone(),
             json!({"median": median, "p95": p95, "mean": mean, "success_rate": rate,
-                   "mean_iterations": iterations as f64 / set.len() as f64}),
+                   "mean_iterations": iterations as f64 / problems as f64}),
         );
     }
-    let out: Value = json!({"step_us": step_us, "step_undamped_us": step_undamped_us, "solve_us": solve_us, "problems": set.len(), "seed": seed,
+    let out: Value = json!({"step_us": step_us, "step_undamped_us": step_undamped_us, "solve_us": solve_us, "problems": problems, "seed": seed,
                             "model": model.name()});
     if json {
         println!("{}", serde_json::to_string_pretty(&out)?);
