@@ -205,8 +205,9 @@ fn jsonl_problems_take_pose_objects_and_report_bad_ones() {
         .args(["ik", "--batch", path.to_str().unwrap()])
         .output()
         .unwrap();
+    // the bad lines make the exit non-zero, after every line's result is written
     assert!(
-        out.status.success(),
+        !out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
