@@ -7,7 +7,7 @@
 //! depends on them; contacts make and break, sheath friction sticks and slips), so one run's
 //! force error is one sample: compare variants of the loop by these distributions, not by a
 //! single run.
-//! `cargo run --release -p dexhand --example closed_loop_ensemble -- grasp-sphere-closed 20`
+//! `cargo run --release -p dexhand-experiments --example closed_loop_ensemble -- grasp-sphere-closed 20`
 //! (knob-turn-closed, sphere-push-closed likewise).
 use dexhand::model::builtin::shadow_hand;
 use dexhand_experiments::closed_loop::{run_loop_scenario, LoopScenario, LoopScenarioSettings};

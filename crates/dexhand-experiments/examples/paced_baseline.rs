@@ -1,12 +1,12 @@
 //! The host's share of a paced run's deadline misses: the pacing of `dexhand run NAME
-//! --realtime` (`sim::realtime::RealtimeScheduling`: pinned, `SCHED_FIFO` when permitted, a
-//! sleep then a spin before each release) around a synthetic tick of fixed work instead of
-//! the closed loop, 1 kHz. A miss here (latency = completion - release above the period) is
+//! --realtime` (`dexhand_experiments::realtime::RealtimeScheduling`: pinned, `SCHED_FIFO`
+//! when permitted, a sleep then a spin before each release) around a synthetic tick of fixed
+//! work instead of the closed loop, 1 kHz. A miss here (latency = completion - release above the period) is
 //! not dexhand's computation: it is time the thread did not run. The synthetic tick is
 //! calibrated before the run to take `TICK_US` on an undisturbed CPU; the longest gap
 //! between two consecutive clock reads of the tick's loop is the longest stall seen inside
 //! it.
-//! `cargo run --release -p dexhand --example paced_baseline -- [SECONDS=10] [TICK_US=200]`
+//! `cargo run --release -p dexhand-experiments --example paced_baseline -- [SECONDS=10] [TICK_US=200]`
 use dexhand_experiments::realtime::RealtimeScheduling;
 use std::hint::black_box;
 use std::time::{Duration, Instant};

@@ -11,33 +11,20 @@
 //! `SCHED_FIFO` the wait spins the whole slack. Everything is recorded in the
 //! [`RealtimeGrant`] and restored when the value is dropped.
 //!
-//! **Why (measured on this project's VMs, 2026-12-17; kernel 6.18, `PREEMPT_NONE`,
-//! `HZ = 250`).** The deadline misses of a 1 kHz loop at `nice -20` that spins were traced
-//! (`perf record -e sched:sched_switch -e workqueue:workqueue_execute_start -a`) to kernel
-//! work items run by a per-CPU `kworker` on the loop's CPU: on the idle machine, in 30 s,
-//! writeback (`wb_workfn`) ran up to 10.7 ms, free-page reporting to the hypervisor
-//! (`page_reporting_process`) 6-8 ms, the conntrack garbage collector (`gc_worker`) 7.4 ms. A
-//! `kworker` that wakes preempts a time-shared thread whatever its niceness and, on a
-//! `PREEMPT_NONE` kernel, keeps the CPU until the next scheduler tick (4 ms) marks it for
-//! rescheduling: the misses came as 3.8-4.2 ms stalls. A `SCHED_FIFO` thread is never
+//! **Why.** On a stock (`PREEMPT_NONE`) kernel the deadline misses of a 1 kHz loop that is
+//! time-shared (even at `nice -20`) come from kernel work items run by a per-CPU `kworker`
+//! on the loop's CPU (writeback, free-page reporting to the hypervisor, the conntrack
+//! garbage collector): a `kworker` that wakes preempts a time-shared thread whatever its
+//! niceness and keeps the CPU until the next scheduler tick. A `SCHED_FIFO` thread is never
 //! preempted by a time-shared task, and its timer wake-up marks a running `kworker` at once,
 //! which yields at its next `cond_resched()`. But a FIFO thread must sleep: one that spins
-//! the whole period runs into the kernel's real-time throttling (50 ms of every second are
-//! kept for time-shared tasks; 500+ misses per 10 s measured on 2026-12-15). It sleeps, so
-//! the kernel's work runs in the loop's slack. And an idle virtual CPU is slow to wake (a
-//! sleep until shortly before the release woke up to 2.5 ms late): the `SCHED_IDLE` spinner,
-//! pinned to the loop's CPU, keeps it from idling and yields to the FIFO thread at once.
-//! Measured on 2026-12-17, 10 s paced runs on the otherwise idle machine: at `nice -20` with
-//! a spin, 5 of 17 runs missed 1-8 deadlines (stalls of 1.7-4.2 ms, the traced ones each
-//! during a `kworker`); with `SCHED_FIFO` and a sleep but no spinner, 3 of 12 missed 5-6
-//! (late wake-ups); with the spinner (this default), **61 of 69 runs missed none**: all 18 of
-//! `grasp-sphere-closed`, 31 of 33 of `knob-turn-closed` (the other two: 26 misses behind a
-//! 3.9 ms stall, and 3), 12 of 18 of `sphere-push-closed`, whose own tick is the limit (p99 up
-//! to 0.81 ms, max 0.85-1.6 ms: its one ESDLS iteration re-solves at joint limits).
-//! With both CPUs kept busy by other processes: 0 and 3 misses in two runs, against 9 at
-//! `nice -20`. What still stalls a FIFO thread here is kernel code that does not reschedule
-//! and the hypervisor: a `PREEMPT_RT` kernel and an isolated CPU are the remedies a real
-//! robot would use.
+//! the whole period runs into the kernel's real-time throttling (a share of every second is
+//! kept for time-shared tasks), so it sleeps and the kernel's work runs in the loop's slack.
+//! An idle virtual CPU is slow to wake from such a sleep: the `SCHED_IDLE` spinner, pinned
+//! to the loop's CPU, keeps it from idling and yields to the FIFO thread at once. What still
+//! stalls a FIFO thread is kernel code that does not reschedule and the hypervisor: a
+//! `PREEMPT_RT` kernel and an isolated CPU are the remedies a real robot would use. The
+//! measurements behind each choice are in docs/BENCHMARKS.md section 12.
 
 use serde::Serialize;
 use std::sync::atomic::{AtomicBool, Ordering};

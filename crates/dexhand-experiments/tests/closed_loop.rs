@@ -10,7 +10,9 @@ use dexhand::sim::object::{Object, ObjectSpec, Sphere};
 use dexhand::sim::{ActuatedHand, SimError};
 use dexhand::HandData;
 use dexhand_experiments::closed_loop::{run_loop_scenario, LoopScenario, LoopScenarioSettings};
+use dexhand_experiments::settings::{apply_overrides, merge_toml, SettingsError};
 use nalgebra::Vector3;
+use std::collections::HashSet;
 use std::path::Path;
 
 /// The default settings with the slow joint-error gain times `1 + i 1e-12`: a rounding-level
@@ -27,10 +29,8 @@ fn grasp_reaches_and_holds_the_sphere() {
     // The hold is one sample of a sensitive system: the loop's arithmetic changed at the
     // rounding level (here: the slow joint-error gain times 1 + i 1e-12) gives other
     // contact transients, and rounding-level changes of the IK's arithmetic give other
-    // approach postures, whose holds differ (examples/closed_loop_ensemble.rs; measured on
-    // 2026-12-17 on 40 runs: mean |F - F*| 0.10-0.31 N, median 0.20 N; largest error
-    // 0.6-4.4 N, median 2.8 N, a third of the runs above 3 N, the ring finger bouncing on
-    // the sphere; an earlier build's posture: 0.10-0.23 N and 0.2-3.3 N). So the band is
+    // approach postures, whose holds differ (examples/closed_loop_ensemble.rs; the
+    // ensembles are in docs/BENCHMARKS.md section 11). So the band is
     // stated on five such runs: in every run the mean |F - F*| over the hold (from 1.4 s)
     // below 0.35 N, every grasping tip's mean force within 0.6 N of the 1 N reference (a
     // tip at rest can stay anywhere inside the sheath-friction band, +-0.07 N m, about
@@ -62,9 +62,9 @@ fn grasp_reaches_and_holds_the_sphere() {
 #[test]
 fn knob_turns_by_the_asked_angle_with_regrasps() {
     let model = shadow_hand();
-    // stated band, over five runs perturbed as in the grasp test (measured on 2026-12-17 on
-    // 20 runs: 37.6-46.4 deg for 40 asked, median 41.3 deg): every run within 0.15 rad
-    // (8.6 deg) of the asked angle, the median within 0.1 rad (5.7 deg), each with a re-grasp
+    // stated band, over five runs perturbed as in the grasp test (ensembles: docs/BENCHMARKS.md
+    // section 11): every run within 0.15 rad (8.6 deg) of the asked angle, the median within
+    // 0.1 rad (5.7 deg), each with a re-grasp
     let mut errors = Vec::new();
     for i in 0..5 {
         let settings = perturbed(i);
@@ -345,4 +345,92 @@ fn closed_loop_recording_matches_its_traces() {
         touching > 10,
         "the grasp touches the sphere ({touching} contact frames)"
     );
+}
+
+/// `KEY=VALUE` overrides and TOML map onto the scenario settings through the generic
+/// settings mechanism: each key changes its field and nothing else (the actuation from a
+/// parameter file survives), an unknown key is an error that names it.
+#[test]
+fn overrides_map_onto_the_scenario_settings() {
+    let mut base = LoopScenarioSettings::default();
+    base.loop_settings.actuation =
+        HandActuation::from_toml_str("[motor.THJ5]\nratio = 100.0\n", Path::new("<string>"))
+            .unwrap();
+    assert_eq!(apply_overrides(&base, &[] as &[&str]).unwrap(), base);
+    let s = apply_overrides(
+        &base,
+        &[
+            "push_force=3",
+            "duration=1.5",
+            "realtime=true",
+            "record_every=5",
+            "loop_settings.contact_every=1",
+            "loop_settings.ik_method=dls",
+            "loop_settings.ik_seed=measured",
+            "loop_settings.contact.stiffness=2000",
+            "loop_settings.hybrid.force.ki=5",
+        ],
+    )
+    .unwrap();
+    let mut expected = base.clone();
+    expected.push_force = 3.0;
+    expected.duration = Some(1.5);
+    expected.realtime = true;
+    expected.record_every = 5;
+    let ls = &mut expected.loop_settings;
+    ls.contact_every = 1;
+    ls.ik_method = dexhand::ik::IkMethod::from_name("dls").unwrap();
+    ls.ik_seed = dexhand::sim::IkSeed::Measured;
+    ls.contact.stiffness = 2000.0;
+    if let dexhand::sim::HybridMode::Force(p) = &mut ls.hybrid {
+        p.ki = 5.0;
+    }
+    assert_eq!(s, expected);
+    assert_eq!(s.loop_settings.actuation.motors[15].gearbox.ratio, 100.0);
+    for key in [
+        "pushforce",
+        "loop_settings.nope",
+        "loop_settings.contact.stifness",
+    ] {
+        let e = apply_overrides(&base, &[format!("{key}=1")]).unwrap_err();
+        assert!(
+            matches!(&e, SettingsError::UnknownKey { key: k, .. } if k == key),
+            "{key}: {e}"
+        );
+        assert!(e.to_string().contains(key), "{e}");
+    }
+    let e = apply_overrides(&base, &["loop_settings.ik_method=nope"]).unwrap_err();
+    assert!(
+        matches!(&e, SettingsError::Value { key, .. } if key == "loop_settings.ik_method"),
+        "{e}"
+    );
+    let file = Path::new("run.toml");
+    let s = merge_toml(
+        &base,
+        "grasp_force = 2\n[loop_settings]\nik_rate = 500\n",
+        file,
+    )
+    .unwrap();
+    assert_eq!((s.grasp_force, s.loop_settings.ik_rate), (2.0, 500.0));
+    assert_eq!(s.loop_settings.actuation, base.loop_settings.actuation);
+    let e = merge_toml(&base, "[loop_settings]\nik_rat = 500\n", file).unwrap_err();
+    assert!(e.to_string().contains("ik_rat"), "{e}");
+}
+
+/// Every trace of a run has one name per column, unique names, and one value per column in
+/// every recorded row; an override (`duration`) changes the run.
+#[test]
+fn traces_have_one_unique_name_per_column() {
+    let model = shadow_hand();
+    let settings = apply_overrides(&LoopScenarioSettings::default(), &["duration=0.05"]).unwrap();
+    let out = run_loop_scenario(&model, LoopScenario::KnobTurn, &settings).unwrap();
+    assert_eq!(out.summary.ticks, 50);
+    for trace in [&out.motors, &out.tips, &out.state] {
+        assert_eq!(trace.names.len(), trace.columns.len());
+        let unique: HashSet<&String> = trace.names.iter().collect();
+        assert_eq!(unique.len(), trace.names.len(), "{:?}", trace.names);
+        // ticks 0, 2, ..., 48
+        assert!(trace.columns.iter().all(|c| c.len() == 25));
+        assert_eq!(trace.names[0], "t");
+    }
 }

@@ -144,7 +144,7 @@ fn ik_iterations_with_pose_blocks_allocate_nothing() {
 #[test]
 fn a_closed_loop_tick_allocates_nothing() {
     use dexhand::sim::object::{ObjectSpec, Sphere};
-    use dexhand::sim::stages::{ClosedLoop, LoopSettings};
+    use dexhand::sim::{ClosedLoop, LoopSettings};
     use nalgebra::Vector3;
     let model = shadow_hand();
     let q0 = model.mid_range();
@@ -173,5 +173,6 @@ fn a_closed_loop_tick_allocates_nothing() {
         cl.tick().unwrap();
     }
     assert_eq!(allocations() - before, 0, "a closed-loop tick allocated");
-    assert!(cl.ik_last.max_error.is_finite());
+    assert!(cl.state.ik_last.max_error.is_finite());
+    assert!(cl.state.time > 0.0);
 }

@@ -21,25 +21,31 @@
 //! - [`object`]: a (optionally spring-mounted) sphere and a knob turning about its axis;
 //! - [`fingertip_contact`]: spring-damper normal force, regularised Coulomb friction, `tau = J^T F`
 //!   (Eq. 4.53);
-//! - [`stages`]: [`ClosedLoop`], its named stages and the [`StageTimer`];
+//! - [`loop_settings`]: [`LoopSettings`], the loop's settings (serde tables with documented
+//!   defaults and a `validate`);
+//! - [`closed_loop`]: [`ClosedLoop`] and its data: the fixed [`LoopModel`], the [`LoopState`]
+//!   that the stages write and a scenario sets, a private workspace;
+//! - [`stages`]: the named stages of [`ClosedLoop`] and the [`StageTimer`].
 //!
 //! The scenarios that drive the loop (planners, pacing, traces, summaries) are experiments and
 //! live in the `dexhand-experiments` crate.
 #![warn(missing_docs)]
 
 pub mod actuated_hand;
+pub mod closed_loop;
 pub mod fingertip_contact;
+pub mod loop_settings;
 pub mod object;
 pub mod stages;
 
 pub use actuated_hand::{
     ActuatedHand, CouplingParams, Drive, HandActuation, MotorSpec, MOTOR_NAMES,
 };
+pub use closed_loop::{ClosedLoop, IkTick, LoopModel, LoopState};
 pub use fingertip_contact::{ContactParams, TipContact};
+pub use loop_settings::{HybridMode, IkSeed, LoopSettings, PositionFeedback};
 pub use object::{Knob, Mount, Object, ObjectSpec, Sphere};
-pub use stages::{
-    ClosedLoop, HybridMode, IkSeed, LoopSettings, PositionFeedback, Stage, StageStat, StageTimer,
-};
+pub use stages::{Stage, StageStat, StageTimer};
 
 use crate::actuation::ActuatorError;
 use crate::control::ControlError;
