@@ -61,7 +61,8 @@ impl LoopModel {
 /// sized in [`ClosedLoop::new`]: `n` joints, `n_tips` fingertips, 20 motors.
 #[derive(Debug, Clone)]
 pub struct LoopState {
-    /// Simulated time, s: fine steps taken times `plant_dt`, written by `actuator_step`.
+    /// Simulated time, s: fine steps taken times `plant_dt`, written by `actuator_step` (the
+    /// fine-step count is the clock: a value written here lasts until the next fine step).
     pub time: f64,
     /// Fine steps taken, counted by `actuator_step` (the contact stage runs when it is a
     /// multiple of `contact_every`).

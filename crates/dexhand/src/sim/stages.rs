@@ -5,7 +5,7 @@
 //! 1. [`ClosedLoop::set_targets`] (the *targets* stage, fed by a scenario planner):
 //!    fingertip-centre targets and normal-force references `F*` (N) per tip;
 //! 2. [`ClosedLoop::ik_stage`]: `ik_iterations` iterations of the whole-hand IK, warm-started
-//!    from the joint references (or the measured joints, [`super::IkSeed`]); the result is projected
+//!    from the joint references (or the measured joints, [`IkSeed`]); the result is projected
 //!    onto the free split of each pair (`J1 = J2`), which is what the motors hold in free
 //!    motion (see [`super::actuated_hand`]);
 //! 3. [`ClosedLoop::reference_stage`]: joint references -> motor references (`J0* = J1* +
@@ -31,7 +31,7 @@
 //! **Fine step (decision).** The actuators use the exact zero-order-hold update, stable for
 //! any step; 20 us (50 kHz) keeps the single-joint chapter-4 results (position step, force
 //! hold) within a few per cent of the 5 us reference, and halving it changes the grasp force
-//! and the knob angle by < 3 % (docs/BENCHMARKS.md section 9).
+//! and the knob angle by < 3 % (docs/BENCHMARKS.md section 11).
 //!
 //! **Contacts (decision).** Contacts are updated every second fine step (25 kHz,
 //! `contact_every` = 2), and between two updates each motor's load is linearised about the
