@@ -404,6 +404,11 @@ fn overrides_map_onto_the_scenario_settings() {
         matches!(&e, SettingsError::Value { key, .. } if key == "loop_settings.ik_method"),
         "{e}"
     );
+    // an IK method with non-default parameters has no name: refused, not silently replaced
+    let mut custom = base.clone();
+    custom.loop_settings.ik_method.set_iterations(7).unwrap();
+    let e = apply_overrides(&custom, &["grasp_force=2"]).unwrap_err();
+    assert!(e.to_string().contains("unknown IK method"), "{e}");
     let file = Path::new("run.toml");
     let s = merge_toml(
         &base,

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 /// [`crate::settings`] (`duration=1.5`, `push_force=3`, `loop_settings.contact_every=1`,
 /// `loop_settings.ik_method=dls`); unknown keys are refused.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct LoopScenarioSettings {
     /// The loop.
     pub loop_settings: LoopSettings,

@@ -353,12 +353,12 @@ mod remote {
         }
     }
 
-    /// An IK method by its CLI name; a method whose parameters are not a named default has
-    /// no name and does not serialise.
+    /// An IK method by its CLI name. A method whose parameters are not a named default is
+    /// written in its debug form, which names it but does not read back: settings holding one
+    /// do not go through a file or an override unnoticed.
     pub(super) mod ik_method_by_name {
         use crate::ik::IkMethod;
         use serde::de::Error as _;
-        use serde::ser::Error as _;
         use serde::{Deserialize, Deserializer, Serializer};
 
         pub(crate) fn serialize<S: Serializer>(m: &IkMethod, s: S) -> Result<S::Ok, S::Error> {
@@ -367,9 +367,7 @@ mod remote {
                 .find(|n| IkMethod::from_name(n).as_ref() == Some(m))
             {
                 Some(name) => s.serialize_str(name),
-                None => Err(S::Error::custom(format!(
-                    "the IK method {m:?} has non-default parameters and no name"
-                ))),
+                None => s.serialize_str(&format!("{m:?}")),
             }
         }
 
@@ -412,6 +410,10 @@ mod tests {
         let bad = text.replace("ik_rate", "ik_rat");
         let e = toml::from_str::<LoopSettings>(&bad).unwrap_err();
         assert!(e.to_string().contains("ik_rat"), "{e}");
+        let mut custom = LoopSettings::default();
+        custom.ik_method.set_iterations(7).unwrap();
+        let e = toml::from_str::<LoopSettings>(&toml::to_string(&custom).unwrap()).unwrap_err();
+        assert!(e.to_string().contains("unknown IK method"), "{e}");
         let bad = text.replace("\"dls\"", "\"nope\"");
         let e = toml::from_str::<LoopSettings>(&bad).unwrap_err();
         assert!(e.to_string().contains("nope"), "{e}");
