@@ -1,4 +1,4 @@
-//! The closed loop of Fig. 5.1 as named, public stages (STYLE.md practice 5), each callable
+//! The closed loop of Fig. 5.1 as named, public stages, each callable
 //! on its own and timed by a [`StageTimer`].
 //!
 //! One IK tick (period `1 / ik_rate`, default 1 ms) is [`ClosedLoop::tick`]:
