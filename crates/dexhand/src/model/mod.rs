@@ -9,9 +9,11 @@ pub mod builder;
 pub mod builtin;
 mod hand_model;
 pub mod io;
+pub mod visual;
 
 pub use builder::{HandBuilder, JointSpec, TipSpec};
 pub use hand_model::{Coupling, HandModel, JointKind};
+pub use visual::{load_visuals, VisualError, VisualModel, VisualOptions};
 
 use crate::error::ModelError;
 use std::path::Path;
