@@ -1,5 +1,9 @@
-//! `dexhand view`'s bad input (a folder that is not a run, a port in use), and the
-//! recordings that `scenario run`, `control run` and `demo` write for it.
+//! `dexhand view`'s bad input (a folder that is not a run, a port in use, a model file that
+//! cannot be read), the model file's meshes in an export (`--model`, `--package-path`,
+//! `--no-meshes`), and the recordings that `scenario run`, `control run` and `demo` write
+//! for it.
+
+mod common;
 
 use assert_cmd::Command;
 use dexhand::record::Recording;
@@ -171,4 +175,99 @@ fn scenario_runs_and_the_demo_record_what_the_viewer_needs() {
     let index = check_run_folder(&tmp.path().join("index-reach"));
     assert_eq!(index.models[0].dof(), 6);
     assert_eq!(index.runs.len(), 8);
+}
+
+#[test]
+fn view_with_a_model_file_that_cannot_be_read_fails_clearly() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = dexhand()
+        .args(["view", "--export", "--model", "/nonexistent/hand.urdf"])
+        .arg(tmp.path())
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let e = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        e.contains("the model file") && e.contains("/nonexistent/hand.urdf"),
+        "{e}"
+    );
+    let txt = tmp.path().join("hand.txt");
+    std::fs::write(&txt, "x").unwrap();
+    let e = stderr_of(
+        &["view", "--export", "--model", txt.to_str().unwrap()],
+        tmp.path(),
+    );
+    assert!(e.contains("not a URDF (.urdf) or MJCF (.xml) file"), "{e}");
+    assert!(!e.contains("panicked"), "{e}");
+}
+
+/// `dexhand view DIR --export ARGS`: (stdout, stderr).
+fn export_with(dir: &Path, args: &[&str]) -> (String, String) {
+    let out = dexhand()
+        .args(["view", "--export"])
+        .arg(dir)
+        .args(args)
+        .output()
+        .unwrap();
+    let (o, e) = (
+        String::from_utf8(out.stdout).unwrap(),
+        String::from_utf8(out.stderr).unwrap(),
+    );
+    assert!(out.status.success(), "{args:?}: {e}");
+    (o, e)
+}
+
+#[test]
+fn view_export_embeds_the_model_files_meshes_found_through_the_package_path() {
+    let Some(shared) = common::shared("the viewer's model-file tests") else {
+        return;
+    };
+    let tmp = tempfile::tempdir().unwrap();
+    dexhand()
+        .args([
+            "run",
+            "grasp-sphere-closed",
+            "--duration",
+            "0.05",
+            "--no-plots",
+            "--out",
+        ])
+        .arg(tmp.path())
+        .assert()
+        .success();
+    let dir = tmp.path().join("grasp-sphere-closed");
+    let sr_common = shared.join("models/sr_common");
+    let urdf = sr_common.join("sr_hand_e3m5_right.urdf");
+    // beside its package: the 11 COLLADA files of the 23 mesh visuals
+    let (o, e) = export_with(&dir, &["--model", urdf.to_str().unwrap()]);
+    assert!(
+        o.contains("11 mesh files embedded") && o.contains(" MB"),
+        "{o}"
+    );
+    assert!(e.is_empty(), "{e}");
+    let html = std::fs::read_to_string(dir.join("viewer.html")).unwrap();
+    assert!(html.contains(r#""source":"sr_hand_e3m5_right.urdf""#));
+    // the same file elsewhere: the package is not found, the page has the stick figure
+    let copy = tmp.path().join("elsewhere").join("hand.urdf");
+    std::fs::create_dir_all(copy.parent().unwrap()).unwrap();
+    std::fs::copy(&urdf, &copy).unwrap();
+    let (o, e) = export_with(&dir, &["--model", copy.to_str().unwrap()]);
+    assert!(o.contains("0 mesh files embedded"), "{o}");
+    assert!(e.contains("package `sr_description`"), "{e}");
+    // ... until the package path names the folder that holds it
+    let (o, _) = export_with(
+        &dir,
+        &[
+            "--model",
+            copy.to_str().unwrap(),
+            "--package-path",
+            sr_common.to_str().unwrap(),
+        ],
+    );
+    assert!(o.contains("11 mesh files embedded"), "{o}");
+    // --no-meshes: a small page
+    let (o, _) = export_with(&dir, &["--model", urdf.to_str().unwrap(), "--no-meshes"]);
+    assert!(o.contains("0 mesh files embedded"), "{o}");
+    let small = std::fs::metadata(dir.join("viewer.html")).unwrap().len();
+    assert!(small < 3_000_000, "{small} bytes");
 }

@@ -8,21 +8,32 @@
 //! play/pause/speed, mouse orbit/zoom/pan, and a plot of any trace with a cursor at the
 //! current time. [`export_page`] writes the same page as one self-contained file.
 //!
-//! The page is dexhand's own HTML, CSS and JavaScript (Canvas 2D with a small perspective
-//! projection; `assets/`), embedded in the binary; it loads nothing from the network (its
-//! content security policy forbids it).
+//! Given a model file ([`ModelGeometry`]: the URDF or MJCF of the recorded hand), the page
+//! draws the hand's meshes and primitives on the recorded frames ([`visuals`]); without one
+//! it draws a stick figure. The server answers the mesh files the model names (and nothing
+//! else, [`meshes`]); the export embeds them.
+//!
+//! The page is dexhand's own HTML, CSS and JavaScript (`assets/`) rendering with three.js,
+//! vendored as pinned files (`assets/vendor/three`, bundled by [`vendor`]); everything is
+//! embedded in the binary and the page loads nothing from the network (its content security
+//! policy allows connections to the viewer's own server only, and none for an export).
 #![warn(missing_docs)]
 
 pub mod csv;
 pub mod export;
+pub mod http;
+pub mod meshes;
 pub mod page;
 pub mod run_folder;
 pub mod server;
+pub mod vendor;
+pub mod visuals;
 
-pub use export::{export_page, EXPORT_FILE};
-pub use page::render_page;
+pub use export::{export_page, export_page_with, Exported, EXPORT_FILE};
+pub use page::{render_page, PageKind};
 pub use run_folder::{ViewerData, TRACE_POINTS};
 pub use server::ViewServer;
+pub use visuals::ModelGeometry;
 
 use std::path::PathBuf;
 use thiserror::Error;
@@ -68,6 +79,17 @@ pub enum ViewError {
         /// What is wrong.
         message: String,
     },
+    /// A file of the run folder resolves (through a symbolic link) to a place outside it.
+    #[error(
+        "{file} links to a place outside the run folder; dexhand view reads only files inside it"
+    )]
+    Outside {
+        /// The file, as named in the folder.
+        file: PathBuf,
+    },
+    /// The model file's visual geometry could not be read.
+    #[error("the model file: {0}")]
+    Visuals(dexhand::model::VisualError),
     /// A file could not be read.
     #[error("cannot read {path}: {source}")]
     Io {
@@ -96,6 +118,42 @@ pub enum ViewError {
         /// Cause.
         source: std::io::Error,
     },
+}
+
+impl ViewError {
+    /// What failed, for an HTTP error body: the kind of failure and the file's name in the
+    /// run folder, never a file's content or a full path (the terminal gets the full error).
+    pub fn public_message(&self) -> String {
+        let name = |p: &std::path::Path| {
+            p.file_name()
+                .map(|f| f.to_string_lossy().into_owned())
+                .unwrap_or_default()
+        };
+        match self {
+            Self::NoFolder { .. } => "the run folder is not there any more".into(),
+            Self::NotARun { .. } => "the folder has no recording.json".into(),
+            Self::Recording { .. } => "recording.json is malformed or inconsistent".into(),
+            Self::MissingTrace { file } => format!("the trace file {} is missing", name(file)),
+            Self::Trace { file, line, .. } => {
+                format!("the trace file {} is malformed (line {line})", name(file))
+            }
+            Self::Outside { file } => format!(
+                "{} links outside the run folder (links out of it are not followed)",
+                name(file)
+            ),
+            Self::Io { path, .. } => format!("{} cannot be read", name(path)),
+            _ => "the page could not be built".into(),
+        }
+    }
+
+    /// The HTTP status of this error in the server: 403 for a link out of the folder, 500
+    /// otherwise.
+    pub fn http_status(&self) -> u16 {
+        match self {
+            Self::Outside { .. } => 403,
+            _ => 500,
+        }
+    }
 }
 
 fn runs_hint(runs: &[PathBuf]) -> String {

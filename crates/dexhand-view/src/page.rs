@@ -1,20 +1,42 @@
-//! The page: one HTML document made of dexhand's own CSS and JavaScript (embedded in the
-//! binary with `include_str!`) and the run's data, with nothing loaded from anywhere else.
+//! The page: one HTML document made of dexhand's own CSS and JavaScript and the vendored
+//! three.js (embedded in the binary with `include_str!`), the run's data and, for an export,
+//! the mesh files, with nothing loaded from anywhere else.
 
+use crate::meshes::MeshTable;
 use crate::run_folder::ViewerData;
 use crate::ViewError;
 
 const TEMPLATE: &str = include_str!("../assets/viewer.html");
 const CSS: &str = include_str!("../assets/viewer.css");
-/// The scripts, in load order: vector maths, forward kinematics, the 3D scene, the trace
-/// plot, the application (UI and `window.dexhandViewer`).
-const SCRIPTS: [(&str, &str); 5] = [
+/// The scripts, in load order: vector maths, forward kinematics, the orbit camera, mesh
+/// loading, the three.js scene, the trace plot, the application (UI and
+/// `window.dexhandViewer`).
+const SCRIPTS: [(&str, &str); 7] = [
     ("math.js", include_str!("../assets/js/math.js")),
     ("fk.js", include_str!("../assets/js/fk.js")),
+    ("camera.js", include_str!("../assets/js/camera.js")),
+    ("meshes.js", include_str!("../assets/js/meshes.js")),
     ("scene.js", include_str!("../assets/js/scene.js")),
     ("plot.js", include_str!("../assets/js/plot.js")),
     ("app.js", include_str!("../assets/js/app.js")),
 ];
+
+/// `Content-Security-Policy` of a served page: inline styles and scripts, connections to the
+/// viewer's own server only (the mesh files), no image, font or frame from anywhere.
+pub const SERVED_POLICY: &str = "default-src 'none'; script-src 'unsafe-inline'; style-src 'unsafe-inline'; img-src data:; connect-src 'self'; base-uri 'none'; form-action 'none'";
+/// `Content-Security-Policy` of an exported page: as [`SERVED_POLICY`], with no connection
+/// at all (the meshes are inside the file).
+pub const EXPORTED_POLICY: &str = "default-src 'none'; script-src 'unsafe-inline'; style-src 'unsafe-inline'; img-src data:; connect-src 'none'; base-uri 'none'; form-action 'none'";
+
+/// Which page to build.
+#[derive(Debug, Clone, Copy)]
+pub enum PageKind<'a> {
+    /// For the server: the page fetches the mesh files from it.
+    Served,
+    /// One self-contained file: the meshes the visuals use, read from this table, are
+    /// embedded.
+    Exported(&'a MeshTable),
+}
 
 /// Escapes text for HTML element content and attribute values.
 pub fn escape_html(s: &str) -> String {
@@ -58,12 +80,25 @@ fn fill(template: &str, value: impl Fn(&str) -> Option<String>) -> String {
     out
 }
 
-/// The self-contained page for `data`.
+/// The page for `data`.
 ///
 /// # Errors
-/// [`ViewError::Json`] (not expected).
-pub fn render_page(data: &ViewerData) -> Result<String, ViewError> {
+/// [`ViewError::Io`] for a mesh file the export cannot read, [`ViewError::Json`] (not
+/// expected).
+pub fn render_page(data: &ViewerData, kind: PageKind) -> Result<String, ViewError> {
     let json = data.to_script_json()?;
+    let (policy, meshes) = match kind {
+        PageKind::Served => (SERVED_POLICY, "null".to_string()),
+        PageKind::Exported(table) => {
+            let embedded = table
+                .embedded_json(&data.used_meshes())
+                .map_err(|(name, source)| ViewError::Io {
+                    path: name.into(),
+                    source,
+                })?;
+            (EXPORTED_POLICY, embedded)
+        }
+    };
     let title = format!("{} - dexhand viewer", data.recording.title);
     let scripts: String = SCRIPTS
         .iter()
@@ -71,8 +106,11 @@ pub fn render_page(data: &ViewerData) -> Result<String, ViewError> {
         .collect();
     Ok(fill(TEMPLATE, |key| match key {
         "TITLE" => Some(escape_html(&title)),
+        "POLICY" => Some(policy.to_string()),
         "CSS" => Some(CSS.to_string()),
         "DATA" => Some(json.clone()),
+        "MESHES" => Some(meshes.clone()),
+        "THREE" => Some(crate::vendor::three_script().to_string()),
         "SCRIPTS" => Some(scripts.clone()),
         _ => None,
     }))

@@ -1,7 +1,13 @@
-//! A run's output folder as the page receives it: the recording, plus each run's traces read
-//! from its CSV files and thinned to at most [`TRACE_POINTS`] rows.
+//! A run's output folder as the page receives it: the recording, each run's traces read
+//! from its CSV files and thinned to at most [`TRACE_POINTS`] rows, and the visuals of a
+//! model file on the recorded models ([`crate::visuals`]).
+//!
+//! Only files inside the folder are read: `recording.json` and each trace file must resolve
+//! (symbolic links followed) to a place inside the folder, else [`ViewError::Outside`].
 
-use crate::csv::read_table;
+use crate::csv::parse_table;
+use crate::meshes::MeshInfo;
+use crate::visuals::{ModelGeometry, ModelVisuals};
 use crate::ViewError;
 use dexhand::record::{decimation_indices, Recording, FILE_NAME};
 use serde::Serialize;
@@ -35,7 +41,8 @@ pub struct TraceData {
     pub signals: Vec<Signal>,
 }
 
-/// What the page receives: the folder's name, the recording, and per run its traces.
+/// What the page receives: the folder's name, the recording, per run its traces, and the
+/// visual geometry of the recorded models.
 #[derive(Debug, Clone, Serialize)]
 pub struct ViewerData {
     /// The folder's last path component.
@@ -44,37 +51,83 @@ pub struct ViewerData {
     pub recording: Recording,
     /// `traces[run]`: the run's trace files.
     pub traces: Vec<Vec<TraceData>>,
+    /// `visuals[model]`: the model file's visuals on recorded model `model`, if they fit.
+    pub visuals: Vec<Option<ModelVisuals>>,
+    /// The mesh files the visuals index.
+    pub meshes: Vec<MeshInfo>,
+    /// What was left out of the visuals and why.
+    pub notes: Vec<String>,
+}
+
+/// `dir/name`, once links are resolved, if it is inside `dir` (canonical: `inside`).
+///
+/// # Errors
+/// [`ViewError::Outside`]; `Ok(None)` when it does not exist.
+fn file_inside(dir: &Path, inside: &Path, name: &str) -> Result<Option<PathBuf>, ViewError> {
+    let path = dir.join(name);
+    match path.canonicalize() {
+        Ok(c) if c.starts_with(inside) && c.is_file() => Ok(Some(c)),
+        Ok(c) if c.starts_with(inside) => Ok(None),
+        Ok(_) => Err(ViewError::Outside { file: path }),
+        Err(_) => Ok(None),
+    }
+}
+
+fn read_text(path: &Path, shown: &Path) -> Result<String, ViewError> {
+    std::fs::read_to_string(path).map_err(|source| ViewError::Io {
+        path: shown.to_path_buf(),
+        source,
+    })
 }
 
 impl ViewerData {
     /// Reads `dir`: its `recording.json` (checked) and every trace file it names.
     ///
     /// # Errors
-    /// [`ViewError::NoFolder`], [`ViewError::NotARun`] (with the run folders found below
-    /// `dir`, if any), [`ViewError::Recording`], [`ViewError::MissingTrace`],
-    /// [`ViewError::Trace`] (a malformed CSV or a missing time column), [`ViewError::Io`].
+    /// As [`ViewerData::load_with`].
     pub fn load(dir: &Path) -> Result<Self, ViewError> {
-        if !dir.is_dir() {
-            return Err(ViewError::NoFolder {
-                dir: dir.to_path_buf(),
-            });
-        }
-        if !dir.join(FILE_NAME).is_file() {
+        Self::load_with(dir, None)
+    }
+
+    /// Reads `dir` and puts the visuals of `geometry` (a model file) on its recorded models.
+    ///
+    /// # Errors
+    /// [`ViewError::NoFolder`], [`ViewError::NotARun`] (with the run folders found below
+    /// `dir`, if any), [`ViewError::Outside`] (a file that links out of the folder),
+    /// [`ViewError::Recording`], [`ViewError::MissingTrace`], [`ViewError::Trace`] (a
+    /// malformed CSV or a missing time column), [`ViewError::Io`].
+    pub fn load_with(dir: &Path, geometry: Option<&ModelGeometry>) -> Result<Self, ViewError> {
+        let inside = match dir.canonicalize() {
+            Ok(c) if c.is_dir() => c,
+            _ => {
+                return Err(ViewError::NoFolder {
+                    dir: dir.to_path_buf(),
+                })
+            }
+        };
+        let Some(recording_file) = file_inside(dir, &inside, FILE_NAME)? else {
             return Err(ViewError::NotARun {
                 dir: dir.to_path_buf(),
                 runs_inside: run_folders_below(dir, 2),
             });
-        }
-        let recording = Recording::load(dir).map_err(|source| ViewError::Recording {
-            path: dir.join(FILE_NAME),
-            source: Box::new(source),
-        })?;
+        };
+        let shown = dir.join(FILE_NAME);
+        let recording =
+            Recording::from_json(&read_text(&recording_file, &shown)?).map_err(|source| {
+                ViewError::Recording {
+                    path: shown.clone(),
+                    source: Box::new(source),
+                }
+            })?;
         let mut traces = Vec::with_capacity(recording.runs.len());
         for run in &recording.runs {
             let mut files = Vec::with_capacity(run.traces.len());
             for t in &run.traces {
                 let path = dir.join(&t.file);
-                let table = read_table(&path)?;
+                let Some(real) = file_inside(dir, &inside, &t.file)? else {
+                    return Err(ViewError::MissingTrace { file: path });
+                };
+                let table = parse_table(&read_text(&real, &path)?, &path)?;
                 let time = table
                     .column(&t.time_column)
                     .ok_or_else(|| ViewError::Trace {
@@ -107,16 +160,38 @@ impl ViewerData {
             }
             traces.push(files);
         }
-        let folder = dir
-            .canonicalize()
-            .ok()
-            .and_then(|p| p.file_name().map(|f| f.to_string_lossy().into_owned()))
+        let folder = inside
+            .file_name()
+            .map(|f| f.to_string_lossy().into_owned())
             .unwrap_or_else(|| dir.display().to_string());
+        let (visuals, meshes, notes) = match geometry {
+            None => (vec![None; recording.models.len()], Vec::new(), Vec::new()),
+            Some(g) => {
+                let (visuals, notes) = g.attach(&recording);
+                (visuals, g.meshes.info().to_vec(), notes)
+            }
+        };
         Ok(Self {
             folder,
             recording,
             traces,
+            visuals,
+            meshes,
+            notes,
         })
+    }
+
+    /// Per mesh of [`ViewerData::meshes`]: whether a visual uses it.
+    pub fn used_meshes(&self) -> Vec<bool> {
+        let mut used = vec![false; self.meshes.len()];
+        for part in self.visuals.iter().flatten().flat_map(|v| &v.parts) {
+            if let crate::visuals::PartShape::Mesh { mesh, .. } = part.shape {
+                if let Some(u) = used.get_mut(mesh) {
+                    *u = true;
+                }
+            }
+        }
+        used
     }
 
     /// The page's data as JSON that is safe inside a `<script>` element (every `<` is

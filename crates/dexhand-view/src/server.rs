@@ -1,41 +1,57 @@
 //! `dexhand view DIR`: serves the page on 127.0.0.1 only.
 //!
-//! One route: `GET /` (or `/index.html`) answers the self-contained page, rebuilt from the
-//! folder on each request (so a reload shows a re-run). Everything else is 404; requests
-//! whose `Host` is not this loopback address are refused (403), so a web page elsewhere
-//! cannot read the run through a DNS name pointing at 127.0.0.1.
+//! Routes: `GET /` (or `/index.html`) answers the page, rebuilt from the folder on each
+//! request (so a reload shows a re-run); `GET /mesh/N` answers mesh file `N` of the model
+//! file's mesh table ([`crate::meshes`]), and nothing else is readable: there is no path in
+//! the URL to resolve. Everything else is 404; requests whose `Host` is not this loopback
+//! address are refused (403), so a web page elsewhere cannot read the run through a DNS name
+//! pointing at 127.0.0.1. An error body says what failed ([`ViewError::public_message`]),
+//! never what a file holds; the full error goes to stderr.
+//!
+//! Each connection is answered on its own thread ([`crate::http`]), so a slow client (a
+//! large mesh to a slow reader) does not hold up the others.
 
-use crate::page::render_page;
+use crate::http::{serve, Body, HttpRequest, HttpResponse};
+use crate::page::{render_page, PageKind, SERVED_POLICY};
 use crate::run_folder::ViewerData;
+use crate::visuals::ModelGeometry;
 use crate::ViewError;
 use std::net::{Ipv4Addr, SocketAddr, TcpListener};
 use std::path::{Path, PathBuf};
-use tiny_http::{Header, Method, Request, Response, Server};
 
 /// A bound viewer server for one run folder.
 pub struct ViewServer {
-    server: Server,
+    listener: TcpListener,
     dir: PathBuf,
     addr: SocketAddr,
+    geometry: Option<ModelGeometry>,
+    notes: Vec<String>,
 }
 
-/// `Content-Security-Policy` of the page: inline styles and scripts only, no fetch, no
-/// image, font or frame from anywhere (the page needs none).
-pub const CONTENT_SECURITY_POLICY: &str = "default-src 'none'; script-src 'unsafe-inline'; style-src 'unsafe-inline'; img-src data:; connect-src 'none'; base-uri 'none'; form-action 'none'";
-
-fn header(name: &str, value: &str) -> Header {
-    Header::from_bytes(name.as_bytes(), value.as_bytes()).expect("static ASCII header")
-}
+/// `Content-Security-Policy` of the served page (see [`SERVED_POLICY`]).
+pub const CONTENT_SECURITY_POLICY: &str = SERVED_POLICY;
 
 impl ViewServer {
     /// Checks that `dir` is a run folder (loading it once), then binds `127.0.0.1:port`
     /// (`port` 0: a free port chosen by the system).
     ///
     /// # Errors
-    /// What [`ViewerData::load`] finds; [`ViewError::PortInUse`] when the port is taken;
-    /// [`ViewError::Bind`] for other socket errors.
+    /// As [`ViewServer::bind_with`].
     pub fn bind(dir: &Path, port: u16) -> Result<Self, ViewError> {
-        ViewerData::load(dir)?;
+        Self::bind_with(dir, port, None)
+    }
+
+    /// As [`ViewServer::bind`], with the visuals of a model file on the page.
+    ///
+    /// # Errors
+    /// What [`ViewerData::load_with`] finds; [`ViewError::PortInUse`] when the port is
+    /// taken; [`ViewError::Bind`] for other socket errors.
+    pub fn bind_with(
+        dir: &Path,
+        port: u16,
+        geometry: Option<ModelGeometry>,
+    ) -> Result<Self, ViewError> {
+        let notes = ViewerData::load_with(dir, geometry.as_ref())?.notes;
         let listener = TcpListener::bind((Ipv4Addr::LOCALHOST, port)).map_err(|source| {
             if source.kind() == std::io::ErrorKind::AddrInUse {
                 ViewError::PortInUse { port }
@@ -46,14 +62,12 @@ impl ViewServer {
         let addr = listener
             .local_addr()
             .map_err(|source| ViewError::Bind { port, source })?;
-        let server = Server::from_listener(listener, None).map_err(|e| ViewError::Bind {
-            port,
-            source: std::io::Error::other(e.to_string()),
-        })?;
         Ok(Self {
-            server,
+            listener,
             dir: dir.to_path_buf(),
             addr,
+            geometry,
+            notes,
         })
     }
 
@@ -67,48 +81,106 @@ impl ViewServer {
         format!("http://{}/", self.addr)
     }
 
+    /// What was left out of the visuals and why (as of binding).
+    pub fn notes(&self) -> &[String] {
+        &self.notes
+    }
+
     /// Answers requests until the process ends.
     pub fn serve_forever(&self) {
-        for request in self.server.incoming_requests() {
-            self.answer(request);
+        serve(&self.listener, |request| {
+            self.answer(request)
+                .with_header("Cache-Control", "no-store")
+                .with_header("X-Content-Type-Options", "nosniff")
+        });
+    }
+
+    fn host_allowed(&self, request: &HttpRequest) -> bool {
+        let port = self.addr.port();
+        request
+            .host
+            .as_deref()
+            .is_some_and(|v| v == format!("127.0.0.1:{port}") || v == format!("localhost:{port}"))
+    }
+
+    fn error(&self, what: &str, e: &ViewError) -> HttpResponse {
+        eprintln!("dexhand view: {what}: {e}");
+        HttpResponse::text(
+            e.http_status(),
+            format!("dexhand view: {}\n", e.public_message()),
+        )
+    }
+
+    fn page(&self) -> HttpResponse {
+        match ViewerData::load_with(&self.dir, self.geometry.as_ref())
+            .and_then(|d| render_page(&d, PageKind::Served))
+        {
+            Ok(html) => HttpResponse {
+                status: 200,
+                headers: vec![
+                    ("Content-Type", "text/html; charset=utf-8".into()),
+                    ("Content-Security-Policy", CONTENT_SECURITY_POLICY.into()),
+                ],
+                body: Body::Bytes(html.into_bytes()),
+            },
+            Err(e) => self.error("GET /", &e),
         }
     }
 
-    fn host_allowed(&self, request: &Request) -> bool {
-        let port = self.addr.port();
-        request
-            .headers()
-            .iter()
-            .find(|h| h.field.equiv("Host"))
-            .is_some_and(|h| {
-                let v = h.value.as_str();
-                v == format!("127.0.0.1:{port}") || v == format!("localhost:{port}")
-            })
+    fn mesh(&self, index: &str) -> HttpResponse {
+        let not_found = || HttpResponse::text(404, "not found\n");
+        let Some(table) = self.geometry.as_ref().map(|g| &g.meshes) else {
+            return not_found();
+        };
+        // digits only: "/mesh/0/../x" or "/mesh/+1" name nothing
+        let Some(i) = index
+            .bytes()
+            .all(|b| b.is_ascii_digit())
+            .then(|| index.parse::<usize>().ok())
+            .flatten()
+            .filter(|&i| i < table.len())
+        else {
+            return not_found();
+        };
+        let opened = table
+            .open(i)
+            .and_then(|f| f.metadata().map(|m| (f, m.len())));
+        match opened {
+            Ok((file, length)) => HttpResponse {
+                status: 200,
+                headers: vec![("Content-Type", "application/octet-stream".into())],
+                body: Body::File(file, length),
+            },
+            Err(e) => {
+                eprintln!("dexhand view: GET /mesh/{i}: {e}");
+                let status = if e.kind() == std::io::ErrorKind::PermissionDenied {
+                    403
+                } else {
+                    500
+                };
+                HttpResponse::text(
+                    status,
+                    format!(
+                        "dexhand view: the mesh file {} cannot be read\n",
+                        table.info()[i].name
+                    ),
+                )
+            }
+        }
     }
 
-    fn answer(&self, request: Request) {
-        let path = request.url().split('?').next().unwrap_or("").to_string();
-        let response = if !self.host_allowed(&request) {
-            Response::from_string("forbidden: this viewer answers only to 127.0.0.1\n")
-                .with_status_code(403)
-        } else if !matches!(request.method(), Method::Get | Method::Head) {
-            Response::from_string("method not allowed\n").with_status_code(405)
+    fn answer(&self, request: &HttpRequest) -> HttpResponse {
+        let path = request.path.as_str();
+        if !self.host_allowed(request) {
+            HttpResponse::text(403, "forbidden: this viewer answers only to 127.0.0.1\n")
+        } else if !matches!(request.method.as_str(), "GET" | "HEAD") {
+            HttpResponse::text(405, "method not allowed\n")
         } else if path == "/" || path == "/index.html" {
-            match ViewerData::load(&self.dir).and_then(|d| render_page(&d)) {
-                Ok(html) => Response::from_string(html)
-                    .with_header(header("Content-Type", "text/html; charset=utf-8"))
-                    .with_header(header("Content-Security-Policy", CONTENT_SECURITY_POLICY)),
-                Err(e) => {
-                    Response::from_string(format!("dexhand view: {e}\n")).with_status_code(500)
-                }
-            }
+            self.page()
+        } else if let Some(index) = path.strip_prefix("/mesh/") {
+            self.mesh(index)
         } else {
-            Response::from_string("not found\n").with_status_code(404)
-        };
-        let response = response
-            .with_header(header("Cache-Control", "no-store"))
-            .with_header(header("X-Content-Type-Options", "nosniff"));
-        // a client that went away is not an error of the viewer
-        let _ = request.respond(response);
+            HttpResponse::text(404, "not found\n")
+        }
     }
 }

@@ -1,15 +1,21 @@
 "use strict";
-// The application: reads the embedded data (the run folder's recording and traces, see
-// dexhand-view's run_folder.rs), wires the controls, draws the scene and the plot, and
-// exposes `window.dexhandViewer` for tests and the browser console.
+// The application: reads the embedded data (the run folder's recording and traces, and the
+// model file's visuals, see dexhand-view's run_folder.rs), loads the meshes, wires the
+// controls, draws the scene and the plot, and exposes `window.dexhandViewer` for tests and
+// the browser console.
 
 (function main() {
   const data = JSON.parse(document.getElementById("dexhand-data").textContent);
+  const embedded = JSON.parse(document.getElementById("dexhand-meshes").textContent);
   const rec = data.recording;
   const models = rec.models.map(prepareModel);
+  const visuals = data.visuals || [];
+  const meshes = new MeshLibrary(data.meshes, embedded);
   const $ = (id) => document.getElementById(id);
   const sceneCanvas = $("scene");
+  const overlayCanvas = $("overlay");
   const plotCanvas = $("plot");
+  const displaySelect = $("display-select");
   const slider = $("slider");
   const playButton = $("play");
   const speedSelect = $("speed");
@@ -17,6 +23,12 @@
   const signalSelect = $("signal-select");
   const signalFilter = $("signal-filter");
   const camera = new OrbitCamera();
+  let hand = null;
+  try {
+    hand = new HandScene(sceneCanvas);
+  } catch (e) {
+    console.error(e);
+  }
 
   const state = {
     run: 0,
@@ -28,6 +40,7 @@
     sceneStats: null,
     plotStats: null,
     forceScale: 0,
+    shownModel: undefined,
   };
 
   const LINK_RADIUS = 0.0045;
@@ -77,6 +90,12 @@
         pts.push(...fk.jointOrigins, ...fk.tipPositions);
       }
       pts.push(m.base.p);
+      // the parts on moving frames (fingers the run does not move, too), at the first frame
+      const v = visuals[r.model];
+      const fk = forwardKinematics(m, r.q[0]);
+      for (const p of (v && v.parts) || []) {
+        if (p.joint !== null) pts.push(Pose.compose(fk.jointPoses[p.joint], Pose.fromPlacement(p.offset)).p);
+      }
     }
     if (r.object) {
       const c = r.object.center;
@@ -136,8 +155,17 @@
     return { ctx, width: canvas.clientWidth, height: canvas.clientHeight };
   }
 
+  // builds the scene's parts and stick figure for the run's model (again once meshes load)
+  function showModel(force) {
+    const r = run();
+    if (!hand || (!force && state.shownModel === r.model)) return;
+    state.shownModel = r.model;
+    hand.setModel(model(), r.model === null ? null : visuals[r.model], meshes);
+  }
+
   function drawView() {
-    const { ctx, width, height } = resizeCanvas(sceneCanvas);
+    const { ctx, width, height } = resizeCanvas(overlayCanvas);
+    ctx.clearRect(0, 0, width, height);
     const r = run();
     const i = state.frame;
     const m = model();
@@ -153,7 +181,19 @@
       objectPosition: r.object_position && r.object_position.length ? r.object_position[i] : null,
       objectAngle: r.object_angle && r.object_angle.length ? r.object_angle[i] : 0,
     };
-    state.sceneStats = drawScene(ctx, width, height, camera, scene);
+    state.sceneStats = sceneStats(camera, width, height, scene, hand ? hand.parts.length : 0);
+    if (hand) {
+      showModel(false);
+      hand.update(scene);
+      hand.render(camera, width, height);
+      if (m) drawAxes(ctx, camera, height);
+    } else {
+      ctx.fillStyle = "#4b5563";
+      ctx.font = "14px system-ui, sans-serif";
+      ctx.textAlign = "center";
+      ctx.fillText("This browser cannot draw 3D (WebGL is off or missing); the traces are on the right.", width / 2, height / 2 + 40);
+      ctx.textAlign = "left";
+    }
     if (!m) {
       ctx.fillStyle = "#4b5563";
       ctx.font = "14px system-ui, sans-serif";
@@ -246,6 +286,7 @@
     signalFilter.value = "";
     fillSignals();
     frameCamera();
+    showModel(true);
     legend(fmax);
     pause();
     setFrame(0);
@@ -256,7 +297,10 @@
     const parts = [];
     const sw = (color, text) => `<span class="sw" style="background:${color}"></span>${text}`;
     if (r.model !== null) {
-      parts.push(sw(COLORS.link, "links"), sw(COLORS.tip, "fingertips"));
+      const v = visuals[r.model];
+      if (v && v.parts.length) parts.push(`${v.source}`);
+      else parts.push(sw(COLORS.link, "links"));
+      parts.push(sw(COLORS.tip, "fingertips"));
       if (r.targets && r.targets.length) parts.push(sw(COLORS.target, "targets"));
       if (fmax > 0) parts.push(sw(COLORS.force, `contact force (30 mm = ${formatNumber(fmax)} N)`));
       if (r.object) parts.push(sw(r.object.kind === "knob" ? COLORS.knob : COLORS.object, r.object.kind));
@@ -264,6 +308,8 @@
       parts.push("traces only");
     }
     $("legend").innerHTML = parts.join(" ");
+    const v = r.model === null ? null : visuals[r.model];
+    $("display-label").hidden = !(v && v.parts.length);
   }
 
   function play() {
@@ -315,6 +361,10 @@
   });
   playButton.addEventListener("click", () => (state.playing ? pause() : play()));
   signalFilter.addEventListener("input", fillSignals);
+  displaySelect.addEventListener("change", () => {
+    if (hand) hand.setDisplay(displaySelect.value);
+    drawView();
+  });
   signalSelect.addEventListener("change", () => {
     const [file, name] = JSON.parse(signalSelect.value);
     state.signal = { file, name };
@@ -388,6 +438,13 @@
       return false;
     },
     sceneStats: () => state.sceneStats,
+    // {loaded, total, failed}: the mesh files (also in document.body.dataset.meshes)
+    meshes: () => ({ loaded: meshes.loaded(), total: meshes.total, failed: meshes.failed, seconds: meshes.seconds, status: meshes.status }),
+    display(mode) {
+      displaySelect.value = mode;
+      displaySelect.dispatchEvent(new Event("change"));
+      return hand ? hand.display : null;
+    },
     plotStats: () => state.plotStats,
     camera,
     play,
@@ -399,4 +456,18 @@
   const hash = new URLSearchParams(location.hash.slice(1));
   selectRun(Number(hash.get("run")) || 0);
   if (hash.has("frame")) setFrame(Number(hash.get("frame")) || 0);
+  if (hash.has("display")) window.dexhandViewer.display(hash.get("display"));
+
+  // what was left out of the visuals, and why
+  $("notes").textContent = (data.notes || []).join("\n");
+  $("notes").hidden = !(data.notes || []).length;
+
+  // the meshes: the stick figure until they are in, then the parts; the signal for tests
+  const used = usedMeshes(visuals);
+  meshes.load(used).then(() => {
+    for (const f of meshes.failed) console.error(`mesh ${f.name}: ${f.error}`);
+    showModel(true);
+    drawView();
+    document.body.dataset.meshes = `${meshes.loaded()}/${meshes.total}`;
+  });
 })();

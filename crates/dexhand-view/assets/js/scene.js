@@ -1,7 +1,9 @@
 "use strict";
-// The 3D scene on a Canvas 2D: an orbit camera with a perspective projection, and a
-// painter's-algorithm renderer of capsules (links), balls (joints, fingertips), a translucent
-// sphere or a knob cylinder (the object), and overlays (targets, contact-force arrows).
+// The 3D scene in three.js: the hand's visual parts (meshes and primitives of the model
+// file, placed on the recorded frames: X_joint(q) * offset), the stick figure (links as
+// cylinders, joints and fingertips as balls; drawn when there are no parts, or with
+// transparent and wireframe parts), fingertip targets, contact-force arrows, and the object
+// (a translucent sphere, or a knob whose stripe turns with its angle).
 
 const COLORS = {
   background: "#fbfbfc",
@@ -13,384 +15,304 @@ const COLORS = {
   object: "#3b82c4",
   knob: "#b8923a",
   knobMark: "#5a4312",
-  palm: "rgba(91, 107, 130, 0.22)",
   base: "#8a94a3",
+  part: "#a7b0bc",
 };
 
-// An orbit camera. `up` is the screen's vertical direction in the world; `a`, `b` span the
-// horizontal plane; the eye is at `target + distance * (cos(pitch) (cos(yaw) a + sin(yaw) b)
-// + sin(pitch) up)`, looking at `target`.
-class OrbitCamera {
-  constructor() {
-    this.up = [0, 0, 1];
-    this.a = [1, 0, 0];
-    this.b = [0, 1, 0];
-    this.target = [0, 0, 0];
-    this.yaw = 0;
-    this.pitch = 0.25;
-    this.distance = 0.5;
-    this.fov = (40 * Math.PI) / 180;
-    this.home = null;
-  }
-
-  // Frames a bounding sphere; `up` points up on screen, the first view looks along `view`.
-  frame(center, radius, up, view) {
-    this.up = V3.normalize(up);
-    let v = V3.sub(view, V3.scale(this.up, V3.dot(view, this.up)));
-    if (V3.norm(v) < 1e-9) v = V3.orthogonal(this.up);
-    // the eye sits opposite to the viewing direction
-    this.a = V3.normalize(V3.scale(v, -1));
-    this.b = V3.cross(this.up, this.a);
-    this.target = center.slice();
-    this.yaw = 0.6;
-    this.pitch = 0.35;
-    this.distance = Math.max(radius, 1e-3) / Math.sin(this.fov / 2) * 1.15;
-    this.home = { target: this.target.slice(), yaw: this.yaw, pitch: this.pitch, distance: this.distance };
-  }
-
-  reset() {
-    if (!this.home) return;
-    this.target = this.home.target.slice();
-    this.yaw = this.home.yaw;
-    this.pitch = this.home.pitch;
-    this.distance = this.home.distance;
-  }
-
-  basis() {
-    const cp = Math.cos(this.pitch);
-    const dir = V3.add(
-      V3.add(V3.scale(this.a, cp * Math.cos(this.yaw)), V3.scale(this.b, cp * Math.sin(this.yaw))),
-      V3.scale(this.up, Math.sin(this.pitch)),
-    );
-    const eye = V3.add(this.target, V3.scale(dir, this.distance));
-    const forward = V3.scale(dir, -1);
-    const right = V3.normalize(V3.cross(forward, this.up));
-    const up = V3.cross(right, forward);
-    return { eye, forward, right, up };
-  }
-
-  orbit(dx, dy) {
-    this.yaw -= dx * 0.008;
-    this.pitch = Math.max(-1.5, Math.min(1.5, this.pitch + dy * 0.008));
-  }
-
-  pan(dx, dy, height) {
-    const { right, up } = this.basis();
-    const k = (2 * this.distance * Math.tan(this.fov / 2)) / Math.max(height, 1);
-    this.target = V3.add(this.target, V3.add(V3.scale(right, -dx * k), V3.scale(up, dy * k)));
-  }
-
-  zoom(factor) {
-    this.distance = Math.max(1e-3, Math.min(100, this.distance * factor));
-  }
-}
-
-// A projector for one drawing: world point -> {x, y (px), depth (m), scale (px per m)},
-// or null behind the eye.
-function makeProjector(camera, width, height) {
-  const { eye, forward, right, up } = camera.basis();
-  const focal = height / 2 / Math.tan(camera.fov / 2);
-  return (p) => {
-    const d = V3.sub(p, eye);
-    const z = V3.dot(d, forward);
-    if (z < 1e-4) return null;
-    return {
-      x: width / 2 + (focal * V3.dot(d, right)) / z,
-      y: height / 2 - (focal * V3.dot(d, up)) / z,
-      depth: z,
-      scale: focal / z,
-    };
-  };
-}
-
-function shade(hex, f) {
-  const n = parseInt(hex.slice(1), 16);
-  const c = [(n >> 16) & 255, (n >> 8) & 255, n & 255].map((v) =>
-    Math.round(f >= 0 ? v + (255 - v) * f : v * (1 + f)),
+// A pose {R (row-major), p} as a three.js matrix.
+function poseMatrix(pose) {
+  const R = pose.R;
+  const p = pose.p;
+  return new THREE.Matrix4().set(
+    R[0], R[1], R[2], p[0],
+    R[3], R[4], R[5], p[1],
+    R[6], R[7], R[8], p[2],
+    0, 0, 0, 1,
   );
-  return `rgb(${c[0]}, ${c[1]}, ${c[2]})`;
 }
 
-// The knob as polygons: side quads (back faces culled), the near cap, and a stripe that
-// turns with `angle` so the rotation is visible.
-function knobPolygons(knob, angle, eye) {
-  const n = 36;
-  const axis = V3.normalize(knob.axis);
-  const e1 = V3.orthogonal(axis);
-  const e2 = V3.cross(axis, e1);
-  const top = V3.add(knob.center, V3.scale(axis, knob.half_length));
-  const bottom = V3.sub(knob.center, V3.scale(axis, knob.half_length));
-  const dir = (k) => {
-    const phi = angle + (2 * Math.PI * k) / n;
-    return V3.add(V3.scale(e1, Math.cos(phi)), V3.scale(e2, Math.sin(phi)));
+const UNIT_CYLINDER = () => new THREE.CylinderGeometry(1, 1, 1, 20, 1);
+const UNIT_SPHERE = () => new THREE.SphereGeometry(1, 24, 16);
+const Y_AXIS = new THREE.Vector3(0, 1, 0);
+
+// Places a unit cylinder (along y) between points a and b with radius r.
+function placeBetween(object, a, b, r) {
+  const va = new THREE.Vector3(a[0], a[1], a[2]);
+  const vb = new THREE.Vector3(b[0], b[1], b[2]);
+  const d = vb.clone().sub(va);
+  const len = d.length();
+  object.position.copy(va).add(vb).multiplyScalar(0.5);
+  if (len > 1e-12) object.quaternion.setFromUnitVectors(Y_AXIS, d.divideScalar(len));
+  object.scale.set(r, Math.max(len, 1e-9), r);
+}
+
+// A three.js object for a part's shape (cylinders and capsules along z, as the files have
+// them; three's are along y).
+function shapeObject(shape, meshes, material) {
+  const alongZ = (geometry) => {
+    const m = new THREE.Mesh(geometry, material);
+    m.rotation.x = Math.PI / 2;
+    const g = new THREE.Group();
+    g.add(m);
+    return g;
   };
-  const polys = [];
-  for (let k = 0; k < n; k++) {
-    const d0 = dir(k);
-    const d1 = dir(k + 1);
-    const mid = V3.normalize(V3.add(d0, d1));
-    const centre = V3.add(knob.center, V3.scale(mid, knob.radius));
-    if (V3.dot(mid, V3.sub(eye, centre)) < 0) continue;
-    const lambert = Math.max(0, V3.dot(mid, V3.normalize(V3.sub(eye, centre))));
-    polys.push({
-      kind: "poly",
-      pts: [
-        V3.add(bottom, V3.scale(d0, knob.radius)),
-        V3.add(bottom, V3.scale(d1, knob.radius)),
-        V3.add(top, V3.scale(d1, knob.radius)),
-        V3.add(top, V3.scale(d0, knob.radius)),
-      ],
-      fill: k < 2 ? COLORS.knobMark : shade(COLORS.knob, 0.45 * lambert - 0.25),
-      at: centre,
-    });
-  }
-  for (const [c, s] of [[top, 1], [bottom, -1]]) {
-    if (V3.dot(V3.scale(axis, s), V3.sub(eye, c)) <= 0) continue;
-    const rim = [];
-    for (let k = 0; k < n; k++) rim.push(V3.add(c, V3.scale(dir(k), knob.radius)));
-    polys.push({ kind: "poly", pts: rim, fill: shade(COLORS.knob, 0.25), at: c, cap: true });
-    polys.push({ kind: "line", a: c, b: V3.add(c, V3.scale(dir(0), knob.radius)), color: COLORS.knobMark, width: 3, at: c });
-  }
-  return polys;
-}
-
-// 2D convex hull (monotone chain) of screen points {x, y}.
-function convexHull(points) {
-  const p = points.slice().sort((u, v) => u.x - v.x || u.y - v.y);
-  if (p.length < 3) return p;
-  const cross = (o, a, b) => (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
-  const lower = [];
-  for (const q of p) {
-    while (lower.length >= 2 && cross(lower[lower.length - 2], lower[lower.length - 1], q) <= 0) lower.pop();
-    lower.push(q);
-  }
-  const upper = [];
-  for (let i = p.length - 1; i >= 0; i--) {
-    const q = p[i];
-    while (upper.length >= 2 && cross(upper[upper.length - 2], upper[upper.length - 1], q) <= 0) upper.pop();
-    upper.push(q);
-  }
-  upper.pop();
-  lower.pop();
-  return lower.concat(upper);
-}
-
-// Draws one frame. `scene` = {model (prepared) | null, fk, tipRadius, linkRadius, targets,
-// contacts, forceScale (m per N), object, objectPosition, objectAngle}. Returns what was
-// drawn (counts and the fingertips' screen positions).
-function drawScene(ctx, width, height, camera, scene) {
-  ctx.fillStyle = COLORS.background;
-  ctx.fillRect(0, 0, width, height);
-  const stats = { capsules: 0, balls: 0, tips: [], targets: 0, arrows: 0, object: null };
-  const project = makeProjector(camera, width, height);
-  const { eye } = camera.basis();
-  const items = [];
-
-  if (scene.fk) {
-    const desc = scene.model.desc;
-    const origins = scene.fk.jointOrigins;
-    const base = scene.model.base.p;
-    items.push({ kind: "ball", c: base, r: scene.linkRadius * 1.3, color: COLORS.base });
-    // the palm: the joint with the most children and their origins, as a translucent hull
-    const children = desc.joints.map(() => []);
-    desc.joints.forEach((j, i) => { if (j.parent !== null) children[j.parent].push(i); });
-    let palm = -1;
-    children.forEach((c, i) => { if (c.length >= 3 && (palm < 0 || c.length > children[palm].length)) palm = i; });
-    if (palm >= 0) {
-      const pts = [origins[palm]].concat(children[palm].map((i) => origins[i]));
-      const centre = V3.scale(pts.reduce((s, p) => V3.add(s, p), [0, 0, 0]), 1 / pts.length);
-      items.push({ kind: "hull", pts, fill: COLORS.palm, at: centre });
+  switch (shape.kind) {
+    case "box":
+      return new THREE.Mesh(new THREE.BoxGeometry(...shape.size), material);
+    case "sphere":
+      return new THREE.Mesh(new THREE.SphereGeometry(shape.radius, 24, 16), material);
+    case "ellipsoid": {
+      const m = new THREE.Mesh(UNIT_SPHERE(), material);
+      m.scale.set(...shape.radii);
+      return m;
     }
-    desc.joints.forEach((j, i) => {
-      const from = j.parent === null ? base : origins[j.parent];
-      if (V3.norm(V3.sub(origins[i], from)) > 1e-6) {
-        items.push({ kind: "capsule", a: from, b: origins[i], r: scene.linkRadius, color: COLORS.link });
-      }
-      items.push({ kind: "ball", c: origins[i], r: scene.linkRadius * 1.1, color: COLORS.joint });
-    });
-    desc.tips.forEach((t, k) => {
-      const from = t.parent === null ? base : origins[t.parent];
-      const tip = scene.fk.tipPositions[k];
-      if (V3.norm(V3.sub(tip, from)) > 1e-6) {
-        items.push({ kind: "capsule", a: from, b: tip, r: scene.linkRadius, color: COLORS.link });
-      }
-      items.push({ kind: "ball", c: tip, r: scene.tipRadius, color: COLORS.tip, tip: t.name });
-    });
+    case "cylinder":
+      return alongZ(new THREE.CylinderGeometry(shape.radius, shape.radius, shape.length, 24));
+    case "capsule":
+      return alongZ(new THREE.CapsuleGeometry(shape.radius, shape.length, 8, 16));
+    case "mesh": {
+      const o = meshes ? meshes.instance(shape.mesh) : null;
+      if (!o) return null;
+      o.scale.multiply(new THREE.Vector3(...shape.scale));
+      o.traverse((c) => {
+        if (c.isMesh) c.material = material.userData.fromFile && c.userData.fileColor
+          ? Object.assign(material.clone(), { color: new THREE.Color().fromArray(c.userData.fileColor) })
+          : material;
+      });
+      return o;
+    }
+    default:
+      return null;
   }
-  if (scene.object) {
-    const o = scene.object;
+}
+
+class HandScene {
+  constructor(canvas) {
+    this.canvas = canvas;
+    this.renderer = new THREE.WebGLRenderer({ canvas, antialias: true });
+    this.renderer.setPixelRatio(window.devicePixelRatio || 1);
+    this.scene = new THREE.Scene();
+    this.scene.background = new THREE.Color(COLORS.background);
+    this.camera = new THREE.PerspectiveCamera(40, 1, 0.001, 100);
+    this.scene.add(this.camera);
+    this.scene.add(new THREE.HemisphereLight(0xffffff, 0x6b7280, 1.8));
+    const head = new THREE.DirectionalLight(0xffffff, 1.6);
+    head.position.set(0.3, 0.6, 1);
+    this.camera.add(head);
+    this.camera.add(head.target);
+    this.groups = {};
+    for (const name of ["parts", "skeleton", "targets", "arrows", "object"]) {
+      this.groups[name] = new THREE.Group();
+      this.scene.add(this.groups[name]);
+    }
+    this.materials = {};
+    for (const [k, c] of Object.entries(COLORS)) {
+      this.materials[k] = new THREE.MeshStandardMaterial({ color: c, roughness: 0.55, metalness: 0.05 });
+    }
+    this.materials.target.wireframe = true;
+    Object.assign(this.materials.object, { transparent: true, opacity: 0.35, depthWrite: false });
+    this.unitCylinder = UNIT_CYLINDER();
+    this.unitSphere = UNIT_SPHERE();
+    this.cone = new THREE.ConeGeometry(1, 1, 16);
+    this.parts = [];
+    this.partMaterials = [];
+    this.display = "solid";
+    this.modelKey = null;
+  }
+
+  clear(name) {
+    const g = this.groups[name];
+    while (g.children.length) g.remove(g.children[0]);
+  }
+
+  // Builds the parts and the stick figure of `model` (prepared, fk.js) with `visuals`
+  // (or null); `meshes` is the MeshLibrary (parts whose mesh has not loaded are left out).
+  setModel(model, visuals, meshes) {
+    this.clear("parts");
+    this.clear("skeleton");
+    this.removeTips();
+    this.parts = [];
+    this.partMaterials = [];
+    this.hasMeshParts = false;
+    if (!model) return;
+    for (const part of (visuals && visuals.parts) || []) {
+      const rgba = part.color;
+      const material = new THREE.MeshStandardMaterial({
+        color: rgba ? new THREE.Color(rgba[0], rgba[1], rgba[2]) : COLORS.part,
+        roughness: 0.6,
+        metalness: 0.05,
+        side: THREE.DoubleSide,
+      });
+      material.userData.fromFile = !rgba;
+      material.userData.alpha = rgba ? rgba[3] : 1;
+      const shape = shapeObject(part.shape, meshes, material);
+      if (!shape) continue;
+      shape.traverse((c) => {
+        if (c.isMesh && !this.partMaterials.includes(c.material)) this.partMaterials.push(c.material);
+      });
+      const holder = new THREE.Group();
+      holder.matrixAutoUpdate = false;
+      holder.add(shape);
+      this.groups.parts.add(holder);
+      this.parts.push({ holder, joint: part.joint, offset: Pose.fromPlacement(part.offset) });
+      if (part.shape.kind === "mesh") this.hasMeshParts = true;
+    }
+    // the stick figure: one cylinder per link, a ball per joint and fingertip
+    const desc = model.desc;
+    const link = (kind) => {
+      const m = new THREE.Mesh(kind === "ball" ? this.unitSphere : this.unitCylinder, this.materials.link);
+      this.groups.skeleton.add(m);
+      return m;
+    };
+    this.sticks = {
+      base: link("ball"),
+      links: desc.joints.map(() => link("link")),
+      joints: desc.joints.map(() => link("ball")),
+      tipLinks: desc.tips.map(() => link("link")),
+      tips: desc.tips.map(() => new THREE.Mesh(this.unitSphere, this.materials.tip)),
+    };
+    this.sticks.base.material = this.materials.base;
+    this.sticks.joints.forEach((m) => (m.material = this.materials.joint));
+    // fingertips are drawn in every display mode
+    this.sticks.tips.forEach((m) => this.scene.add(m));
+    this.setDisplay(this.display);
+  }
+
+  removeTips() {
+    for (const m of (this.sticks && this.sticks.tips) || []) this.scene.remove(m);
+  }
+
+  // "solid", "transparent", "wireframe" or "skeleton" (parts hidden).
+  setDisplay(mode) {
+    this.display = mode;
+    const parts = this.parts.length > 0;
+    this.groups.parts.visible = parts && mode !== "skeleton";
+    this.groups.skeleton.visible = !parts || mode !== "solid";
+    for (const m of this.partMaterials) {
+      const alpha = m.userData.alpha === undefined ? 1 : m.userData.alpha;
+      m.wireframe = mode === "wireframe";
+      m.transparent = mode === "transparent" || alpha < 1;
+      m.opacity = mode === "transparent" ? 0.3 * alpha : alpha;
+      m.depthWrite = !m.transparent;
+      m.needsUpdate = true;
+    }
+  }
+
+  // Moves everything to one frame: `s` = {model, fk, tipRadius, linkRadius, targets,
+  // contacts, forceScale, object, objectPosition, objectAngle}.
+  update(s) {
+    if (s.fk) {
+      const base = s.model.base;
+      for (const p of this.parts) {
+        const frame = p.joint === null ? base : s.fk.jointPoses[p.joint];
+        p.holder.matrix.copy(poseMatrix(Pose.compose(frame, p.offset)));
+        p.holder.matrixWorldNeedsUpdate = true;
+      }
+      const desc = s.model.desc;
+      const origins = s.fk.jointOrigins;
+      const r = s.linkRadius;
+      const ball = (m, c, radius) => {
+        m.position.set(c[0], c[1], c[2]);
+        m.scale.setScalar(radius);
+      };
+      ball(this.sticks.base, base.p, r * 1.3);
+      desc.joints.forEach((j, i) => {
+        const from = j.parent === null ? base.p : origins[j.parent];
+        placeBetween(this.sticks.links[i], from, origins[i], r);
+        ball(this.sticks.joints[i], origins[i], r * 1.1);
+      });
+      desc.tips.forEach((t, k) => {
+        const from = t.parent === null ? base.p : origins[t.parent];
+        placeBetween(this.sticks.tipLinks[k], from, s.fk.tipPositions[k], r);
+        ball(this.sticks.tips[k], s.fk.tipPositions[k], this.hasMeshParts ? s.tipRadius * 0.6 : s.tipRadius);
+      });
+    }
+    this.updateTargets(s);
+    this.updateArrows(s);
+    this.updateObject(s);
+  }
+
+  updateTargets(s) {
+    this.clear("targets");
+    for (const t of s.targets || []) {
+      if (!t) continue;
+      const m = new THREE.Mesh(this.unitSphere, this.materials.target);
+      m.position.set(t[0], t[1], t[2]);
+      m.scale.setScalar(s.tipRadius * 1.25);
+      this.groups.targets.add(m);
+    }
+  }
+
+  updateArrows(s) {
+    this.clear("arrows");
+    for (const c of s.contacts || []) {
+      const end = V3.add(c.point, V3.scale(c.force, s.forceScale));
+      const len = V3.norm(V3.sub(end, c.point));
+      if (!(len > 1e-6)) continue;
+      const head = Math.min(0.008, len * 0.4);
+      const dir = V3.scale(V3.sub(end, c.point), 1 / len);
+      const neck = V3.sub(end, V3.scale(dir, head));
+      const shaft = new THREE.Mesh(this.unitCylinder, this.materials.force);
+      placeBetween(shaft, c.point, neck, 0.0012);
+      const tip = new THREE.Mesh(this.cone, this.materials.force);
+      placeBetween(tip, neck, end, 0.003);
+      this.groups.arrows.add(shaft, tip);
+    }
+  }
+
+  updateObject(s) {
+    this.clear("object");
+    const o = s.object;
+    if (!o) return;
+    const c = s.objectPosition || o.center;
     if (o.kind === "sphere") {
-      const c = scene.objectPosition || o.center;
-      items.push({ kind: "sphere", c, r: o.radius, color: COLORS.object });
+      const m = new THREE.Mesh(this.unitSphere, this.materials.object);
+      m.position.set(c[0], c[1], c[2]);
+      m.scale.setScalar(o.radius);
+      this.groups.object.add(m);
     } else if (o.kind === "knob") {
-      const knob = { ...o, center: scene.objectPosition || o.center };
-      for (const poly of knobPolygons(knob, scene.objectAngle || 0, eye)) items.push(poly);
+      const axis = V3.normalize(o.axis);
+      const a = V3.sub(c, V3.scale(axis, o.half_length));
+      const b = V3.add(c, V3.scale(axis, o.half_length));
+      const body = new THREE.Mesh(this.unitCylinder, this.materials.knob);
+      placeBetween(body, a, b, o.radius);
+      // the stripe: a thin bar on the rim at the knob's angle
+      const e1 = V3.orthogonal(axis);
+      const e2 = V3.cross(axis, e1);
+      const angle = s.objectAngle || 0;
+      const radial = V3.add(V3.scale(e1, Math.cos(angle)), V3.scale(e2, Math.sin(angle)));
+      const rim = V3.scale(radial, o.radius);
+      const stripe = new THREE.Mesh(this.unitCylinder, this.materials.knobMark);
+      placeBetween(stripe, V3.add(a, rim), V3.add(b, rim), Math.max(o.radius * 0.08, 0.0008));
+      const spoke = new THREE.Mesh(this.unitCylinder, this.materials.knobMark);
+      placeBetween(spoke, V3.add(b, V3.scale(axis, 1e-4)), V3.add(b, V3.add(rim, V3.scale(axis, 1e-4))), Math.max(o.radius * 0.06, 0.0006));
+      this.groups.object.add(body, stripe, spoke);
     }
-    stats.object = o.kind;
   }
 
-  // depth of each item, far ones first
-  for (const it of items) {
-    const at = it.at || it.c || V3.scale(V3.add(it.a, it.b), 0.5);
-    const p = project(at);
-    it.depth = p ? p.depth : -1;
+  render(orbit, width, height) {
+    // (resizing clears the drawing buffer: only when the size changes)
+    if (this.size !== `${width}x${height}`) {
+      this.renderer.setSize(width, height, false);
+      this.size = `${width}x${height}`;
+    }
+    applyCamera(orbit, this.camera, width, height);
+    this.renderer.render(this.scene, this.camera);
   }
-  // (the sort is stable: a cap's marker line, pushed after the cap at the same point, stays
-  // on top of it)
-  const drawn = items.filter((it) => it.depth > 0);
-  drawn.sort((u, v) => v.depth - u.depth);
-  for (const it of drawn) drawItem(ctx, project, it, stats);
+}
 
-  // overlays: targets, then force arrows
-  if (scene.targets) {
-    scene.targets.forEach((t) => {
-      if (!t) return;
-      const p = project(t);
-      if (!p) return;
-      const r = Math.max(4, scene.tipRadius * p.scale * 1.25);
-      ctx.strokeStyle = COLORS.target;
-      ctx.lineWidth = 2;
-      ctx.beginPath();
-      ctx.arc(p.x, p.y, r, 0, 2 * Math.PI);
-      ctx.moveTo(p.x - r * 1.5, p.y);
-      ctx.lineTo(p.x + r * 1.5, p.y);
-      ctx.moveTo(p.x, p.y - r * 1.5);
-      ctx.lineTo(p.x, p.y + r * 1.5);
-      ctx.stroke();
-      stats.targets++;
+// What a frame shows, in screen coordinates (for the tests and the console): fingertips,
+// targets, arrows, the object, visual parts.
+function sceneStats(orbit, width, height, s, parts) {
+  const project = makeProjector(orbit, width, height);
+  const stats = { tips: [], targets: 0, arrows: 0, object: s.object ? s.object.kind : null, parts };
+  if (s.fk) {
+    s.model.desc.tips.forEach((t, k) => {
+      const p = project(s.fk.tipPositions[k]);
+      if (p) stats.tips.push({ name: t.name, x: p.x, y: p.y, r: s.tipRadius * p.scale });
     });
   }
-  if (scene.contacts) {
-    for (const c of scene.contacts) {
-      const a = project(c.point);
-      const b = project(V3.add(c.point, V3.scale(c.force, scene.forceScale)));
-      if (!a || !b) continue;
-      drawArrow(ctx, a, b, COLORS.force);
-      stats.arrows++;
-    }
-  }
-  if (scene.fk) drawAxes(ctx, camera, height);
+  for (const t of s.targets || []) if (t && project(t)) stats.targets++;
+  for (const c of s.contacts || []) if (project(c.point)) stats.arrows++;
   return stats;
-}
-
-function drawItem(ctx, project, it, stats) {
-  if (it.kind === "capsule") {
-    const a = project(it.a);
-    const b = project(it.b);
-    if (!a || !b) return;
-    const w = Math.max(2, it.r * (a.scale + b.scale));
-    ctx.lineCap = "round";
-    ctx.strokeStyle = it.color;
-    ctx.lineWidth = w;
-    ctx.beginPath();
-    ctx.moveTo(a.x, a.y);
-    ctx.lineTo(b.x, b.y);
-    ctx.stroke();
-    // a highlight along the upper edge gives the segment some roundness
-    ctx.strokeStyle = "rgba(255, 255, 255, 0.28)";
-    ctx.lineWidth = w * 0.35;
-    ctx.beginPath();
-    ctx.moveTo(a.x - w * 0.15, a.y - w * 0.15);
-    ctx.lineTo(b.x - w * 0.15, b.y - w * 0.15);
-    ctx.stroke();
-    stats.capsules++;
-  } else if (it.kind === "ball") {
-    const p = project(it.c);
-    if (!p) return;
-    const r = Math.max(1.5, it.r * p.scale);
-    const g = ctx.createRadialGradient(p.x - r * 0.35, p.y - r * 0.35, r * 0.1, p.x, p.y, r);
-    g.addColorStop(0, shade(it.color, 0.55));
-    g.addColorStop(1, it.color);
-    ctx.fillStyle = g;
-    ctx.beginPath();
-    ctx.arc(p.x, p.y, r, 0, 2 * Math.PI);
-    ctx.fill();
-    stats.balls++;
-    if (it.tip) stats.tips.push({ name: it.tip, x: p.x, y: p.y, r });
-  } else if (it.kind === "sphere") {
-    const p = project(it.c);
-    if (!p) return;
-    const r = it.r * p.scale;
-    const g = ctx.createRadialGradient(p.x - r * 0.4, p.y - r * 0.4, r * 0.05, p.x, p.y, r);
-    g.addColorStop(0, "rgba(190, 220, 250, 0.55)");
-    g.addColorStop(1, "rgba(59, 130, 196, 0.45)");
-    ctx.fillStyle = g;
-    ctx.strokeStyle = COLORS.object;
-    ctx.lineWidth = 1.5;
-    ctx.beginPath();
-    ctx.arc(p.x, p.y, r, 0, 2 * Math.PI);
-    ctx.fill();
-    ctx.stroke();
-  } else if (it.kind === "poly" || it.kind === "hull") {
-    let pts = it.pts.map(project);
-    if (pts.some((p) => !p)) return;
-    if (it.kind === "hull") pts = convexHull(pts);
-    ctx.fillStyle = it.fill;
-    ctx.beginPath();
-    pts.forEach((p, i) => (i ? ctx.lineTo(p.x, p.y) : ctx.moveTo(p.x, p.y)));
-    ctx.closePath();
-    ctx.fill();
-    if (it.kind === "poly") {
-      ctx.strokeStyle = it.fill;
-      ctx.lineWidth = 1;
-      ctx.stroke();
-    }
-  } else if (it.kind === "line") {
-    const a = project(it.a);
-    const b = project(it.b);
-    if (!a || !b) return;
-    ctx.strokeStyle = it.color;
-    ctx.lineWidth = it.width;
-    ctx.beginPath();
-    ctx.moveTo(a.x, a.y);
-    ctx.lineTo(b.x, b.y);
-    ctx.stroke();
-  }
-}
-
-function drawArrow(ctx, a, b, color) {
-  const dx = b.x - a.x;
-  const dy = b.y - a.y;
-  const len = Math.hypot(dx, dy);
-  ctx.strokeStyle = color;
-  ctx.fillStyle = color;
-  ctx.lineWidth = 2.5;
-  ctx.lineCap = "round";
-  ctx.beginPath();
-  ctx.moveTo(a.x, a.y);
-  ctx.lineTo(b.x, b.y);
-  ctx.stroke();
-  if (len < 1) return;
-  const ux = dx / len;
-  const uy = dy / len;
-  const h = Math.min(10, len * 0.5);
-  ctx.beginPath();
-  ctx.moveTo(b.x + ux * 2, b.y + uy * 2);
-  ctx.lineTo(b.x - ux * h - uy * h * 0.5, b.y - uy * h + ux * h * 0.5);
-  ctx.lineTo(b.x - ux * h + uy * h * 0.5, b.y - uy * h - ux * h * 0.5);
-  ctx.closePath();
-  ctx.fill();
-}
-
-// The world axes (x red, y green, z blue) in the lower left corner.
-function drawAxes(ctx, camera, height) {
-  const { right, up } = camera.basis();
-  const o = { x: 40, y: height - 62 };
-  const names = ["x", "y", "z"];
-  const colors = ["#d62839", "#17a34a", "#2563eb"];
-  ctx.font = "11px system-ui, sans-serif";
-  ctx.lineWidth = 2;
-  for (let k = 0; k < 3; k++) {
-    const e = [0, 0, 0];
-    e[k] = 1;
-    const x = o.x + 26 * V3.dot(e, right);
-    const y = o.y - 26 * V3.dot(e, up);
-    ctx.strokeStyle = colors[k];
-    ctx.fillStyle = colors[k];
-    ctx.beginPath();
-    ctx.moveTo(o.x, o.y);
-    ctx.lineTo(x, y);
-    ctx.stroke();
-    ctx.fillText(names[k], x + 3, y + 3);
-  }
 }
