@@ -90,11 +90,15 @@ def hand() -> dexhand.Hand:
 @pytest.fixture(scope="session")
 def shared_models() -> Path:
     """``../shared/models`` (or ``$DEXHAND_SHARED/models``), or a skip with a message when it
-    is absent (a user's clone has no ``../shared``)."""
+    is absent (a user's clone has no ``../shared``); a failure instead of the skip under
+    ``DEXHAND_REQUIRE_SHARED=1`` (set by CI, which has it)."""
     root = Path(os.environ.get("DEXHAND_SHARED", REPO.parent / "shared"))
     models = root / "models"
     if not models.is_dir():
-        pytest.skip(f"SKIP: {models} not found (set DEXHAND_SHARED); needs the official models")
+        message = f"{models} not found (set DEXHAND_SHARED); needs the official models"
+        if os.environ.get("DEXHAND_REQUIRE_SHARED") == "1":
+            pytest.fail(f"{message}; DEXHAND_REQUIRE_SHARED=1, so this is a failure")
+        pytest.skip(f"SKIP: {message}")
     return models
 
 

@@ -1,7 +1,8 @@
 //! The `dexhand` command-line tool.
 mod commands;
 
-use clap::{Parser, Subcommand};
+use clap::{ArgMatches, CommandFactory, FromArgMatches, Parser, Subcommand};
+use std::path::PathBuf;
 
 /// dexhand: whole-hand kinematics, inverse kinematics and tendon-driven joint control.
 #[derive(Parser)]
@@ -39,6 +40,92 @@ enum Command {
     View(commands::view::ViewArgs),
 }
 
+/// The commands whose `--out` is a folder they fill after a long computation (a path of
+/// subcommand names), so that [`commands::check_output_folder`] runs before they start.
+const OUTPUT_FOLDER_COMMANDS: [&[&str]; 4] = [
+    &["run"],
+    &["control", "run"],
+    &["scenario", "run"],
+    &["demo"],
+];
+
+/// The command line's parser: the derived one, with every option and argument that takes a
+/// value accepting a negative number as that value (`--duration -1` reaches the command's
+/// own range check instead of clap's "unexpected argument" with a wrong tip).
+fn command() -> clap::Command {
+    accept_negative_numbers(Cli::command())
+}
+
+/// `cmd` and its subcommands, every value-taking argument with `allow_negative_numbers`.
+fn accept_negative_numbers(cmd: clap::Command) -> clap::Command {
+    cmd.mut_args(|arg| {
+        if arg.get_action().takes_values() {
+            arg.allow_negative_numbers(true)
+        } else {
+            arg
+        }
+    })
+    .mut_subcommands(accept_negative_numbers)
+}
+
+/// The output folder of `matches` when its command is one of [`OUTPUT_FOLDER_COMMANDS`]
+/// (not for `run list`, which writes nothing).
+fn output_folder(matches: &ArgMatches) -> Option<PathBuf> {
+    let mut names = Vec::new();
+    let mut m = matches;
+    while let Some((name, sub)) = m.subcommand() {
+        names.push(name);
+        m = sub;
+    }
+    if !OUTPUT_FOLDER_COMMANDS.contains(&names.as_slice()) {
+        return None;
+    }
+    if names == ["run"] && m.try_get_one::<String>("name").ok()?.map(String::as_str) == Some("list")
+    {
+        return None;
+    }
+    m.try_get_one::<PathBuf>("out").ok()?.cloned()
+}
+
+/// The error and its causes on one line, `outer: cause: cause ...`, each clause once: a cause
+/// whose text is already printed is skipped, and so is a context that its own cause makes
+/// redundant (see [`redundant_context`]).
+fn error_line(error: &anyhow::Error) -> String {
+    let messages: Vec<String> = error.chain().map(|e| e.to_string()).collect();
+    let mut line = String::new();
+    for (i, message) in messages.iter().enumerate() {
+        let message = message.trim();
+        if message.is_empty() || line.contains(message) {
+            continue;
+        }
+        if messages
+            .get(i + 1)
+            .is_some_and(|cause| redundant_context(message, cause))
+        {
+            continue;
+        }
+        if !line.is_empty() {
+            line.push_str(": ");
+        }
+        line.push_str(message);
+    }
+    line
+}
+
+/// Whether `cause` says all that `context` says: it contains `context`, or `context` ends with
+/// a path (`writing dir/p.jsonl`) that `cause` names too (`i/o error on dir/p.jsonl`).
+fn redundant_context(context: &str, cause: &str) -> bool {
+    if cause.contains(context) {
+        return true;
+    }
+    let last = context
+        .rsplit(' ')
+        .next()
+        .unwrap_or_default()
+        .trim_matches(|c| matches!(c, '\'' | '"' | '`'));
+    last.len() >= 3 && (last.contains('/') || last.contains('.')) && cause.contains(last)
+}
+
 fn main() -> std::process::ExitCode {
     // a closed pipe (`dexhand ... | head`) ends the process quietly, as for C tools, instead
     // of making `println!` panic
@@ -47,8 +134,13 @@ fn main() -> std::process::ExitCode {
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
-    let cli = Cli::parse();
-    let result = match cli.command {
+    let matches = command().get_matches();
+    let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
+    let checked = match output_folder(&matches) {
+        Some(dir) => commands::check_output_folder(&dir),
+        None => Ok(()),
+    };
+    let result = checked.and_then(|()| match cli.command {
         Command::Model(a) => commands::model::run(a),
         Command::Fk(a) => commands::fk::run(a),
         Command::Ik(a) => commands::ik::run(a),
@@ -60,12 +152,113 @@ fn main() -> std::process::ExitCode {
         Command::Demo(a) => commands::demo::run(a),
         Command::Run(args) => commands::run::run(args),
         Command::View(args) => commands::view::run(args),
-    };
+    });
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", error_line(&e));
             std::process::ExitCode::FAILURE
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every subcommand path below `cmd`, with `cmd` itself.
+    fn all_commands(
+        cmd: &clap::Command,
+        path: Vec<String>,
+        out: &mut Vec<(Vec<String>, clap::Command)>,
+    ) {
+        out.push((path.clone(), cmd.clone()));
+        for sub in cmd.get_subcommands() {
+            let mut p = path.clone();
+            p.push(sub.get_name().to_string());
+            all_commands(sub, p, out);
+        }
+    }
+
+    #[test]
+    fn the_parser_is_consistent() {
+        command().debug_assert();
+    }
+
+    #[test]
+    fn every_value_taking_argument_accepts_a_negative_number() {
+        let mut commands = Vec::new();
+        all_commands(&command(), vec![], &mut commands);
+        let mut checked = 0;
+        for (path, cmd) in &commands {
+            for arg in cmd.get_arguments() {
+                if arg.get_action().takes_values() {
+                    assert!(
+                        arg.is_allow_negative_numbers_set(),
+                        "{path:?} {}",
+                        arg.get_id()
+                    );
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 20, "only {checked} value-taking arguments found");
+        let m = command()
+            .try_get_matches_from(["dexhand", "run", "grasp-sphere-closed", "--duration", "-1"])
+            .expect("-1 is parsed as the value of --duration");
+        let (_, run) = m.subcommand().unwrap();
+        assert_eq!(run.get_one::<f64>("duration"), Some(&-1.0));
+    }
+
+    #[test]
+    fn output_folders_are_found_for_the_simulating_commands_only() {
+        let folder = |args: &[&str]| {
+            let mut argv = vec!["dexhand"];
+            argv.extend_from_slice(args);
+            output_folder(&command().try_get_matches_from(argv).unwrap())
+        };
+        let d = Some(PathBuf::from("d"));
+        assert_eq!(folder(&["run", "grasp-sphere-closed", "--out", "d"]), d);
+        assert_eq!(folder(&["control", "run", "speed", "--out", "d"]), d);
+        assert_eq!(folder(&["scenario", "run", "all", "--out", "d"]), d);
+        assert_eq!(folder(&["demo", "--out", "d"]), d);
+        assert_eq!(folder(&["demo"]), Some(PathBuf::from("out/demo")));
+        assert_eq!(folder(&["run", "list", "--out", "d"]), None);
+        assert_eq!(folder(&["control", "list"]), None);
+        assert_eq!(folder(&["problems", "--out", "d"]), None);
+        // every listed command exists and has an `--out` folder
+        for path in OUTPUT_FOLDER_COMMANDS {
+            let mut cmd = command();
+            for name in path {
+                cmd = cmd
+                    .find_subcommand(name)
+                    .expect("listed command exists")
+                    .clone();
+            }
+            assert!(
+                cmd.get_arguments().any(|a| a.get_id() == "out"),
+                "{path:?} has no --out"
+            );
+        }
+    }
+
+    #[test]
+    fn an_error_line_says_each_clause_once() {
+        let io = std::io::Error::new(std::io::ErrorKind::NotFound, "gone");
+        let e = anyhow::Error::new(io)
+            .context("cannot read a.toml: gone")
+            .context("run");
+        assert_eq!(error_line(&e), "run: cannot read a.toml: gone");
+        let e = anyhow::anyhow!("cannot read dir/recording.json").context("dir/recording.json");
+        assert_eq!(error_line(&e), "cannot read dir/recording.json");
+        let e = anyhow::anyhow!("inner").context("outer");
+        assert_eq!(error_line(&e), "outer: inner");
+        let e = anyhow::anyhow!("i/o error on d/p.jsonl").context("writing d/p.jsonl");
+        assert_eq!(error_line(&e), "i/o error on d/p.jsonl");
+        // a context naming another path than its cause stays
+        let e = anyhow::anyhow!("i/o error on d").context("writing d/p.jsonl");
+        assert_eq!(error_line(&e), "writing d/p.jsonl: i/o error on d");
+        let e = anyhow::anyhow!("unknown key `x`").context("scenario `speed`");
+        assert_eq!(error_line(&e), "scenario `speed`: unknown key `x`");
     }
 }

@@ -25,7 +25,7 @@ use thiserror::Error;
 #[derive(Debug, Error)]
 pub enum ReportError {
     /// A file-system operation failed.
-    #[error("i/o error on {path}: {source}")]
+    #[error("i/o error on {path}")]
     Io {
         /// The path involved.
         path: PathBuf,
@@ -36,7 +36,7 @@ pub enum ReportError {
     #[error("bad table: {0}")]
     Table(String),
     /// JSON serialisation failed.
-    #[error("json: {0}")]
+    #[error("JSON serialisation failed")]
     Json(#[from] serde_json::Error),
     /// Plot rendering failed.
     #[error("plot {path}: {message}")]

@@ -45,7 +45,7 @@ pub enum ViewError {
         runs_inside: Vec<PathBuf>,
     },
     /// The recording is unreadable or inconsistent.
-    #[error("{path}: {source}")]
+    #[error("{path}")]
     Recording {
         /// The file.
         path: PathBuf,
@@ -69,7 +69,7 @@ pub enum ViewError {
         message: String,
     },
     /// A file could not be read.
-    #[error("cannot read {path}: {source}")]
+    #[error("cannot read {path}")]
     Io {
         /// File.
         path: PathBuf,
@@ -89,7 +89,7 @@ pub enum ViewError {
         port: u16,
     },
     /// The socket could not be bound.
-    #[error("cannot listen on 127.0.0.1:{port}: {source}")]
+    #[error("cannot listen on 127.0.0.1:{port}")]
     Bind {
         /// The port asked for.
         port: u16,

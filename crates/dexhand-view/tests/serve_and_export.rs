@@ -105,14 +105,16 @@ fn broken_runs_are_clear_errors() {
     assert!(e.contains("no time column `t`"), "{e}");
     // a recording that is not JSON, or of another version
     std::fs::write(dir.join(FILE_NAME), "not json").unwrap();
-    let e = ViewerData::load(&dir).unwrap_err().to_string();
+    let e = ViewerData::load(&dir).unwrap_err();
+    let e = format!("{e}: {}", std::error::Error::source(&e).unwrap());
     assert!(e.contains("malformed recording"), "{e}");
     std::fs::write(
         dir.join(FILE_NAME),
         r#"{"format":"dexhand-recording","version":99}"#,
     )
     .unwrap();
-    let e = ViewerData::load(&dir).unwrap_err().to_string();
+    let e = ViewerData::load(&dir).unwrap_err();
+    let e = format!("{e}: {}", std::error::Error::source(&e).unwrap());
     assert!(e.contains("version 99 is not supported"), "{e}");
 }
 

@@ -34,11 +34,55 @@ pub struct ModelArg {
 }
 
 impl ModelArg {
-    /// Loads the model.
+    /// Loads the model; an error that does not name the model file says which model it is.
     pub fn load(&self) -> anyhow::Result<HandModel> {
-        dexhand::model::load_model(&self.model)
-            .with_context(|| format!("loading model '{}'", self.model))
+        dexhand::model::load_model(&self.model).map_err(|e| {
+            // `FILE.xml#TIP=...`: the loader's messages name FILE
+            let file = self.model.split('#').next().unwrap_or(&self.model);
+            if e.to_string().contains(file) {
+                anyhow::Error::new(e)
+            } else {
+                anyhow::Error::new(e).context(format!("loading model '{}'", self.model))
+            }
+        })
     }
+}
+
+/// Checks, before a long run, that the output folder `dir` can be created and written: creates
+/// it, writes and removes a probe file, then removes the folders it created (the command
+/// creates them again when it writes its files). The error names the folder.
+pub fn check_output_folder(dir: &Path) -> anyhow::Result<()> {
+    // the folders that do not exist yet, deepest first
+    let missing: Vec<&Path> = dir
+        .ancestors()
+        .take_while(|d| !d.as_os_str().is_empty() && std::fs::symlink_metadata(d).is_err())
+        .collect();
+    let probed = probe_output_folder(dir);
+    for d in missing {
+        let _ = std::fs::remove_dir(d);
+    }
+    probed
+}
+
+/// Creates `dir` and writes and removes a probe file in it.
+fn probe_output_folder(dir: &Path) -> anyhow::Result<()> {
+    if let Err(e) = std::fs::create_dir_all(dir) {
+        // the system's "File exists" does not say which component is in the way
+        if let Some(file) = dir.ancestors().find(|d| d.is_file()) {
+            anyhow::bail!(
+                "cannot create the output folder {}: {} is a file, not a folder",
+                dir.display(),
+                file.display()
+            );
+        }
+        return Err(e)
+            .with_context(|| format!("cannot create the output folder {}", dir.display()));
+    }
+    let probe = dir.join(format!(".dexhand-write-check-{}", std::process::id()));
+    std::fs::write(&probe, b"")
+        .with_context(|| format!("cannot write in the output folder {}", dir.display()))?;
+    std::fs::remove_file(&probe)
+        .with_context(|| format!("cannot write in the output folder {}", dir.display()))
 }
 
 /// The chapter-3 budget of `--quick` (small) or the default one.

@@ -9,8 +9,8 @@ use std::path::PathBuf;
 pub struct ViewArgs {
     /// A run's output folder (it holds recording.json), e.g. out/run/grasp-sphere-closed.
     dir: PathBuf,
-    /// Port on 127.0.0.1 (0: any free port).
-    #[arg(long, default_value_t = 8765)]
+    /// Port on 127.0.0.1 (0: any free port); not with `--export`.
+    #[arg(long, default_value_t = 8765, conflicts_with = "export")]
     port: u16,
     /// Write DIR/viewer.html (one self-contained file that works offline) instead of serving.
     #[arg(long)]

@@ -35,15 +35,33 @@ pub fn fails_with(args: &[&str], needle: &str) {
 }
 
 /// The shared folder (`$DEXHAND_SHARED` or `../shared` beside the checkout), or `None` after
-/// printing a skip message naming `what` needs it.
+/// printing a skip message naming `what` needs it; see [`shared_in`].
 pub fn shared(what: &str) -> Option<PathBuf> {
     let dir = std::env::var_os("DEXHAND_SHARED")
         .map(PathBuf::from)
         .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared"));
+    shared_in(dir, shared_required(), what)
+}
+
+/// Whether `DEXHAND_REQUIRE_SHARED=1` (set by CI, which has the shared folder).
+pub fn shared_required() -> bool {
+    std::env::var("DEXHAND_REQUIRE_SHARED").is_ok_and(|v| v == "1")
+}
+
+/// `dir` if it holds `models/`; else a panic when `required`, or `None` after a skip message
+/// on stderr (past the test harness's capture, so the skip is seen).
+pub fn shared_in(dir: PathBuf, required: bool, what: &str) -> Option<PathBuf> {
     if dir.join("models").is_dir() {
-        Some(dir)
-    } else {
-        eprintln!("SKIP: {} not found; {what} need it", dir.display());
-        None
+        return Some(dir);
     }
+    let msg = format!(
+        "{} not found (set DEXHAND_SHARED); {what} need it",
+        dir.display()
+    );
+    if required {
+        panic!("{msg}; DEXHAND_REQUIRE_SHARED=1, so this is a failure");
+    }
+    use std::io::Write;
+    let _ = writeln!(std::io::stderr(), "SKIP: {msg}");
+    None
 }

@@ -430,7 +430,7 @@ pub enum IkError {
     #[error(transparent)]
     Input(#[from] InputError),
     /// A decomposition failed.
-    #[error("numerical failure in {method}: {source}")]
+    #[error("numerical failure in {method}")]
     Numerical {
         /// Method name.
         method: &'static str,

@@ -70,7 +70,7 @@ pub enum RecordError {
         dir: PathBuf,
     },
     /// The file could not be read.
-    #[error("cannot read {path}: {source}")]
+    #[error("cannot read {path}")]
     Io {
         /// File.
         path: PathBuf,
@@ -78,7 +78,7 @@ pub enum RecordError {
         source: std::io::Error,
     },
     /// The file is not JSON of the recording's shape.
-    #[error("malformed recording: {0}")]
+    #[error("malformed recording")]
     Json(#[from] serde_json::Error),
     /// The `format` field is not [`FORMAT`].
     #[error("not a dexhand recording (format `{found}`, expected `{FORMAT}`)")]
@@ -101,7 +101,7 @@ pub enum RecordError {
         what: String,
     },
     /// A recorded model does not build.
-    #[error("invalid recording: model `{name}`: {source}")]
+    #[error("invalid recording: model `{name}`")]
     Model {
         /// Model name.
         name: String,

@@ -65,7 +65,7 @@ pub enum SimError {
         known: String,
     },
     /// A parameter file could not be read.
-    #[error("cannot read {path}: {source}")]
+    #[error("cannot read {path}")]
     Io {
         /// File.
         path: PathBuf,
@@ -81,7 +81,7 @@ pub enum SimError {
         message: String,
     },
     /// A motor parameter is invalid.
-    #[error("motor `{motor}`: {source}")]
+    #[error("motor `{motor}`")]
     Motor {
         /// Motor name.
         motor: String,

@@ -1,0 +1,417 @@
+//! Error messages of bad input, through the binary: each says every clause once and names its
+//! input once; negative numbers reach the commands' own range checks; an unwritable `--out`
+//! fails before any simulation; the shared-folder helper fails instead of skipping when asked.
+
+mod common;
+
+use common::dexhand;
+use std::path::Path;
+
+/// The bad inputs of one test: a temporary folder with the files they name.
+struct Inputs {
+    dir: tempfile::TempDir,
+}
+
+impl Inputs {
+    fn new() -> Self {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path();
+        std::fs::write(p.join("file"), "a regular file").unwrap();
+        std::fs::write(p.join("malformed.urdf"), "<robot name=").unwrap();
+        std::fs::write(p.join("params_syntax.toml"), "x = \n").unwrap();
+        std::fs::write(
+            p.join("params_range.toml"),
+            "[motor.FFJ3]\nresistance = -1\n",
+        )
+        .unwrap();
+        std::fs::write(p.join("settings_key.toml"), "lambdax = 1\n").unwrap();
+        std::fs::write(p.join("matrix.csv"), "1,2\n3\n").unwrap();
+        for (name, recording) in [
+            ("run_eof", b"{".to_vec()),
+            ("run_utf8", vec![0xff, 0xfe, b'{']),
+            ("run_version", br#"{"format":"dexhand-recording"}"#.to_vec()),
+        ] {
+            std::fs::create_dir(p.join(name)).unwrap();
+            std::fs::write(p.join(name).join("recording.json"), recording).unwrap();
+        }
+        Inputs { dir }
+    }
+
+    /// `name` in the folder, as text.
+    fn path(&self, name: &str) -> String {
+        self.dir.path().join(name).display().to_string()
+    }
+}
+
+/// Runs `dexhand args`, asserts a failure without a panic, and returns stderr.
+fn error_of(args: &[String]) -> String {
+    let out = dexhand().args(args).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(!out.status.success(), "{args:?} should fail");
+    assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
+    err
+}
+
+/// The first `error: ...` line's message.
+fn message(stderr: &str) -> String {
+    stderr
+        .lines()
+        .find_map(|l| l.strip_prefix("error: "))
+        .unwrap_or_else(|| panic!("no error line in {stderr:?}"))
+        .to_string()
+}
+
+/// Every `: `-separated clause of `message` occurs in it once, and `input` occurs once.
+fn says_each_clause_once(message: &str, input: &str, case: &str) {
+    for clause in message.split(": ").map(str::trim).filter(|c| c.len() >= 4) {
+        assert_eq!(
+            message.matches(clause).count(),
+            1,
+            "{case}: clause {clause:?} repeated in {message:?}"
+        );
+    }
+    assert_eq!(
+        message.matches(input).count(),
+        1,
+        "{case}: {input:?} should be named once in {message:?}"
+    );
+}
+
+fn args(list: &[&str]) -> Vec<String> {
+    list.iter().map(|s| s.to_string()).collect()
+}
+
+#[test]
+fn every_error_says_each_clause_once_and_names_its_input_once() {
+    let i = Inputs::new();
+    let under_file = i.path("file/sub");
+    // (case, arguments, the input the message names, a fragment it contains)
+    let cases: Vec<(&str, Vec<String>, String, &str)> = vec![
+        (
+            "recording cut short",
+            args(&["view", "--export", &i.path("run_eof")]),
+            i.path("run_eof/recording.json"),
+            "malformed recording",
+        ),
+        (
+            "recording not UTF-8",
+            args(&["view", "--export", &i.path("run_utf8")]),
+            i.path("run_utf8/recording.json"),
+            "cannot read",
+        ),
+        (
+            "recording without a version",
+            args(&["view", "--export", &i.path("run_version")]),
+            i.path("run_version/recording.json"),
+            "version",
+        ),
+        (
+            "no run folder",
+            args(&["view", "--export", &i.path("nothing")]),
+            i.path("nothing"),
+            "not a folder",
+        ),
+        (
+            "malformed model file",
+            args(&["model", "info", "--model", &i.path("malformed.urdf")]),
+            i.path("malformed.urdf"),
+            "malformed model file",
+        ),
+        (
+            "missing model file",
+            args(&["fk", "--model", &i.path("missing.urdf")]),
+            i.path("missing.urdf"),
+            "cannot read model file",
+        ),
+        (
+            "missing MJCF with tips",
+            args(&[
+                "model",
+                "info",
+                "--model",
+                &format!("{}#fftip=x", i.path("missing.xml")),
+            ]),
+            i.path("missing.xml"),
+            "cannot read model file",
+        ),
+        (
+            "missing parameter file",
+            args(&[
+                "run",
+                "grasp-sphere-closed",
+                "--params",
+                &i.path("missing.toml"),
+            ]),
+            i.path("missing.toml"),
+            "cannot read",
+        ),
+        (
+            "malformed parameter file",
+            args(&[
+                "run",
+                "grasp-sphere-closed",
+                "--params",
+                &i.path("params_syntax.toml"),
+            ]),
+            i.path("params_syntax.toml"),
+            "malformed parameter file",
+        ),
+        (
+            "parameter out of range",
+            args(&[
+                "run",
+                "grasp-sphere-closed",
+                "--params",
+                &i.path("params_range.toml"),
+            ]),
+            "`resistance`".into(),
+            "motor `FFJ3`",
+        ),
+        (
+            "missing settings file",
+            args(&[
+                "control",
+                "run",
+                "speed",
+                "--settings",
+                &i.path("missing.toml"),
+            ]),
+            i.path("missing.toml"),
+            "cannot read",
+        ),
+        (
+            "unknown key in a settings file",
+            args(&[
+                "control",
+                "run",
+                "speed",
+                "--settings",
+                &i.path("settings_key.toml"),
+            ]),
+            i.path("settings_key.toml"),
+            "lambdax",
+        ),
+        (
+            "override out of range",
+            args(&["control", "run", "speed", "--set", "duration=-1"]),
+            "`duration`".into(),
+            "out of range",
+        ),
+        (
+            "missing batch file",
+            args(&["ik", "--batch", &i.path("missing.jsonl")]),
+            i.path("missing.jsonl"),
+            "No such file",
+        ),
+        (
+            "missing matrix",
+            args(&["svd", "--matrix", &i.path("missing.csv")]),
+            i.path("missing.csv"),
+            "No such file",
+        ),
+        (
+            "ragged matrix",
+            args(&["svd", "--matrix", &i.path("matrix.csv")]),
+            i.path("matrix.csv"),
+            "",
+        ),
+        (
+            "output folder under a file (control)",
+            args(&["control", "run", "speed", "--out", &under_file]),
+            under_file.clone(),
+            "is a file, not a folder",
+        ),
+        (
+            "output folder under a file (run)",
+            args(&["run", "grasp-sphere-closed", "--out", &under_file]),
+            under_file.clone(),
+            "is a file, not a folder",
+        ),
+        (
+            "output folder under a file (scenario)",
+            args(&["scenario", "run", "knob-turn", "--out", &under_file]),
+            under_file.clone(),
+            "is a file, not a folder",
+        ),
+        (
+            "output folder under a file (demo)",
+            args(&["demo", "--out", &under_file]),
+            under_file.clone(),
+            "is a file, not a folder",
+        ),
+        (
+            "problems written under a file",
+            args(&["problems", "--count", "1", "--out", &i.path("file/p.jsonl")]),
+            i.path("file/p.jsonl"),
+            "",
+        ),
+    ];
+    for (case, argv, input, fragment) in &cases {
+        let err = error_of(argv);
+        let m = message(&err);
+        assert!(m.contains(fragment), "{case}: {m:?} lacks {fragment:?}");
+        says_each_clause_once(&m, input, case);
+    }
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn an_unwritable_output_folder_is_named() {
+    // /proc takes no new files, even for root
+    for argv in [
+        args(&["control", "run", "speed", "--out", "/proc"]),
+        args(&["run", "grasp-sphere-closed", "--out", "/proc"]),
+    ] {
+        let m = message(&error_of(&argv));
+        assert!(
+            m.starts_with("cannot write in the output folder /proc"),
+            "{m}"
+        );
+        says_each_clause_once(&m, "/proc", "/proc");
+    }
+}
+
+#[test]
+fn a_bad_batch_line_says_its_error_once() {
+    let i = Inputs::new();
+    let batch = i.dir.path().join("b.jsonl");
+    std::fs::write(
+        &batch,
+        "{\"targets\":{\"fftip\":[0.03,-0.06,0.42]}}\n{bad\n",
+    )
+    .unwrap();
+    let out = dexhand()
+        .arg("ik")
+        .arg("--batch")
+        .arg(&batch)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let line: serde_json::Value = stdout
+        .lines()
+        .filter_map(|l| serde_json::from_str::<serde_json::Value>(l).ok())
+        .find(|v| v["status"] == "error")
+        .expect("an error line");
+    assert_eq!(line["line"], 2);
+    let e = line["error"].as_str().unwrap();
+    for clause in e.split(": ").filter(|c| c.len() >= 4) {
+        assert_eq!(e.matches(clause).count(), 1, "{e}");
+    }
+}
+
+#[test]
+fn an_unwritable_output_folder_fails_before_simulating() {
+    let i = Inputs::new();
+    let under_file = i.path("file/sub");
+    for argv in [
+        args(&["run", "grasp-sphere-closed", "--out", &under_file]),
+        args(&["control", "run", "all", "--out", &under_file]),
+        args(&["scenario", "run", "all", "--out", &under_file]),
+        args(&["demo", "--out", &under_file]),
+    ] {
+        let t = std::time::Instant::now();
+        let err = error_of(&argv);
+        // no progress line: nothing ran
+        assert!(!err.contains('%'), "{argv:?} simulated first: {err}");
+        assert!(t.elapsed().as_secs() < 20, "{argv:?}");
+    }
+}
+
+#[test]
+fn the_output_check_leaves_no_trace() {
+    let tmp = tempfile::tempdir().unwrap();
+    let new = tmp.path().join("new/deeper");
+    // the check runs and the command then fails: the folders it created are gone again
+    let m = message(&error_of(&[
+        "control".into(),
+        "run".into(),
+        "no-such-scenario".into(),
+        "--out".into(),
+        new.display().to_string(),
+    ]));
+    assert!(m.contains("no-such-scenario"), "{m}");
+    assert!(!tmp.path().join("new").exists());
+    // a run into an existing folder leaves its other files and no probe
+    std::fs::write(tmp.path().join("keep.txt"), "x").unwrap();
+    dexhand()
+        .args([
+            "control",
+            "run",
+            "speed",
+            "--set",
+            "duration=0.01",
+            "--no-plots",
+        ])
+        .arg("--out")
+        .arg(tmp.path())
+        .assert()
+        .success();
+    let mut names: Vec<String> = std::fs::read_dir(tmp.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["keep.txt", "speed"]);
+}
+
+#[test]
+fn negative_numbers_reach_the_range_checks() {
+    for (argv, fragment) in [
+        (
+            args(&["run", "grasp-sphere-closed", "--duration", "-1"]),
+            "`duration` = -1 is out of range: expected (0,",
+        ),
+        (
+            args(&["run", "grasp-sphere-closed", "--ik-rate", "-5"]),
+            "`ik_rate` = -5 is out of range",
+        ),
+        (
+            args(&["bench", "ik", "--problems", "-3"]),
+            "'--problems <PROBLEMS>'",
+        ),
+        (args(&["problems", "--count", "-1"]), "'--count <COUNT>'"),
+        (args(&["view", ".", "--port", "-1"]), "'--port <PORT>'"),
+    ] {
+        let err = error_of(&argv);
+        assert!(err.contains(fragment), "{argv:?}: {err}");
+        assert!(!err.contains("to pass '-"), "{argv:?}: clap's tip: {err}");
+    }
+}
+
+#[test]
+fn flags_that_do_not_apply_are_errors() {
+    let tmp = tempfile::tempdir().unwrap();
+    let err = error_of(&[
+        "view".into(),
+        "--export".into(),
+        tmp.path().display().to_string(),
+        "--port".into(),
+        "9000".into(),
+    ]);
+    assert!(
+        err.contains("'--export' cannot be used with '--port"),
+        "{err}"
+    );
+}
+
+#[test]
+fn an_absent_shared_folder_skips_or_fails_as_asked() {
+    let tmp = tempfile::tempdir().unwrap();
+    let absent = tmp.path().join("shared");
+    assert_eq!(
+        common::shared_in(absent.clone(), false, "these tests"),
+        None
+    );
+    let required = std::panic::catch_unwind(|| common::shared_in(absent.clone(), true, "tests"));
+    let e = required.expect_err("a required shared folder that is absent panics");
+    let text = e.downcast_ref::<String>().cloned().unwrap_or_default();
+    assert!(
+        text.contains("DEXHAND_REQUIRE_SHARED=1") && text.contains("not found"),
+        "{text}"
+    );
+    std::fs::create_dir_all(absent.join("models")).unwrap();
+    assert_eq!(
+        common::shared_in(absent.clone(), true, "tests").as_deref(),
+        Some(Path::new(&absent))
+    );
+}
