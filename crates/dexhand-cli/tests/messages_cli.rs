@@ -242,7 +242,8 @@ fn every_error_says_each_clause_once_and_names_its_input_once() {
         (
             "problems written under a file",
             args(&["problems", "--count", "1", "--out", &i.path("file/p.jsonl")]),
-            i.path("file/p.jsonl"),
+            // the message names the path element in the way: the file
+            i.path("file"),
             "",
         ),
     ];
