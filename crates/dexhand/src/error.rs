@@ -134,6 +134,75 @@ pub enum ModelError {
     /// The model has no joint or no fingertip.
     #[error("the model has no {0}")]
     Empty(&'static str),
+    /// A model file exceeds a cap of the loaders (file size, nesting depth, element or
+    /// include count; the table in `dexhand::model::io`).
+    #[error("{what} {value} exceeds the limit {limit} at {path}")]
+    LimitExceeded {
+        /// The file (an included file for the include caps).
+        path: PathBuf,
+        /// What is counted (e.g. "include depth").
+        what: &'static str,
+        /// The count reached.
+        value: u64,
+        /// The cap.
+        limit: u64,
+    },
+    /// The model exceeds a size cap of the builder (joints, tips, tips x joints).
+    #[error("the model's {what} ({value}) exceeds the limit {limit}")]
+    ModelTooLarge {
+        /// What is counted.
+        what: &'static str,
+        /// The count.
+        value: u64,
+        /// The cap.
+        limit: u64,
+    },
+    /// A finite number is too large for the kinematics to stay finite and meaningful (a
+    /// length, limit or angle beyond its documented bound).
+    #[error("{context}: {value:e} exceeds the bound {bound:e} in magnitude")]
+    ValueOutOfBounds {
+        /// Where the value is (e.g. "joint 'j3' placement translation (m)").
+        context: String,
+        /// The value.
+        value: f64,
+        /// The bound on its magnitude.
+        bound: f64,
+    },
+    /// A DH chain names one joint in two of its rows.
+    #[error("joint '{joint}' appears twice in DH chain '{chain}' (rows {first_row} and {second_row}, counted from 0)")]
+    RepeatedJointInChain {
+        /// The chain.
+        chain: String,
+        /// The repeated joint.
+        joint: String,
+        /// The first row naming it.
+        first_row: usize,
+        /// The second row naming it.
+        second_row: usize,
+    },
+    /// A joint shared by several DH chains has a different parent or different limits in two
+    /// of them.
+    #[error("joint '{joint}' is shared by DH chains that disagree on its {detail}; a tree needs one definition per joint")]
+    SharedJointDisagrees {
+        /// Joint name.
+        joint: String,
+        /// What differs, with the chains and values.
+        detail: String,
+    },
+    /// An element of a model file lacks a child element dexhand needs (a URDF `<limit>`).
+    #[error("{path}:{line}: {owner} has no <{element}>{note}")]
+    MissingElement {
+        /// File that holds the element.
+        path: PathBuf,
+        /// Line of the owning element (1-based).
+        line: usize,
+        /// The missing child element.
+        element: &'static str,
+        /// The element that lacks it (e.g. "revolute joint 'j2'").
+        owner: String,
+        /// Why it is needed, or empty.
+        note: &'static str,
+    },
 }
 
 /// A joint configuration, target or option given by the user is invalid.

@@ -2,8 +2,29 @@
 
 use super::hand_model::{Coupling, HandModel, JointKind};
 use crate::error::ModelError;
-use nalgebra::{IsometryMatrix3, Unit, Vector3};
-use std::collections::HashMap;
+use nalgebra::{IsometryMatrix3, Matrix3, Unit, Vector3};
+use std::collections::{HashMap, HashSet};
+
+/// Most moving joints of a model. Every part of the build is linear in the joint count; the
+/// cap bounds the work of a hostile file and keeps FK bounded (see [`MAX_LENGTH`]).
+pub const MAX_JOINTS: usize = 100_000;
+
+/// Most fingertips of a model.
+pub const MAX_TIPS: usize = 10_000;
+
+/// Most fingertip x joint pairs: the stacked Jacobian of `HandData` has `3 * n_tips * n`
+/// entries per block and the support lists up to `n_tips * n`, so this product (not the joint
+/// count) is what can grow quadratically.
+pub const MAX_TIP_JOINT_PAIRS: usize = 4_000_000;
+
+/// Largest magnitude of a coordinate of a placement's translation (joint, tip, base), in m.
+pub const MAX_LENGTH: f64 = 1e3;
+
+/// Largest magnitude of a joint limit (rad or m) and of a mimic multiplier or offset.
+pub const MAX_COORDINATE: f64 = 1e3;
+
+/// Tolerance of the orthonormality of a placement's rotation, `max |R^T R - I|`.
+const ROTATION_TOLERANCE: f64 = 1e-6;
 
 /// One joint as a model source describes it.
 #[derive(Debug, Clone)]
@@ -114,7 +135,7 @@ impl HandBuilder {
         self.joints.iter().map(|j| j.name.as_str())
     }
 
-    /// Looks up a joint added so far.
+    /// Looks up a joint added so far (a linear search: loaders keep their own index).
     pub fn find_joint(&self, name: &str) -> Option<&JointSpec> {
         self.joints.iter().find(|j| j.name == name)
     }
@@ -123,8 +144,10 @@ impl HandBuilder {
     ///
     /// # Errors
     /// [`ModelError`] for an empty model, duplicate or unknown names, a parent that does not
-    /// precede its child, a zero or non-finite axis, non-finite placements, invalid limits, or
-    /// an invalid coupling.
+    /// precede its child, a zero or non-finite axis, placements that are not finite rigid
+    /// motions or that translate by more than [`MAX_LENGTH`], invalid limits or limits beyond
+    /// [`MAX_COORDINATE`], an invalid coupling, or a model beyond [`MAX_JOINTS`], [`MAX_TIPS`]
+    /// or [`MAX_TIP_JOINT_PAIRS`]. The work is linear in the number of joints and tips.
     pub fn build(self) -> Result<HandModel, ModelError> {
         if self.joints.is_empty() {
             return Err(ModelError::Empty("joint"));
@@ -132,8 +155,26 @@ impl HandBuilder {
         if self.tips.is_empty() {
             return Err(ModelError::Empty("fingertip"));
         }
-        check_isometry(&self.base, "base placement")?;
         let n = self.joints.len();
+        let too_large = |what, value: usize, limit: usize| ModelError::ModelTooLarge {
+            what,
+            value: value as u64,
+            limit: limit as u64,
+        };
+        if n > MAX_JOINTS {
+            return Err(too_large("joint count", n, MAX_JOINTS));
+        }
+        if self.tips.len() > MAX_TIPS {
+            return Err(too_large("fingertip count", self.tips.len(), MAX_TIPS));
+        }
+        if n * self.tips.len() > MAX_TIP_JOINT_PAIRS {
+            return Err(too_large(
+                "fingertip x joint count",
+                n * self.tips.len(),
+                MAX_TIP_JOINT_PAIRS,
+            ));
+        }
+        check_placement(&self.base, || "base placement".into())?;
         let mut index: HashMap<&str, usize> = HashMap::with_capacity(n);
         let mut parents = Vec::with_capacity(n);
         let mut kinds = Vec::with_capacity(n);
@@ -167,13 +208,18 @@ impl HandBuilder {
                 });
             }
             let axis = Unit::new_normalize(j.axis);
-            check_isometry(&j.placement, &format!("joint '{}' placement", j.name))?;
+            check_placement(&j.placement, || format!("joint '{}' placement", j.name))?;
             if !(j.lower.is_finite() && j.upper.is_finite() && j.lower <= j.upper) {
                 return Err(ModelError::InvalidLimits {
                     joint: j.name.clone(),
                     lower: j.lower,
                     upper: j.upper,
                 });
+            }
+            for (value, which) in [(j.lower, "lower"), (j.upper, "upper")] {
+                check_bound(value, MAX_COORDINATE, || {
+                    format!("joint '{}' {which} limit", j.name)
+                })?;
             }
             parents.push(parent);
             kinds.push(if j.revolute {
@@ -186,24 +232,16 @@ impl HandBuilder {
             upper.push(j.upper);
         }
 
-        // ancestor relation, from the parent array (parents precede children)
-        let mut ancestor_mask = vec![false; n * n];
-        for j in 0..n {
-            let mut a = Some(j);
-            while let Some(k) = a {
-                ancestor_mask[k * n + j] = true;
-                a = parents[k];
-            }
-        }
+        let (subtree_start, subtree_end) = preorder_ranges(&parents);
 
         let mut tip_names = Vec::with_capacity(self.tips.len());
+        let mut seen_tips = HashSet::with_capacity(self.tips.len());
         let mut tip_parents = Vec::with_capacity(self.tips.len());
         let mut tip_offsets = Vec::with_capacity(self.tips.len());
         let mut support = Vec::new();
         let mut support_ranges = Vec::with_capacity(self.tips.len());
-        let mut support_mask = vec![false; self.tips.len() * n];
-        for (t, tip) in self.tips.iter().enumerate() {
-            if tip_names.contains(&tip.name) {
+        for tip in &self.tips {
+            if !seen_tips.insert(tip.name.as_str()) {
                 return Err(ModelError::DuplicateName {
                     what: "tip",
                     name: tip.name.clone(),
@@ -220,16 +258,15 @@ impl HandBuilder {
                         })?,
                 ),
             };
-            check_isometry(&tip.offset, &format!("tip '{}' offset", tip.name))?;
+            check_placement(&tip.offset, || format!("tip '{}' offset", tip.name))?;
+            // the path to the root, ascending (parents precede children)
             let start = support.len();
-            if let Some(p) = parent {
-                for j in 0..n {
-                    if ancestor_mask[j * n + p] {
-                        support.push(j);
-                        support_mask[t * n + j] = true;
-                    }
-                }
+            let mut a = parent;
+            while let Some(k) = a {
+                support.push(k);
+                a = parents[k];
             }
+            support[start..].reverse();
             support_ranges.push((start, support.len() - start));
             tip_names.push(tip.name.clone());
             tip_parents.push(parent);
@@ -263,6 +300,12 @@ impl HandBuilder {
                             "mimic of '{follower}' has non-finite multiplier/offset"
                         )));
                     }
+                    check_bound(*multiplier, MAX_COORDINATE, || {
+                        format!("mimic of '{follower}' multiplier")
+                    })?;
+                    check_bound(*offset, MAX_COORDINATE, || {
+                        format!("mimic of '{follower}' offset")
+                    })?;
                     Coupling::Mimic {
                         follower: lookup(follower)?,
                         leader: lookup(leader)?,
@@ -300,25 +343,91 @@ impl HandBuilder {
             tip_offsets,
             support,
             support_ranges,
-            support_mask,
-            ancestor_mask,
+            subtree_start,
+            subtree_end,
             couplings,
         })
     }
 }
 
-fn check_isometry(iso: &IsometryMatrix3<f64>, context: &str) -> Result<(), ModelError> {
-    let bad = iso
-        .rotation
-        .matrix()
-        .iter()
-        .chain(iso.translation.vector.iter())
-        .find(|v| !v.is_finite());
-    match bad {
-        Some(&value) => Err(ModelError::InvalidValue {
-            context: context.to_string(),
+/// Numbers the joints in depth-first preorder (children in index order) and returns, per
+/// joint, its preorder number and one past the last number of its subtree: `a` is `j` or an
+/// ancestor of `j` exactly when `start[a] <= start[j] < end[a]`. Linear, no recursion.
+fn preorder_ranges(parents: &[Option<usize>]) -> (Vec<usize>, Vec<usize>) {
+    let n = parents.len();
+    let mut size = vec![1usize; n];
+    for i in (0..n).rev() {
+        if let Some(p) = parents[i] {
+            size[p] += size[i];
+        }
+    }
+    // next free number inside each subtree, after the subtrees of the children seen so far
+    let mut next = vec![0usize; n];
+    let mut next_root = 0usize;
+    let mut start = vec![0usize; n];
+    let mut end = vec![0usize; n];
+    for i in 0..n {
+        let slot = match parents[i] {
+            None => &mut next_root,
+            Some(p) => &mut next[p],
+        };
+        start[i] = *slot;
+        *slot += size[i];
+        next[i] = start[i] + 1;
+        end[i] = start[i] + size[i];
+    }
+    (start, end)
+}
+
+/// A placement is a finite rigid motion (orthonormal rotation, within
+/// [`ROTATION_TOLERANCE`]) that translates by at most [`MAX_LENGTH`] per coordinate.
+fn check_placement(
+    iso: &IsometryMatrix3<f64>,
+    context: impl Fn() -> String,
+) -> Result<(), ModelError> {
+    let r = iso.rotation.matrix();
+    let t = &iso.translation.vector;
+    if let Some(&value) = r.iter().chain(t.iter()).find(|v| !v.is_finite()) {
+        return Err(ModelError::InvalidValue {
+            context: context(),
             value,
-        }),
-        None => Ok(()),
+        });
+    }
+    // a rotation's entries lie in [-1, 1]; checked first so that R^T R stays finite
+    if let Some(&value) = r.iter().find(|v| v.abs() > 1.0 + ROTATION_TOLERANCE) {
+        return Err(ModelError::InvalidValue {
+            context: format!("{} rotation: not a rotation (an entry beyond 1)", context()),
+            value,
+        });
+    }
+    let orthogonality = (r.transpose() * r - Matrix3::identity()).abs().max();
+    if !(orthogonality <= ROTATION_TOLERANCE) || r.determinant() < 0.0 {
+        return Err(ModelError::InvalidValue {
+            context: format!("{} rotation: not a rotation (max |R^T R - I|)", context()),
+            value: orthogonality,
+        });
+    }
+    for &value in t.iter() {
+        check_bound(value, MAX_LENGTH, || {
+            format!("{} translation (m)", context())
+        })?;
+    }
+    Ok(())
+}
+
+/// `|value| <= bound`, else [`ModelError::ValueOutOfBounds`].
+pub(crate) fn check_bound(
+    value: f64,
+    bound: f64,
+    context: impl FnOnce() -> String,
+) -> Result<(), ModelError> {
+    if value.abs() <= bound {
+        Ok(())
+    } else {
+        Err(ModelError::ValueOutOfBounds {
+            context: context(),
+            value,
+            bound,
+        })
     }
 }

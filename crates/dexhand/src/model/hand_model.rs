@@ -59,8 +59,10 @@ pub enum Coupling {
 /// An immutable, checked hand model: a tree of one-coordinate joints with fingertip frames.
 ///
 /// Built only through [`crate::model::HandBuilder::build`], which guarantees: at least one joint
-/// and one tip; `parent(i) < i`; unit axes; finite placements; finite `lower <= upper`; unique
-/// names; couplings between distinct, existing joints.
+/// and one tip; `parent(i) < i`; unit axes; placements that are rigid motions translating by at
+/// most [`crate::model::builder::MAX_LENGTH`]; finite `lower <= upper` within
+/// [`crate::model::builder::MAX_COORDINATE`]; unique names; couplings between distinct,
+/// existing joints; storage linear in the joints and tips.
 #[derive(Debug, Clone)]
 pub struct HandModel {
     pub(crate) name: String,
@@ -86,11 +88,12 @@ pub struct HandModel {
     pub(crate) support: Vec<usize>,
     /// `(n_tips)`: `(start, len)` into `support`.
     pub(crate) support_ranges: Vec<(usize, usize)>,
-    /// `(n_tips x n)` row-major: does tip `t` move with joint `j`.
-    pub(crate) support_mask: Vec<bool>,
-    /// `(n x n)` row-major: `ancestor_mask[a * n + j]` is true when joint `a` is `j` or one of
-    /// its ancestors.
-    pub(crate) ancestor_mask: Vec<bool>,
+    /// `(n)`: the joint's number in a depth-first preorder of the tree. Joint `a` is `j` or an
+    /// ancestor of `j` exactly when `subtree_start[a] <= subtree_start[j] < subtree_end[a]`
+    /// (linear storage, where an ancestor mask would be `n x n`).
+    pub(crate) subtree_start: Vec<usize>,
+    /// `(n)`: one past the last preorder number in the joint's subtree.
+    pub(crate) subtree_end: Vec<usize>,
     pub(crate) couplings: Vec<Coupling>,
 }
 
@@ -161,12 +164,18 @@ impl HandModel {
         &self.support[s..s + l]
     }
     /// Does tip `t` move with joint `j`?
+    #[inline]
     pub fn tip_depends_on(&self, t: usize, j: usize) -> bool {
-        self.support_mask[t * self.dof() + j]
+        match self.tip_parents[t] {
+            Some(p) => self.is_ancestor_or_self(j, p),
+            None => false,
+        }
     }
     /// Is joint `a` equal to joint `j` or one of its ancestors?
+    #[inline]
     pub fn is_ancestor_or_self(&self, a: usize, j: usize) -> bool {
-        self.ancestor_mask[a * self.dof() + j]
+        let sj = self.subtree_start[j];
+        self.subtree_start[a] <= sj && sj < self.subtree_end[a]
     }
     /// The mechanism's couplings.
     pub fn couplings(&self) -> &[Coupling] {

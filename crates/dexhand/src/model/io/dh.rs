@@ -7,12 +7,24 @@
 //! uses the textbook one. Row `i` of a chain rotates about `z_{i-1}`, so in the tree joint `i`
 //! sits at frame `i-1` and the fixed part `Rz(offset_i) Tz(d_i) Tx(a_i) Rx(alpha_i)` of its
 //! row places the next joint (or, for the last row, the fingertip). A joint named in several
-//! chains (the wrist) is one joint of the tree: the chains must agree on its placement.
+//! chains (the wrist) is one joint of the tree: the chains must agree on its placement, parent
+//! and limits; one chain names a joint once.
+//!
+//! **Checks and caps.** Every row is finite, with `|a|, |d| <=`
+//! [`MAX_LENGTH`] (after the mm to m conversion) and
+//! `|alpha|, |offset| <=` [`MAX_COORDINATE`] rad
+//! ([`ModelError::ValueOutOfBounds`]); a `[coupling]` entry names joints of the table
+//! ([`ModelError::InvalidCoupling`]). A file is at most
+//! [`MAX_FILE_BYTES`](crate::model::io::MAX_FILE_BYTES) = 64 MiB and a table at most
+//! [`MAX_JOINTS`] joints ([`ModelError::LimitExceeded`],
+//! [`ModelError::ModelTooLarge`]); merging the chains is linear in the rows.
 
 use crate::error::ModelError;
-use crate::model::builder::{HandBuilder, JointSpec, TipSpec};
+use crate::model::builder::{check_bound, HandBuilder, JointSpec, TipSpec};
+use crate::model::io::{check_text_size, read_model_file, MAX_COORDINATE, MAX_JOINTS, MAX_LENGTH};
 use crate::model::HandModel;
 use nalgebra::{IsometryMatrix3, Matrix3, Rotation3, Translation3, Vector3};
+use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
 
 /// One DH row, in SI units.
@@ -35,6 +47,31 @@ pub struct DhRow {
 }
 
 impl DhRow {
+    /// Every number finite, the lengths within [`MAX_LENGTH`], the angles within
+    /// [`MAX_COORDINATE`]; `chain` and `row` name the row in the error.
+    ///
+    /// # Errors
+    /// [`ModelError::InvalidValue`] or [`ModelError::ValueOutOfBounds`] naming the entry.
+    pub fn check(&self, chain: &str, row: usize) -> Result<(), ModelError> {
+        let entries = [
+            ("a (m)", self.a, MAX_LENGTH),
+            ("d (m)", self.d, MAX_LENGTH),
+            ("alpha (rad)", self.alpha, MAX_COORDINATE),
+            ("theta offset (rad)", self.theta_offset, MAX_COORDINATE),
+        ];
+        for (what, value, bound) in entries {
+            let context = || format!("DH chain '{chain}' row {row} ({}) {what}", self.joint);
+            if !value.is_finite() {
+                return Err(ModelError::InvalidValue {
+                    context: context(),
+                    value,
+                });
+            }
+            check_bound(value, bound, context)?;
+        }
+        Ok(())
+    }
+
     /// The fixed part of the row, `Rz(offset) Tz(d) Tx(a) Rx(alpha)`: the next frame in the
     /// joint's moving frame.
     pub fn fixed_transform(&self) -> IsometryMatrix3<f64> {
@@ -70,68 +107,121 @@ pub struct DhTable {
 }
 
 impl DhTable {
-    /// Merges the chains into one tree and returns its builder.
+    /// Merges the chains into one tree and returns its builder. Linear in the number of rows.
     ///
     /// # Errors
     /// [`ModelError::InconsistentSharedJoint`] when two chains place one named joint
     /// differently (the thesis's printed tables do this: their LF and TH wrist twist has the
-    /// other sign, docs/DESIGN.md section 1).
+    /// other sign, docs/DESIGN.md section 1), [`ModelError::SharedJointDisagrees`] when they
+    /// give it different parents or limits, [`ModelError::RepeatedJointInChain`] for a joint
+    /// named twice in one chain, [`ModelError::ValueOutOfBounds`] for a length beyond
+    /// [`MAX_LENGTH`] or an angle beyond [`MAX_COORDINATE`], [`ModelError::ModelTooLarge`]
+    /// beyond [`MAX_JOINTS`] joints.
     pub fn to_builder(&self) -> Result<HandBuilder, ModelError> {
+        /// A joint as the first chain naming it defined it.
+        struct Defined<'a> {
+            chain: &'a str,
+            parent: Option<&'a str>,
+            placement: IsometryMatrix3<f64>,
+            lower: f64,
+            upper: f64,
+        }
         let mut builder = HandBuilder::new(self.name.clone()).base(self.base);
-        // (joint, chain that defined it)
-        let mut defined: Vec<(String, String)> = Vec::new();
+        let mut defined: HashMap<&str, Defined> = HashMap::new();
         for chain in &self.chains {
             if chain.rows.is_empty() {
                 return Err(ModelError::Empty("row in a DH chain"));
             }
-            let mut parent: Option<String> = None;
+            let mut rows_of: HashMap<&str, usize> = HashMap::with_capacity(chain.rows.len());
+            let mut parent: Option<&str> = None;
             let mut placement = IsometryMatrix3::identity();
-            for row in &chain.rows {
-                if let Some(prev) = builder.find_joint(&row.joint) {
-                    let first = defined
-                        .iter()
-                        .find(|(j, _)| *j == row.joint)
-                        .map(|(_, c)| c.clone())
-                        .unwrap_or_default();
+            for (r, row) in chain.rows.iter().enumerate() {
+                if let Some(first_row) = rows_of.insert(row.joint.as_str(), r) {
+                    return Err(ModelError::RepeatedJointInChain {
+                        chain: chain.name.clone(),
+                        joint: row.joint.clone(),
+                        first_row,
+                        second_row: r,
+                    });
+                }
+                row.check(&chain.name, r)?;
+                if let Some(prev) = defined.get(row.joint.as_str()) {
+                    let disagree = |what: &str, first: String, second: String| {
+                        ModelError::SharedJointDisagrees {
+                            joint: row.joint.clone(),
+                            detail: format!(
+                                "{what}: {first} in chain '{}', {second} in chain '{}'",
+                                prev.chain, chain.name
+                            ),
+                        }
+                    };
+                    let parent_name = |p: Option<&str>| match p {
+                        Some(p) => format!("'{p}'"),
+                        None => "the base".to_string(),
+                    };
+                    if prev.parent != parent {
+                        return Err(disagree(
+                            "parent",
+                            parent_name(prev.parent),
+                            parent_name(parent),
+                        ));
+                    }
                     let difference = isometry_difference(&prev.placement, &placement);
-                    let same_parent = prev.parent == parent;
-                    let same_limits = prev.lower == row.lower && prev.upper == row.upper;
-                    if difference > 1e-9 || !same_parent || !same_limits {
+                    if difference > 1e-9 {
                         return Err(ModelError::InconsistentSharedJoint {
                             joint: row.joint.clone(),
-                            first,
+                            first: prev.chain.to_string(),
                             second: chain.name.clone(),
-                            difference: if same_parent {
-                                difference
-                            } else {
-                                f64::INFINITY
-                            },
+                            difference,
                         });
                     }
+                    if prev.lower != row.lower || prev.upper != row.upper {
+                        return Err(disagree(
+                            "limits (rad)",
+                            format!("[{}, {}]", prev.lower, prev.upper),
+                            format!("[{}, {}]", row.lower, row.upper),
+                        ));
+                    }
                 } else {
+                    if defined.len() == MAX_JOINTS {
+                        return Err(ModelError::ModelTooLarge {
+                            what: "joint count",
+                            value: MAX_JOINTS as u64 + 1,
+                            limit: MAX_JOINTS as u64,
+                        });
+                    }
                     builder = builder.joint(JointSpec {
                         name: row.joint.clone(),
-                        parent: parent.clone(),
+                        parent: parent.map(str::to_string),
                         placement,
                         revolute: true,
                         axis: Vector3::z(),
                         lower: row.lower,
                         upper: row.upper,
                     });
-                    defined.push((row.joint.clone(), chain.name.clone()));
+                    defined.insert(
+                        row.joint.as_str(),
+                        Defined {
+                            chain: &chain.name,
+                            parent,
+                            placement,
+                            lower: row.lower,
+                            upper: row.upper,
+                        },
+                    );
                 }
-                parent = Some(row.joint.clone());
+                parent = Some(row.joint.as_str());
                 placement = row.fixed_transform();
             }
             builder = builder.tip(TipSpec {
                 name: chain.tip.clone(),
-                parent,
+                parent: parent.map(str::to_string),
                 offset: placement,
             });
         }
+        // a pair of joints outside the chosen chains (a one-finger table) is not a coupling
         for (distal, middle) in &self.underactuated {
-            let present = |n: &str| builder.joint_names().any(|j| j == n);
-            if present(distal) && present(middle) {
+            if defined.contains_key(distal.as_str()) && defined.contains_key(middle.as_str()) {
                 builder = builder.underactuated(distal, middle);
             }
         }
@@ -190,17 +280,16 @@ pub const CHAIN_ORDER: [&str; 5] = ["FF", "MF", "RF", "LF", "TH"];
 /// `J1` to the `J2` it is tied to. Tip names drop an `rh_`/`lh_` prefix.
 ///
 /// # Errors
-/// [`ModelError::Io`], [`ModelError::Malformed`] (naming the key), and the errors of
-/// [`DhTable::build`].
+/// [`ModelError::Io`], [`ModelError::LimitExceeded`] for a file over 64 MiB,
+/// [`ModelError::Malformed`] (naming the key), [`ModelError::InvalidCoupling`] for a
+/// `[coupling]` entry that is not a joint name or names a joint no chain has, and the errors
+/// of [`DhTable::build`].
 pub fn load_dh_file(
     path: &Path,
     kind: DhTableKind,
     chains: Option<&[String]>,
 ) -> Result<HandModel, ModelError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let text = read_model_file(path, 0)?;
     parse_dh_str(&text, path, kind, chains)?.build()
 }
 
@@ -214,6 +303,7 @@ pub fn parse_dh_str(
     kind: DhTableKind,
     chains: Option<&[String]>,
 ) -> Result<DhTable, ModelError> {
+    check_text_size(text, path)?;
     let bad = |message: String| ModelError::Malformed {
         path: PathBuf::from(path),
         message,
@@ -260,29 +350,46 @@ pub fn parse_dh_str(
             (*n).clone(),
         )
     });
-    if let Some(wanted) = chains {
-        for w in wanted {
-            if !tables.contains_key(w) {
-                return Err(ModelError::UnknownName {
-                    what: "chain",
-                    name: w.clone(),
-                });
+    let wanted: Option<HashSet<&str>> = match chains {
+        None => None,
+        Some(wanted) => {
+            for w in wanted {
+                if !tables.contains_key(w) {
+                    return Err(ModelError::UnknownName {
+                        what: "chain",
+                        name: w.clone(),
+                    });
+                }
             }
+            Some(wanted.iter().map(String::as_str).collect())
         }
-        names.retain(|n| wanted.contains(n));
-    }
+    };
 
     let mut out = Vec::new();
+    // the joints of every chain of the table, chosen or not (for the couplings)
+    let mut all_joints: HashSet<String> = HashSet::new();
     for name in names {
-        let t = tables[name]
+        let chosen = wanted.as_ref().is_none_or(|w| w.contains(name.as_str()));
+        let parsed = tables[name]
             .as_table()
-            .ok_or_else(|| bad(format!("[{section}.{name}] is not a table")))?;
-        let rows = match kind {
-            DhTableKind::Official => official_rows(&doc, name, t).map_err(&bad)?,
-            _ => {
-                thesis_rows(&doc, name, t, kind == DhTableKind::ThesisInterpreted).map_err(&bad)?
-            }
+            .ok_or_else(|| format!("[{section}.{name}] is not a table"))
+            .and_then(|t| {
+                let rows = match kind {
+                    DhTableKind::Official => official_rows(&doc, name, t),
+                    _ => thesis_rows(&doc, name, t, kind == DhTableKind::ThesisInterpreted),
+                };
+                rows.map(|rows| (t, rows))
+            });
+        let (t, rows) = match (parsed, chosen) {
+            (Ok(parsed), _) => parsed,
+            (Err(message), true) => return Err(bad(message)),
+            // a chain not chosen may be broken; its joints then couple nothing
+            (Err(_), false) => continue,
         };
+        all_joints.extend(rows.iter().map(|r| r.joint.clone()));
+        if !chosen {
+            continue;
+        }
         let tip = match t.get("tip_frame").and_then(|v| v.as_str()) {
             Some(s) => strip_side_prefix(s).to_string(),
             None => format!("{}tip", name.to_ascii_lowercase()),
@@ -297,12 +404,23 @@ pub fn parse_dh_str(
         return Err(ModelError::Empty("DH chain"));
     }
 
+    // `[coupling]`: `J1 = "J2"` entries (keys ending in J1); other keys are notes
     let mut underactuated = Vec::new();
     if let Some(c) = doc.get("coupling").and_then(|v| v.as_table()) {
-        for (k, v) in c {
-            if let (true, Some(middle)) = (k.ends_with("J1"), v.as_str()) {
-                underactuated.push((k.clone(), middle.to_string()));
+        for (k, v) in c.iter().filter(|(k, _)| k.ends_with("J1")) {
+            let Some(middle) = v.as_str() else {
+                return Err(ModelError::InvalidCoupling(format!(
+                    "[coupling] {k} = {v}: expected the name of the joint {k} is tied to"
+                )));
+            };
+            for joint in [k.as_str(), middle] {
+                if !all_joints.contains(joint) {
+                    return Err(ModelError::InvalidCoupling(format!(
+                        "[coupling] {k} = \"{middle}\" names the joint '{joint}', which no chain of the [{section}] table has"
+                    )));
+                }
             }
+            underactuated.push((k.clone(), middle.to_string()));
         }
     }
     let model_name = match kind {

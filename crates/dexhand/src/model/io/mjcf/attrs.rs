@@ -1,6 +1,7 @@
 //! Attribute values: finite numbers, booleans, the `<compiler>` settings that change how
 //! angles are read, and the lookup of an attribute through the element's default class.
 
+use super::defaults::{JOINT_KEYS, SITE_KEYS};
 use super::xml::Element;
 use crate::error::ModelError;
 
@@ -95,6 +96,10 @@ pub(super) struct Attrs<'a> {
 
 impl<'a> Attrs<'a> {
     pub(super) fn get(&self, key: &str) -> Option<&'a str> {
+        debug_assert!(
+            JOINT_KEYS.contains(&key) || SITE_KEYS.contains(&key),
+            "'{key}' is read through a class: add it to the keys of defaults.rs"
+        );
         self.el.attr(key).or_else(|| {
             self.class
                 .iter()

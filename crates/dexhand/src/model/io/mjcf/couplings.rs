@@ -6,17 +6,22 @@ use super::tree::Walker;
 use super::xml::Element;
 use crate::error::ModelError;
 use crate::model::builder::HandBuilder;
+use std::collections::HashMap;
 
 pub(super) fn read_couplings(
     root: &Element,
     walker: &Walker,
     mut builder: HandBuilder,
 ) -> Result<HandBuilder, ModelError> {
+    // the first joint of each name
+    let mut by_name: HashMap<&str, usize> = HashMap::with_capacity(walker.joints.len());
+    for (i, j) in walker.joints.iter().enumerate() {
+        by_name.entry(j.name.as_str()).or_insert(i);
+    }
     let index = |name: &str, what: &'static str| -> Result<usize, ModelError> {
-        walker
-            .joints
-            .iter()
-            .position(|j| j.name == name)
+        by_name
+            .get(name)
+            .copied()
             .ok_or_else(|| ModelError::UnknownName {
                 what,
                 name: name.to_string(),

@@ -1,36 +1,80 @@
 //! `<include file>`: replaced by the children of the included file's `<mujoco>`, the path
-//! relative to the directory of the main file.
+//! relative to the directory of the main file. Expanded while the XML is read, within the caps
+//! [`MAX_INCLUDE_DEPTH`] (one include inside another ...), [`MAX_INCLUDES`] (over all files)
+//! and [`MAX_FILE_BYTES`] (the main file and every included one together), so an include bomb
+//! (a file including the next one twice, many levels deep) stops early with a named error.
 
-use super::read;
 use super::xml::{parse_xml, Element};
 use crate::error::ModelError;
+use crate::model::io::{read_model_file, MAX_FILE_BYTES, MAX_INCLUDES, MAX_INCLUDE_DEPTH};
 use std::path::{Path, PathBuf};
 use std::rc::Rc;
 
-/// Replaces every `<include file>` by the children of the included `<mujoco>`.
-pub(super) fn expand_includes(
-    el: &mut Element,
-    base_dir: &Path,
-    stack: &mut Vec<PathBuf>,
-) -> Result<(), ModelError> {
-    let children = std::mem::take(&mut el.children);
-    let mut out = Vec::with_capacity(children.len());
-    for mut child in children {
-        if child.name != "include" {
-            expand_includes(&mut child, base_dir, stack)?;
-            out.push(child);
-            continue;
+/// The state of include expansion for one model.
+pub(super) struct Includes {
+    /// Directory the include paths are relative to (the main file's).
+    base_dir: PathBuf,
+    /// The file being read and the files including it, the main file first.
+    chain: Vec<PathBuf>,
+    /// Includes expanded so far.
+    count: usize,
+    /// Bytes read so far (the main file and the included ones).
+    bytes: u64,
+}
+
+impl Includes {
+    /// The state before reading the main file `main` of `bytes` bytes.
+    pub(super) fn new(main: &Path, bytes: u64) -> Self {
+        Self {
+            base_dir: main.parent().map(Path::to_path_buf).unwrap_or_default(),
+            chain: vec![main.to_path_buf()],
+            count: 0,
+            bytes,
         }
-        let name = child
+    }
+
+    /// The children of the `<mujoco>` of the file that `include` names, read with their own
+    /// includes expanded.
+    pub(super) fn expand(&mut self, include: &Element) -> Result<Vec<Element>, ModelError> {
+        let name = include
             .attr("file")
-            .ok_or_else(|| child.missing("file", ""))?;
-        let path = base_dir.join(name);
-        if stack.contains(&path) || stack.len() > 32 {
-            return Err(child.bad("file", name, "the file includes itself"));
+            .ok_or_else(|| include.missing("file", ""))?;
+        let path = self.base_dir.join(name);
+        if self.chain.contains(&path) {
+            let cycle: Vec<String> = self
+                .chain
+                .iter()
+                .skip_while(|p| **p != path)
+                .chain([&path])
+                .map(|p| p.display().to_string())
+                .collect();
+            return Err(include.bad(
+                "file",
+                name,
+                format!("the file includes itself ({})", cycle.join(" -> ")),
+            ));
         }
-        let text = read(&path)?;
+        let limit = |what, value: usize, limit: usize| ModelError::LimitExceeded {
+            path: path.clone(),
+            what,
+            value: value as u64,
+            limit: limit as u64,
+        };
+        let depth = self.chain.len();
+        if depth > MAX_INCLUDE_DEPTH {
+            return Err(limit("include depth", depth, MAX_INCLUDE_DEPTH));
+        }
+        if self.count == MAX_INCLUDES {
+            return Err(limit("number of includes", MAX_INCLUDES + 1, MAX_INCLUDES));
+        }
+        self.count += 1;
+        let text = read_model_file(&path, self.bytes)?;
+        self.bytes += text.len() as u64;
         let file = Rc::new(path.clone());
-        let mut included = parse_xml(&text, &file)?;
+        self.chain.push(path);
+        let included = parse_xml(&text, &file, self);
+        let path = self.chain.pop().expect("pushed above");
+        let mut included = included?;
         if included.name != "mujoco" {
             return Err(ModelError::Malformed {
                 path,
@@ -40,11 +84,7 @@ pub(super) fn expand_includes(
                 ),
             });
         }
-        stack.push(path);
-        expand_includes(&mut included, base_dir, stack)?;
-        stack.pop();
-        out.extend(included.children);
+        debug_assert!(self.bytes <= MAX_FILE_BYTES);
+        Ok(std::mem::take(&mut included.children))
     }
-    el.children = out;
-    Ok(())
 }

@@ -2,6 +2,7 @@
 //! placement in the parent joint's moving frame.
 
 use super::attrs::{boolean, numbers, Attrs};
+use super::orientation::position;
 use super::tree::Walker;
 use super::xml::Element;
 use crate::error::ModelError;
@@ -48,7 +49,10 @@ impl Walker {
             }
         };
         let axis = vec3("axis", Vector3::z())?;
-        let anchor = vec3("pos", Vector3::zeros())?;
+        let anchor = match a.get("pos") {
+            Some(v) => position(el, v)?,
+            None => Vector3::zeros(),
+        };
         let angle = |x: f64| {
             if revolute {
                 self.compiler.angle(x)

@@ -40,7 +40,22 @@
 //! fingertip sites (the Menagerie Shadow Hand) gets its real fingertips:
 //! `right_hand.xml#fftip=rh_ffdistal@0,0,0.026;...` (see [`MjcfOptions::parse`]).
 //!
-//! Every number must be finite; every joint needs a name (dexhand addresses joints by name).
+//! Every number must be finite, every `pos` within [`crate::model::io::MAX_LENGTH`] per
+//! coordinate; every joint needs a name (dexhand addresses joints by name).
+//!
+//! **Caps.** The element tree is built, walked and dropped with explicit stacks, so any body
+//! nesting depth is safe (a chain of 10,000 nested bodies loads on a 2 MiB thread stack), and
+//! every step is linear in the size of the files. What a file may hold is capped:
+//!
+//! | cap | value | error |
+//! |---|---|---|
+//! | size of the main file and its includes together | [`MAX_FILE_BYTES`](crate::model::io::MAX_FILE_BYTES) = 64 MiB | [`ModelError::LimitExceeded`] |
+//! | include depth (an include inside an include ...) | [`MAX_INCLUDE_DEPTH`](crate::model::io::MAX_INCLUDE_DEPTH) = 32 | [`ModelError::LimitExceeded`] |
+//! | includes expanded, over all files | [`MAX_INCLUDES`](crate::model::io::MAX_INCLUDES) = 1,000 | [`ModelError::LimitExceeded`] |
+//!
+//! An include of a file that is already being read (a cycle) is a
+//! [`ModelError::BadAttribute`] "the file includes itself". [`HandBuilder::build`] applies the
+//! caps on the model (joints, tips; see [`crate::model::io`]).
 //!
 //! Parts: this file holds the options and the entry points; `xml` the element tree read by
 //! `quick-xml`; `include` the splicing of `<include>`; `attrs` numbers, words, the compiler
@@ -61,12 +76,13 @@ mod xml;
 
 use crate::error::ModelError;
 use crate::model::builder::{HandBuilder, TipSpec};
+use crate::model::io::{check_text_size, read_model_file};
 use crate::model::HandModel;
 use attrs::Compiler;
 use couplings::read_couplings;
-use defaults::{read_defaults, ClassDefaults};
-use include::expand_includes;
-use nalgebra::{IsometryMatrix3, Vector3};
+use defaults::read_defaults;
+use include::Includes;
+use nalgebra::Vector3;
 use std::collections::HashMap;
 use std::path::Path;
 use std::rc::Rc;
@@ -140,12 +156,13 @@ impl MjcfOptions {
 ///
 /// # Errors
 /// [`ModelError::Io`] for an unreadable file or include (naming it),
+/// [`ModelError::LimitExceeded`] beyond a cap of the module doc,
 /// [`ModelError::Malformed`] for invalid XML or a root that is not `<mujoco>`,
 /// [`ModelError::MissingAttribute`], [`ModelError::BadAttribute`] (bad numbers, counts or
 /// words), [`ModelError::UnsupportedJoint`], [`ModelError::UnknownName`] (a class, tendon
 /// joint or tip frame that does not exist), and the checks of [`HandBuilder::build`].
 pub fn load_mjcf(path: &Path, options: &MjcfOptions) -> Result<HandModel, ModelError> {
-    let text = read(path)?;
+    let text = read_model_file(path, 0)?;
     parse_mjcf_str(&text, path, options)?.build()
 }
 
@@ -159,22 +176,21 @@ pub fn parse_mjcf_str(
     path: &Path,
     options: &MjcfOptions,
 ) -> Result<HandBuilder, ModelError> {
+    check_text_size(text, path)?;
     let file = Rc::new(path.to_path_buf());
-    let mut root = parse_xml(text, &file)?;
+    let mut includes = Includes::new(path, text.len() as u64);
+    let root = parse_xml(text, &file, &mut includes)?;
     if root.name != "mujoco" {
         return Err(ModelError::Malformed {
             path: path.to_path_buf(),
             message: format!("the root element is <{}>, not <mujoco>", root.name),
         });
     }
-    let base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    let mut stack = vec![path.to_path_buf()];
-    expand_includes(&mut root, &base_dir, &mut stack)?;
 
     let compiler = Compiler::read(&root)?;
     let mut classes = HashMap::new();
     for d in root.children.iter().filter(|c| c.name == "default") {
-        read_defaults(d, &ClassDefaults::default(), true, &mut classes)?;
+        read_defaults(d, &mut classes)?;
     }
     let mut walker = Walker {
         compiler,
@@ -185,7 +201,7 @@ pub fn parse_mjcf_str(
         sites: Vec::new(),
     };
     for w in root.children.iter().filter(|c| c.name == "worldbody") {
-        walker.walk(w, None, IsometryMatrix3::identity(), None)?;
+        walker.walk(w)?;
     }
 
     let name = root
@@ -207,11 +223,4 @@ pub fn parse_mjcf_str(
     }
     builder = read_couplings(&root, &walker, builder)?;
     Ok(builder)
-}
-
-pub(super) fn read(path: &Path) -> Result<String, ModelError> {
-    std::fs::read_to_string(path).map_err(|source| ModelError::Io {
-        path: path.to_path_buf(),
-        source,
-    })
 }

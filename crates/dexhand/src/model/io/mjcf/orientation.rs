@@ -4,6 +4,7 @@
 use super::attrs::{numbers, Attrs, Compiler};
 use super::xml::Element;
 use crate::error::ModelError;
+use crate::model::io::MAX_LENGTH;
 use nalgebra::{
     IsometryMatrix3, Matrix3, Quaternion, Rotation3, Translation3, Unit, UnitQuaternion, Vector3,
 };
@@ -14,7 +15,7 @@ pub(super) const ORIENTATIONS: [&str; 5] = ["quat", "axisangle", "euler", "xyaxe
 pub(super) fn pose(a: &Attrs, c: &Compiler) -> Result<IsometryMatrix3<f64>, ModelError> {
     let el = a.el;
     let pos = match a.get("pos") {
-        Some(v) => Vector3::from(numbers::<3>(el, "pos", v)?),
+        Some(v) => position(el, v)?,
         None => Vector3::zeros(),
     };
     // the element's own orientation wins over its class's
@@ -45,6 +46,19 @@ pub(super) fn pose(a: &Attrs, c: &Compiler) -> Result<IsometryMatrix3<f64>, Mode
         Translation3::from(pos),
         rotation,
     ))
+}
+
+/// A `pos` attribute: 3 finite numbers of magnitude at most [`MAX_LENGTH`] (m).
+pub(super) fn position(el: &Element, v: &str) -> Result<Vector3<f64>, ModelError> {
+    let p = numbers::<3>(el, "pos", v)?;
+    match p.iter().find(|x| x.abs() > MAX_LENGTH) {
+        Some(x) => Err(el.bad(
+            "pos",
+            v,
+            format!("{x:e} exceeds the bound {MAX_LENGTH:e} m in magnitude"),
+        )),
+        None => Ok(Vector3::from(p)),
+    }
 }
 
 pub(super) fn orientation(

@@ -1,6 +1,6 @@
 //! The walk of the `<worldbody>` tree: body and frame poses accumulated into the moving
 //! frame of the nearest joint, the bodies, joints and sites recorded for the tips and
-//! couplings.
+//! couplings. The walk keeps its own stack, so a chain of any depth is safe.
 
 use super::attrs::{Attrs, Compiler};
 use super::defaults::ClassDefaults;
@@ -60,17 +60,32 @@ impl Walker {
         }
     }
 
-    /// Walks the children of `el` (the world body, a body or a frame); `acc` is the frame of
-    /// `el` in the moving frame of `joint`. A body's own joints are read by the caller.
-    pub(super) fn walk(
-        &mut self,
-        el: &Element,
-        joint: Option<usize>,
-        acc: IsometryMatrix3<f64>,
-        childclass: Option<&str>,
-    ) -> Result<(), ModelError> {
-        let in_body = el.name == "body";
-        for child in &el.children {
+    /// Walks the tree under `world` (a `<worldbody>`) in preorder, children in file order,
+    /// with an explicit stack (any nesting depth). A body's joints act before its children.
+    pub(super) fn walk(&mut self, world: &Element) -> Result<(), ModelError> {
+        /// An element whose children are being walked: `acc` is its frame in the moving frame
+        /// of `joint`; `next` is the next child to visit.
+        struct Open<'e> {
+            el: &'e Element,
+            joint: Option<usize>,
+            acc: IsometryMatrix3<f64>,
+            childclass: Option<&'e str>,
+            next: usize,
+        }
+        let mut stack = vec![Open {
+            el: world,
+            joint: None,
+            acc: IsometryMatrix3::identity(),
+            childclass: None,
+            next: 0,
+        }];
+        while let Some(top) = stack.last_mut() {
+            let Some(child) = top.el.children.get(top.next) else {
+                stack.pop();
+                continue;
+            };
+            top.next += 1;
+            let (el, joint, acc, childclass) = (top.el, top.joint, top.acc, top.childclass);
             match child.name.as_str() {
                 "body" => {
                     let cc = child.attr("childclass").or(childclass);
@@ -82,42 +97,14 @@ impl Walker {
                             });
                         }
                     }
-                    let own = Attrs {
+                    let (parent, frame) = self.body(child, cc, joint, acc)?;
+                    stack.push(Open {
                         el: child,
-                        class: &[],
-                    };
-                    let mut frame = acc * pose(&own, &self.compiler)?;
-                    let mut parent = joint;
-                    for j in &child.children {
-                        match j.name.as_str() {
-                            "joint" => {
-                                let (spec, anchor) = self.joint(j, cc, parent, frame)?;
-                                if let Some(p) = parent {
-                                    self.has_moving_child[p] = true;
-                                }
-                                self.joints.push(spec);
-                                self.has_moving_child.push(false);
-                                parent = Some(self.joints.len() - 1);
-                                frame = IsometryMatrix3::from_parts(
-                                    Translation3::from(-anchor),
-                                    Rotation3::identity(),
-                                );
-                            }
-                            "freejoint" => {
-                                return Err(ModelError::UnsupportedJoint {
-                                    joint: j.attr("name").unwrap_or("(unnamed)").to_string(),
-                                    kind: "free".into(),
-                                })
-                            }
-                            _ => {}
-                        }
-                    }
-                    self.bodies.push(BodyRecord {
-                        name: child.attr("name").map(str::to_string),
                         joint: parent,
-                        frame,
+                        acc: frame,
+                        childclass: cc,
+                        next: 0,
                     });
-                    self.walk(child, parent, frame, cc)?;
                 }
                 "frame" => {
                     let cc = child.attr("childclass").or(childclass);
@@ -126,9 +113,15 @@ impl Walker {
                         class: &[],
                     };
                     let frame = acc * pose(&own, &self.compiler)?;
-                    self.walk(child, joint, frame, cc)?;
+                    stack.push(Open {
+                        el: child,
+                        joint,
+                        acc: frame,
+                        childclass: cc,
+                        next: 0,
+                    });
                 }
-                "joint" | "freejoint" if !in_body => {
+                "joint" | "freejoint" if el.name != "body" => {
                     return Err(ModelError::Malformed {
                         path: child.file.to_path_buf(),
                         message: format!(
@@ -154,5 +147,53 @@ impl Walker {
             }
         }
         Ok(())
+    }
+
+    /// A `<body>` whose parent frame is `acc` in the moving frame of `joint`: records its
+    /// joints and itself, and returns the nearest moving joint at or above it with the body
+    /// frame in that joint's moving frame.
+    fn body(
+        &mut self,
+        body: &Element,
+        childclass: Option<&str>,
+        joint: Option<usize>,
+        acc: IsometryMatrix3<f64>,
+    ) -> Result<(Option<usize>, IsometryMatrix3<f64>), ModelError> {
+        let own = Attrs {
+            el: body,
+            class: &[],
+        };
+        let mut frame = acc * pose(&own, &self.compiler)?;
+        let mut parent = joint;
+        for j in &body.children {
+            match j.name.as_str() {
+                "joint" => {
+                    let (spec, anchor) = self.joint(j, childclass, parent, frame)?;
+                    if let Some(p) = parent {
+                        self.has_moving_child[p] = true;
+                    }
+                    self.joints.push(spec);
+                    self.has_moving_child.push(false);
+                    parent = Some(self.joints.len() - 1);
+                    frame = IsometryMatrix3::from_parts(
+                        Translation3::from(-anchor),
+                        Rotation3::identity(),
+                    );
+                }
+                "freejoint" => {
+                    return Err(ModelError::UnsupportedJoint {
+                        joint: j.attr("name").unwrap_or("(unnamed)").to_string(),
+                        kind: "free".into(),
+                    })
+                }
+                _ => {}
+            }
+        }
+        self.bodies.push(BodyRecord {
+            name: body.attr("name").map(str::to_string),
+            joint: parent,
+            frame,
+        });
+        Ok((parent, frame))
     }
 }

@@ -1,19 +1,33 @@
 //! The XML document as an owned element tree (with file and line of every element, for
-//! errors), read with `quick-xml`.
+//! errors), read with `quick-xml`. The tree is built with an explicit stack and dropped
+//! without recursion, so any nesting depth is safe; `<include>` elements are expanded while
+//! reading (see [`super::include`]).
 
+use super::include::Includes;
 use crate::error::ModelError;
+use crate::model::io::LineCounter;
 use quick_xml::events::{BytesStart, Event};
+use std::collections::HashSet;
 use std::path::PathBuf;
 use std::rc::Rc;
 
 /// One element of the document, owned (includes splice trees of several files).
-#[derive(Debug)]
 pub(super) struct Element {
     pub(super) name: String,
     pub(super) attrs: Vec<(String, String)>,
     pub(super) children: Vec<Element>,
     pub(super) file: Rc<PathBuf>,
     pub(super) line: usize,
+}
+
+impl Drop for Element {
+    /// Drops the subtree iteratively: the derived drop would recurse once per level.
+    fn drop(&mut self) {
+        let mut pending = std::mem::take(&mut self.children);
+        while let Some(mut el) = pending.pop() {
+            pending.append(&mut el.children);
+        }
+    }
 }
 
 impl Element {
@@ -50,34 +64,27 @@ impl Element {
     }
 }
 
-/// Parses XML text into an element tree.
-pub(super) fn parse_xml(text: &str, file: &Rc<PathBuf>) -> Result<Element, ModelError> {
+/// Parses XML text into an element tree, replacing each `<include>` by the children of the
+/// included file's `<mujoco>` (read through `includes`).
+pub(super) fn parse_xml(
+    text: &str,
+    file: &Rc<PathBuf>,
+    includes: &mut Includes,
+) -> Result<Element, ModelError> {
     let mut reader = quick_xml::Reader::from_str(text);
     reader.config_mut().trim_text(true);
     let malformed = |line: usize, message: String| ModelError::Malformed {
         path: file.to_path_buf(),
         message: format!("line {line}: {message}"),
     };
-    // 1-based line of a byte offset, counted incrementally (offsets only grow)
-    let mut counted = (0usize, 1usize);
-    let mut line_at = |offset: usize| {
-        let offset = offset.min(text.len());
-        if offset >= counted.0 {
-            counted.1 += text.as_bytes()[counted.0..offset]
-                .iter()
-                .filter(|b| **b == b'\n')
-                .count();
-            counted.0 = offset;
-        }
-        counted.1
-    };
+    let mut lines = LineCounter::new(text);
     let mut stack: Vec<Element> = Vec::new();
     let mut root: Option<Element> = None;
     loop {
         let event = match reader.read_event() {
             Ok(e) => e,
             Err(e) => {
-                let line = line_at(reader.error_position() as usize);
+                let line = lines.line_at(reader.error_position() as usize);
                 return Err(malformed(line, e.to_string()));
             }
         };
@@ -87,27 +94,25 @@ pub(super) fn parse_xml(text: &str, file: &Rc<PathBuf>) -> Result<Element, Model
             Event::Empty(tag) => (tag, false),
             Event::End(_) => {
                 let done = stack.pop().expect("quick-xml checks end tags");
-                attach(done, &mut stack, &mut root, file)?;
+                close(done, &mut stack, &mut root, file, includes)?;
                 continue;
             }
             Event::Eof => break,
             Event::Text(t) => {
                 if stack.is_empty() && !t.iter().all(u8::is_ascii_whitespace) {
-                    let line = line_at(end);
+                    let line = lines.line_at(end);
                     return Err(malformed(line, "text outside the root element".into()));
                 }
                 continue;
             }
             _ => continue,
         };
-        // the tag starts at the last '<' before its end
-        let start = text[..end].rfind('<').unwrap_or(0);
-        let line = line_at(start);
+        let line = lines.tag_line(end);
         let el = element_from(&element, &reader, file, line)?;
         if open {
             stack.push(el);
         } else {
-            attach(el, &mut stack, &mut root, file)?;
+            close(el, &mut stack, &mut root, file, includes)?;
         }
     }
     if let Some(open) = stack.last() {
@@ -119,29 +124,31 @@ pub(super) fn parse_xml(text: &str, file: &Rc<PathBuf>) -> Result<Element, Model
     root.ok_or_else(|| malformed(1, "no root element".into()))
 }
 
-pub(super) fn element_from(
+fn element_from(
     tag: &BytesStart,
     reader: &quick_xml::Reader<&[u8]>,
     file: &Rc<PathBuf>,
     line: usize,
 ) -> Result<Element, ModelError> {
     let name = String::from_utf8_lossy(tag.name().as_ref()).into_owned();
+    let malformed = |message: String| ModelError::Malformed {
+        path: file.to_path_buf(),
+        message: format!("line {line}: <{name}>: {message}"),
+    };
     let mut attrs = Vec::new();
-    for a in tag.attributes() {
-        let a = a.map_err(|e| ModelError::Malformed {
-            path: file.to_path_buf(),
-            message: format!("line {line}: <{name}>: {e}"),
-        })?;
-        let value =
-            a.decode_and_unescape_value(reader.decoder())
-                .map_err(|e| ModelError::Malformed {
-                    path: file.to_path_buf(),
-                    message: format!("line {line}: <{name}>: {e}"),
-                })?;
+    // quick-xml's own check of repeated attributes is quadratic in their number
+    for a in tag.attributes().with_checks(false) {
+        let a = a.map_err(|e| malformed(e.to_string()))?;
+        let value = a
+            .decode_and_unescape_value(reader.decoder())
+            .map_err(|e| malformed(e.to_string()))?;
         attrs.push((
             String::from_utf8_lossy(a.key.as_ref()).into_owned(),
             value.into_owned(),
         ));
+    }
+    if let Some(key) = repeated_key(&attrs) {
+        return Err(malformed(format!("the attribute '{key}' is given twice")));
     }
     Ok(Element {
         name,
@@ -152,13 +159,37 @@ pub(super) fn element_from(
     })
 }
 
-pub(super) fn attach(
+/// The first attribute name given twice, in time linear in the number of attributes.
+fn repeated_key(attrs: &[(String, String)]) -> Option<&str> {
+    const FEW: usize = 16;
+    if attrs.len() <= FEW {
+        return attrs
+            .iter()
+            .enumerate()
+            .find(|(i, (k, _))| attrs[..*i].iter().any(|(p, _)| p == k))
+            .map(|(_, (k, _))| k.as_str());
+    }
+    let mut seen = HashSet::with_capacity(attrs.len());
+    attrs
+        .iter()
+        .find(|(k, _)| !seen.insert(k.as_str()))
+        .map(|(k, _)| k.as_str())
+}
+
+/// A finished element: an `<include>` inside another element is replaced by the included
+/// children, anything else is attached to its parent (or becomes the root).
+fn close(
     el: Element,
     stack: &mut [Element],
     root: &mut Option<Element>,
     file: &Rc<PathBuf>,
+    includes: &mut Includes,
 ) -> Result<(), ModelError> {
     match stack.last_mut() {
+        Some(parent) if el.name == "include" => {
+            let mut children = includes.expand(&el)?;
+            parent.children.append(&mut children);
+        }
         Some(parent) => parent.children.push(el),
         None if root.is_none() => *root = Some(el),
         None => {
