@@ -12,7 +12,7 @@ use dexhand::model::io::mjcf::{load_mjcf, parse_mjcf_str, MjcfOptions};
 use dexhand::model::io::urdf::{load_urdf, parse_urdf_str};
 use dexhand::model::io::{
     MAX_FILE_BYTES, MAX_INCLUDES, MAX_INCLUDE_DEPTH, MAX_JOINTS, MAX_TIP_JOINT_PAIRS,
-    MAX_URDF_DEPTH,
+    MAX_URDF_DEPTH, MAX_XML_ELEMENTS,
 };
 use dexhand::model::{load_model, HandBuilder, JointSpec, TipSpec};
 use dexhand::{HandData, HandModel, ModelError};
@@ -251,6 +251,33 @@ fn a_chain_over_the_joint_cap_is_a_named_error_quickly() {
         ),
         "{e}"
     );
+}
+
+#[test]
+fn more_xml_elements_than_the_cap_are_refused() {
+    // the root and MAX_XML_ELEMENTS children: one too many
+    let many = "<a/>".repeat(MAX_XML_ELEMENTS);
+    let expected = Some((
+        "number of XML elements",
+        MAX_XML_ELEMENTS as u64 + 1,
+        MAX_XML_ELEMENTS as u64,
+    ));
+    let e = mjcf(&format!("<mujoco>{many}</mujoco>")).unwrap_err();
+    assert_eq!(limit_what(&e), expected, "{e}");
+    let e = urdf(&format!("<robot name=\"r\">{many}</robot>")).unwrap_err();
+    assert_eq!(limit_what(&e), expected, "{e}");
+    // the MJCF count runs over the includes
+    let half = "<a/>".repeat(MAX_XML_ELEMENTS / 2);
+    let dir = files(&[
+        (
+            "main.xml".into(),
+            format!("<mujoco>{half}<include file=\"more.xml\"/></mujoco>"),
+        ),
+        ("more.xml".into(), format!("<mujoco>{half}</mujoco>")),
+    ]);
+    let e = load_mjcf(&dir.path().join("main.xml"), &MjcfOptions::default()).unwrap_err();
+    assert_eq!(limit_what(&e), expected, "{e}");
+    assert!(e.to_string().contains("more.xml"), "{e}");
 }
 
 #[test]

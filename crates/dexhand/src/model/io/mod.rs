@@ -6,6 +6,7 @@
 //! | cap | value | error |
 //! |---|---|---|
 //! | model file size (each file; MJCF: the main file and its includes together) | [`MAX_FILE_BYTES`] = 64 MiB | [`ModelError::LimitExceeded`] |
+//! | XML elements (MJCF: of the main file and its includes together) | [`MAX_XML_ELEMENTS`] = 1,000,000 | [`ModelError::LimitExceeded`] |
 //! | URDF XML nesting depth (`urdf-rs` parses recursively) | [`MAX_URDF_DEPTH`] = 128 | [`ModelError::LimitExceeded`] |
 //! | URDF `<joint>` elements (moving and fixed) | [`MAX_JOINTS`] = 100,000 | [`ModelError::LimitExceeded`] |
 //! | MJCF `<include>` depth (an include inside an include ...) | [`MAX_INCLUDE_DEPTH`] = 32 | [`ModelError::LimitExceeded`] |
@@ -36,6 +37,10 @@ use std::path::Path;
 /// Largest model file read, in bytes (64 MiB); for MJCF, of the main file and its includes
 /// together.
 pub const MAX_FILE_BYTES: u64 = 64 << 20;
+
+/// Most XML elements of a model (for MJCF, of the main file and its includes together): an
+/// element costs far more memory parsed than its few bytes of text.
+pub const MAX_XML_ELEMENTS: usize = 1_000_000;
 
 /// Deepest element nesting of a URDF file (the `<robot>` element is at depth 1).
 pub const MAX_URDF_DEPTH: usize = 128;

@@ -6,11 +6,13 @@
 
 use super::xml::{parse_xml, Element};
 use crate::error::ModelError;
-use crate::model::io::{read_model_file, MAX_FILE_BYTES, MAX_INCLUDES, MAX_INCLUDE_DEPTH};
+use crate::model::io::{
+    read_model_file, MAX_FILE_BYTES, MAX_INCLUDES, MAX_INCLUDE_DEPTH, MAX_XML_ELEMENTS,
+};
 use std::path::{Path, PathBuf};
 use std::rc::Rc;
 
-/// The state of include expansion for one model.
+/// The state of reading one model: the include expansion and the count of elements read.
 pub(super) struct Includes {
     /// Directory the include paths are relative to (the main file's).
     base_dir: PathBuf,
@@ -20,6 +22,8 @@ pub(super) struct Includes {
     count: usize,
     /// Bytes read so far (the main file and the included ones).
     bytes: u64,
+    /// Elements read so far, in all files.
+    elements: usize,
 }
 
 impl Includes {
@@ -30,7 +34,22 @@ impl Includes {
             chain: vec![main.to_path_buf()],
             count: 0,
             bytes,
+            elements: 0,
         }
+    }
+
+    /// Counts one more element of `file`, refusing more than [`MAX_XML_ELEMENTS`] in all.
+    pub(super) fn count_element(&mut self, file: &Path) -> Result<(), ModelError> {
+        if self.elements == MAX_XML_ELEMENTS {
+            return Err(ModelError::LimitExceeded {
+                path: file.to_path_buf(),
+                what: "number of XML elements",
+                value: MAX_XML_ELEMENTS as u64 + 1,
+                limit: MAX_XML_ELEMENTS as u64,
+            });
+        }
+        self.elements += 1;
+        Ok(())
     }
 
     /// The children of the `<mujoco>` of the file that `include` names, read with their own

@@ -50,6 +50,7 @@
 //! | cap | value | error |
 //! |---|---|---|
 //! | size of the main file and its includes together | [`MAX_FILE_BYTES`](crate::model::io::MAX_FILE_BYTES) = 64 MiB | [`ModelError::LimitExceeded`] |
+//! | XML elements of the main file and its includes together | [`MAX_XML_ELEMENTS`](crate::model::io::MAX_XML_ELEMENTS) = 1,000,000 | [`ModelError::LimitExceeded`] |
 //! | include depth (an include inside an include ...) | [`MAX_INCLUDE_DEPTH`](crate::model::io::MAX_INCLUDE_DEPTH) = 32 | [`ModelError::LimitExceeded`] |
 //! | includes expanded, over all files | [`MAX_INCLUDES`](crate::model::io::MAX_INCLUDES) = 1,000 | [`ModelError::LimitExceeded`] |
 //!

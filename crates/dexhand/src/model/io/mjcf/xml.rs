@@ -107,6 +107,7 @@ pub(super) fn parse_xml(
             }
             _ => continue,
         };
+        includes.count_element(file)?;
         let line = lines.tag_line(end);
         let el = element_from(&element, &reader, file, line)?;
         if open {

@@ -24,6 +24,7 @@
 //! | cap | value | error |
 //! |---|---|---|
 //! | file size | [`MAX_FILE_BYTES`](crate::model::io::MAX_FILE_BYTES) = 64 MiB | [`ModelError::LimitExceeded`] |
+//! | XML elements | [`MAX_XML_ELEMENTS`](crate::model::io::MAX_XML_ELEMENTS) = 1,000,000 | [`ModelError::LimitExceeded`] |
 //! | XML nesting depth | [`MAX_URDF_DEPTH`](crate::model::io::MAX_URDF_DEPTH) = 128 | [`ModelError::LimitExceeded`] |
 //! | `<joint>` elements | [`MAX_JOINTS`](crate::model::io::MAX_JOINTS) = 100,000 | [`ModelError::LimitExceeded`] |
 //!

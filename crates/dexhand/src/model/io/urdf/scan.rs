@@ -1,10 +1,10 @@
 //! A streaming pre-scan of URDF text with `quick-xml`, before `urdf-rs` (which parses
-//! recursively) sees it: refuses a nesting deeper than [`MAX_URDF_DEPTH`] or more `<joint>`
-//! elements than [`MAX_JOINTS`], and records, per `<joint>`, its line and whether it has a
+//! recursively) sees it: refuses a nesting deeper than [`MAX_URDF_DEPTH`], more elements than
+//! [`MAX_XML_ELEMENTS`] or more `<joint>` elements than [`MAX_JOINTS`], and records, per `<joint>`, its line and whether it has a
 //! `<limit>` (which `urdf-rs` does not tell: it gives a joint without one the range `[0, 0]`).
 
 use crate::error::ModelError;
-use crate::model::io::{LineCounter, MAX_JOINTS, MAX_URDF_DEPTH};
+use crate::model::io::{LineCounter, MAX_JOINTS, MAX_URDF_DEPTH, MAX_XML_ELEMENTS};
 use quick_xml::events::Event;
 use std::path::Path;
 
@@ -22,6 +22,7 @@ pub(super) fn scan(text: &str, path: &Path) -> Result<Vec<ScannedJoint>, ModelEr
     let mut reader = quick_xml::Reader::from_str(text);
     let mut lines = LineCounter::new(text);
     let mut depth = 0usize;
+    let mut elements = 0usize;
     let mut joints: Vec<ScannedJoint> = Vec::new();
     // the `<joint>` open at depth 2, if any
     let mut open_joint = false;
@@ -46,6 +47,15 @@ pub(super) fn scan(text: &str, path: &Path) -> Result<Vec<ScannedJoint>, ModelEr
             Event::Eof => break,
             _ => continue,
         };
+        if elements == MAX_XML_ELEMENTS {
+            return Err(ModelError::LimitExceeded {
+                path: path.to_path_buf(),
+                what: "number of XML elements",
+                value: MAX_XML_ELEMENTS as u64 + 1,
+                limit: MAX_XML_ELEMENTS as u64,
+            });
+        }
+        elements += 1;
         let element_depth = depth + 1;
         if element_depth > MAX_URDF_DEPTH {
             return Err(ModelError::LimitExceeded {
