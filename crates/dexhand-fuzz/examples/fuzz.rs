@@ -75,7 +75,9 @@ fn main() -> ExitCode {
             match Format::parse(name) {
                 Some(f) => v.push(f),
                 None => {
-                    eprintln!("error: --format {name}: not one of urdf, mjcf, dh, jsonl, csv, args, all");
+                    eprintln!(
+                        "error: --format {name}: not one of urdf, mjcf, dh, jsonl, csv, args, all"
+                    );
                     return ExitCode::from(2);
                 }
             }
@@ -102,7 +104,10 @@ fn main() -> ExitCode {
     });
     let shared = shared_dir();
     match &shared {
-        Some(d) => eprintln!("seeds: the corpus and the official models of {}", d.display()),
+        Some(d) => eprintln!(
+            "seeds: the corpus and the official models of {}",
+            d.display()
+        ),
         None => eprintln!(
             "seeds: the corpus only (no shared models found; set DEXHAND_SHARED to add them)"
         ),

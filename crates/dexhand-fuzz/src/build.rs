@@ -186,7 +186,15 @@ const DH_SUFFIXES: &[&str] = &[
 ];
 
 /// IK methods of JSONL cases.
-const METHODS: &[&str] = &["sdls", "sdls", "dls", "pinv", "transpose", "reduced-sdls", "esdls"];
+const METHODS: &[&str] = &[
+    "sdls",
+    "sdls",
+    "dls",
+    "pinv",
+    "transpose",
+    "reduced-sdls",
+    "esdls",
+];
 
 /// Builds the case of `plan` for `format` from `seeds`; large structures have at most `big`
 /// elements.
@@ -201,7 +209,10 @@ pub fn build_case(format: Format, plan: &Plan, seeds: &Seeds, big: usize) -> Cas
         let s = &pool[k - 1];
         (s.label.clone(), Some(s.text.clone()), s.siblings.clone())
     };
-    let origin = format!("base {label} (seed {}), variant {}, edits {:?}", plan.seed, plan.variant, plan.edits);
+    let origin = format!(
+        "base {label} (seed {}), variant {}, edits {:?}",
+        plan.seed, plan.variant, plan.edits
+    );
     match format {
         Format::Urdf | Format::Mjcf | Format::Dh => {
             let text = base.unwrap_or_else(|| match format {
@@ -216,8 +227,8 @@ pub fn build_case(format: Format, plan: &Plan, seeds: &Seeds, big: usize) -> Cas
             }
             let suffix = match format {
                 Format::Mjcf => {
-                    let body = xml::first_value(&files[0].1, "body", "name")
-                        .unwrap_or_else(|| "b".into());
+                    let body =
+                        xml::first_value(&files[0].1, "body", "name").unwrap_or_else(|| "b".into());
                     MJCF_SUFFIXES[plan.variant as usize % MJCF_SUFFIXES.len()].replace("{B}", &body)
                 }
                 Format::Dh => DH_SUFFIXES[plan.variant as usize % DH_SUFFIXES.len()].to_string(),
@@ -258,7 +269,18 @@ pub fn build_case(format: Format, plan: &Plan, seeds: &Seeds, big: usize) -> Cas
             Case {
                 format,
                 files: vec![(main, text)],
-                run: cli_run(&["ik", "--batch", "{main}", "--max-iter", "30", "--method", method], CliOutput::JsonLines),
+                run: cli_run(
+                    &[
+                        "ik",
+                        "--batch",
+                        "{main}",
+                        "--max-iter",
+                        "30",
+                        "--method",
+                        method,
+                    ],
+                    CliOutput::JsonLines,
+                ),
                 origin,
             }
         }
@@ -279,9 +301,16 @@ pub fn build_case(format: Format, plan: &Plan, seeds: &Seeds, big: usize) -> Cas
             }
             let args: &[&str] = match plan.variant % 4 {
                 0 => &["svd", "--matrix", "{main}", "--json"],
-                1 => &["svd", "--matrix", "{main}", "--method", "estimate", "--json"],
-                2 => &["svd", "--matrix", "{main}", "--method", "estimate", "--k", "1", "--count", "1", "--json"],
-                _ => &["svd", "--matrix", "{main}", "--method", "estimate", "--k", "10", "--json"],
+                1 => &[
+                    "svd", "--matrix", "{main}", "--method", "estimate", "--json",
+                ],
+                2 => &[
+                    "svd", "--matrix", "{main}", "--method", "estimate", "--k", "1", "--count",
+                    "1", "--json",
+                ],
+                _ => &[
+                    "svd", "--matrix", "{main}", "--method", "estimate", "--k", "10", "--json",
+                ],
             };
             Case {
                 format,
@@ -315,7 +344,16 @@ fn build_args_case(plan: &Plan, rng: &mut Rng, origin: String) -> Case {
         6 => rng.pick(&["1e-4", "0.1", "1"]).to_string(),
         7 => rng.pick(&["1", "10", "50", "0"]).to_string(),
         8 => rng.pick(&["0,0,1", "1,0,0", "0,1,0"]).to_string(),
-        9 => rng.pick(&["fixed:0.01", "condition:100", "joint-change:0.1", "smallest:0.1", "relative-error:0.5", "nakamura:0.01,0.1"]).to_string(),
+        9 => rng
+            .pick(&[
+                "fixed:0.01",
+                "condition:100",
+                "joint-change:0.1",
+                "smallest:0.1",
+                "relative-error:0.5",
+                "nakamura:0.01,0.1",
+            ])
+            .to_string(),
         _ => rng.pick(&["1", "2", "3"]).to_string(),
     };
     let mut v = value.into_bytes();
@@ -324,6 +362,14 @@ fn build_args_case(plan: &Plan, rng: &mut Rng, origin: String) -> Case {
     }
     // a NUL cannot be passed in an argument
     v.retain(|&b| b != 0);
+    if template == 3 {
+        // 10^4 to 10^12 problems are long legitimate runs (a million take seconds and 370 MB),
+        // not attacks: the absurd counts (10^12, 2^64 - 1) stay
+        let count = String::from_utf8_lossy(&v).trim().parse::<u64>();
+        if count.is_ok_and(|c| c > 10_000 && c < 1_000_000_000_000) {
+            v = b"10000".to_vec();
+        }
+    }
     let value = OsString::from_vec(v);
     let mut args: Vec<OsString> = Vec::new();
     let mut push = |xs: &[&str]| args.extend(xs.iter().map(OsString::from));
@@ -331,18 +377,70 @@ fn build_args_case(plan: &Plan, rng: &mut Rng, origin: String) -> Case {
     match template {
         0 => push(&["fk", "--json", "--q"]),
         1 => push(&["ik", "--json", "--max-iter", "30", "--targets"]),
-        2 => push(&["ik", "--json", "--max-iter", "30", "--targets", good_targets, "--q0"]),
+        2 => push(&[
+            "ik",
+            "--json",
+            "--max-iter",
+            "30",
+            "--targets",
+            good_targets,
+            "--q0",
+        ]),
         3 => push(&["problems", "--seed", "1", "--count"]),
-        4 => push(&["svd", "--matrix", "{main}", "--method", "estimate", "--json", "--k"]),
-        5 => push(&["ik", "--json", "--max-iter", "30", "--targets", good_targets, "--method", "reduced-sdls", "--k"]),
-        6 => push(&["ik", "--json", "--max-iter", "30", "--targets", good_targets, "--tol"]),
+        4 => push(&[
+            "svd", "--matrix", "{main}", "--method", "estimate", "--json", "--k",
+        ]),
+        5 => push(&[
+            "ik",
+            "--json",
+            "--max-iter",
+            "30",
+            "--targets",
+            good_targets,
+            "--method",
+            "reduced-sdls",
+            "--k",
+        ]),
+        6 => push(&[
+            "ik",
+            "--json",
+            "--max-iter",
+            "30",
+            "--targets",
+            good_targets,
+            "--tol",
+        ]),
         7 => push(&["ik", "--json", "--targets", good_targets, "--max-iter"]),
-        8 => push(&["ik", "--json", "--max-iter", "30", "--targets", "fftip=0.033,-0.01,0.43^0,0,1", "--direction-axis"]),
-        9 => push(&["ik", "--json", "--max-iter", "30", "--targets", good_targets, "--method", "dls", "--damping"]),
-        _ => push(&["svd", "--matrix", "{main}", "--method", "estimate", "--json", "--count"]),
+        8 => push(&[
+            "ik",
+            "--json",
+            "--max-iter",
+            "30",
+            "--targets",
+            "fftip=0.033,-0.01,0.43^0,0,1",
+            "--direction-axis",
+        ]),
+        9 => push(&[
+            "ik",
+            "--json",
+            "--max-iter",
+            "30",
+            "--targets",
+            good_targets,
+            "--method",
+            "dls",
+            "--damping",
+        ]),
+        _ => push(&[
+            "svd", "--matrix", "{main}", "--method", "estimate", "--json", "--count",
+        ]),
     }
     args.push(value);
-    let output = if template == 3 { CliOutput::JsonLines } else { output };
+    let output = if template == 3 {
+        CliOutput::JsonLines
+    } else {
+        output
+    };
     let files = if matches!(template, 4 | 10) {
         vec![(
             Case::main_name(Format::Args),
@@ -377,17 +475,21 @@ pub fn apply_text_edit(e: &Edit, t: &[u8]) -> Vec<u8> {
     let ext = |v: u8| text::EXTREMES[v as usize % text::EXTREMES.len()];
     match *e {
         Edit::Number { pick, value } => text::replace_number(t, pick, ext(value)),
-        Edit::Numbers { every, offset, value } => {
-            text::replace_numbers(t, u32::from(every), u32::from(offset), ext(value))
-        }
+        Edit::Numbers {
+            every,
+            offset,
+            value,
+        } => text::replace_numbers(t, u32::from(every), u32::from(offset), ext(value)),
         Edit::Scale { exp } => text::scale_numbers(t, i32::from(exp)),
         Edit::DeleteLine { pick } => text::delete_line(t, pick),
         Edit::DuplicateLine { pick, times } => text::duplicate_line(t, pick, u32::from(times)),
         Edit::SwapLines { a, b } => text::swap_lines(t, a, b),
         Edit::Truncate { pick } => text::truncate(t, pick),
-        Edit::Insert { pick, snippet } => {
-            text::insert(t, pick, text::SNIPPETS[snippet as usize % text::SNIPPETS.len()])
-        }
+        Edit::Insert { pick, snippet } => text::insert(
+            t,
+            pick,
+            text::SNIPPETS[snippet as usize % text::SNIPPETS.len()],
+        ),
         Edit::FlipBit { pick, bit } => text::flip_bit(t, pick, bit),
         Edit::DeleteBytes { pick, len } => text::delete_range(t, pick, u32::from(len)),
         Edit::RepeatBytes { pick, len, times } => {
@@ -437,10 +539,13 @@ fn apply_model_edit(format: Format, e: &Edit, files: &mut Vec<(String, Vec<u8>)>
             let n = size_of(size, big);
             match format {
                 Format::Urdf => {
-                    let parent = xml::first_value(t, "link", "name").unwrap_or_else(|| "base".into());
+                    let parent =
+                        xml::first_value(t, "link", "name").unwrap_or_else(|| "base".into());
                     xml::insert_into(t, "robot", models::urdf_chain(&parent, n).as_bytes(), true)
                 }
-                Format::Mjcf => xml::insert_into(t, "worldbody", models::mjcf_chain(n).as_bytes(), true),
+                Format::Mjcf => {
+                    xml::insert_into(t, "worldbody", models::mjcf_chain(n).as_bytes(), true)
+                }
                 _ => models::dh_chain(t, n),
             }
         }
@@ -464,7 +569,8 @@ fn toml_value(t: &[u8], pick: u32, value: &str) -> Vec<u8> {
         .filter_map(|r| {
             let line = &t[r.clone()];
             let eq = line.iter().position(|&b| b == b'=')?;
-            (!line.starts_with(b"#") && !line.starts_with(b"[")).then_some((r.start + eq + 1, r.end))
+            (!line.starts_with(b"#") && !line.starts_with(b"["))
+                .then_some((r.start + eq + 1, r.end))
         })
         .collect();
     if assigns.is_empty() {
@@ -535,7 +641,10 @@ fn apply_include(files: &mut Vec<(String, Vec<u8>)>, kind: u8, size: u16, pick: 
             into_root(files, inc("zc0.xml"));
         }
         4 => into_root(files, inc("nope.xml")),
-        5 => into_root(files, inc(SPECIAL_INCLUDES[pick as usize % SPECIAL_INCLUDES.len()])),
+        5 => into_root(
+            files,
+            inc(SPECIAL_INCLUDES[pick as usize % SPECIAL_INCLUDES.len()]),
+        ),
         6 => {
             add(files, "zr.xml".into(), b"<robot name=\"r\"/>\n".to_vec());
             into_root(files, inc("zr.xml"));
@@ -555,7 +664,11 @@ fn apply_include(files: &mut Vec<(String, Vec<u8>)>, kind: u8, size: u16, pick: 
         }
         8 => into_root(files, "<include/>".into()),
         _ => {
-            add(files, "zu.xml".into(), b"<mujoco><default \xff/></mujoco>".to_vec());
+            add(
+                files,
+                "zu.xml".into(),
+                b"<mujoco><default \xff/></mujoco>".to_vec(),
+            );
             into_root(files, inc("zu.xml"));
         }
     }
@@ -581,7 +694,11 @@ fn apply_json_edit(e: &Edit, lines: &mut Vec<Json>, rng: &mut Rng, big: usize) {
     }
     let n = lines.len();
     let (line, pick, edit) = match *e {
-        Edit::JsonSet { line, pick, value: v } => (line, pick, JsonEdit::Set(value(v))),
+        Edit::JsonSet {
+            line,
+            pick,
+            value: v,
+        } => (line, pick, JsonEdit::Set(value(v))),
         Edit::JsonDelete { line, pick } => (line, pick, JsonEdit::Delete),
         Edit::JsonDuplicate { line, pick } => (line, pick, JsonEdit::Duplicate),
         Edit::JsonRename { line, pick, name } => (
@@ -641,7 +758,11 @@ fn apply_csv_edit(e: &Edit, cells: &mut Vec<Vec<String>>, rng: &mut Rng, big: us
         Edit::CsvBig { size } => {
             let d = size_of(size, big);
             *cells = (0..d)
-                .map(|_| (0..d).map(|_| format!("{}", rng.range(-1.0, 1.0))).collect())
+                .map(|_| {
+                    (0..d)
+                        .map(|_| format!("{}", rng.range(-1.0, 1.0)))
+                        .collect()
+                })
                 .collect();
         }
         _ => {}

@@ -76,10 +76,7 @@ pub fn check_model(model: &HandModel) -> Vec<String> {
     let names = model.joint_names();
     for (j, (l, u)) in model.lower().iter().zip(model.upper()).enumerate() {
         if !l.is_finite() || !u.is_finite() || l > u {
-            problems.push(format!(
-                "nonfinite: joint '{}' limits [{l}, {u}]",
-                names[j]
-            ));
+            problems.push(format!("nonfinite: joint '{}' limits [{l}, {u}]", names[j]));
         }
     }
     for c in model.couplings() {
@@ -121,7 +118,7 @@ pub fn check_model(model: &HandModel) -> Vec<String> {
     for (label, q) in &configs {
         if let Err(e) = forward_kinematics(model, &mut data, q) {
             problems.push(format!(
-                "inconsistent: forward kinematics refuses the {label}: {e}"
+                "inconsistent: forward kinematics refuses the {label} ('{e}')"
             ));
             continue;
         }
@@ -137,7 +134,12 @@ pub fn check_model(model: &HandModel) -> Vec<String> {
         }
     }
     if model.dof() <= IK_MAX_DOF {
-        check_ik(model, &mut data, &configs[configs.len() - 1].1, &mut problems);
+        check_ik(
+            model,
+            &mut data,
+            &configs[configs.len() - 1].1,
+            &mut problems,
+        );
     }
     problems
 }
@@ -183,7 +185,9 @@ fn check_ik(model: &HandModel, data: &mut HandData, q: &[f64], problems: &mut Ve
     for t in 0..model.n_tips() {
         let p = data.tip_position(t);
         if let Err(e) = targets.set(model, &model.tip_names()[t], [p.x, p.y, p.z]) {
-            problems.push(format!("inconsistent: a fingertip's own position is refused as an IK target: {e}"));
+            problems.push(format!(
+                "inconsistent: a fingertip's own position is refused as an IK target: {e}"
+            ));
             return;
         }
     }
@@ -200,9 +204,7 @@ fn check_ik(model: &HandModel, data: &mut HandData, q: &[f64], problems: &mut Ve
         }
     };
     match ik.solve(model, &targets, None) {
-        Err(e) => problems.push(format!(
-            "inconsistent: IK refuses reachable targets: {e}"
-        )),
+        Err(e) => problems.push(format!("inconsistent: IK refuses reachable targets: {e}")),
         Ok(r) => {
             if !r.max_error.is_finite() || r.q.iter().any(|v| !v.is_finite()) {
                 problems.push(format!(

@@ -134,16 +134,19 @@ pub fn fuzz_format(
     let t0 = Instant::now();
     let deadline = t0 + Duration::from_secs_f64(config.seconds);
     std::thread::scope(|s| -> std::io::Result<()> {
-        let workers: Vec<std::thread::ScopedJoinHandle<'_, std::io::Result<()>>> = (0..config.jobs.max(1))
-            .map(|w| {
-                let shared = &shared;
-                // a large stack: the edits of deep inputs recurse a little
-                std::thread::Builder::new()
-                    .name(format!("fuzz-{}-{w}", format.name()))
-                    .stack_size(64 << 20)
-                    .spawn_scoped(s, move || worker(format, w, config, tools, seeds, shared, deadline))
-            })
-            .collect::<Result<_, _>>()?;
+        let workers: Vec<std::thread::ScopedJoinHandle<'_, std::io::Result<()>>> =
+            (0..config.jobs.max(1))
+                .map(|w| {
+                    let shared = &shared;
+                    // a large stack: the edits of deep inputs recurse a little
+                    std::thread::Builder::new()
+                        .name(format!("fuzz-{}-{w}", format.name()))
+                        .stack_size(64 << 20)
+                        .spawn_scoped(s, move || {
+                            worker(format, w, config, tools, seeds, shared, deadline)
+                        })
+                })
+                .collect::<Result<_, _>>()?;
         let mut last = Instant::now();
         while workers.iter().any(|w| !w.is_finished()) {
             std::thread::sleep(Duration::from_millis(100));
@@ -300,7 +303,10 @@ fn try_build(format: Format, plan: &Plan, seeds: &Seeds, big: usize) -> Option<C
         build_case(format, plan, seeds, big)
     }));
     if built.is_err() {
-        eprintln!("[{}] fuzzer bug: building the case of {plan:?} panicked", format.name());
+        eprintln!(
+            "[{}] fuzzer bug: building the case of {plan:?} panicked",
+            format.name()
+        );
     }
     built.ok()
 }

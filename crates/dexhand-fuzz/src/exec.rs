@@ -208,4 +208,3 @@ pub fn run_program(
         command,
     })
 }
-

@@ -81,8 +81,8 @@ impl Finding {
     }
 }
 
-/// `text` with quoted names, numbers and the case folder replaced, on one line of at most
-/// 100 characters.
+/// `text` with quoted names, parentheses, numbers and the case folder replaced, on one line
+/// of at most 100 characters.
 pub fn normalise(text: &str) -> String {
     let mut out = String::new();
     let mut chars = text.chars().peekable();
@@ -96,8 +96,8 @@ pub fn normalise(text: &str) -> String {
             continue;
         }
         match c {
-            '\'' | '"' | '`' => {
-                quote = Some(c);
+            '\'' | '"' | '`' | '(' => {
+                quote = Some(if c == '(' { ')' } else { c });
                 out.push(c);
                 out.push('_');
             }

@@ -45,6 +45,6 @@ pub mod regressions;
 pub mod rng;
 
 pub use case::{Case, Format, Run};
-pub use driver::{fuzz_format, FuzzConfig, FormatReport};
+pub use driver::{fuzz_format, FormatReport, FuzzConfig};
 pub use exec::{Limits, Tools};
 pub use finding::{Finding, Kind, KnownFindings};

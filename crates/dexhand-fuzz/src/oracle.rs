@@ -33,10 +33,7 @@ fn judge_process(f: Format, o: &Outcome) -> Option<Finding> {
         Exit::Signal(s) => {
             let what = if stderr.contains("has overflowed its stack") {
                 "stack overflow".to_string()
-            } else if let Some(line) = stderr
-                .lines()
-                .find(|l| l.contains("memory allocation of"))
-            {
+            } else if let Some(line) = stderr.lines().find(|l| l.contains("memory allocation of")) {
                 format!("out of memory ({})", line.trim())
             } else if s == libc::SIGXFSZ {
                 "output larger than the file-size limit".to_string()
@@ -49,7 +46,10 @@ fn judge_process(f: Format, o: &Outcome) -> Option<Finding> {
                 format: f,
                 kind: Kind::Crash,
                 key: crash_key(&what),
-                detail: format!("{what}; stderr: {}", crate::finding::clip(stderr.trim(), 300)),
+                detail: format!(
+                    "{what}; stderr: {}",
+                    crate::finding::clip(stderr.trim(), 300)
+                ),
             })
         }
         Exit::Code(_) => {
@@ -213,8 +213,17 @@ pub fn names_input(m: &str, case: &Case, dir: &Path) -> bool {
             h
         }
     };
-    // the names as XML text writes them (`&` as `&amp;`)
-    let escaped: Vec<Vec<u8>> = haystacks.iter().map(|h| unescape_xml(h)).collect();
+    // the names as XML text writes them (`&` as `&amp;`), and bytes that are not UTF-8 as a
+    // message shows them (U+FFFD)
+    let escaped: Vec<Vec<u8>> = haystacks
+        .iter()
+        .flat_map(|h| {
+            [
+                unescape_xml(h),
+                String::from_utf8_lossy(h).into_owned().into_bytes(),
+            ]
+        })
+        .collect();
     let found = |needle: &[u8]| {
         haystacks
             .iter()
@@ -222,13 +231,17 @@ pub fn names_input(m: &str, case: &Case, dir: &Path) -> bool {
             .any(|h| contains(h, needle))
     };
     // quoted names, and words that look like paths (`/dev/zero`) given as a quoted value
-    if quoted(m).iter().any(|q| !q.is_empty() && found(q.as_bytes())) {
+    if quoted(m)
+        .iter()
+        .any(|q| !q.is_empty() && found(q.as_bytes()))
+    {
         return true;
     }
-    m.split_whitespace()
-        .map(|w| w.trim_end_matches([':', ',', ';', ')']).trim_start_matches('('))
-        .filter(|w| w.contains('/') || w.contains('.'))
-        .any(|w| found(format!("\"{w}\"").as_bytes()))
+    // words (a path, a link name in a list) that the input gives as a quoted value
+    m.split(|c: char| c.is_whitespace() || matches!(c, ',' | ';' | '(' | ')' | '[' | ']'))
+        .map(|w| w.trim_end_matches(':'))
+        .filter(|w| (w.len() >= 2 && w.chars().any(char::is_alphabetic)) || w.contains('/'))
+        .any(|w| found(format!("\"{w}\"").as_bytes()) || found(format!("'{w}'").as_bytes()))
 }
 
 /// `text` with the five predefined XML entities replaced.
@@ -312,7 +325,10 @@ fn judge_cli(case: &Case, dir: &Path, o: &Outcome, output: CliOutput) -> Option<
                 return Some(Finding {
                     format: f,
                     kind: Kind::UnnamedError,
-                    key: format!("batch error without a line: {}", crate::finding::normalise(m)),
+                    key: format!(
+                        "batch error without a line: {}",
+                        crate::finding::normalise(m)
+                    ),
                     detail: format!("the whole batch fails with an error that names no line: {m}"),
                 });
             }
@@ -323,9 +339,8 @@ fn judge_cli(case: &Case, dir: &Path, o: &Outcome, output: CliOutput) -> Option<
     }
     let docs: Vec<Value> = match output {
         CliOutput::Text => {
-            return text_nonfinite(&stdout).map(|w| {
-                Finding::new(f, Kind::NonFinite, format!("output contains '{w}'"))
-            })
+            return text_nonfinite(&stdout)
+                .map(|w| Finding::new(f, Kind::NonFinite, format!("output contains '{w}'")))
         }
         CliOutput::Json => match serde_json::from_str(&stdout) {
             Ok(v) => vec![v],
@@ -389,8 +404,7 @@ fn nonempty_lines(text: &[u8]) -> usize {
 /// `line N`, `:N:` or `:N ` in a message.
 fn mentions_line(m: &str) -> bool {
     let b = m.as_bytes();
-    m.contains("line ")
-        || b.windows(3).any(|w| w[0] == b':' && w[1].is_ascii_digit())
+    m.contains("line ") || b.windows(3).any(|w| w[0] == b':' && w[1].is_ascii_digit())
 }
 
 /// `ik --batch`: one output line per problem; error lines name their line; a problem with a
@@ -462,7 +476,11 @@ fn judge_error_in_line(case: &Case, _dir: &Path, m: &str) -> Option<Finding> {
 /// The path of the first `null` in `v`.
 fn first_null(v: &Value, path: &str) -> Option<String> {
     match v {
-        Value::Null => Some(if path.is_empty() { "/".into() } else { path.into() }),
+        Value::Null => Some(if path.is_empty() {
+            "/".into()
+        } else {
+            path.into()
+        }),
         Value::Array(a) => a.iter().find_map(|x| first_null(x, &format!("{path}[]"))),
         Value::Object(o) => o
             .iter()

@@ -108,7 +108,11 @@ pub fn generated() -> Vec<Regression> {
     deep.push_str("</worldbody></mujoco>\n");
     out.push(reg(
         "mjcf_nested_bodies_10000",
-        load(Format::Mjcf, main_file(Format::Mjcf, deep), "10,000 nested <body>"),
+        load(
+            Format::Mjcf,
+            main_file(Format::Mjcf, deep),
+            "10,000 nested <body>",
+        ),
     ));
     let mut deep = String::from(r#"<robot name="r"><link name="base"/>"#);
     deep.push_str(&"<x>".repeat(20_000));
@@ -116,7 +120,11 @@ pub fn generated() -> Vec<Regression> {
     deep.push_str(&URDF_ONE_JOINT[URDF_ONE_JOINT.find("<link name=\"tip\"/>").unwrap_or(0)..]);
     out.push(reg(
         "urdf_nested_unknown_20000",
-        load(Format::Urdf, main_file(Format::Urdf, deep), "20,000 nested unknown elements"),
+        load(
+            Format::Urdf,
+            main_file(Format::Urdf, deep),
+            "20,000 nested unknown elements",
+        ),
     ));
     // blow-ups
     let chain = format!(
@@ -125,9 +133,16 @@ pub fn generated() -> Vec<Regression> {
     );
     out.push(reg(
         "urdf_chain_100000",
-        load(Format::Urdf, main_file(Format::Urdf, chain), "a chain of 100,000 joints"),
+        load(
+            Format::Urdf,
+            main_file(Format::Urdf, chain),
+            "a chain of 100,000 joints",
+        ),
     ));
-    let mut files = main_file(Format::Mjcf, MJCF_ONE_JOINT.replace("<mujoco>", "<mujoco><include file=\"zl0.xml\"/>"));
+    let mut files = main_file(
+        Format::Mjcf,
+        MJCF_ONE_JOINT.replace("<mujoco>", "<mujoco><include file=\"zl0.xml\"/>"),
+    );
     for l in 0..25 {
         let next = if l + 1 < 25 {
             format!("<include file=\"zl{}.xml\"/>", l + 1).repeat(2)
@@ -138,9 +153,16 @@ pub fn generated() -> Vec<Regression> {
     }
     out.push(reg(
         "mjcf_include_bomb_25",
-        load(Format::Mjcf, files, "each file includes the next twice, 25 levels"),
+        load(
+            Format::Mjcf,
+            files,
+            "each file includes the next twice, 25 levels",
+        ),
     ));
-    let mut files = main_file(Format::Mjcf, MJCF_ONE_JOINT.replace("<mujoco>", "<mujoco><include file=\"zc0.xml\"/>"));
+    let mut files = main_file(
+        Format::Mjcf,
+        MJCF_ONE_JOINT.replace("<mujoco>", "<mujoco><include file=\"zc0.xml\"/>"),
+    );
     for l in 0..33 {
         let next = if l + 1 < 33 {
             format!("<include file=\"zc{}.xml\"/>", l + 1)
@@ -163,17 +185,30 @@ pub fn generated() -> Vec<Regression> {
         "mjcf_include_dev_zero",
         load(
             Format::Mjcf,
-            main_file(Format::Mjcf, MJCF_ONE_JOINT.replace("<mujoco>", "<mujoco><include file=\"/dev/zero\"/>")),
+            main_file(
+                Format::Mjcf,
+                MJCF_ONE_JOINT.replace("<mujoco>", "<mujoco><include file=\"/dev/zero\"/>"),
+            ),
             "an include of an endless file",
         ),
     ));
     out.push(reg(
         "cli_problems_count_1e12",
-        cli(Format::Args, vec![], &["problems", "--count", "1000000000000"], CliOutput::JsonLines),
+        cli(
+            Format::Args,
+            vec![],
+            &["problems", "--count", "1000000000000"],
+            CliOutput::JsonLines,
+        ),
     ));
     out.push(reg(
         "cli_problems_count_u64_max",
-        cli(Format::Args, vec![], &["problems", "--count", "18446744073709551615"], CliOutput::JsonLines),
+        cli(
+            Format::Args,
+            vec![],
+            &["problems", "--count", "18446744073709551615"],
+            CliOutput::JsonLines,
+        ),
     ));
     let matrix = b"1,2,3\n4,5,6\n7,8,10\n".to_vec();
     out.push(reg(
@@ -181,7 +216,16 @@ pub fn generated() -> Vec<Regression> {
         cli(
             Format::Args,
             main_file(Format::Csv, matrix),
-            &["svd", "--matrix", "{main}", "--method", "estimate", "--k", "1000000000", "--json"],
+            &[
+                "svd",
+                "--matrix",
+                "{main}",
+                "--method",
+                "estimate",
+                "--k",
+                "1000000000",
+                "--json",
+            ],
             CliOutput::Json,
         ),
     ));
@@ -190,14 +234,28 @@ pub fn generated() -> Vec<Regression> {
         cli(
             Format::Args,
             vec![],
-            &["ik", "--json", "--targets", GOOD_TARGETS, "--method", "reduced-sdls", "--k", "1000000000"],
+            &[
+                "ik",
+                "--json",
+                "--targets",
+                GOOD_TARGETS,
+                "--method",
+                "reduced-sdls",
+                "--k",
+                "1000000000",
+            ],
             CliOutput::Json,
         ),
     ));
     // accepted silently
     out.push(reg(
         "cli_ik_targets_1e300",
-        cli(Format::Args, vec![], &["ik", "--json", "--targets", "fftip=1e300,0,0.4"], CliOutput::Json),
+        cli(
+            Format::Args,
+            vec![],
+            &["ik", "--json", "--targets", "fftip=1e300,0,0.4"],
+            CliOutput::Json,
+        ),
     ));
     out.push(reg(
         "cli_svd_1e308",
@@ -212,7 +270,10 @@ pub fn generated() -> Vec<Regression> {
         "dh_row_1e308",
         load(
             Format::Dh,
-            main_file(Format::Dh, DH_TWO_ROWS.replace("[45, 0, 0, 0]", "[1e308, 0, 0, 0]")),
+            main_file(
+                Format::Dh,
+                DH_TWO_ROWS.replace("[45, 0, 0, 0]", "[1e308, 0, 0, 0]"),
+            ),
             "a DH row of 1e308 mm",
         ),
     ));
@@ -220,7 +281,10 @@ pub fn generated() -> Vec<Regression> {
         "dh_coupling_nope",
         load(
             Format::Dh,
-            main_file(Format::Dh, format!("[coupling]\nFFJ1 = \"NOPE\"\n\n{DH_TWO_ROWS}")),
+            main_file(
+                Format::Dh,
+                format!("[coupling]\nFFJ1 = \"NOPE\"\n\n{DH_TWO_ROWS}"),
+            ),
             "[coupling] FFJ1 = \"NOPE\"",
         ),
         Kind::Silent,
@@ -267,7 +331,12 @@ pub fn generated() -> Vec<Regression> {
     ));
     out.push(reg_check(
         "cli_fk_q_out_of_limits",
-        cli(Format::Args, vec![], &["fk", "--json", "--q", "FFJ3=5"], CliOutput::Json),
+        cli(
+            Format::Args,
+            vec![],
+            &["fk", "--json", "--q", "FFJ3=5"],
+            CliOutput::Json,
+        ),
         Kind::Silent,
         |o| {
             (o.exit == Exit::Code(0) && o.stderr_text().trim().is_empty())
@@ -276,19 +345,29 @@ pub fn generated() -> Vec<Regression> {
     ));
     out.push(reg_check(
         "cli_fk_q_empty_item",
-        cli(Format::Args, vec![], &["fk", "--json", "--q", "FFJ3=0.1,,FFJ2=0.2"], CliOutput::Json),
+        cli(
+            Format::Args,
+            vec![],
+            &["fk", "--json", "--q", "FFJ3=0.1,,FFJ2=0.2"],
+            CliOutput::Json,
+        ),
         Kind::Silent,
-        |o| {
-            (o.exit == Exit::Code(0))
-                .then(|| "an empty item in --q is accepted".into())
-        },
+        |o| (o.exit == Exit::Code(0)).then(|| "an empty item in --q is accepted".into()),
     ));
     out.push(reg_check(
         "cli_bench_ik_problems_0",
         cli(
             Format::Args,
             vec![],
-            &["bench", "ik", "--problems", "0", "--methods", "sdls", "--json"],
+            &[
+                "bench",
+                "ik",
+                "--problems",
+                "0",
+                "--methods",
+                "sdls",
+                "--json",
+            ],
             CliOutput::Json,
         ),
         Kind::Silent,
@@ -302,7 +381,14 @@ pub fn generated() -> Vec<Regression> {
         cli(
             Format::Args,
             vec![],
-            &["ik", "--json", "--targets", GOOD_TARGETS, "--out", "{dir}/out.jsonl"],
+            &[
+                "ik",
+                "--json",
+                "--targets",
+                GOOD_TARGETS,
+                "--out",
+                "{dir}/out.jsonl",
+            ],
             CliOutput::Json,
         ),
     ));
@@ -314,7 +400,11 @@ pub fn generated() -> Vec<Regression> {
 "#;
     out.push(reg_check(
         "urdf_cycle_message",
-        load(Format::Urdf, main_file(Format::Urdf, cycle), "a cycle of two links"),
+        load(
+            Format::Urdf,
+            main_file(Format::Urdf, cycle),
+            "a cycle of two links",
+        ),
         Kind::BadError,
         |o| {
             let m = message(o);
@@ -339,6 +429,116 @@ pub fn generated() -> Vec<Regression> {
                 .then(|| format!("a joint repeated in one chain is reported as shared by two: {m}"))
         },
     ));
+    // found by the fuzzer (the ones that need a selector or flags; the others are files of
+    // corpus/regressions/)
+    let mut tip_far = load(
+        Format::Mjcf,
+        main_file(Format::Mjcf, MJCF_ONE_JOINT),
+        "a fingertip offset of 1e308 m in the model selector",
+    );
+    tip_far.run = Run::Load {
+        suffix: "#t1=b@1e308,0,0".into(),
+    };
+    out.push(reg("mjcf_tip_offset_1e308", tip_far));
+    let mut no_chain = load(
+        Format::Dh,
+        main_file(Format::Dh, DH_TWO_ROWS),
+        "an empty chain list in the model selector",
+    );
+    no_chain.run = Run::Load {
+        suffix: "#official:".into(),
+    };
+    out.push(reg("dh_empty_chain_list", no_chain));
+    let tiny = b"1e-77,2e-77,3e-77\n4e-77,5e-77,6e-77\n7e-77,8e-77,10e-77\n".to_vec();
+    out.push(reg(
+        "csv_estimate_tiny_1e-77",
+        cli(
+            Format::Csv,
+            main_file(Format::Csv, tiny),
+            &[
+                "svd", "--matrix", "{main}", "--method", "estimate", "--json",
+            ],
+            CliOutput::Json,
+        ),
+    ));
+    let large = b"1e154,2e154,3e154\n4e154,5e154,6e154\n7e154,8e154,10e154\n".to_vec();
+    out.push(reg(
+        "csv_estimate_large_1e154",
+        cli(
+            Format::Csv,
+            main_file(Format::Csv, large),
+            &[
+                "svd", "--matrix", "{main}", "--method", "estimate", "--json",
+            ],
+            CliOutput::Json,
+        ),
+    ));
+    out.push(reg(
+        "cli_direction_axis_1e308",
+        cli(
+            Format::Args,
+            vec![],
+            &[
+                "ik",
+                "--json",
+                "--max-iter",
+                "30",
+                "--targets",
+                "fftip=0.033,-0.01,0.43^0,0,1",
+                "--direction-axis",
+                "1e308,0,0",
+            ],
+            CliOutput::Json,
+        ),
+    ));
+    out.push(reg_check(
+        "jsonl_direction_axis_1e308",
+        cli(
+            Format::Jsonl,
+            main_file(
+                Format::Jsonl,
+                b"{\"targets\": {\"rftip\": {\"position\": [-0.017, -0.049, 0.384], \"direction\": [-0.3, -0.69, 0.65], \"axis\": [1e308, 0.55, 0.84]}}}\n".to_vec(),
+            ),
+            &["ik", "--batch", "{main}", "--max-iter", "30"],
+            CliOutput::JsonLines,
+        ),
+        Kind::BadError,
+        |o| {
+            let out = o.stdout_text();
+            out.contains("numerical failure").then(|| {
+                "an axis of 1e308 is taken as valid input and fails as a numerical failure of the solver".into()
+            })
+        },
+    ));
+    out.push(reg(
+        "cli_ik_tol_0",
+        cli(
+            Format::Args,
+            vec![],
+            &["ik", "--json", "--targets", GOOD_TARGETS, "--tol", "0"],
+            CliOutput::Json,
+        ),
+    ));
+    out.push(reg(
+        "cli_problems_count_2_pow_32",
+        cli(
+            Format::Args,
+            vec![],
+            &["problems", "--count", "4294967296"],
+            CliOutput::JsonLines,
+        ),
+    ));
+    let mut bad_utf8 = cli(
+        Format::Args,
+        vec![],
+        &["fk", "--json", "--q"],
+        CliOutput::Json,
+    );
+    if let Run::Cli { args, .. } = &mut bad_utf8.run {
+        use std::os::unix::ffi::OsStringExt;
+        args.push(OsString::from_vec(b"FFJ3=0.\xff".to_vec()));
+    }
+    out.push(reg("cli_fk_q_not_utf8", bad_utf8));
     out
 }
 
@@ -375,7 +575,10 @@ pub fn corpus() -> Vec<Regression> {
                     }
                 }
             }
-            out.push(reg(&name, load(Format::Mjcf, files, &p.display().to_string())));
+            out.push(reg(
+                &name,
+                load(Format::Mjcf, files, &p.display().to_string()),
+            ));
             continue;
         }
         let Ok(text) = std::fs::read(&p) else {

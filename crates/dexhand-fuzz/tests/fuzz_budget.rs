@@ -1,4 +1,4 @@
-//! A short fuzz of each format: the first `$DEXHAND_FUZZ_CASES` cases (default 250) of seed
+//! A short fuzz of each format: the first `$DEXHAND_FUZZ_CASES` cases (default 500) of seed
 //! `$DEXHAND_FUZZ_SEED` (default 1), or fewer if `$DEXHAND_FUZZ_SECONDS` (default 30) run out
 //! first, give no finding beyond the `fuzz` entries of `known_findings.txt`. A case count, not
 //! a time, so that every machine runs the same cases (a slow one a prefix of them). Findings
@@ -24,7 +24,7 @@ fn budget(format: Format) {
     }
     let config = FuzzConfig {
         seconds: common::env_f64("DEXHAND_FUZZ_SECONDS", 30.0),
-        max_cases: Some(common::env_f64("DEXHAND_FUZZ_CASES", 250.0) as u64),
+        max_cases: Some(common::env_f64("DEXHAND_FUZZ_CASES", 500.0) as u64),
         seed: common::env_f64("DEXHAND_FUZZ_SEED", 1.0) as u64,
         limits: common::limits(10.0),
         jobs: 1,
@@ -33,7 +33,6 @@ fn budget(format: Format) {
         findings_dir: findings_dir(),
         known: KnownFindings::bundled(),
         progress: false,
-        ..FuzzConfig::default()
     };
     // the corpus seeds only: the same cases with or without the shared models
     let report = fuzz_format(format, &config, &tools, &Seeds::load(None)).unwrap();

@@ -31,11 +31,23 @@ fn scanner_finds_every_element_and_attribute() {
 fn element_edits_keep_the_rest_of_the_text() {
     let t = b"<r><a x=\"1\"/><b>t</b></r>";
     assert_eq!(xml::delete_element(t, 0), b"<r><b>t</b></r>");
-    assert_eq!(xml::duplicate_element(t, 1, 1), b"<r><a x=\"1\"/><b>t</b><b>t</b></r>");
+    assert_eq!(
+        xml::duplicate_element(t, 1, 1),
+        b"<r><a x=\"1\"/><b>t</b><b>t</b></r>"
+    );
     assert_eq!(xml::swap_elements(t, 0, 1), b"<r><b>t</b><a x=\"1\"/></r>");
-    assert_eq!(xml::rename_element(t, 1, "c"), b"<r><a x=\"1\"/><c>t</c></r>");
-    assert_eq!(xml::set_attribute(t, 0, b"nan"), b"<r><a x=\"nan\"/><b>t</b></r>");
-    assert_eq!(xml::nest_element(t, 1, 2, "n", ""), b"<r><a x=\"1\"/><n><n><b>t</b></n></n></r>");
+    assert_eq!(
+        xml::rename_element(t, 1, "c"),
+        b"<r><a x=\"1\"/><c>t</c></r>"
+    );
+    assert_eq!(
+        xml::set_attribute(t, 0, b"nan"),
+        b"<r><a x=\"nan\"/><b>t</b></r>"
+    );
+    assert_eq!(
+        xml::nest_element(t, 1, 2, "n", ""),
+        b"<r><a x=\"1\"/><n><n><b>t</b></n></n></r>"
+    );
     assert_eq!(xml::move_element(t, 0, 1), b"<r><b><a x=\"1\"/>t</b></r>");
 }
 
@@ -44,7 +56,10 @@ fn number_tokens_skip_names() {
     let t = b"FFJ3 = [1.5e-3, -2, .5] rh_ff2 x=\"0 0 1\"";
     let nums: Vec<&[u8]> = text::number_ranges(t).into_iter().map(|r| &t[r]).collect();
     assert_eq!(nums, vec![&b"1.5e-3"[..], b"-2", b".5", b"0", b"0", b"1"]);
-    assert_eq!(text::replace_number(t, 1, "nan"), b"FFJ3 = [1.5e-3, nan, .5] rh_ff2 x=\"0 0 1\"");
+    assert_eq!(
+        text::replace_number(t, 1, "nan"),
+        b"FFJ3 = [1.5e-3, nan, .5] rh_ff2 x=\"0 0 1\""
+    );
     assert_eq!(text::scale_numbers(b"a 2 3e4", 300), b"a 2e300 3e304");
 }
 
@@ -67,8 +82,14 @@ fn duplicate_keys_are_found_at_any_depth() {
         duplicate_key(br#"{"targets": {"fftip": [0, 0, 0], "fftip": [1, 1, 1]}}"#),
         Some("fftip".into())
     );
-    assert_eq!(duplicate_key(br#"{"a": [{"b": 1, "b": 2}]}"#), Some("b".into()));
-    assert_eq!(duplicate_key(br#"{"targets": {"fftip": [0, 0, 0], "thtip": [1, 1, 1]}}"#), None);
+    assert_eq!(
+        duplicate_key(br#"{"a": [{"b": 1, "b": 2}]}"#),
+        Some("b".into())
+    );
+    assert_eq!(
+        duplicate_key(br#"{"targets": {"fftip": [0, 0, 0], "thtip": [1, 1, 1]}}"#),
+        None
+    );
     assert_eq!(duplicate_key(b"not json"), None);
 }
 
@@ -76,22 +97,46 @@ fn duplicate_keys_are_found_at_any_depth() {
 fn messages_are_judged_for_names_and_repeats() {
     let case = Case {
         format: Format::Urdf,
-        files: vec![("fzcase.urdf".into(), b"<robot><joint name=\"FFJ3\"/></robot>".to_vec())],
-        run: Run::Load { suffix: String::new() },
+        files: vec![(
+            "fzcase.urdf".into(),
+            b"<robot><joint name=\"FFJ3\"/></robot>".to_vec(),
+        )],
+        run: Run::Load {
+            suffix: String::new(),
+        },
         origin: String::new(),
     };
     let dir = Path::new("/tmp/x");
-    assert!(names_input("cannot read model file /tmp/x/fzcase.urdf", &case, dir));
+    assert!(names_input(
+        "cannot read model file /tmp/x/fzcase.urdf",
+        &case,
+        dir
+    ));
     assert!(names_input("joint 'FFJ3' has a zero axis", &case, dir));
     assert!(!names_input("the model has no fingertip", &case, dir));
     assert!(!names_input("unknown joint 'NOPE'", &case, dir));
+    assert!(names_input(
+        "expected one root link, found 2 (FFJ3, b)",
+        &case,
+        dir
+    ));
+    assert!(!names_input(
+        "expected one root link, found 0 ()",
+        &case,
+        dir
+    ));
     assert_eq!(quoted("a 'b' \"c\" <d> `e`"), vec!["b", "c", "d", "e"]);
     assert_eq!(
-        repeated_part("malformed recording: EOF while parsing: malformed recording: EOF while parsing"),
+        repeated_part(
+            "malformed recording: EOF while parsing: malformed recording: EOF while parsing"
+        ),
         Some("malformed recording".into())
     );
     assert_eq!(repeated_part("reading --q: cannot parse 'x'"), None);
-    assert_eq!(normalise("joint 'FFJ3' at 1.5e-3 mm"), "joint '_' at N mm");
+    assert_eq!(
+        normalise("joint 'FFJ3' at 1.5e-3 mm (a, b)"),
+        "joint '_' at N mm (_)"
+    );
 }
 
 fn outcome(exit: Exit, stdout: &str, stderr: &str) -> Outcome {
@@ -109,55 +154,128 @@ fn oracles_tell_each_kind_of_failure() {
     let lib = Case {
         format: Format::Mjcf,
         files: vec![("fzcase.xml".into(), b"<mujoco/>".to_vec())],
-        run: Run::Load { suffix: String::new() },
+        run: Run::Load {
+            suffix: String::new(),
+        },
         origin: String::new(),
     };
     let dir = Path::new("/tmp/y");
     let kind = |o: &Outcome, c: &Case| judge(c, dir, o).map(|f| f.kind);
     assert_eq!(
-        kind(&outcome(Exit::Signal(6), "", "thread 'main' has overflowed its stack"), &lib),
+        kind(
+            &outcome(
+                Exit::Signal(6),
+                "",
+                "thread 'main' has overflowed its stack"
+            ),
+            &lib
+        ),
         Some(Kind::Crash)
     );
-    assert_eq!(kind(&outcome(Exit::Timeout, "", ""), &lib), Some(Kind::Hang));
     assert_eq!(
-        kind(&outcome(Exit::Code(0), r#"{"result":"panic","message":"x"}"#, "thread 'main' panicked at src/a.rs:1:2:\nx"), &lib),
+        kind(&outcome(Exit::Timeout, "", ""), &lib),
+        Some(Kind::Hang)
+    );
+    assert_eq!(
+        kind(
+            &outcome(
+                Exit::Code(0),
+                r#"{"result":"panic","message":"x"}"#,
+                "thread 'main' panicked at src/a.rs:1:2:\nx"
+            ),
+            &lib
+        ),
         Some(Kind::Panic)
     );
     assert_eq!(
-        kind(&outcome(Exit::Code(0), r#"{"result":"ok","problems":["nonfinite: tip 't' frame at the zeros"]}"#, ""), &lib),
+        kind(
+            &outcome(
+                Exit::Code(0),
+                r#"{"result":"ok","problems":["nonfinite: tip 't' frame at the zeros"]}"#,
+                ""
+            ),
+            &lib
+        ),
         Some(Kind::NonFinite)
     );
     assert_eq!(
-        kind(&outcome(Exit::Code(0), r#"{"result":"error","message":"the model has no joint"}"#, ""), &lib),
+        kind(
+            &outcome(
+                Exit::Code(0),
+                r#"{"result":"error","message":"the model has no joint"}"#,
+                ""
+            ),
+            &lib
+        ),
         Some(Kind::UnnamedError)
     );
     assert_eq!(
-        kind(&outcome(Exit::Code(0), r#"{"result":"error","message":"malformed model file /tmp/y/fzcase.xml: x"}"#, ""), &lib),
+        kind(
+            &outcome(
+                Exit::Code(0),
+                r#"{"result":"error","message":"malformed model file /tmp/y/fzcase.xml: x"}"#,
+                ""
+            ),
+            &lib
+        ),
         None
     );
-    assert_eq!(kind(&outcome(Exit::Code(0), r#"{"result":"ok","problems":[]}"#, ""), &lib), None);
+    assert_eq!(
+        kind(
+            &outcome(Exit::Code(0), r#"{"result":"ok","problems":[]}"#, ""),
+            &lib
+        ),
+        None
+    );
     let cli = Case {
         format: Format::Args,
         files: vec![],
         run: Run::Cli {
-            args: vec!["ik".into(), "--json".into(), "--targets".into(), "fftip=1e300,0,0".into()],
+            args: vec![
+                "ik".into(),
+                "--json".into(),
+                "--targets".into(),
+                "fftip=1e300,0,0".into(),
+            ],
             output: CliOutput::Json,
         },
         origin: String::new(),
     };
     assert_eq!(
-        kind(&outcome(Exit::Code(0), r#"{"max_error": null, "q": {}}"#, ""), &cli),
+        kind(
+            &outcome(Exit::Code(0), r#"{"max_error": null, "q": {}}"#, ""),
+            &cli
+        ),
         Some(Kind::NonFinite)
     );
     assert_eq!(
-        kind(&outcome(Exit::Code(0), r#"{"tips": [{"position": [1e300, 0, 0]}]}"#, ""), &cli),
+        kind(
+            &outcome(
+                Exit::Code(0),
+                r#"{"tips": [{"position": [1e300, 0, 0]}]}"#,
+                ""
+            ),
+            &cli
+        ),
         Some(Kind::Huge)
     );
-    assert_eq!(kind(&outcome(Exit::Code(1), "", "error: reading --targets: bad"), &cli), None);
-    assert_eq!(kind(&outcome(Exit::Code(1), "", "error: "), &cli), Some(Kind::BadError));
+    assert_eq!(
+        kind(
+            &outcome(Exit::Code(1), "", "error: reading --targets: bad"),
+            &cli
+        ),
+        None
+    );
+    assert_eq!(
+        kind(&outcome(Exit::Code(1), "", "error: "), &cli),
+        Some(Kind::BadError)
+    );
     let batch = Case {
         format: Format::Jsonl,
-        files: vec![("fzcase.jsonl".into(), b"{\"targets\": {}}\n{\"targets\": {}}\n".to_vec())],
+        files: vec![(
+            "fzcase.jsonl".into(),
+            b"{\"targets\": {}}\n{\"targets\": {}}\n".to_vec(),
+        )],
         run: Run::Cli {
             args: vec!["ik".into(), "--batch".into(), "{main}".into()],
             output: CliOutput::JsonLines,
@@ -165,8 +283,17 @@ fn oracles_tell_each_kind_of_failure() {
         origin: String::new(),
     };
     let lines = "{\"status\": \"error\", \"line\": 1, \"error\": \"no tip targeted\"}\n{\"status\": \"converged\"}\n";
-    assert_eq!(kind(&outcome(Exit::Code(0), lines, ""), &batch), Some(Kind::Silent));
-    assert_eq!(kind(&outcome(Exit::Code(1), lines, "error: 1 of 2 problems failed"), &batch), None);
+    assert_eq!(
+        kind(&outcome(Exit::Code(0), lines, ""), &batch),
+        Some(Kind::Silent)
+    );
+    assert_eq!(
+        kind(
+            &outcome(Exit::Code(1), lines, "error: 1 of 2 problems failed"),
+            &batch
+        ),
+        None
+    );
 }
 
 #[test]
@@ -178,9 +305,15 @@ fn known_findings_parse_and_match() {
     assert!(!k.matches(&Finding::new(Format::Mjcf, Kind::Crash, "stack overflow")));
     assert!(KnownFindings::parse("nonsense line").is_err());
     // the bundled list names only cases that exist
-    let names: Vec<String> = dexhand_fuzz::regressions::all().into_iter().map(|r| r.name).collect();
+    let names: Vec<String> = dexhand_fuzz::regressions::all()
+        .into_iter()
+        .map(|r| r.name)
+        .collect();
     for c in KnownFindings::bundled().cases {
-        assert!(names.contains(&c), "known_findings.txt names no regression case '{c}'");
+        assert!(
+            names.contains(&c),
+            "known_findings.txt names no regression case '{c}'"
+        );
     }
 }
 
@@ -198,7 +331,11 @@ fn generated_models_load_and_pass_the_checks() {
             std::fs::write(&p, &text).unwrap();
             let v = load_and_check(p.to_str().unwrap());
             assert_eq!(v["result"], "ok", "{ext} model {k}: {v}\n{text}");
-            assert_eq!(v["problems"].as_array().map(Vec::len), Some(0), "{v}\n{text}");
+            assert_eq!(
+                v["problems"].as_array().map(Vec::len),
+                Some(0),
+                "{v}\n{text}"
+            );
         }
     }
 }
@@ -207,13 +344,21 @@ fn generated_models_load_and_pass_the_checks() {
 fn corpus_seeds_load_and_pass_the_checks() {
     let seeds = Seeds::load(None);
     let dir = tempfile::tempdir().unwrap();
-    for (f, pool) in [(Format::Urdf, &seeds.urdf), (Format::Mjcf, &seeds.mjcf), (Format::Dh, &seeds.dh)] {
+    for (f, pool) in [
+        (Format::Urdf, &seeds.urdf),
+        (Format::Mjcf, &seeds.mjcf),
+        (Format::Dh, &seeds.dh),
+    ] {
         assert!(!pool.is_empty(), "no {} seeds", f.name());
         for s in pool.iter() {
             let case = Case {
                 format: f,
-                files: std::iter::once((Case::main_name(f), s.text.clone())).chain(s.siblings.clone()).collect(),
-                run: Run::Load { suffix: String::new() },
+                files: std::iter::once((Case::main_name(f), s.text.clone()))
+                    .chain(s.siblings.clone())
+                    .collect(),
+                run: Run::Load {
+                    suffix: String::new(),
+                },
                 origin: String::new(),
             };
             let d = dir.path().join(s.label.replace('/', "_"));
@@ -222,7 +367,12 @@ fn corpus_seeds_load_and_pass_the_checks() {
             let spec = case.load_spec(&d).unwrap();
             let v = load_and_check(spec.to_str().unwrap());
             assert_eq!(v["result"], "ok", "{}: {v}", s.label);
-            assert_eq!(v["problems"].as_array().map(Vec::len), Some(0), "{}: {v}", s.label);
+            assert_eq!(
+                v["problems"].as_array().map(Vec::len),
+                Some(0),
+                "{}: {v}",
+                s.label
+            );
         }
     }
 }

@@ -15,14 +15,20 @@ fn regression_cases_fail_only_when_known() {
     let limits = common::limits(10.0);
     let known = KnownFindings::bundled();
     let cases: Vec<Regression> = all();
-    assert!(cases.len() >= 20, "the generated regression cases are missing");
+    assert!(
+        cases.len() >= 20,
+        "the generated regression cases are missing"
+    );
     let next = Mutex::new(0usize);
     let results = Mutex::new(Vec::new());
     // two at a time: the hangs wait for their time limit in parallel
     std::thread::scope(|s| {
         for _ in 0..2 {
             s.spawn(|| {
-                let tmp = tempfile::Builder::new().prefix("dexhand-fuzz-").tempdir().unwrap();
+                let tmp = tempfile::Builder::new()
+                    .prefix("dexhand-fuzz-")
+                    .tempdir()
+                    .unwrap();
                 loop {
                     let k = {
                         let mut n = next.lock().unwrap();
@@ -31,14 +37,20 @@ fn regression_cases_fail_only_when_known() {
                     };
                     let Some(r) = cases.get(k) else { break };
                     if !r.case.format.is_library() && tools.dexhand.is_none() {
-                        results.lock().unwrap().push((r.name.clone(), None, 0.0, true));
+                        results
+                            .lock()
+                            .unwrap()
+                            .push((r.name.clone(), None, 0.0, true));
                         continue;
                     }
                     let dir = tmp.path().join(&r.name);
                     std::fs::create_dir_all(&dir).unwrap();
                     let o = dexhand_fuzz::exec::run_case(&r.case, &dir, &tools, &limits).unwrap();
                     let f = judge_regression(r, &dir, &o);
-                    results.lock().unwrap().push((r.name.clone(), f, o.seconds, false));
+                    results
+                        .lock()
+                        .unwrap()
+                        .push((r.name.clone(), f, o.seconds, false));
                     let _ = std::fs::remove_dir_all(&dir);
                 }
             });
@@ -63,7 +75,10 @@ fn regression_cases_fail_only_when_known() {
                 format!("FAILS: {}", f.detail)
             }
         };
-        eprintln!("{name:<32} {secs:6.2} s  {}", dexhand_fuzz::finding::clip(&status, 200));
+        eprintln!(
+            "{name:<32} {secs:6.2} s  {}",
+            dexhand_fuzz::finding::clip(&status, 200)
+        );
     }
     assert!(
         unexpected.is_empty(),

@@ -48,23 +48,26 @@ pub fn problem(rng: &mut Rng) -> Json {
     let model = shadow();
     let (q, p) = reachable(model, rng);
     let mut targets = Vec::new();
-    for t in 0..model.n_tips() {
+    for (t, pt) in p.iter().enumerate() {
         if targets.is_empty() && t + 1 < model.n_tips() && rng.chance(0.4) {
             continue;
         }
         if !targets.is_empty() && rng.chance(0.3) {
             continue;
         }
-        let pos = Json::nums(&p[t]);
+        let pos = Json::nums(pt);
         let value = match rng.below(6) {
-            0 | 1 | 2 => pos,
+            0..=2 => pos,
             3 => {
                 let u = rng.unit();
                 let a = rng.range(0.0, 3.0);
                 let (s, c) = (a / 2.0).sin_cos();
                 Json::Obj(vec![
                     ("position".into(), pos),
-                    ("orientation".into(), Json::nums(&[c, s * u[0], s * u[1], s * u[2]])),
+                    (
+                        "orientation".into(),
+                        Json::nums(&[c, s * u[0], s * u[1], s * u[2]]),
+                    ),
                 ])
             }
             4 => {

@@ -16,7 +16,9 @@ fn xyz(v: [f64; 3]) -> String {
 /// below a base link, with random origins and axes, and a mimic tag now and then.
 pub fn random_urdf(rng: &mut Rng) -> String {
     let n = 1 + rng.below(12);
-    let mut s = String::from("<?xml version=\"1.0\"?>\n<robot name=\"generated\">\n  <link name=\"base\"/>\n");
+    let mut s = String::from(
+        "<?xml version=\"1.0\"?>\n<robot name=\"generated\">\n  <link name=\"base\"/>\n",
+    );
     let mut links = vec!["base".to_string()];
     let mut moving: Vec<String> = Vec::new();
     for i in 0..n {
@@ -27,14 +29,29 @@ pub fn random_urdf(rng: &mut Rng) -> String {
             rng.pick(&links).clone()
         };
         let link = format!("l{i}");
-        let kind = *rng.pick(&["revolute", "revolute", "revolute", "continuous", "prismatic", "fixed"]);
+        let kind = *rng.pick(&[
+            "revolute",
+            "revolute",
+            "revolute",
+            "continuous",
+            "prismatic",
+            "fixed",
+        ]);
         let axis = if rng.chance(0.5) {
             *rng.pick(&[[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
         } else {
             rng.unit()
         };
-        let origin = [rng.range(-0.03, 0.03), rng.range(-0.03, 0.03), rng.range(0.0, 0.05)];
-        let rpy = [rng.range(-3.0, 3.0), rng.range(-1.5, 1.5), rng.range(-3.0, 3.0)];
+        let origin = [
+            rng.range(-0.03, 0.03),
+            rng.range(-0.03, 0.03),
+            rng.range(0.0, 0.05),
+        ];
+        let rpy = [
+            rng.range(-3.0, 3.0),
+            rng.range(-1.5, 1.5),
+            rng.range(-3.0, 3.0),
+        ];
         let lo = rng.range(-1.5, 0.0);
         let hi = rng.range(0.0, 1.5);
         let _ = writeln!(s, "  <link name=\"{link}\"><inertial><mass value=\"0.01\"/><inertia ixx=\"1e-6\" ixy=\"0\" ixz=\"0\" iyy=\"1e-6\" iyz=\"0\" izz=\"1e-6\"/></inertial></link>");
@@ -93,8 +110,19 @@ pub fn random_mjcf(rng: &mut Rng) -> String {
                     let u = rng.unit();
                     format!("{} {}", f(rng.range(0.2, 1.0)), xyz(u))
                 }),
-                2 => format!(" euler=\"{}\"", xyz([rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-1.0, 1.0)])),
-                3 => format!(" axisangle=\"{} {}\"", xyz(rng.unit()), f(rng.range(-1.0, 1.0))),
+                2 => format!(
+                    " euler=\"{}\"",
+                    xyz([
+                        rng.range(-1.0, 1.0),
+                        rng.range(-1.0, 1.0),
+                        rng.range(-1.0, 1.0)
+                    ])
+                ),
+                3 => format!(
+                    " axisangle=\"{} {}\"",
+                    xyz(rng.unit()),
+                    f(rng.range(-1.0, 1.0))
+                ),
                 _ => " zaxis=\"0 1 0\"".to_string(),
             };
             let body = format!("f{fi}b{k}");
@@ -102,12 +130,20 @@ pub fn random_mjcf(rng: &mut Rng) -> String {
                 s,
                 "{:indent$}<body name=\"{body}\" pos=\"{}\"{orient} childclass=\"fin\">",
                 "",
-                xyz([rng.range(-0.02, 0.02), rng.range(-0.02, 0.02), rng.range(0.01, 0.04)]),
+                xyz([
+                    rng.range(-0.02, 0.02),
+                    rng.range(-0.02, 0.02),
+                    rng.range(0.01, 0.04)
+                ]),
                 indent = 6 + 2 * k
             );
             let jname = format!("f{fi}j{k}");
             let kind = if rng.chance(0.1) { "slide" } else { "hinge" };
-            let range = if kind == "slide" { " range=\"0 0.01\"" } else { "" };
+            let range = if kind == "slide" {
+                " range=\"0 0.01\""
+            } else {
+                ""
+            };
             let _ = writeln!(
                 s,
                 "{:indent$}<joint name=\"{jname}\" type=\"{kind}\" axis=\"{}\"{range}/>",
@@ -167,7 +203,11 @@ pub fn random_dh(rng: &mut Rng) -> String {
         let _ = writeln!(
             body,
             "joints = [{}]",
-            names.iter().map(|j| format!("\"{j}\"")).collect::<Vec<_>>().join(", ")
+            names
+                .iter()
+                .map(|j| format!("\"{j}\""))
+                .collect::<Vec<_>>()
+                .join(", ")
         );
         let _ = writeln!(body, "tip_frame = \"rh_{}tip\"", c.to_ascii_lowercase());
         body.push_str("rows = [\n");
@@ -183,7 +223,12 @@ pub fn random_dh(rng: &mut Rng) -> String {
         }
         body.push_str("]\n\n");
         for j in &names {
-            let _ = writeln!(limits, "{j} = [{}, {}]", f(rng.range(-1.0, 0.0)), f(rng.range(0.0, 1.5)));
+            let _ = writeln!(
+                limits,
+                "{j} = [{}, {}]",
+                f(rng.range(-1.0, 0.0)),
+                f(rng.range(0.0, 1.5))
+            );
         }
         if rows >= 2 {
             let _ = writeln!(coupling, "{c}J1 = \"{c}J2\"");
@@ -204,9 +249,9 @@ pub fn urdf_chain(parent: &str, len: usize) -> String {
     let mut prev = parent.to_string();
     for i in 0..len {
         let link = format!("zc{i}");
-        let _ = write!(
+        let _ = writeln!(
             s,
-            "<link name=\"{link}\"/><joint name=\"zj{i}\" type=\"revolute\"><parent link=\"{prev}\"/><child link=\"{link}\"/><origin xyz=\"0 0 0.001\"/><axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>\n"
+            "<link name=\"{link}\"/><joint name=\"zj{i}\" type=\"revolute\"><parent link=\"{prev}\"/><child link=\"{link}\"/><origin xyz=\"0 0 0.001\"/><axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>"
         );
         prev = link;
     }

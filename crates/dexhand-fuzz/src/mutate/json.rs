@@ -42,9 +42,29 @@ pub const VALUES: &[&str] = &[
 /// Keys an edit renames a member to: tip and joint names of the built-in hand (and near
 /// misses), and the keys of the problem format.
 pub const KEYS: &[&str] = &[
-    "fftip", "mftip", "rftip", "lftip", "thtip", "FFTIP", "fftip ", "", "nope", "targets", "q0",
-    "position", "orientation", "direction", "axis", "weight", "FFJ3", "WRJ1", "THJ5", "ffj3",
-    "rh_FFJ3", "\u{0}", "🤖",
+    "fftip",
+    "mftip",
+    "rftip",
+    "lftip",
+    "thtip",
+    "FFTIP",
+    "fftip ",
+    "",
+    "nope",
+    "targets",
+    "q0",
+    "position",
+    "orientation",
+    "direction",
+    "axis",
+    "weight",
+    "FFJ3",
+    "WRJ1",
+    "THJ5",
+    "ffj3",
+    "rh_FFJ3",
+    "\u{0}",
+    "🤖",
 ];
 
 impl Json {

@@ -112,9 +112,28 @@ pub fn size_of(size: u16, big: usize) -> usize {
 
 /// Element names a rename gives.
 pub const ELEMENT_NAMES: &[&str] = &[
-    "body", "frame", "joint", "freejoint", "site", "include", "default", "worldbody", "link",
-    "robot", "mimic", "limit", "origin", "axis", "parent", "child", "mujoco", "x", "geom",
-    "tendon", "equality", "compiler",
+    "body",
+    "frame",
+    "joint",
+    "freejoint",
+    "site",
+    "include",
+    "default",
+    "worldbody",
+    "link",
+    "robot",
+    "mimic",
+    "limit",
+    "origin",
+    "axis",
+    "parent",
+    "child",
+    "mujoco",
+    "x",
+    "geom",
+    "tendon",
+    "equality",
+    "compiler",
 ];
 
 /// Attribute values a set gives (beyond [`text::EXTREMES`], which follow them).
@@ -200,22 +219,44 @@ fn byte_edits() -> Vec<(u32, BoxedStrategy<Edit>)> {
     let n_ext = text::EXTREMES.len() as u8;
     let n_snip = text::SNIPPETS.len() as u8;
     vec![
-        (8, (any::<u32>(), 0..n_ext).prop_map(|(pick, value)| Edit::Number { pick, value }).boxed()),
+        (
+            8,
+            (any::<u32>(), 0..n_ext)
+                .prop_map(|(pick, value)| Edit::Number { pick, value })
+                .boxed(),
+        ),
         (
             2,
             (1u8..6, any::<u8>(), 0..n_ext)
-                .prop_map(|(every, offset, value)| Edit::Numbers { every, offset, value })
+                .prop_map(|(every, offset, value)| Edit::Numbers {
+                    every,
+                    offset,
+                    value,
+                })
                 .boxed(),
         ),
-        (2, (-320i16..320).prop_map(|exp| Edit::Scale { exp }).boxed()),
-        (2, any::<u32>().prop_map(|pick| Edit::Truncate { pick }).boxed()),
+        (
+            2,
+            (-320i16..320).prop_map(|exp| Edit::Scale { exp }).boxed(),
+        ),
+        (
+            2,
+            any::<u32>()
+                .prop_map(|pick| Edit::Truncate { pick })
+                .boxed(),
+        ),
         (
             3,
             (any::<u32>(), 0..n_snip)
                 .prop_map(|(pick, snippet)| Edit::Insert { pick, snippet })
                 .boxed(),
         ),
-        (1, (any::<u32>(), 0u8..8).prop_map(|(pick, bit)| Edit::FlipBit { pick, bit }).boxed()),
+        (
+            1,
+            (any::<u32>(), 0u8..8)
+                .prop_map(|(pick, bit)| Edit::FlipBit { pick, bit })
+                .boxed(),
+        ),
         (
             1,
             (any::<u32>(), 1u16..64)
@@ -234,14 +275,24 @@ fn byte_edits() -> Vec<(u32, BoxedStrategy<Edit>)> {
 /// Line edits of a text file.
 fn line_edits() -> Vec<(u32, BoxedStrategy<Edit>)> {
     vec![
-        (3, any::<u32>().prop_map(|pick| Edit::DeleteLine { pick }).boxed()),
+        (
+            3,
+            any::<u32>()
+                .prop_map(|pick| Edit::DeleteLine { pick })
+                .boxed(),
+        ),
         (
             3,
             (any::<u32>(), 1u8..4)
                 .prop_map(|(pick, times)| Edit::DuplicateLine { pick, times })
                 .boxed(),
         ),
-        (2, (any::<u32>(), any::<u32>()).prop_map(|(a, b)| Edit::SwapLines { a, b }).boxed()),
+        (
+            2,
+            (any::<u32>(), any::<u32>())
+                .prop_map(|(a, b)| Edit::SwapLines { a, b })
+                .boxed(),
+        ),
     ]
 }
 
@@ -250,14 +301,24 @@ fn xml_edits() -> Vec<(u32, BoxedStrategy<Edit>)> {
     let n_names = ELEMENT_NAMES.len() as u8;
     let n_values = (ATTR_VALUES.len() + text::EXTREMES.len()) as u8;
     vec![
-        (4, any::<u32>().prop_map(|pick| Edit::DeleteElement { pick }).boxed()),
+        (
+            4,
+            any::<u32>()
+                .prop_map(|pick| Edit::DeleteElement { pick })
+                .boxed(),
+        ),
         (
             4,
             (any::<u32>(), 1u8..4)
                 .prop_map(|(pick, times)| Edit::DuplicateElement { pick, times })
                 .boxed(),
         ),
-        (2, (any::<u32>(), any::<u32>()).prop_map(|(a, b)| Edit::SwapElements { a, b }).boxed()),
+        (
+            2,
+            (any::<u32>(), any::<u32>())
+                .prop_map(|(a, b)| Edit::SwapElements { a, b })
+                .boxed(),
+        ),
         (
             2,
             (any::<u32>(), any::<u32>())
@@ -270,8 +331,18 @@ fn xml_edits() -> Vec<(u32, BoxedStrategy<Edit>)> {
                 .prop_map(|(pick, name)| Edit::RenameElement { pick, name })
                 .boxed(),
         ),
-        (4, any::<u32>().prop_map(|pick| Edit::DeleteAttribute { pick }).boxed()),
-        (1, any::<u32>().prop_map(|pick| Edit::DuplicateAttribute { pick }).boxed()),
+        (
+            4,
+            any::<u32>()
+                .prop_map(|pick| Edit::DeleteAttribute { pick })
+                .boxed(),
+        ),
+        (
+            1,
+            any::<u32>()
+                .prop_map(|pick| Edit::DuplicateAttribute { pick })
+                .boxed(),
+        ),
         (
             8,
             (any::<u32>(), 0..n_values)
@@ -290,7 +361,10 @@ fn xml_edits() -> Vec<(u32, BoxedStrategy<Edit>)> {
                 .prop_map(|(pick, size, tag)| Edit::Nest { pick, size, tag })
                 .boxed(),
         ),
-        (1, (0u16..=1000).prop_map(|size| Edit::Chain { size }).boxed()),
+        (
+            1,
+            (0u16..=1000).prop_map(|size| Edit::Chain { size }).boxed(),
+        ),
     ]
 }
 
@@ -328,29 +402,52 @@ fn json_edits() -> Vec<(u32, BoxedStrategy<Edit>)> {
                 .prop_map(|(line, pick, size)| Edit::JsonNest { line, pick, size })
                 .boxed(),
         ),
-        (1, (0u16..=1000).prop_map(|size| Edit::JsonLines { size }).boxed()),
+        (
+            1,
+            (0u16..=1000)
+                .prop_map(|size| Edit::JsonLines { size })
+                .boxed(),
+        ),
     ]
 }
 
 fn csv_edits() -> Vec<(u32, BoxedStrategy<Edit>)> {
     let n_ext = text::EXTREMES.len() as u8;
     vec![
-        (8, (any::<u32>(), 0..n_ext).prop_map(|(pick, value)| Edit::CsvCell { pick, value }).boxed()),
-        (2, any::<u32>().prop_map(|pick| Edit::CsvDeleteCell { pick }).boxed()),
+        (
+            8,
+            (any::<u32>(), 0..n_ext)
+                .prop_map(|(pick, value)| Edit::CsvCell { pick, value })
+                .boxed(),
+        ),
+        (
+            2,
+            any::<u32>()
+                .prop_map(|pick| Edit::CsvDeleteCell { pick })
+                .boxed(),
+        ),
         (
             2,
             (any::<u32>(), 0..n_ext)
                 .prop_map(|(pick, value)| Edit::CsvInsertCell { pick, value })
                 .boxed(),
         ),
-        (2, any::<u32>().prop_map(|pick| Edit::CsvDeleteRow { pick }).boxed()),
+        (
+            2,
+            any::<u32>()
+                .prop_map(|pick| Edit::CsvDeleteRow { pick })
+                .boxed(),
+        ),
         (
             2,
             (any::<u32>(), 1u8..4)
                 .prop_map(|(pick, times)| Edit::CsvDuplicateRow { pick, times })
                 .boxed(),
         ),
-        (1, (0u16..=1000).prop_map(|size| Edit::CsvBig { size }).boxed()),
+        (
+            1,
+            (0u16..=1000).prop_map(|size| Edit::CsvBig { size }).boxed(),
+        ),
     ]
 }
 
@@ -379,7 +476,10 @@ pub fn edit_strategy(format: Format) -> BoxedStrategy<Edit> {
                     .prop_map(|(pick, value)| Edit::TomlValue { pick, value })
                     .boxed(),
             ));
-            items.push((1, (0u16..=1000).prop_map(|size| Edit::Chain { size }).boxed()));
+            items.push((
+                1,
+                (0u16..=1000).prop_map(|size| Edit::Chain { size }).boxed(),
+            ));
         }
         Format::Jsonl => items.extend(json_edits()),
         Format::Csv => items.extend(csv_edits()),

@@ -15,7 +15,9 @@ pub fn tools() -> Tools {
             std::env::var_os("DEXHAND_FUZZ_REQUIRE_BIN").is_none(),
             "DEXHAND_FUZZ_REQUIRE_BIN is set, but there is no dexhand binary (set DEXHAND_BIN or build dexhand-cli)"
         );
-        eprintln!("SKIP: no dexhand binary (set DEXHAND_BIN or build dexhand-cli); CLI cases are skipped");
+        eprintln!(
+            "SKIP: no dexhand binary (set DEXHAND_BIN or build dexhand-cli); CLI cases are skipped"
+        );
     }
     Tools {
         case_runner: vec![env!("CARGO_BIN_EXE_dexhand-fuzz-case").into()],
