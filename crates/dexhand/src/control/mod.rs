@@ -154,3 +154,42 @@ impl NominalFriction {
         dir.sign() * self.friction.load_side_magnitude(theta, dir, self.n_eta)
     }
 }
+
+/// What the first-order SMC laws of the outer loop know of the plant: `b1 = N eta Kt / J`,
+/// `b2 = 1/J` (Eq. 4.37 with the gear ratio, docs/DESIGN.md) and the nominal friction.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct SmcPlant {
+    b1: f64,
+    b2: f64,
+    friction: NominalFriction,
+}
+
+impl SmcPlant {
+    /// From the nominal actuator parameters, checked.
+    pub(crate) fn new(actuator: &ActuatorParams) -> Result<Self, ControlError> {
+        actuator.validate()?;
+        Ok(Self {
+            b1: actuator.b1(),
+            b2: actuator.b2(),
+            friction: NominalFriction::new(actuator),
+        })
+    }
+
+    /// Current reference of a first-order SMC law on the sliding variable `s` (Eq. 4.41,
+    /// 4.48): `i* = (|drive + b2 T_l_hat| + c |s|) / b1 * law(s)`, where `drive` is the part
+    /// of `ds/dt` the law cancels besides the load (`dw*/dt`, plus `lambda (w* - w)` for the
+    /// position law).
+    #[inline]
+    pub(crate) fn current_reference(
+        &self,
+        drive: f64,
+        s: f64,
+        m: &Measurement,
+        c: f64,
+        law: SwitchLaw,
+    ) -> f64 {
+        let tl = self.friction.torque(m.theta, m.omega, s);
+        let i0 = ((drive + self.b2 * tl).abs() + c * s.abs()) / self.b1;
+        i0 * law.apply(s)
+    }
+}

@@ -11,7 +11,7 @@
 //! (8, 30, 80 in Fig. 4.28-4.30). `w* = 0` unless feed-forward is asked for; `sign` may
 //! replace `tanh`.
 
-use super::{ControlError, Measurement, NominalFriction, SwitchLaw};
+use super::{ControlError, Measurement, SmcPlant, SwitchLaw};
 use crate::actuation::ActuatorParams;
 use crate::error::{check_range, Range};
 use serde::Serialize;
@@ -51,10 +51,8 @@ pub struct PositionReference {
 /// The position/speed SMC. Reads `theta` and `omega`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PositionSmc {
-    b1: f64,
-    b2: f64,
+    plant: SmcPlant,
     params: PositionSmcParams,
-    friction: NominalFriction,
 }
 
 impl PositionSmc {
@@ -62,12 +60,9 @@ impl PositionSmc {
     pub fn new(params: PositionSmcParams, actuator: &ActuatorParams) -> Result<Self, ControlError> {
         check_range("lambda", params.lambda, Range::open_low(0.0, 1e5))?;
         check_range("c", params.c, Range::closed(0.0, 1e7))?;
-        actuator.validate()?;
         Ok(Self {
-            b1: actuator.b1(),
-            b2: actuator.b2(),
+            plant: SmcPlant::new(actuator)?,
             params,
-            friction: NominalFriction::new(actuator),
         })
     }
 
@@ -82,10 +77,8 @@ impl PositionSmc {
     pub fn step(&mut self, r: PositionReference, m: &Measurement, _dt: f64) -> f64 {
         let s = self.surface(&r, m);
         let l = self.params.lambda;
-        let tl = self.friction.torque(m.theta, m.omega, s);
-        let i0 = ((r.accel + l * r.omega - l * m.omega + self.b2 * tl).abs()
-            + self.params.c * s.abs())
-            / self.b1;
-        i0 * self.params.law.apply(s)
+        let drive = r.accel + l * r.omega - l * m.omega;
+        self.plant
+            .current_reference(drive, s, m, self.params.c, self.params.law)
     }
 }

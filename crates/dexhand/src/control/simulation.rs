@@ -262,23 +262,23 @@ pub fn simulate_with_progress(
     let mut box_idx = 0usize;
     for k in 0..=n_steps {
         let t = k as f64 * dt;
+        // the speed reference and its derivative: the speed waveform, or the position
+        // reference's derivatives as feed-forward, or none
+        let (omega, accel) = if speed_mode {
+            (setup.omega_ref.value(t), setup.omega_ref.derivative(t))
+        } else if setup.feedforward {
+            (
+                setup.theta_ref.derivative(t),
+                setup.theta_ref.second_derivative(t),
+            )
+        } else {
+            (0.0, 0.0)
+        };
         let r = CascadeReference {
             voltage: setup.voltage_ref.value(t),
             theta: setup.theta_ref.value(t),
-            omega: if speed_mode {
-                setup.omega_ref.value(t)
-            } else if setup.feedforward {
-                setup.theta_ref.derivative(t)
-            } else {
-                0.0
-            },
-            accel: if speed_mode {
-                setup.omega_ref.derivative(t)
-            } else if setup.feedforward {
-                setup.theta_ref.second_derivative(t)
-            } else {
-                0.0
-            },
+            omega,
+            accel,
             force: setup.force_ref.value(t),
             torque: setup.torque_ref.value(t),
         };

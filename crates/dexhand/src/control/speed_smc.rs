@@ -10,7 +10,7 @@
 //! `T_l_hat` the nominal friction ([`super::NominalFriction`]). `c` is not given in the
 //! thesis: 1000 1/s by default.
 
-use super::{ControlError, Measurement, NominalFriction, SwitchLaw};
+use super::{ControlError, Measurement, SmcPlant, SwitchLaw};
 use crate::actuation::ActuatorParams;
 use crate::error::{check_range, Range};
 use serde::Serialize;
@@ -45,22 +45,17 @@ pub struct SpeedReference {
 /// The speed SMC. Reads `theta` (for the nominal friction) and `omega`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SpeedSmc {
-    b1: f64,
-    b2: f64,
+    plant: SmcPlant,
     params: SpeedSmcParams,
-    friction: NominalFriction,
 }
 
 impl SpeedSmc {
     /// Builds the controller from its settings and the nominal actuator parameters.
     pub fn new(params: SpeedSmcParams, actuator: &ActuatorParams) -> Result<Self, ControlError> {
         check_range("c", params.c, Range::closed(0.0, 1e7))?;
-        actuator.validate()?;
         Ok(Self {
-            b1: actuator.b1(),
-            b2: actuator.b2(),
+            plant: SmcPlant::new(actuator)?,
             params,
-            friction: NominalFriction::new(actuator),
         })
     }
 
@@ -68,8 +63,7 @@ impl SpeedSmc {
     #[inline]
     pub fn step(&mut self, r: SpeedReference, m: &Measurement, _dt: f64) -> f64 {
         let s = r.omega - m.omega;
-        let tl = self.friction.torque(m.theta, m.omega, s);
-        let i0 = ((r.accel + self.b2 * tl).abs() + self.params.c * s.abs()) / self.b1;
-        i0 * self.params.law.apply(s)
+        self.plant
+            .current_reference(r.accel, s, m, self.params.c, self.params.law)
     }
 }

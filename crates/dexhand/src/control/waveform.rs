@@ -103,34 +103,29 @@ impl Waveform {
     /// First time derivative at `t` (0 for the piecewise-constant shapes).
     #[inline]
     pub fn derivative(&self, t: f64) -> f64 {
-        match self {
-            Waveform::Sine {
-                start,
-                amplitude,
-                frequency,
-                ..
-            } if t >= *start => {
-                let w = std::f64::consts::TAU * frequency;
-                amplitude * w * (w * t).cos()
-            }
-            _ => 0.0,
-        }
+        self.running_sine(t)
+            .map_or(0.0, |(amplitude, w)| amplitude * w * (w * t).cos())
     }
 
     /// Second time derivative at `t` (0 for the piecewise-constant shapes).
     #[inline]
     pub fn second_derivative(&self, t: f64) -> f64 {
+        self.running_sine(t)
+            .map_or(0.0, |(amplitude, w)| -amplitude * w * w * (w * t).sin())
+    }
+
+    /// The amplitude and angular frequency (rad/s) of a sine that has started by `t`; `None`
+    /// for the other shapes and before the start, where the derivatives are 0.
+    #[inline]
+    fn running_sine(&self, t: f64) -> Option<(f64, f64)> {
         match self {
             Waveform::Sine {
                 start,
                 amplitude,
                 frequency,
                 ..
-            } if t >= *start => {
-                let w = std::f64::consts::TAU * frequency;
-                -amplitude * w * w * (w * t).sin()
-            }
-            _ => 0.0,
+            } if t >= *start => Some((*amplitude, std::f64::consts::TAU * frequency)),
+            _ => None,
         }
     }
 
