@@ -11,8 +11,9 @@
 //! joints 0, clamped into the limits). Methods: ESDLS with full SVD, with Alg. 3 for
 //! k = 3, 5, 7, 10, and reduced ESDLS (the thesis's Alg. 4, k = 3; and the exact variant).
 
+use super::index::{esdls_full_and_estimated, reduced_esdls};
 use super::{run_traced, scenario_settings, Budget, ExperimentError, ModelSource, SolveTrace};
-use dexhand::ik::{ExtendedSvd, IkMethod, JlaSettings, ReducedVariant, Targets};
+use dexhand::ik::{IkMethod, ReducedVariant, Targets};
 use dexhand::kinematics::{clamp_to_limits, forward_kinematics};
 use dexhand::model::HandModel;
 use dexhand::HandData;
@@ -185,37 +186,12 @@ pub fn fit_sphere(points: &[Vector3<f64>]) -> (Vector3<f64>, f64) {
 
 /// The methods of the grasp study.
 pub fn grasp_methods() -> Vec<(String, IkMethod)> {
-    let jla = JlaSettings::default();
-    let mut v = vec![(
-        "ESDLS full SVD".to_string(),
-        IkMethod::ExtendedSdls {
-            jla,
-            svd: ExtendedSvd::Full,
-        },
-    )];
-    for k in [3, 5, 7, 10] {
-        v.push((
-            format!("ESDLS Alg.3 k={k}"),
-            IkMethod::ExtendedSdls {
-                jla,
-                svd: ExtendedSvd::Estimated { iterations: k },
-            },
-        ));
-    }
+    let mut v = esdls_full_and_estimated(&[3, 5, 7, 10]);
     for (label, variant) in [
         ("reduced ESDLS (thesis Alg. 4)", ReducedVariant::Thesis),
         ("reduced ESDLS (exact)", ReducedVariant::Exact),
     ] {
-        v.push((
-            label.to_string(),
-            IkMethod::ExtendedSdls {
-                jla,
-                svd: ExtendedSvd::Reduced {
-                    variant,
-                    iterations: 3,
-                },
-            },
-        ));
+        v.push((label.to_string(), reduced_esdls(variant)));
     }
     v
 }

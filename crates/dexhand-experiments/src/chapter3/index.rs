@@ -26,35 +26,11 @@ pub const UNREACHABLE_FRAME0_MM: [f64; 3] = [250.0, -33.0, 60.0];
 
 /// The methods of the index study, with legend labels.
 pub fn index_methods() -> Vec<(String, IkMethod)> {
-    let jla = JlaSettings::default();
-    let mut v = vec![
-        ("SDLS".to_string(), IkMethod::Sdls),
-        (
-            "ESDLS full SVD".to_string(),
-            IkMethod::ExtendedSdls {
-                jla,
-                svd: ExtendedSvd::Full,
-            },
-        ),
-    ];
-    for k in [1, 2, 3, 10] {
-        v.push((
-            format!("ESDLS Alg.3 k={k}"),
-            IkMethod::ExtendedSdls {
-                jla,
-                svd: ExtendedSvd::Estimated { iterations: k },
-            },
-        ));
-    }
+    let mut v = vec![("SDLS".to_string(), IkMethod::Sdls)];
+    v.extend(esdls_full_and_estimated(&[1, 2, 3, 10]));
     v.push((
         "reduced ESDLS".to_string(),
-        IkMethod::ExtendedSdls {
-            jla,
-            svd: ExtendedSvd::Reduced {
-                variant: ReducedVariant::Thesis,
-                iterations: 3,
-            },
-        },
+        reduced_esdls(ReducedVariant::Thesis),
     ));
     v.push((
         "DLS".to_string(),
@@ -63,6 +39,35 @@ pub fn index_methods() -> Vec<(String, IkMethod)> {
             iterations: 2,
         },
     ));
+    v
+}
+
+/// ESDLS with the default joint-limit objective and the SVD `svd`.
+pub(crate) fn esdls(svd: ExtendedSvd) -> IkMethod {
+    IkMethod::ExtendedSdls {
+        jla: JlaSettings::default(),
+        svd,
+    }
+}
+
+/// Reduced ESDLS, `variant`, with k = 3.
+pub(crate) fn reduced_esdls(variant: ReducedVariant) -> IkMethod {
+    esdls(ExtendedSvd::Reduced {
+        variant,
+        iterations: 3,
+    })
+}
+
+/// `ESDLS full SVD`, then `ESDLS Alg.3 k={k}` for each of `ks`: the ESDLS variants the index
+/// and grasp studies compare.
+pub(crate) fn esdls_full_and_estimated(ks: &[usize]) -> Vec<(String, IkMethod)> {
+    let mut v = vec![("ESDLS full SVD".to_string(), esdls(ExtendedSvd::Full))];
+    v.extend(ks.iter().map(|&k| {
+        (
+            format!("ESDLS Alg.3 k={k}"),
+            esdls(ExtendedSvd::Estimated { iterations: k }),
+        )
+    }));
     v
 }
 

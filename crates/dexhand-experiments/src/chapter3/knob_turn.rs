@@ -18,8 +18,9 @@
 //! from the previous configuration; the tracking error is the tip error after it.
 
 use super::grasp_sphere::grasp_configuration_deg;
+use super::index::{esdls, reduced_esdls};
 use super::{scenario_settings, Budget, ExperimentError, ModelSource};
-use dexhand::ik::{ExtendedSvd, IkMethod, IkSolve, JlaSettings, ReducedVariant, Targets};
+use dexhand::ik::{ExtendedSvd, IkSolve, ReducedVariant, Targets};
 use dexhand::kinematics::{clamp_to_limits, compute_jacobians, forward_kinematics};
 use dexhand::model::HandModel;
 use dexhand::HandData;
@@ -249,25 +250,9 @@ pub fn run_knob_turn(
             }
         }
     }
-    let jla = JlaSettings::default();
     let methods = [
-        (
-            "reduced ESDLS",
-            IkMethod::ExtendedSdls {
-                jla,
-                svd: ExtendedSvd::Reduced {
-                    variant: ReducedVariant::Thesis,
-                    iterations: 3,
-                },
-            },
-        ),
-        (
-            "ESDLS full SVD",
-            IkMethod::ExtendedSdls {
-                jla,
-                svd: ExtendedSvd::Full,
-            },
-        ),
+        ("reduced ESDLS", reduced_esdls(ReducedVariant::Thesis)),
+        ("ESDLS full SVD", esdls(ExtendedSvd::Full)),
     ];
     let mut settings = scenario_settings(WAYPOINT_ITERATIONS, false);
     settings.record_trace = false;

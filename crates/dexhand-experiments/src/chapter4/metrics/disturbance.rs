@@ -1,16 +1,14 @@
 //! Metrics of `disturbance` (Fig. 4.31): the position held against a load torque that is a
 //! multiple of the peak friction.
 
-use super::{col, Metrics, ScenarioRun, POSITION_COLUMNS};
+use super::{tracking_error, Metrics, Peak, ScenarioRun, POSITION_COLUMNS};
 use dexhand::control::metrics;
 use dexhand::control::simulation::Trace;
 
 /// The figures of merit of `disturbance`; returns the trace columns it records.
 pub(super) fn disturbance(run: &ScenarioRun<'_>, m: &mut Metrics) -> Trace {
     let s = run.settings;
-    let out = run.out;
-    let tr = &out.trace;
-    let t = col(tr, "t");
+    let t = run.col("t");
     let end = s.duration;
     let act = run.setup.actuator;
     let amp = s.disturbance_factor * s.peak_friction();
@@ -34,18 +32,14 @@ pub(super) fn disturbance(run: &ScenarioRun<'_>, m: &mut Metrics) -> Trace {
     );
     let sm = metrics::step_metrics(
         t,
-        col(tr, "theta"),
+        run.col("theta"),
         s.t_step,
         s.dist_t_on,
         s.theta_from,
         s.theta_to,
     );
     m.step("", &sm, "rad", "step before the disturbance");
-    let err: Vec<f64> = col(tr, "theta")
-        .iter()
-        .zip(col(tr, "theta_ref"))
-        .map(|(y, r)| r - y)
-        .collect();
+    let err = tracking_error(run.col("theta"), run.col("theta_ref"));
     let tail = (s.dist_t_off + s.dist_ramp + 0.3).min(end);
     m.add(
         "max_deviation_disturbed",
@@ -65,17 +59,6 @@ pub(super) fn disturbance(run: &ScenarioRun<'_>, m: &mut Metrics) -> Trace {
         "rad",
         "mean th* - th over the last 0.2 s",
     );
-    m.add(
-        "peak_current",
-        metrics::peak_abs(t, col(tr, "current"), 0.0, end),
-        "A",
-        "largest |current|",
-    );
-    m.add(
-        "peak_voltage",
-        metrics::peak_abs(t, col(tr, "voltage"), 0.0, end),
-        "V",
-        "largest |voltage|",
-    );
-    tr.select(POSITION_COLUMNS)
+    m.peaks("", &run.out.trace, end, &[Peak::Current, Peak::Voltage]);
+    run.out.trace.select(POSITION_COLUMNS)
 }

@@ -1,7 +1,7 @@
 //! Metrics of `hybrid-force` (Fig. 4.41-4.42): the force steps (or the sine) on the wall and
 //! the position-reference offset the force PID generates.
 
-use super::{col, Metrics, ScenarioRun};
+use super::{tracking_error, Metrics, Peak, ScenarioRun};
 use crate::chapter4::Wave;
 use dexhand::control::metrics;
 use dexhand::control::simulation::Trace;
@@ -9,12 +9,10 @@ use dexhand::control::simulation::Trace;
 /// The figures of merit of `hybrid-force`; returns the trace columns it records.
 pub(super) fn hybrid_force(run: &ScenarioRun<'_>, m: &mut Metrics) -> Trace {
     let s = run.settings;
-    let out = run.out;
-    let tr = &out.trace;
-    let t = col(tr, "t");
+    let t = run.col("t");
     let end = s.duration;
-    let f = col(tr, "force");
-    let fr = col(tr, "force_ref");
+    let f = run.col("force");
+    let fr = run.col("force_ref");
     match s.force_wave {
         Wave::Square => {
             let t1 = s.force_t_switch.min(end);
@@ -44,7 +42,7 @@ pub(super) fn hybrid_force(run: &ScenarioRun<'_>, m: &mut Metrics) -> Trace {
                 "N",
                 "RMS of F* - F from 2 s after the start",
             );
-            let err: Vec<f64> = f.iter().zip(fr).map(|(y, r)| r - y).collect();
+            let err = tracking_error(f, fr);
             m.add(
                 "max_error",
                 metrics::peak_abs(t, &err, a, end),
@@ -65,23 +63,9 @@ pub(super) fn hybrid_force(run: &ScenarioRun<'_>, m: &mut Metrics) -> Trace {
         "N",
         "largest fingertip force",
     );
-    let off: Vec<f64> = col(tr, "theta_ref")
-        .iter()
-        .map(|r| r - s.wall_angle)
-        .collect();
-    m.add(
-        "peak_reference_offset",
-        metrics::peak_abs(t, &off, 0.0, end),
-        "rad",
-        "largest position-reference offset from the force PID",
-    );
-    m.add(
-        "peak_current",
-        metrics::peak_abs(t, col(tr, "current"), 0.0, end),
-        "A",
-        "largest |current|",
-    );
-    tr.select(&[
+    run.reference_offset(m, "force PID");
+    m.peaks("", &run.out.trace, end, &[Peak::Current]);
+    run.out.trace.select(&[
         "t",
         "force_ref",
         "force",

@@ -1,7 +1,7 @@
 //! Metrics of `hybrid-torque` (Fig. 4.44-4.45): the current (joint torque) levels or sine
 //! against the wall and the position-reference offset the torque PI generates.
 
-use super::{col, mean_of, Metrics, ScenarioRun};
+use super::{mean_of, tracking_error, Metrics, Peak, ScenarioRun};
 use crate::chapter4::Wave;
 use dexhand::control::metrics;
 use dexhand::control::simulation::Trace;
@@ -9,13 +9,11 @@ use dexhand::control::simulation::Trace;
 /// The figures of merit of `hybrid-torque`; returns the trace columns it records.
 pub(super) fn hybrid_torque(run: &ScenarioRun<'_>, m: &mut Metrics) -> Trace {
     let s = run.settings;
-    let out = run.out;
-    let tr = &out.trace;
-    let t = col(tr, "t");
+    let t = run.col("t");
     let end = s.duration;
     let act = run.setup.actuator;
-    let i = col(tr, "current");
-    let ir = col(tr, "current_ref");
+    let i = run.col("current");
+    let ir = run.col("current_ref");
     let k = act.n_eta() * act.motor.torque_constant;
     m.add(
         "amps_per_newton_metre",
@@ -34,7 +32,7 @@ pub(super) fn hybrid_torque(run: &ScenarioRun<'_>, m: &mut Metrics) -> Trace {
                 s.torque_high / k,
             );
             m.step("first_", &sm, "A", "current for the first torque level");
-            let err: Vec<f64> = i.iter().zip(ir).map(|(y, r)| r - y).collect();
+            let err = tracking_error(i, ir);
             let mut levels = vec![];
             let mut a = s.torque_t_on;
             while a + s.torque_half_period <= end + 1e-9 {
@@ -82,33 +80,19 @@ pub(super) fn hybrid_torque(run: &ScenarioRun<'_>, m: &mut Metrics) -> Trace {
     );
     m.add(
         "peak_force",
-        metrics::peak_abs(t, col(tr, "force"), 0.0, end),
+        metrics::peak_abs(t, run.col("force"), 0.0, end),
         "N",
         "largest fingertip force",
     );
     m.add(
         "mean_force",
-        metrics::mean_in(t, col(tr, "force"), s.torque_t_on + 1.0, end),
+        metrics::mean_in(t, run.col("force"), s.torque_t_on + 1.0, end),
         "N",
         "mean fingertip force after the start + 1 s",
     );
-    let off: Vec<f64> = col(tr, "theta_ref")
-        .iter()
-        .map(|r| r - s.wall_angle)
-        .collect();
-    m.add(
-        "peak_reference_offset",
-        metrics::peak_abs(t, &off, 0.0, end),
-        "rad",
-        "largest position-reference offset from the torque PI",
-    );
-    m.add(
-        "peak_voltage",
-        metrics::peak_abs(t, col(tr, "voltage"), 0.0, end),
-        "V",
-        "largest |voltage|",
-    );
-    tr.select(&[
+    run.reference_offset(m, "torque PI");
+    m.peaks("", &run.out.trace, end, &[Peak::Voltage]);
+    run.out.trace.select(&[
         "t",
         "current_ref",
         "current",

@@ -13,7 +13,7 @@ mod sine;
 mod speed;
 
 use super::{JointScenario, JointSettings};
-use dexhand::control::metrics::StepMetrics;
+use dexhand::control::metrics::{self, StepMetrics};
 use dexhand::control::simulation::{SimOutput, SimulationSetup, Trace};
 use serde::Serialize;
 
@@ -42,6 +42,30 @@ pub(super) struct ScenarioRun<'a> {
     pub out: &'a SimOutput,
     /// The baseline run, for the scenarios that compare against one.
     pub base: Option<&'a SimOutput>,
+}
+
+impl<'a> ScenarioRun<'a> {
+    /// The column `name` of the run's trace (empty if absent).
+    pub fn col(&self, name: &str) -> &'a [f64] {
+        col(&self.out.trace, name)
+    }
+
+    /// Adds `peak_reference_offset`: the largest offset of the position reference from the
+    /// wall angle, which the outer loop `controller` of a hybrid scenario generates.
+    pub fn reference_offset(&self, m: &mut Metrics, controller: &str) {
+        let s = self.settings;
+        let off: Vec<f64> = self
+            .col("theta_ref")
+            .iter()
+            .map(|r| r - s.wall_angle)
+            .collect();
+        m.add(
+            "peak_reference_offset",
+            metrics::peak_abs(self.col("t"), &off, 0.0, s.duration),
+            "rad",
+            &format!("largest position-reference offset from the {controller}"),
+        );
+    }
 }
 
 /// The metrics of `scenario` added to `m`; returns the trace columns the scenario records.
@@ -78,6 +102,21 @@ impl Metrics {
         });
     }
 
+    /// Adds the whole-run peaks `peaks` of `tr` over `[0, end]`, in that order, each named
+    /// `{prefix}peak_...`.
+    pub fn peaks(&mut self, prefix: &str, tr: &Trace, end: f64, peaks: &[Peak]) {
+        let t = col(tr, "t");
+        for p in peaks {
+            let (name, column, unit, description) = p.spec();
+            self.add(
+                &format!("{prefix}{name}"),
+                metrics::peak_abs(t, col(tr, column), 0.0, end),
+                unit,
+                description,
+            );
+        }
+    }
+
     /// Adds the step-response metrics of `m` (rise, settling, overshoot, steady-state error),
     /// each named `{prefix}...`, described as `{what}: ...`.
     pub fn step(&mut self, prefix: &str, m: &StepMetrics, unit: &str, what: &str) {
@@ -108,6 +147,28 @@ impl Metrics {
     }
 }
 
+/// A whole-run peak that several scenarios report.
+#[derive(Debug, Clone, Copy)]
+pub(super) enum Peak {
+    /// `peak_current`, A.
+    Current,
+    /// `peak_voltage`, V.
+    Voltage,
+    /// `peak_speed`, rad/s.
+    Speed,
+}
+
+impl Peak {
+    /// The metric's name, the trace column it reads, its unit and description.
+    fn spec(self) -> (&'static str, &'static str, &'static str, &'static str) {
+        match self {
+            Peak::Current => ("peak_current", "current", "A", "largest |current|"),
+            Peak::Voltage => ("peak_voltage", "voltage", "V", "largest |voltage|"),
+            Peak::Speed => ("peak_speed", "omega", "rad/s", "largest |speed|"),
+        }
+    }
+}
+
 /// The columns every position-step scenario records.
 pub(super) const POSITION_COLUMNS: &[&str] = &[
     "t",
@@ -124,6 +185,11 @@ pub(super) const POSITION_COLUMNS: &[&str] = &[
 /// The column `name` of `tr` (empty if absent).
 pub(super) fn col<'a>(tr: &'a Trace, name: &str) -> &'a [f64] {
     tr.column(name).unwrap_or(&[])
+}
+
+/// The tracking error `r - y`, sample by sample.
+pub(super) fn tracking_error(y: &[f64], r: &[f64]) -> Vec<f64> {
+    y.iter().zip(r).map(|(y, r)| r - y).collect()
 }
 
 /// The mean of `v` (`None` if empty).

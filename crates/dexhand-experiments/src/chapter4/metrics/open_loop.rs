@@ -1,20 +1,18 @@
 //! Metrics of `open-loop` (Fig. 4.14): the steady speeds of the voltage square against the
 //! no-load speed, the speed peak when the play is crossed unloaded.
 
-use super::{col, mean_of, Metrics, ScenarioRun};
+use super::{mean_of, Metrics, Peak, ScenarioRun};
 use dexhand::control::metrics;
 use dexhand::control::simulation::Trace;
 
 /// The figures of merit of `open-loop`; returns the trace columns it records.
 pub(super) fn open_loop(run: &ScenarioRun<'_>, m: &mut Metrics) -> Trace {
     let s = run.settings;
-    let out = run.out;
-    let tr = &out.trace;
-    let t = col(tr, "t");
+    let t = run.col("t");
     let end = s.duration;
     let act = run.setup.actuator;
     let half = s.voltage_period / 2.0;
-    let omega = col(tr, "omega");
+    let omega = run.col("omega");
     let (mut pos, mut neg) = (vec![], vec![]);
     let mut k = 0;
     while (k as f64 + 1.0) * half <= end + 1e-9 {
@@ -53,20 +51,15 @@ pub(super) fn open_loop(run: &ScenarioRun<'_>, m: &mut Metrics) -> Trace {
         "rad/s",
         "largest |speed| (crossing the play unloaded)",
     );
-    m.add(
-        "peak_current",
-        metrics::peak_abs(t, col(tr, "current"), 0.0, end),
-        "A",
-        "largest |current|",
-    );
+    m.peaks("", &run.out.trace, end, &[Peak::Current]);
     let n_rev = (end / half).floor().max(1.0);
     m.add(
         "backlash_time_per_half_period",
-        Some(metrics::time_with_flag(t, col(tr, "alpha"), 0.0, end) / n_rev),
+        Some(metrics::time_with_flag(t, run.col("alpha"), 0.0, end) / n_rev),
         "s",
         "mean time with alpha = 1 per half period",
     );
-    tr.select(&[
+    run.out.trace.select(&[
         "t",
         "voltage",
         "current",

@@ -1,7 +1,7 @@
 //! Metrics of `position` (Fig. 4.28-4.30), and the position-step metrics that `sampled`,
 //! `delay` and `pwm` share.
 
-use super::{col, Metrics, ScenarioRun, POSITION_COLUMNS};
+use super::{col, Metrics, Peak, ScenarioRun, POSITION_COLUMNS};
 use crate::chapter4::JointSettings;
 use dexhand::control::metrics;
 use dexhand::control::simulation::{SimOutput, Trace};
@@ -56,23 +56,11 @@ pub(super) fn position_step_metrics(
         "rad",
         &format!("{what}: peak-to-peak gearbox angle over the hold window (limit cycles)"),
     );
-    m.add(
-        &format!("{prefix}peak_current"),
-        metrics::peak_abs(t, col(tr, "current"), 0.0, end),
-        "A",
-        "largest |current|",
-    );
-    m.add(
-        &format!("{prefix}peak_voltage"),
-        metrics::peak_abs(t, col(tr, "voltage"), 0.0, end),
-        "V",
-        "largest |voltage|",
-    );
-    m.add(
-        &format!("{prefix}peak_speed"),
-        metrics::peak_abs(t, col(tr, "omega"), 0.0, end),
-        "rad/s",
-        "largest |speed|",
+    m.peaks(
+        prefix,
+        tr,
+        end,
+        &[Peak::Current, Peak::Voltage, Peak::Speed],
     );
     m.add(
         &format!("{prefix}backlash_time"),

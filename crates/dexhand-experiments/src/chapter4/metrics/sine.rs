@@ -1,18 +1,16 @@
 //! Metrics of `sine` (Fig. 4.36): tracking error and lag of the sine position reference.
 
-use super::{col, Metrics, ScenarioRun, POSITION_COLUMNS};
+use super::{col, tracking_error, Metrics, Peak, ScenarioRun, POSITION_COLUMNS};
 use dexhand::control::metrics;
 use dexhand::control::simulation::Trace;
 
 /// The figures of merit of `sine`; returns the trace columns it records.
 pub(super) fn sine(run: &ScenarioRun<'_>, m: &mut Metrics) -> Trace {
     let s = run.settings;
-    let out = run.out;
-    let tr = &out.trace;
-    let t = col(tr, "t");
+    let t = run.col("t");
     let end = s.duration;
-    let th = col(tr, "theta");
-    let r = col(tr, "theta_ref");
+    let th = run.col("theta");
+    let r = run.col("theta_ref");
     let a = 1.0f64.min(end / 2.0);
     m.add(
         "rms_error",
@@ -20,7 +18,7 @@ pub(super) fn sine(run: &ScenarioRun<'_>, m: &mut Metrics) -> Trace {
         "rad",
         "RMS of th* - th after 1 s",
     );
-    let err: Vec<f64> = th.iter().zip(r).map(|(y, r)| r - y).collect();
+    let err = tracking_error(th, r);
     m.add(
         "max_error",
         metrics::peak_abs(t, &err, a, end),
@@ -33,24 +31,13 @@ pub(super) fn sine(run: &ScenarioRun<'_>, m: &mut Metrics) -> Trace {
         "s",
         "time shift of the reference that best matches the response",
     );
-    m.add(
-        "peak_voltage",
-        metrics::peak_abs(t, col(tr, "voltage"), 0.0, end),
-        "V",
-        "largest |voltage|",
-    );
-    m.add(
-        "peak_current",
-        metrics::peak_abs(t, col(tr, "current"), 0.0, end),
-        "A",
-        "largest |current|",
-    );
-    let ch = &out.chatter;
+    m.peaks("", &run.out.trace, end, &[Peak::Voltage, Peak::Current]);
+    let ch = &run.out.chatter;
     m.add(
         "chatter_current_rms",
         metrics::chatter_rms(col(ch, "t"), col(ch, "current"), a, end),
         "A",
         "RMS of the high-passed current after 1 s",
     );
-    tr.select(POSITION_COLUMNS)
+    run.out.trace.select(POSITION_COLUMNS)
 }

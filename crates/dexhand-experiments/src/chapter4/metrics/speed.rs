@@ -1,19 +1,17 @@
 //! Metrics of `speed` (Fig. 4.25-4.27): the step response of the speed over each half period
 //! of the square reference, and the chattering.
 
-use super::{col, mean_of, Metrics, ScenarioRun};
+use super::{col, mean_of, Metrics, Peak, ScenarioRun};
 use dexhand::control::metrics;
 use dexhand::control::simulation::Trace;
 
 /// The figures of merit of `speed`; returns the trace columns it records.
 pub(super) fn speed(run: &ScenarioRun<'_>, m: &mut Metrics) -> Trace {
     let s = run.settings;
-    let out = run.out;
-    let tr = &out.trace;
-    let t = col(tr, "t");
+    let t = run.col("t");
     let end = s.duration;
     let half = s.omega_period / 2.0;
-    let omega = col(tr, "omega");
+    let omega = run.col("omega");
     let mut rise = vec![];
     let mut settle = vec![];
     let mut over = vec![];
@@ -71,7 +69,7 @@ pub(super) fn speed(run: &ScenarioRun<'_>, m: &mut Metrics) -> Trace {
         "rad/s",
         "mean |w* - w| over the last 10 % of each half period",
     );
-    let ch = &out.chatter;
+    let ch = &run.out.chatter;
     m.add(
         "chatter_current_rms",
         metrics::chatter_rms(col(ch, "t"), col(ch, "current"), 0.0, end),
@@ -84,19 +82,8 @@ pub(super) fn speed(run: &ScenarioRun<'_>, m: &mut Metrics) -> Trace {
         "V",
         "RMS of the high-passed voltage",
     );
-    m.add(
-        "peak_current",
-        metrics::peak_abs(t, col(tr, "current"), 0.0, end),
-        "A",
-        "largest |current|",
-    );
-    m.add(
-        "peak_voltage",
-        metrics::peak_abs(t, col(tr, "voltage"), 0.0, end),
-        "V",
-        "largest |voltage|",
-    );
-    tr.select(&[
+    m.peaks("", &run.out.trace, end, &[Peak::Current, Peak::Voltage]);
+    run.out.trace.select(&[
         "t",
         "omega_ref",
         "omega",

@@ -64,82 +64,55 @@ pub fn trace_columns(
     (names, cols)
 }
 
-/// The joint angles (deg) of one solve against the iteration.
-pub(super) fn joints_plot(title: &str, t: &SolveTrace, joints: &[String]) -> LinePlot {
+/// A plot against the iteration (x = 0, 1, ..): one series per `(legend, values)`.
+fn iteration_plot(
+    title: &str,
+    y_label: &str,
+    series: impl Iterator<Item = (String, Vec<f64>)>,
+) -> LinePlot {
     LinePlot {
         title: title.to_string(),
         x_label: "iteration".into(),
-        y_label: "joint angle (deg)".into(),
-        series: joints
-            .iter()
-            .enumerate()
-            .map(|(j, name)| {
-                Series::new(
-                    name.clone(),
-                    iters(t.q.len()),
-                    t.q.iter().map(|q| q[j].to_degrees()).collect(),
-                )
-            })
+        y_label: y_label.into(),
+        series: series
+            .map(|(name, y)| Series::new(name, iters(y.len()), y))
             .collect(),
     }
+}
+
+/// The joint angles (deg) of one solve against the iteration.
+pub(super) fn joints_plot(title: &str, t: &SolveTrace, joints: &[String]) -> LinePlot {
+    let angles = joints.iter().enumerate().map(|(j, name)| {
+        let deg = t.q.iter().map(|q| q[j].to_degrees()).collect();
+        (name.clone(), deg)
+    });
+    iteration_plot(title, "joint angle (deg)", angles)
 }
 
 /// Each tip's error (mm) of one solve against the iteration.
 pub(super) fn tip_errors_plot(title: &str, t: &SolveTrace, tips: &[String]) -> LinePlot {
-    LinePlot {
-        title: title.to_string(),
-        x_label: "iteration".into(),
-        y_label: "tip error (mm)".into(),
-        series: tips
-            .iter()
-            .enumerate()
-            .map(|(k, tip)| {
-                Series::new(
-                    tip.clone(),
-                    iters(t.tip_errors.len()),
-                    t.tip_errors.iter().map(|e| e[k] * 1e3).collect(),
-                )
-            })
-            .collect(),
-    }
+    let errors = tips.iter().enumerate().map(|(k, tip)| {
+        let mm = t.tip_errors.iter().map(|e| e[k] * 1e3).collect();
+        (tip.clone(), mm)
+    });
+    iteration_plot(title, "tip error (mm)", errors)
 }
 
 /// The largest tip error (mm) of each solve against the iteration.
 pub(super) fn error_plot(title: &str, runs: &[SolveTrace]) -> LinePlot {
-    LinePlot {
-        title: title.to_string(),
-        x_label: "iteration".into(),
-        y_label: "largest tip error (mm)".into(),
-        series: runs
-            .iter()
-            .map(|t| {
-                Series::new(
-                    t.label.clone(),
-                    iters(t.max_error.len()),
-                    t.max_error.iter().map(|e| e * 1e3).collect(),
-                )
-            })
-            .collect(),
-    }
+    let errors = runs.iter().map(|t| {
+        let mm = t.max_error.iter().map(|e| e * 1e3).collect();
+        (t.label.clone(), mm)
+    });
+    iteration_plot(title, "largest tip error (mm)", errors)
 }
 
 /// The joint-to-centre error norm (rad) of each solve against the iteration.
 pub(super) fn centre_plot(title: &str, runs: &[SolveTrace]) -> LinePlot {
-    LinePlot {
-        title: title.to_string(),
-        x_label: "iteration".into(),
-        y_label: "||q - centre|| (rad)".into(),
-        series: runs
-            .iter()
-            .map(|t| {
-                Series::new(
-                    t.label.clone(),
-                    iters(t.centre_error.len()),
-                    t.centre_error.clone(),
-                )
-            })
-            .collect(),
-    }
+    let norms = runs
+        .iter()
+        .map(|t| (t.label.clone(), t.centre_error.clone()));
+    iteration_plot(title, "||q - centre|| (rad)", norms)
 }
 
 /// Writes `dir/STEM.csv` for each solve (and `STEM.png`/`.svg`, joints and tip errors, with

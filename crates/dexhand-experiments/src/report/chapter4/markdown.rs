@@ -45,6 +45,18 @@ fn increasing(v: &[Option<f64>]) -> Option<bool> {
     v.map(|v| v.windows(2).all(|w| w[1] > w[0]))
 }
 
+/// A section's start: its heading, the thesis's claim it checks (a quote line) and the
+/// table of `rows` and `cols` (see [`table`]) that measures it.
+fn section(
+    runs: &[JointRun],
+    title: &str,
+    claim: &str,
+    rows: &[(&str, &str)],
+    cols: &[(&str, &str)],
+) -> String {
+    format!("\n## {title}\n\n{claim}\n\n{}", table(runs, rows, cols))
+}
+
 /// A Markdown table: one row per `(run folder, label)`, one column per `(metric, header)`.
 fn table(runs: &[JointRun], rows: &[(&str, &str)], cols: &[(&str, &str)]) -> String {
     let mut s = String::from("| run |");
@@ -94,11 +106,10 @@ fn header(runs: &[JointRun]) -> String {
 
 /// Open loop (Fig. 4.14): the speed peak after each reversal against the steady speed.
 fn open_loop(runs: &[JointRun]) -> String {
-    let mut r = String::new();
-    r.push_str("\n## Open loop (Fig. 4.14)\n\n");
-    r.push_str("> Thesis: \"At each change in the input, the speed response starts with high value (backlash phenomenon) and afterwards it decreases and becomes stable.\"\n\n");
-    r.push_str(&table(
+    let mut r = section(
         runs,
+        "Open loop (Fig. 4.14)",
+        "> Thesis: \"At each change in the input, the speed response starts with high value (backlash phenomenon) and afterwards it decreases and becomes stable.\"",
         &[("open-loop", "+-5 V square")],
         &[
             ("peak_speed", "peak speed (rad/s)"),
@@ -110,7 +121,7 @@ fn open_loop(runs: &[JointRun]) -> String {
                 "play crossing per half period (s)",
             ),
         ],
-    ));
+    );
     let peak = m(runs, "open-loop", "peak_speed");
     let steady = m(runs, "open-loop", "steady_speed_positive");
     r.push_str(&format!(
@@ -123,16 +134,15 @@ fn open_loop(runs: &[JointRun]) -> String {
 
 /// Speed/current SMC (Fig. 4.25-4.27): the effect of xi and gamma on chattering and error.
 fn speed(runs: &[JointRun]) -> String {
-    let mut r = String::new();
-    r.push_str("\n## Speed/current SMC (Fig. 4.25-4.27)\n\n");
-    r.push_str("> Thesis: \"A high value of gamma leads to quite smooth speed and less shattering effect, whereas the reaching rate has been relatively increased (Fig. 4.25). Moreover, the speed and the current response exhibit a steady state error. On the other hand, the increasing of xi leads to a considerable reduction in the reaching rate but strongest shattering effect has been arisen (Fig. 4.26). [...] the better results are obtained for xi = 5 and gamma = 20.\"\n\n");
     let speed_rows = [
         ("speed_xi5_gamma100", "xi = 5, gamma = 100 (Fig. 4.25)"),
         ("speed_xi20_gamma20", "xi = 20, gamma = 20 (Fig. 4.26)"),
         ("speed", "xi = 5, gamma = 20 (Fig. 4.27)"),
     ];
-    r.push_str(&table(
+    let mut r = section(
         runs,
+        "Speed/current SMC (Fig. 4.25-4.27)",
+        "> Thesis: \"A high value of gamma leads to quite smooth speed and less shattering effect, whereas the reaching rate has been relatively increased (Fig. 4.25). Moreover, the speed and the current response exhibit a steady state error. On the other hand, the increasing of xi leads to a considerable reduction in the reaching rate but strongest shattering effect has been arisen (Fig. 4.26). [...] the better results are obtained for xi = 5 and gamma = 20.\"",
         &speed_rows,
         &[
             ("rise_time", "rise (s)"),
@@ -141,7 +151,7 @@ fn speed(runs: &[JointRun]) -> String {
             ("chatter_current_rms", "chatter i RMS (A)"),
             ("chatter_voltage_rms", "chatter u RMS (V)"),
         ],
-    ));
+    );
     let ch = |d: &str| m(runs, d, "chatter_current_rms");
     r.push_str(&format!(
         "\n- \"larger xi chatters more\" (xi 5 -> 20 at gamma = 20): {}.\n",
@@ -171,17 +181,16 @@ fn speed(runs: &[JointRun]) -> String {
 
 /// Position/speed/current SMC (Fig. 4.28-4.30): reaching time and chattering against lambda.
 fn position(runs: &[JointRun]) -> String {
-    let mut r = String::new();
-    r.push_str("\n## Position/speed/current SMC (Fig. 4.28-4.30)\n\n");
-    r.push_str("> Thesis: \"for the small values of lambda, the actual position reaches the reference in relatively long time, but smooth trajectories are generated. However, when lambda is larger, the reaching time is small and leads to high frequency chattering. The suitable value lambda = 30 gives a good trade-off between the reaching rate and the chattering effect.\"\n\n");
     let pos_rows = [
         ("position_lambda8", "lambda = 8 (Fig. 4.28)"),
         ("position", "lambda = 30 (Fig. 4.29)"),
         ("position_lambda80", "lambda = 80 (Fig. 4.30)"),
         ("position_lawsign", "lambda = 30, sign() instead of tanh()"),
     ];
-    r.push_str(&table(
+    let mut r = section(
         runs,
+        "Position/speed/current SMC (Fig. 4.28-4.30)",
+        "> Thesis: \"for the small values of lambda, the actual position reaches the reference in relatively long time, but smooth trajectories are generated. However, when lambda is larger, the reaching time is small and leads to high frequency chattering. The suitable value lambda = 30 gives a good trade-off between the reaching rate and the chattering effect.\"",
         &pos_rows,
         &[
             ("rise_time", "rise (s)"),
@@ -195,7 +204,7 @@ fn position(runs: &[JointRun]) -> String {
             ("chatter_current_rms", "chatter i RMS hold (A)"),
             ("theta_peak_to_peak_hold", "hold p-p (rad)"),
         ],
-    ));
+    );
     let lam = ["position_lambda8", "position", "position_lambda80"];
     let reach: Vec<Option<f64>> = lam.iter().map(|d| m(runs, d, "rise_time")).collect();
     let reach_neg: Vec<Option<f64>> = reach.iter().map(|v| v.map(|x| -x)).collect();
@@ -228,11 +237,10 @@ fn position(runs: &[JointRun]) -> String {
 
 /// Robustness to a load torque (Fig. 4.31).
 fn disturbance(runs: &[JointRun]) -> String {
-    let mut r = String::new();
-    r.push_str("\n## Robustness to a load torque (Fig. 4.31)\n\n");
-    r.push_str("> Thesis: the disturbance reaches \"500% of the maximum value of the resistive load dominated by the friction effect\"; \"the overall performance are extremely high in terms of robustness, accuracy and time response in spite of large perturbations\".\n\n");
-    r.push_str(&table(
+    section(
         runs,
+        "Robustness to a load torque (Fig. 4.31)",
+        "> Thesis: the disturbance reaches \"500% of the maximum value of the resistive load dominated by the friction effect\"; \"the overall performance are extremely high in terms of robustness, accuracy and time response in spite of large perturbations\".",
         &[("disturbance", "5 x peak friction")],
         &[
             ("peak_friction", "peak friction (N m)"),
@@ -243,18 +251,15 @@ fn disturbance(runs: &[JointRun]) -> String {
             ("final_error", "final error (rad)"),
             ("peak_voltage", "peak u (V)"),
         ],
-    ));
-
-    r
+    )
 }
 
 /// Sine tracking (Fig. 4.36), with and without the feed-forward.
 fn sine(runs: &[JointRun]) -> String {
-    let mut r = String::new();
-    r.push_str("\n## Sine tracking (Fig. 4.36)\n\n");
-    r.push_str("> Thesis (experiment, 20 ms sampling, w* = 0): \"the proposed controller reacts instantaneously with high accuracy\".\n\n");
-    r.push_str(&table(
+    section(
         runs,
+        "Sine tracking (Fig. 4.36)",
+        "> Thesis (experiment, 20 ms sampling, w* = 0): \"the proposed controller reacts instantaneously with high accuracy\".",
         &[
             ("sine", "w* = 0"),
             ("sine_feedforwardtrue", "w* = dtheta*/dt"),
@@ -265,18 +270,15 @@ fn sine(runs: &[JointRun]) -> String {
             ("lag", "lag (s)"),
             ("peak_voltage", "peak u (V)"),
         ],
-    ));
-
-    r
+    )
 }
 
 /// Sampling, delay and PWM (sec. 4.4.1, 4.4.3, Eq. 4.50-4.51).
 fn sampling_delay_pwm(runs: &[JointRun]) -> String {
-    let mut r = String::new();
-    r.push_str("\n## Sampling, delay and PWM (sec. 4.4.1, 4.4.3, Eq. 4.50-4.51)\n\n");
-    r.push_str("> Thesis: \"The simulation results are quite satisfactory despite the fact that the control is sampled twice\" (conclusion); \"the experimental implementation of the SMC with delay leads to oscillating responses\"; the real-time system \"has a delay of almost 250ms to reach the desired position\" (Fig. 4.35); the 40 kHz PWM is \"significantly higher than the switching frequency of the control law\".\n\n");
-    r.push_str(&table(
+    let mut r = section(
         runs,
+        "Sampling, delay and PWM (sec. 4.4.1, 4.4.3, Eq. 4.50-4.51)",
+        "> Thesis: \"The simulation results are quite satisfactory despite the fact that the control is sampled twice\" (conclusion); \"the experimental implementation of the SMC with delay leads to oscillating responses\"; the real-time system \"has a delay of almost 250ms to reach the desired position\" (Fig. 4.35); the 40 kHz PWM is \"significantly higher than the switching frequency of the control law\".",
         &[
             ("position", "continuous"),
             ("sampled", "outer loop ZOH 20 ms"),
@@ -291,7 +293,7 @@ fn sampling_delay_pwm(runs: &[JointRun]) -> String {
             ("steady_state_error", "ss error (rad)"),
             ("theta_peak_to_peak_hold", "hold p-p (rad)"),
         ],
-    ));
+    );
     r.push('\n');
     r.push_str(&table(
         runs,
@@ -311,11 +313,10 @@ fn sampling_delay_pwm(runs: &[JointRun]) -> String {
 
 /// Hybrid position/speed/force control (Fig. 4.41-4.42): the force steps and the sine.
 fn hybrid_force(runs: &[JointRun]) -> String {
-    let mut r = String::new();
-    r.push_str("\n## Hybrid position/speed/force control (Fig. 4.41-4.42)\n\n");
-    r.push_str("> Thesis (experiment): the derivative gain \"leads to a small overshoot in the force response, but after the response converges quickly to the target\"; \"at each new force reference, there is a peak in position reference generated by the force controller\"; for the sine \"the real force follows with tracking errors relatively small\". The thesis could not simulate force; dexhand's wall (k = 1000 N/m, d = 0.5 N s/m, L = 0.096 m) is a `docs/DESIGN.md` section 3 choice.\n\n");
-    r.push_str(&table(
+    let mut r = section(
         runs,
+        "Hybrid position/speed/force control (Fig. 4.41-4.42)",
+        "> Thesis (experiment): the derivative gain \"leads to a small overshoot in the force response, but after the response converges quickly to the target\"; \"at each new force reference, there is a peak in position reference generated by the force controller\"; for the sine \"the real force follows with tracking errors relatively small\". The thesis could not simulate force; dexhand's wall (k = 1000 N/m, d = 0.5 N s/m, L = 0.096 m) is a `docs/DESIGN.md` section 3 choice.",
         &[("hybrid-force", "0 -> 1 -> 0.6 N")],
         &[
             ("high_rise_time", "rise 1 N (s)"),
@@ -326,7 +327,7 @@ fn hybrid_force(runs: &[JointRun]) -> String {
             ("low_mean_abs_error", "error 0.6 N (N)"),
             ("peak_reference_offset", "peak offset (rad)"),
         ],
-    ));
+    );
     r.push('\n');
     r.push_str(&table(
         runs,
@@ -342,11 +343,10 @@ fn hybrid_force(runs: &[JointRun]) -> String {
 
 /// Hybrid position/speed/torque control (Fig. 4.44-4.45): the torque square and sine.
 fn hybrid_torque(runs: &[JointRun]) -> String {
-    let mut r = String::new();
-    r.push_str("\n## Hybrid position/speed/torque control (Fig. 4.44-4.45)\n\n");
-    r.push_str("> Thesis (experiment): \"the current response tracks the reference in relatively small time, without overshoot and with small tracking errors. In position response, the reference generated by the torque controller can not be reached\"; for the sine, \"tracking with high accuracy and no delay\".\n\n");
-    r.push_str(&table(
+    section(
         runs,
+        "Hybrid position/speed/torque control (Fig. 4.44-4.45)",
+        "> Thesis (experiment): \"the current response tracks the reference in relatively small time, without overshoot and with small tracking errors. In position response, the reference generated by the torque controller can not be reached\"; for the sine, \"tracking with high accuracy and no delay\".",
         &[
             ("hybrid-torque", "0.10 / 0.06 N m square"),
             (
@@ -362,6 +362,5 @@ fn hybrid_torque(runs: &[JointRun]) -> String {
             ("lag", "lag (s)"),
             ("mean_force", "mean force (N)"),
         ],
-    ));
-    r
+    )
 }
