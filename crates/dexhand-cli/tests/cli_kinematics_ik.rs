@@ -2,7 +2,7 @@
 //! every error path of their inputs (non-zero exit, a message naming the culprit, no panic).
 
 mod common;
-use common::{dexhand, fails_with, run_json, shared};
+use common::{dexhand, fails_with, model_file_fails, numbers, run_json, shared};
 
 use serde_json::Value;
 
@@ -42,12 +42,7 @@ fn fk_accepts_lists_and_pairs_and_matches_the_library() {
     dexhand::kinematics::forward_kinematics(&model, &mut data, &q).unwrap();
     for (t, tip) in pairs["tips"].as_array().unwrap().iter().enumerate() {
         assert_eq!(tip["name"], model.tip_names()[t]);
-        let p: Vec<f64> = tip["position"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|x| x.as_f64().unwrap())
-            .collect();
+        let p = numbers(&tip["position"]);
         assert!((data.tip_position(t) - nalgebra::Vector3::from_vec(p)).norm() < 1e-15);
     }
 }
@@ -65,20 +60,16 @@ fn fk_and_model_errors_name_the_culprit() {
     );
     fails_with(&["fk", "--model", "hand.obj"], "unknown model format");
     let dir = tempfile::tempdir().unwrap();
-    let bad = dir.path().join("bad.urdf");
-    std::fs::write(&bad, "<robot name='x'><link name=").unwrap();
-    fails_with(
-        &["model", "info", "--model", bad.to_str().unwrap()],
+    model_file_fails(
+        dir.path(),
+        "bad.urdf",
+        "<robot name='x'><link name=",
         "bad.urdf",
     );
-    let bad = dir.path().join("bad.toml");
-    std::fs::write(
-        &bad,
+    model_file_fails(
+        dir.path(),
+        "bad.toml",
         "[official.FF]\njoints = [\"A\"]\nrows = [[1, 2, 3]]\n[limits_official]\nA = [0, 1]",
-    )
-    .unwrap();
-    fails_with(
-        &["model", "info", "--model", bad.to_str().unwrap()],
         "rows[0]",
     );
 }
@@ -288,66 +279,39 @@ fn svd_full_and_estimate_agree_on_a_known_spectrum() {
     let m = dir.path().join("m.csv");
     // diag(3, 2, 1) rotated by a permutation with signs: singular values 3, 2, 1
     std::fs::write(&m, "0,2,0,0\n-3,0,0,0\n0,0,0,1\n").unwrap();
-    let full = run_json(&["svd", "--matrix", m.to_str().unwrap(), "--json"]);
-    let s: Vec<f64> = full["singular_values"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect();
+    let m = m.to_str().unwrap();
+    let full = run_json(&svd(m, &["--json"]));
+    let s = numbers(&full["singular_values"]);
     assert!((s[0] - 3.0).abs() < 1e-12 && (s[1] - 2.0).abs() < 1e-12 && (s[2] - 1.0).abs() < 1e-12);
     assert_eq!(full["u"].as_array().unwrap().len(), 3);
     assert_eq!(full["v"][0].as_array().unwrap().len(), 4);
-    let est = run_json(&[
-        "svd",
-        "--matrix",
-        m.to_str().unwrap(),
-        "--method",
-        "estimate",
-        "--k",
-        "30",
-        "--json",
-    ]);
-    let e: Vec<f64> = est["singular_values"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect();
+    let est = run_json(&svd(m, &["--method", "estimate", "--k", "30", "--json"]));
+    let e = numbers(&est["singular_values"]);
     for (a, b) in s.iter().zip(&e) {
         assert!((a - b).abs() < 1e-6, "{a} vs {b}");
     }
-    let one = run_json(&[
-        "svd",
-        "--matrix",
-        m.to_str().unwrap(),
-        "--method",
-        "estimate",
-        "--count",
-        "1",
-        "--k",
-        "30",
-        "--json",
-    ]);
+    let one = run_json(&svd(
+        m,
+        &[
+            "--method", "estimate", "--count", "1", "--k", "30", "--json",
+        ],
+    ));
     assert_eq!(one["singular_values"].as_array().unwrap().len(), 1);
     assert!((one["singular_values"][0].as_f64().unwrap() - 1.0).abs() < 1e-6);
-    std::fs::write(&m, "1,2\n3\n").unwrap();
-    fails_with(&["svd", "--matrix", m.to_str().unwrap()], ":2:");
-    std::fs::write(&m, "1,x\n").unwrap();
-    fails_with(&["svd", "--matrix", m.to_str().unwrap()], "'x'");
-    std::fs::write(&m, "1,2\n").unwrap();
+    std::fs::write(m, "1,2\n3\n").unwrap();
+    fails_with(&svd(m, &[]), ":2:");
+    std::fs::write(m, "1,x\n").unwrap();
+    fails_with(&svd(m, &[]), "'x'");
+    std::fs::write(m, "1,2\n").unwrap();
     fails_with(
-        &[
-            "svd",
-            "--matrix",
-            m.to_str().unwrap(),
-            "--method",
-            "estimate",
-            "--count",
-            "5",
-        ],
+        &svd(m, &["--method", "estimate", "--count", "5"]),
         "--count",
     );
+}
+
+/// The arguments `svd --matrix MATRIX OPTIONS`.
+fn svd<'a>(matrix: &'a str, options: &[&'a str]) -> Vec<&'a str> {
+    [&["svd", "--matrix", matrix], options].concat()
 }
 
 #[test]

@@ -2,18 +2,10 @@
 //! and MJCF models, and their error paths.
 
 mod common;
-use common::{dexhand, fails_with, run_json, shared};
+use common::{dexhand, fails_with, model_file_fails, numbers, run_json, shared};
 
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use serde_json::Value;
-
-fn numbers(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect()
-}
 
 fn joined(v: &[f64]) -> String {
     v.iter()
@@ -135,34 +127,21 @@ fn ik_reaches_quaternion_and_direction_targets_and_reports_orientation_errors() 
 #[test]
 fn pose_target_syntax_errors_name_the_problem() {
     let p = "0.03,-0.05,0.42";
-    fails_with(
-        &["ik", "--targets", &format!("fftip={p}@1,0,0")],
-        "expected 4 quaternion components",
-    );
-    fails_with(
-        &["ik", "--targets", &format!("fftip={p}@0,0,0,0")],
-        "orientation quaternion of fftip: norm 0",
-    );
-    fails_with(
-        &["ik", "--targets", &format!("fftip={p}@2,0,0,0")],
-        "norm 2",
-    );
-    fails_with(
-        &["ik", "--targets", &format!("fftip={p}^0,0,0")],
-        "direction of fftip: norm 0",
-    );
-    fails_with(
-        &["ik", "--targets", &format!("fftip={p}^1,0")],
-        "expected 3 direction components",
-    );
-    fails_with(
-        &["ik", "--targets", &format!("fftip={p}@1,0,zero,0")],
-        "zero",
-    );
-    fails_with(
-        &["ik", "--targets", &format!("fftip={p}^nan,0,1")],
-        "not finite",
-    );
+    // the orientation part after the position, and what the error names
+    for (orientation, needle) in [
+        ("@1,0,0", "expected 4 quaternion components"),
+        ("@0,0,0,0", "orientation quaternion of fftip: norm 0"),
+        ("@2,0,0,0", "norm 2"),
+        ("^0,0,0", "direction of fftip: norm 0"),
+        ("^1,0", "expected 3 direction components"),
+        ("@1,0,zero,0", "zero"),
+        ("^nan,0,1", "not finite"),
+    ] {
+        fails_with(
+            &["ik", "--targets", &format!("fftip={p}{orientation}")],
+            needle,
+        );
+    }
     fails_with(
         &[
             "ik",
@@ -270,14 +249,10 @@ fn mjcf_models_work_in_every_model_command() {
     assert_eq!(v["tips"][0]["name"], "end");
     assert_eq!(numbers(&v["tips"][0]["position"]), [0.0, 0.0, 0.07]);
     // errors name the file, line and attribute
-    let bad = dir.path().join("bad.xml");
-    std::fs::write(
-        &bad,
+    let bad = model_file_fails(
+        dir.path(),
+        "bad.xml",
         "<mujoco>\n<worldbody><body><joint name=\"j\" range=\"0 x\"/></body></worldbody></mujoco>",
-    )
-    .unwrap();
-    fails_with(
-        &["model", "info", "--model", bad.to_str().unwrap()],
         "bad.xml:2: attribute range=\"0 x\": 'x' is not a number (in <joint>)",
     );
     std::fs::write(&bad, "<mujoco><worldbody>").unwrap();

@@ -1,23 +1,14 @@
 //! `dexhand control` end to end.
 
-use assert_cmd::Command;
+mod common;
 
 #[test]
 fn run_position_writes_trace_summary_and_plots() {
     let dir = tempfile::tempdir().unwrap();
-    Command::cargo_bin("dexhand")
-        .unwrap()
-        .args([
-            "control",
-            "run",
-            "position",
-            "--set",
-            "duration=0.3",
-            "--out",
-        ])
-        .arg(dir.path())
-        .assert()
-        .success();
+    common::run_into(
+        &["control", "run", "position", "--set", "duration=0.3"],
+        dir.path(),
+    );
     let d = dir.path().join("position");
     let csv = std::fs::read_to_string(d.join("trace.csv")).unwrap();
     let header = csv.lines().next().unwrap();
@@ -26,8 +17,7 @@ fn run_position_writes_trace_summary_and_plots() {
         "t,theta_ref,theta,theta_joint,omega,current_ref,current,voltage,alpha"
     );
     assert!(csv.lines().count() > 250);
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap();
+    let summary = common::read_json(&d.join("summary.json"));
     assert_eq!(summary["scenario"], "position");
     assert!(summary["metrics"]["rise_time"].is_number());
     assert!(d.join("trace.png").exists() && d.join("trace.svg").exists());
@@ -35,8 +25,7 @@ fn run_position_writes_trace_summary_and_plots() {
 
 #[test]
 fn bad_input_exits_non_zero_with_a_message() {
-    let out = Command::cargo_bin("dexhand")
-        .unwrap()
+    let out = common::dexhand()
         .args([
             "control",
             "run",
@@ -50,13 +39,11 @@ fn bad_input_exits_non_zero_with_a_message() {
         .failure();
     let err = String::from_utf8_lossy(&out.get_output().stderr).to_string();
     assert!(err.contains("la"), "{err}");
-    Command::cargo_bin("dexhand")
-        .unwrap()
+    common::dexhand()
         .args(["control", "run", "nope"])
         .assert()
         .failure();
-    let list = Command::cargo_bin("dexhand")
-        .unwrap()
+    let list = common::dexhand()
         .args(["control", "list"])
         .assert()
         .success();

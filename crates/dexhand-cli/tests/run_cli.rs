@@ -1,26 +1,21 @@
 //! `dexhand run` end to end.
 
-use assert_cmd::Command;
-
 mod common;
 
 #[test]
 fn run_grasp_writes_traces_summary_and_plots() {
     let dir = tempfile::tempdir().unwrap();
-    Command::cargo_bin("dexhand")
-        .unwrap()
-        .args(["run", "grasp-sphere-closed", "--duration", "0.3", "--out"])
-        .arg(dir.path())
-        .assert()
-        .success();
+    common::run_into(
+        &["run", "grasp-sphere-closed", "--duration", "0.3"],
+        dir.path(),
+    );
     let d = dir.path().join("grasp-sphere-closed");
     for f in ["motors.csv", "fingertips.csv", "state.csv"] {
         let csv = std::fs::read_to_string(d.join(f)).unwrap();
         assert!(csv.lines().next().unwrap().starts_with("t,"), "{f}");
         assert!(csv.lines().count() > 100);
     }
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap();
+    let summary = common::read_json(&d.join("summary.json"));
     assert_eq!(summary["scenario"], "grasp-sphere-closed");
     assert!(summary["real_time_factor"].as_f64().unwrap() > 0.0);
     assert!(d.join("closed_loop.png").exists() && d.join("closed_loop.svg").exists());
@@ -28,18 +23,12 @@ fn run_grasp_writes_traces_summary_and_plots() {
 
 #[test]
 fn run_list_and_unknown_names() {
-    Command::cargo_bin("dexhand")
-        .unwrap()
-        .args(["run", "list"])
-        .assert()
-        .success();
-    Command::cargo_bin("dexhand")
-        .unwrap()
+    common::dexhand().args(["run", "list"]).assert().success();
+    common::dexhand()
         .args(["run", "nope", "--out", "/nonexistent-unused"])
         .assert()
         .failure();
-    Command::cargo_bin("dexhand")
-        .unwrap()
+    common::dexhand()
         .args(["run", "grasp-sphere-closed", "--method", "nope"])
         .assert()
         .failure();
@@ -60,8 +49,8 @@ fn run_knob_angle_and_force_flags_are_checked_and_used() {
     }
     // the asked angle reaches the summary
     let dir = tempfile::tempdir().unwrap();
-    common::dexhand()
-        .args([
+    common::run_into(
+        &[
             "run",
             "knob-turn-closed",
             "--knob-angle",
@@ -69,15 +58,10 @@ fn run_knob_angle_and_force_flags_are_checked_and_used() {
             "--duration",
             "0.2",
             "--no-plots",
-            "--out",
-        ])
-        .arg(dir.path())
-        .assert()
-        .success();
-    let summary: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(dir.path().join("knob-turn-closed/summary.json")).unwrap(),
-    )
-    .unwrap();
+        ],
+        dir.path(),
+    );
+    let summary = common::read_json(&dir.path().join("knob-turn-closed/summary.json"));
     let asked = summary["knob_angle_asked_rad"].as_f64().unwrap();
     assert!((asked - 20f64.to_radians()).abs() < 1e-12);
 }

@@ -1,11 +1,10 @@
 //! `dexhand scenario list|run` and `dexhand demo` write what they promise.
 
-use assert_cmd::Command;
+mod common;
 
 #[test]
 fn scenario_list_names_every_scenario() {
-    let out = Command::cargo_bin("dexhand")
-        .unwrap()
+    let out = common::dexhand()
         .args(["scenario", "list"])
         .output()
         .unwrap();
@@ -27,15 +26,9 @@ fn scenario_list_names_every_scenario() {
 #[test]
 fn scenario_run_index_reach_writes_files() {
     let dir = tempfile::tempdir().unwrap();
-    Command::cargo_bin("dexhand")
-        .unwrap()
-        .args(["scenario", "run", "index-reach", "--quick", "--out"])
-        .arg(dir.path())
-        .assert()
-        .success();
+    common::run_into(&["scenario", "run", "index-reach", "--quick"], dir.path());
     let d = dir.path().join("index-reach");
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap();
+    let s = common::read_json(&d.join("summary.json"));
     let bound = s["min_iterations_ceil_d_over_dx"].as_u64().unwrap() + 3;
     for r in s["runs"].as_array().unwrap() {
         assert_eq!(r["limits_ok"], true);
@@ -58,12 +51,7 @@ fn scenario_run_index_reach_writes_files() {
 fn demo_writes_a_report() {
     let dir = tempfile::tempdir().unwrap();
     let t = std::time::Instant::now();
-    Command::cargo_bin("dexhand")
-        .unwrap()
-        .args(["demo", "--quick", "--out"])
-        .arg(dir.path())
-        .assert()
-        .success();
+    common::run_into(&["demo", "--quick"], dir.path());
     assert!(t.elapsed().as_secs() < 120);
     let report = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
     assert!(
@@ -79,9 +67,7 @@ fn demo_writes_a_report() {
     // the whole hand in one loop: its section, traces and summary
     assert!(report.contains("The whole hand in one loop (`grasp-sphere-closed`)"));
     let closed = dir.path().join("run/grasp-sphere-closed");
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(closed.join("summary.json")).unwrap())
-            .unwrap();
+    let summary = common::read_json(&closed.join("summary.json"));
     assert_eq!(summary["scenario"], "grasp-sphere-closed");
     assert!(summary["ticks"].as_u64().unwrap() >= 1000);
     assert!(closed.join("fingertips.csv").exists() && closed.join("motors.csv").exists());

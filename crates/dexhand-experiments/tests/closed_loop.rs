@@ -9,7 +9,9 @@ use dexhand::sim::fingertip_contact::{compute_contacts, ContactParams, TipContac
 use dexhand::sim::object::{Object, ObjectSpec, Sphere};
 use dexhand::sim::{ActuatedHand, SimError};
 use dexhand::HandData;
-use dexhand_experiments::closed_loop::{run_loop_scenario, LoopScenario, LoopScenarioSettings};
+use dexhand_experiments::closed_loop::{
+    run_loop_scenario, LoopScenario, LoopScenarioSettings, Summary,
+};
 use dexhand_experiments::settings::{apply_overrides, merge_toml, SettingsError};
 use nalgebra::Vector3;
 use std::collections::HashSet;
@@ -23,9 +25,27 @@ fn perturbed(i: u32) -> LoopScenarioSettings {
     settings
 }
 
+/// The summaries of five runs of `scenario` on the Shadow Hand, run `i` [`perturbed`] by `i`.
+fn perturbed_runs(scenario: LoopScenario) -> Vec<Summary> {
+    let model = shadow_hand();
+    (0..5)
+        .map(|i| {
+            run_loop_scenario(&model, scenario, &perturbed(i))
+                .unwrap()
+                .summary
+        })
+        .collect()
+}
+
+/// The median of five values.
+fn median_of_five(mut v: Vec<f64>) -> f64 {
+    assert_eq!(v.len(), 5);
+    v.sort_by(f64::total_cmp);
+    v[2]
+}
+
 #[test]
 fn grasp_reaches_and_holds_the_sphere() {
-    let model = shadow_hand();
     // The hold is one sample of a sensitive system: the loop's arithmetic changed at the
     // rounding level (here: the slow joint-error gain times 1 + i 1e-12) gives other
     // contact transients, and rounding-level changes of the IK's arithmetic give other
@@ -37,10 +57,7 @@ fn grasp_reaches_and_holds_the_sphere() {
     // +-0.7 N at a 0.1 m lever, until the integral crosses it) and no error beyond 6 N; the
     // median over the runs of the largest error below 4 N.
     let mut largest = Vec::new();
-    for i in 0..5 {
-        let settings = perturbed(i);
-        let out = run_loop_scenario(&model, LoopScenario::GraspSphere, &settings).unwrap();
-        let s = &out.summary;
+    for (i, s) in perturbed_runs(LoopScenario::GraspSphere).iter().enumerate() {
         for f in &s.force {
             assert!((f.mean_n - 1.0).abs() < 0.6, "run {i}: {:?}", s.force);
         }
@@ -51,25 +68,20 @@ fn grasp_reaches_and_holds_the_sphere() {
         largest.push(max);
         assert!(s.max_coupling_violation_rad <= 1e-12);
     }
-    largest.sort_by(f64::total_cmp);
+    let median = median_of_five(largest.clone());
     assert!(
-        largest[2] < 4.0,
-        "median largest |F - F*| {} N ({largest:?})",
-        largest[2]
+        median < 4.0,
+        "median largest |F - F*| {median} N ({largest:?})"
     );
 }
 
 #[test]
 fn knob_turns_by_the_asked_angle_with_regrasps() {
-    let model = shadow_hand();
     // stated band, over five runs perturbed as in the grasp test (ensembles: docs/BENCHMARKS.md
     // section 11): every run within 0.15 rad (8.6 deg) of the asked angle, the median within
     // 0.1 rad (5.7 deg), each with a re-grasp
     let mut errors = Vec::new();
-    for i in 0..5 {
-        let settings = perturbed(i);
-        let out = run_loop_scenario(&model, LoopScenario::KnobTurn, &settings).unwrap();
-        let s = &out.summary;
+    for (i, s) in perturbed_runs(LoopScenario::KnobTurn).iter().enumerate() {
         let err = s.knob_angle_error_rad.unwrap();
         assert!(err.abs() < 0.15, "run {i}: knob error {err} rad");
         assert!(
@@ -79,8 +91,8 @@ fn knob_turns_by_the_asked_angle_with_regrasps() {
         assert!(s.max_coupling_violation_rad <= 1e-12);
         errors.push(err.abs());
     }
-    errors.sort_by(f64::total_cmp);
-    assert!(errors[2] < 0.1, "median knob error {} rad", errors[2]);
+    let median = median_of_five(errors);
+    assert!(median < 0.1, "median knob error {median} rad");
 }
 
 fn sphere_data(center: Vector3<f64>) -> (dexhand::HandModel, HandData, Object, ContactParams) {

@@ -63,39 +63,53 @@ fn fk_jacobian_and_derivative_allocate_nothing() {
     assert_eq!(after - before, 0, "the kinematic hot path allocated");
 }
 
-#[test]
-fn ik_iterations_allocate_nothing() {
-    use dexhand::ik::problems::reachable_problems;
+/// Asserts that, for every IK method, five iterations from mid-range on each of `targets`
+/// allocate nothing once a first iteration has sized the workspaces; `what` names the
+/// iterations in the message.
+fn assert_ik_iterations_allocate_nothing(
+    model: &dexhand::HandModel,
+    targets: &[dexhand::ik::Targets],
+    what: &str,
+) {
     use dexhand::ik::{IkMethod, IkSettings, IkSolve};
-    let model = shadow_hand();
-    let problems = reachable_problems(&model, 4, 3);
-    for name in dexhand::ik::IkMethod::NAMES {
+    for name in IkMethod::NAMES {
         let mut ik = IkSolve::new(
-            &model,
+            model,
             IkMethod::from_name(name).unwrap(),
             IkSettings::default(),
         )
         .unwrap();
         let mut q = model.mid_range();
         // the first iteration sizes the workspaces
-        ik.iterate(&model, &problems[0].targets, &mut q).unwrap();
+        ik.iterate(model, &targets[0], &mut q).unwrap();
         let mid = model.mid_range();
         let before = allocations();
-        for p in &problems {
+        for t in targets {
             q.copy_from_slice(&mid);
             for _ in 0..5 {
-                ik.iterate(&model, &p.targets, &mut q).unwrap();
+                ik.iterate(model, t, &mut q).unwrap();
             }
         }
         let after = allocations();
-        assert_eq!(after - before, 0, "{name}: an IK iteration allocated");
+        assert_eq!(after - before, 0, "{name}: {what} allocated");
     }
+}
+
+#[test]
+fn ik_iterations_allocate_nothing() {
+    use dexhand::ik::problems::reachable_problems;
+    let model = shadow_hand();
+    let targets: Vec<_> = reachable_problems(&model, 4, 3)
+        .into_iter()
+        .map(|p| p.targets)
+        .collect();
+    assert_ik_iterations_allocate_nothing(&model, &targets, "an IK iteration");
 }
 
 #[test]
 fn ik_iterations_with_pose_blocks_allocate_nothing() {
     use dexhand::ik::problems::reachable_problems;
-    use dexhand::ik::{IkMethod, IkSettings, IkSolve, Targets};
+    use dexhand::ik::Targets;
     let model = shadow_hand();
     // the same problems with a frame on the index finger and a direction on the thumb
     let mut data = HandData::new(&model);
@@ -115,30 +129,7 @@ fn ik_iterations_with_pose_blocks_allocate_nothing() {
             t
         })
         .collect();
-    for name in IkMethod::NAMES {
-        let mut ik = IkSolve::new(
-            &model,
-            IkMethod::from_name(name).unwrap(),
-            IkSettings::default(),
-        )
-        .unwrap();
-        let mut q = model.mid_range();
-        ik.iterate(&model, &targets[0], &mut q).unwrap();
-        let mid = model.mid_range();
-        let before = allocations();
-        for t in &targets {
-            q.copy_from_slice(&mid);
-            for _ in 0..5 {
-                ik.iterate(&model, t, &mut q).unwrap();
-            }
-        }
-        let after = allocations();
-        assert_eq!(
-            after - before,
-            0,
-            "{name}: an IK iteration with pose blocks allocated"
-        );
-    }
+    assert_ik_iterations_allocate_nothing(&model, &targets, "an IK iteration with pose blocks");
 }
 
 #[test]

@@ -524,26 +524,19 @@ fn parsed_pose_and_direction_targets_and_their_errors() {
         let e = Targets::parse(&model, text).unwrap_err();
         assert!(e.to_string().contains(check), "{text}: {e}");
     }
-    assert!(matches!(
-        Targets::parse(&model, "fftip=0,0,0@0,0,0,0"),
-        Err(InputError::NotUnit { .. })
-    ));
-    assert!(matches!(
-        Targets::parse(&model, "fftip=0,0,0@2,0,0,0"),
-        Err(InputError::NotUnit { .. })
-    ));
-    assert!(matches!(
-        Targets::parse(&model, "fftip=0,0,0^0,0,0"),
-        Err(InputError::NotUnit { .. })
-    ));
-    assert!(matches!(
-        Targets::parse(&model, "fftip=0,0,0^nan,0,1"),
-        Err(InputError::NotFinite { .. })
-    ));
-    assert!(matches!(
-        Targets::parse(&model, "fftip=0,0,0@1,0,0,0;fftip=0,0,0"),
-        Err(InputError::Repeated(_))
-    ));
+    let not_unit: fn(&InputError) -> bool = |e| matches!(e, InputError::NotUnit { .. });
+    let not_finite: fn(&InputError) -> bool = |e| matches!(e, InputError::NotFinite { .. });
+    let repeated: fn(&InputError) -> bool = |e| matches!(e, InputError::Repeated(_));
+    for (text, is_expected) in [
+        ("fftip=0,0,0@0,0,0,0", not_unit),
+        ("fftip=0,0,0@2,0,0,0", not_unit),
+        ("fftip=0,0,0^0,0,0", not_unit),
+        ("fftip=0,0,0^nan,0,1", not_finite),
+        ("fftip=0,0,0@1,0,0,0;fftip=0,0,0", repeated),
+    ] {
+        let e = Targets::parse(&model, text).unwrap_err();
+        assert!(is_expected(&e), "{text}: {e:?}");
+    }
 }
 
 /// What [`DEFAULT_DIRECTION_AXIS`] documents about the tip frames: the built-in hand's are

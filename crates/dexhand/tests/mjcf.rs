@@ -134,30 +134,19 @@ fn menagerie_shadow_hand_matches_the_builtin_hand_and_the_urdf_joint_by_joint() 
     eprintln!("limits: largest difference {limit_gap:.3e} rad");
     // the wrist, FF, MF, RF and the thumb agree to the MJCF's printed digits
     for f in [0, 1, 2, 3, 5] {
-        assert!(
-            tip[f] < 1e-6,
-            "{}: tips differ by {:e} m",
-            fingers[f],
-            tip[f]
-        );
-        assert!(
-            axis[f] < 5e-6,
-            "{}: axes differ by {:e}",
-            fingers[f],
-            axis[f]
-        );
-        assert!(
-            line[f] < 1e-6,
-            "{}: axis lines differ by {:e} m",
-            fingers[f],
-            line[f]
-        );
-        assert!(
-            frame[f] < 5e-6,
-            "{}: tip frames differ by {:e} rad",
-            fingers[f],
-            frame[f]
-        );
+        for (gap, tol, what, unit) in [
+            (tip, 1e-6, "tips", " m"),
+            (axis, 5e-6, "axes", ""),
+            (line, 1e-6, "axis lines", " m"),
+            (frame, 5e-6, "tip frames", " rad"),
+        ] {
+            assert!(
+                gap[f] < tol,
+                "{}: {what} differ by {:e}{unit}",
+                fingers[f],
+                gap[f]
+            );
+        }
     }
     // the little finger really differs: the Menagerie tilts LFJ5 by exactly 55 deg (axis
     // 0.573576 0 0.819152) where the URDF has 0.9599 rad (3.1e-5 rad less), and puts the LF
@@ -430,6 +419,13 @@ fn malformed_mjcf_files_get_typed_errors_that_name_the_problem() {
             {body}<site name="s"/></body></worldbody></mujoco>"#
         )
     };
+    // the one joint `j` and a fixed tendon of `tendon_joint`
+    let with_tendon = |tendon_joint: &str| {
+        format!(
+            "{}<tendon><fixed>{tendon_joint}</fixed></tendon></mujoco>",
+            wrap(r#"<joint name="j" range="0 1"/>"#).trim_end_matches("</mujoco>")
+        )
+    };
     // bad XML
     let e = mjcf("<mujoco><worldbody></mujoco>").unwrap_err();
     assert!(matches!(e, ModelError::Malformed { .. }), "{e}");
@@ -455,43 +451,17 @@ fn malformed_mjcf_files_get_typed_errors_that_name_the_problem() {
         ),
         "{e}"
     );
-    let e = mjcf(&wrap(r#"<joint name="s1" type="slide"/>"#)).unwrap_err();
-    assert!(
-        matches!(
-            &e,
-            ModelError::MissingAttribute {
-                attribute: "range",
-                ..
-            }
-        ),
-        "{e}"
-    );
-    let e = mjcf("<mujoco><include/></mujoco>").unwrap_err();
-    assert!(
-        matches!(
-            &e,
-            ModelError::MissingAttribute {
-                attribute: "file",
-                ..
-            }
-        ),
-        "{e}"
-    );
-    let e = mjcf(&format!(
-        "{}<tendon><fixed><joint coef=\"1\"/></fixed></tendon></mujoco>",
-        wrap(r#"<joint name="j" range="0 1"/>"#).trim_end_matches("</mujoco>")
-    ))
-    .unwrap_err();
-    assert!(
-        matches!(
-            &e,
-            ModelError::MissingAttribute {
-                attribute: "joint",
-                ..
-            }
-        ),
-        "{e}"
-    );
+    for (xml, missing) in [
+        (wrap(r#"<joint name="s1" type="slide"/>"#), "range"),
+        ("<mujoco><include/></mujoco>".to_string(), "file"),
+        (with_tendon(r#"<joint coef="1"/>"#), "joint"),
+    ] {
+        let e = mjcf(&xml).unwrap_err();
+        assert!(
+            matches!(&e, ModelError::MissingAttribute { attribute, .. } if *attribute == missing),
+            "{missing}: {e}"
+        );
+    }
     // unknown and unsupported joint types
     let e = mjcf(&wrap(r#"<joint name="j" type="spherical"/>"#)).unwrap_err();
     assert!(
@@ -555,11 +525,7 @@ fn malformed_mjcf_files_get_typed_errors_that_name_the_problem() {
         ),
         "{e}"
     );
-    let e = mjcf(&format!(
-        "{}<tendon><fixed><joint joint=\"zz\" coef=\"1\"/></fixed></tendon></mujoco>",
-        wrap(r#"<joint name="j" range="0 1"/>"#).trim_end_matches("</mujoco>")
-    ))
-    .unwrap_err();
+    let e = mjcf(&with_tendon(r#"<joint joint="zz" coef="1"/>"#)).unwrap_err();
     assert!(e.to_string().contains("zz"), "{e}");
     // a joint with upside-down limits, a zero axis (the builder's checks)
     let e = mjcf(&wrap(r#"<joint name="j" range="1 0"/>"#)).unwrap_err();

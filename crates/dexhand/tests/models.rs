@@ -11,7 +11,7 @@ use dexhand::model::builtin::{
 use dexhand::model::io::dh::{load_dh_file, parse_dh_str, DhTableKind};
 use dexhand::model::io::urdf::parse_urdf_str;
 use dexhand::model::load_model;
-use dexhand::{HandData, InputError, ModelError};
+use dexhand::{HandData, HandModel, InputError, ModelError};
 use std::path::Path;
 
 #[test]
@@ -267,6 +267,18 @@ fn each_thesis_repair_does_what_its_reason_says() {
     assert_eq!(find(&repaired, "THJ2").1, find(&repaired, "THJ3").1);
 }
 
+/// Asserts that the five fingertips of `a` and `b` agree within 1e-12 m at a random
+/// configuration (of `b`, from `seed`).
+fn assert_same_tips(a: &HandModel, b: &HandModel, seed: u64) {
+    let q = common::Rng(seed).configuration(b);
+    let (mut da, mut db) = (HandData::new(a), HandData::new(b));
+    forward_kinematics(a, &mut da, &q).unwrap();
+    forward_kinematics(b, &mut db, &q).unwrap();
+    for t in 0..5 {
+        assert!((da.tip_position(t) - db.tip_position(t)).norm() < 1e-12);
+    }
+}
+
 #[test]
 fn shared_dh_file_official_equals_builtin() {
     let Some(shared) = shared_dir() else { return };
@@ -284,23 +296,11 @@ fn shared_dh_file_official_equals_builtin() {
     {
         assert!((a - b).abs() < 1e-9);
     }
-    let q = common::Rng(11).configuration(&builtin);
-    let (mut a, mut b) = (HandData::new(&file), HandData::new(&builtin));
-    forward_kinematics(&file, &mut a, &q).unwrap();
-    forward_kinematics(&builtin, &mut b, &q).unwrap();
-    for t in 0..5 {
-        assert!((a.tip_position(t) - b.tip_position(t)).norm() < 1e-12);
-    }
+    assert_same_tips(&file, &builtin, 11);
     // the thesis tables of the file equal the built-in thesis tables
     let interp = load_model(&format!("{}#interpreted", path.display())).unwrap();
     let builtin_t = load_model("thesis").unwrap();
-    let q = common::Rng(5).configuration(&builtin_t);
-    let (mut a, mut b) = (HandData::new(&interp), HandData::new(&builtin_t));
-    forward_kinematics(&interp, &mut a, &q).unwrap();
-    forward_kinematics(&builtin_t, &mut b, &q).unwrap();
-    for t in 0..5 {
-        assert!((a.tip_position(t) - b.tip_position(t)).norm() < 1e-12);
-    }
+    assert_same_tips(&interp, &builtin_t, 5);
     let printed_ff = load_model(&format!("{}#printed:FF", path.display())).unwrap();
     assert_eq!(printed_ff.dof(), 6);
     assert!(matches!(
@@ -377,21 +377,19 @@ fn malformed_urdf_is_a_clear_error() {
     )
     .unwrap_err();
     assert!(matches!(e, ModelError::UnsupportedJoint { .. }), "{e}");
+    // one revolute joint `a -> b` with the axis `xyz` and the limits `lower`, `upper`
+    let revolute = |xyz: &str, lower: f64, upper: f64| {
+        format!(
+            r#"<robot name="x"><link name="a"/><link name="b"/>
+        <joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="{xyz}"/>
+        <limit lower="{lower}" upper="{upper}" effort="1" velocity="1"/></joint></robot>"#
+        )
+    };
     // limits upside down
-    let e = urdf(
-        r#"<robot name="x"><link name="a"/><link name="b"/>
-        <joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
-        <limit lower="1" upper="-1" effort="1" velocity="1"/></joint></robot>"#,
-    )
-    .unwrap_err();
+    let e = urdf(&revolute("0 0 1", 1.0, -1.0)).unwrap_err();
     assert!(matches!(e, ModelError::InvalidLimits { .. }), "{e}");
     // zero axis
-    let e = urdf(
-        r#"<robot name="x"><link name="a"/><link name="b"/>
-        <joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 0"/>
-        <limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>"#,
-    )
-    .unwrap_err();
+    let e = urdf(&revolute("0 0 0", -1.0, 1.0)).unwrap_err();
     assert!(matches!(e, ModelError::InvalidValue { .. }), "{e}");
     // a joint with no fingertip after it
     let e = urdf(r#"<robot name="x"><link name="a"/></robot>"#).unwrap_err();

@@ -47,3 +47,39 @@ pub fn shared(what: &str) -> Option<PathBuf> {
         None
     }
 }
+
+/// Runs `dexhand ARGS --out DIR` and asserts success.
+pub fn run_into(args: &[&str], dir: &std::path::Path) {
+    dexhand()
+        .args(args)
+        .arg("--out")
+        .arg(dir)
+        .assert()
+        .success();
+}
+
+/// The JSON file at `path`, parsed.
+pub fn read_json(path: &std::path::Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// The numbers of a JSON array.
+pub fn numbers(v: &Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+/// Writes `content` to `dir/name`, asserts that `dexhand model info --model` on it fails with
+/// `needle`, and returns the file's path.
+pub fn model_file_fails(dir: &std::path::Path, name: &str, content: &str, needle: &str) -> PathBuf {
+    let path = dir.join(name);
+    std::fs::write(&path, content).unwrap();
+    fails_with(
+        &["model", "info", "--model", path.to_str().unwrap()],
+        needle,
+    );
+    path
+}
