@@ -62,12 +62,7 @@ pub fn configuration(model: &HandModel, obj: &Bound<'_, PyAny>, what: &str) -> P
     if let Ok(d) = obj.cast::<PyDict>() {
         let mut pairs: Vec<(String, f64)> = Vec::with_capacity(d.len());
         for (k, v) in d.iter() {
-            let name: String = k.extract().map_err(|_| {
-                value_error(format!(
-                    "{what}: joint names must be str, got {}",
-                    type_name(&k)
-                ))
-            })?;
+            let name = key_name(&k, what, "joint")?;
             let value = number(&v, &format!("{what}[{name:?}]"))?;
             pairs.push((name, value));
         }
@@ -76,6 +71,16 @@ pub fn configuration(model: &HandModel, obj: &Bound<'_, PyAny>, what: &str) -> P
     let q = vector(obj, what)?;
     check_configuration(model, &q).map_err(|e| named(what, e))?;
     Ok(q)
+}
+
+/// A key of the dict `what` that names a `kind` (`"joint"`, `"tip"`): a str.
+pub fn key_name(key: &Bound<'_, PyAny>, what: &str, kind: &str) -> PyResult<String> {
+    key.extract().map_err(|_| {
+        value_error(format!(
+            "{what}: {kind} names must be str, got {}",
+            type_name(key)
+        ))
+    })
 }
 
 /// The library's input error, prefixed with the argument it is about.
@@ -159,12 +164,7 @@ pub fn targets(model: &HandModel, obj: &Bound<'_, PyAny>, what: &str) -> PyResul
     })?;
     let mut targets = Targets::new(model);
     for (k, v) in d.iter() {
-        let name: String = k.extract().map_err(|_| {
-            value_error(format!(
-                "{what}: tip names must be str, got {}",
-                type_name(&k)
-            ))
-        })?;
+        let name = key_name(&k, what, "tip")?;
         let xyz = vector(&v, &format!("{what}[{name:?}]"))?;
         let p: [f64; 3] = xyz.as_slice().try_into().map_err(|_| {
             value_error(format!(
