@@ -240,3 +240,53 @@ fn the_report_has_a_section_per_output_in_order_and_demotes_the_control_report()
         assert!(text.ends_with('\n') && text.lines().count() > 1);
     }
 }
+
+#[test]
+fn the_index_and_grasp_studies_compare_the_thesis_methods_by_their_legend_labels() {
+    use dexhand::ik::{ExtendedSvd, IkMethod};
+    let labels = |v: Vec<(String, IkMethod)>| v.into_iter().map(|(l, _)| l).collect::<Vec<_>>();
+    assert_eq!(
+        labels(index::index_methods()),
+        [
+            "SDLS",
+            "ESDLS full SVD",
+            "ESDLS Alg.3 k=1",
+            "ESDLS Alg.3 k=2",
+            "ESDLS Alg.3 k=3",
+            "ESDLS Alg.3 k=10",
+            "reduced ESDLS",
+            "DLS"
+        ]
+    );
+    let grasp = grasp_sphere::grasp_methods();
+    assert_eq!(
+        labels(grasp.clone()),
+        [
+            "ESDLS full SVD",
+            "ESDLS Alg.3 k=3",
+            "ESDLS Alg.3 k=5",
+            "ESDLS Alg.3 k=7",
+            "ESDLS Alg.3 k=10",
+            "reduced ESDLS (thesis Alg. 4)",
+            "reduced ESDLS (exact)"
+        ]
+    );
+    // each label names its method: Alg. 3 with k iterations, the reduced methods with k = 3
+    for (label, method) in &grasp {
+        let IkMethod::ExtendedSdls { svd, .. } = method else {
+            panic!("{label}: an ESDLS method")
+        };
+        match svd {
+            ExtendedSvd::Full => assert_eq!(label, "ESDLS full SVD"),
+            ExtendedSvd::Estimated { iterations } => {
+                assert_eq!(*label, format!("ESDLS Alg.3 k={iterations}"))
+            }
+            ExtendedSvd::Reduced { iterations, .. } => {
+                assert!(
+                    label.starts_with("reduced ESDLS") && *iterations == 3,
+                    "{label}"
+                )
+            }
+        }
+    }
+}

@@ -92,3 +92,66 @@ fn zoh_sampler_fires_every_period() {
     assert!(ZohSampler::new(1e-4, 1e-3).is_err());
     assert!(ZohSampler::new(0.0, 1e-3).unwrap().due());
 }
+
+#[test]
+fn speed_and_position_smc_follow_their_current_laws() {
+    // Eq. 4.41 and 4.48 written out against the nominal friction, at rest and moving
+    let p = ActuatorParams::default();
+    let (b1, b2) = (p.b1(), p.b2());
+    let friction = NominalFriction::new(&p);
+    let mut speed = SpeedSmc::new(SpeedSmcParams::default(), &p).unwrap();
+    let mut position = PositionSmc::new(PositionSmcParams::default(), &p).unwrap();
+    let (c, lambda) = (1000.0, 30.0);
+    for (theta, omega) in [(0.3, 0.0), (0.5, 2.0), (0.8, -1.5)] {
+        let m = Measurement {
+            theta,
+            omega,
+            ..Default::default()
+        };
+        let r = SpeedReference {
+            omega: 1.0,
+            accel: 4.0,
+        };
+        let s = r.omega - omega;
+        let tl = friction.torque(theta, omega, s);
+        let want = ((r.accel + b2 * tl).abs() + c * s.abs()) / b1 * s.tanh();
+        assert!((speed.step(r, &m, 1e-4) - want).abs() <= 1e-12 * want.abs().max(1.0));
+        let r = PositionReference {
+            theta: 0.6,
+            omega: 0.5,
+            accel: -2.0,
+        };
+        let s = (r.omega - omega) + lambda * (r.theta - theta);
+        let tl = friction.torque(theta, omega, s);
+        let drive = r.accel + lambda * r.omega - lambda * omega;
+        let want = ((drive + b2 * tl).abs() + c * s.abs()) / b1 * s.tanh();
+        assert!((position.step(r, &m, 1e-4) - want).abs() <= 1e-12 * want.abs().max(1.0));
+    }
+}
+
+#[test]
+fn sine_derivatives_match_finite_differences_and_vanish_before_the_start() {
+    let w = Waveform::Sine {
+        before: 0.2,
+        start: 0.5,
+        offset: 0.65,
+        amplitude: 0.5,
+        frequency: 0.8,
+    };
+    let h = 1e-6;
+    for t in [0.6, 1.3, 2.9] {
+        let d = (w.value(t + h) - w.value(t - h)) / (2.0 * h);
+        assert!((w.derivative(t) - d).abs() < 1e-6, "t = {t}");
+        let dd = (w.derivative(t + h) - w.derivative(t - h)) / (2.0 * h);
+        assert!((w.second_derivative(t) - dd).abs() < 1e-5, "t = {t}");
+    }
+    assert_eq!(w.derivative(0.4), 0.0);
+    assert_eq!(w.second_derivative(0.4), 0.0);
+    let step = Waveform::Step {
+        before: 0.0,
+        after: 1.0,
+        at: 0.1,
+    };
+    assert_eq!(step.derivative(0.5), 0.0);
+    assert_eq!(step.second_derivative(0.5), 0.0);
+}

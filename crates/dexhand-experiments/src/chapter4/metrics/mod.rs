@@ -200,3 +200,40 @@ pub(super) fn mean_of(v: &[f64]) -> Option<f64> {
         Some(v.iter().sum::<f64>() / v.len() as f64)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn peaks_are_named_by_prefix_and_read_their_own_columns_in_order() {
+        let mut tr = Trace::with_columns(&["t"], 3);
+        tr.set_column("t", vec![0.0, 0.5, 1.0]);
+        tr.set_column("current", vec![0.1, -0.4, 0.2]);
+        tr.set_column("voltage", vec![3.0, -1.0, 2.0]);
+        tr.set_column("omega", vec![0.0, 7.0, -9.0]);
+        let mut m = Metrics(vec![]);
+        m.peaks("p_", &tr, 1.0, &[Peak::Voltage, Peak::Speed, Peak::Current]);
+        let got: Vec<(&str, Option<f64>, &str)> =
+            m.0.iter()
+                .map(|x| (x.name.as_str(), x.value, x.unit.as_str()))
+                .collect();
+        assert_eq!(
+            got,
+            [
+                ("p_peak_voltage", Some(3.0), "V"),
+                ("p_peak_speed", Some(9.0), "rad/s"),
+                ("p_peak_current", Some(0.4), "A"),
+            ]
+        );
+        // the window ends at `end`
+        let mut m = Metrics(vec![]);
+        m.peaks("", &tr, 0.6, &[Peak::Speed]);
+        assert_eq!(m.0[0].value, Some(7.0));
+    }
+
+    #[test]
+    fn tracking_error_is_reference_minus_response() {
+        assert_eq!(tracking_error(&[1.0, 2.0], &[1.5, 1.0]), [0.5, -1.0]);
+    }
+}
