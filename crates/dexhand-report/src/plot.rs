@@ -21,6 +21,7 @@
 mod draw;
 mod layout;
 mod legend;
+mod metrics;
 mod ticks;
 mod units;
 

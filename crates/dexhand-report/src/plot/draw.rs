@@ -1,11 +1,9 @@
 //! A panel's drawable data (runs between NaN/inf gaps, legend notes) and the drawing of a
 //! laid-out panel: grid, lines, frame, ticks, labels, title and legend.
 
-use super::layout::{
-    text_height, text_width, PanelInput, PanelLayout, DESC_FONT, GAP, PAD, TICK, TICK_FONT,
-    TITLE_FONT,
-};
+use super::layout::{PanelInput, PanelLayout};
 use super::legend::{self, Entry};
+use super::metrics::{text_height, text_width, DESC_FONT, GAP, PAD, TICK, TICK_FONT, TITLE_FONT};
 use super::ticks::{data_range, drawable};
 use super::{LinePlot, Ticks, FONT};
 use plotters::element::DashedPathElement;

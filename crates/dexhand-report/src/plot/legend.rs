@@ -1,7 +1,7 @@
 //! The legend: a box of line samples and names, put in the corner of the plot that covers no
 //! drawn line, or right of the plot (in columns if it is tall) when every corner would.
 
-use super::layout::{text_width, Rect, GAP, PAD};
+use super::metrics::{text_width, Rect, GAP, PAD};
 use super::FONT;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
