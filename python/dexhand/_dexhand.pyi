@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import os
-from typing import Dict, List, Literal, Mapping, Optional, Sequence, Tuple, Union
+from typing import Dict, List, Literal, Mapping, Optional, Sequence, Tuple, TypedDict, Union, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from typing_extensions import Required, Unpack
 
 __version__: str
 
@@ -18,8 +19,43 @@ IK_OPTIONS: Dict[str, str]
 #: A joint configuration: ``dof`` values in ``Hand.joint_names`` order, or a dict joint
 #: name -> value (joints not named are 0).
 _Configuration = Union[ArrayLike, Mapping[str, float]]
-#: Fingertip targets: a dict tip name -> (x, y, z), m, model root frame.
-_Targets = Mapping[str, ArrayLike]
+class _PoseTarget(TypedDict, total=False):
+    """One tip's target as the CLI's ``ik --batch`` lines give it: a position (m, model root
+    frame), optionally the whole tip frame (``orientation``, a unit quaternion ``[w, x, y,
+    z]``) or one tip-frame ``axis`` (default z) along a ``direction``, and a ``weight``."""
+
+    position: Required[ArrayLike]
+    orientation: ArrayLike
+    direction: ArrayLike
+    axis: ArrayLike
+    weight: float
+
+#: Fingertip targets: a dict tip name -> (x, y, z) (m, model root frame) or a target dict.
+_Targets = Mapping[str, Union[ArrayLike, _PoseTarget]]
+
+class _Pose(TypedDict):
+    """A tip frame: ``position`` ``(3,)``, m, and ``orientation`` ``(4,)``, the unit
+    quaternion ``[w, x, y, z]``; root frame."""
+
+    position: NDArray[np.float64]
+    orientation: NDArray[np.float64]
+
+class _IkOptions(TypedDict, total=False):
+    """The keyword options of ``Hand.ik`` / ``Hand.ik_batch`` (see ``IK_OPTIONS``)."""
+
+    damping: str
+    k: int
+    couplings: bool
+    weights: Mapping[str, float]
+    orientation_tol: float
+    trace: bool
+    dx_max: float
+    gamma_max: float
+    limits: Literal["enforce", "ignore"]
+    stall_window: int
+    stall_ratio: float
+    restarts: int
+    restart_below: float
 _Status = Literal["converged", "stalled", "max_iterations"]
 _Method = Literal[
     "transpose",
@@ -61,6 +97,13 @@ class IkResult:
     @property
     def tip_errors(self) -> Dict[str, float]:
         """Distance to the target per targeted tip, m, in the model's tip order."""
+    @property
+    def max_orientation_error(self) -> float:
+        """The best iterate's largest orientation error, rad (0 without orientation
+        targets)."""
+    @property
+    def tip_orientation_errors(self) -> Dict[str, float]:
+        """Orientation error per tip with an orientation or direction target, rad."""
     @property
     def limits_ok(self) -> bool:
         """The best iterate is inside the joint limits (and ``J1 <= J2`` with
@@ -119,15 +162,29 @@ class Hand:
     @property
     def upper(self) -> NDArray[np.float64]:
         """Upper joint limits, ``(dof,)``."""
-    def fk(self, q: _Configuration) -> Dict[str, NDArray[np.float64]]:
-        """Forward kinematics: tip name -> position ``(3,)``, m, in ``tip_names`` order.
-        Raises ``ValueError`` for a bad ``q``."""
+    @overload
+    def fk(
+        self, q: _Configuration, orientation: Literal[False] = False
+    ) -> Dict[str, NDArray[np.float64]]: ...
+    @overload
+    def fk(self, q: _Configuration, orientation: Literal[True]) -> Dict[str, _Pose]: ...
+    def fk(
+        self, q: _Configuration, orientation: bool = False
+    ) -> Union[Dict[str, NDArray[np.float64]], Dict[str, _Pose]]:
+        """Forward kinematics: tip name -> position ``(3,)``, m, in ``tip_names`` order; with
+        ``orientation=True`` tip name -> ``{"position", "orientation"}`` (unit quaternion
+        ``[w, x, y, z]``, root frame), a pose target ``ik`` takes. Raises ``ValueError`` for
+        a bad ``q``."""
     def jacobian(
-        self, q: _Configuration, tips: Optional[Sequence[str]] = None
+        self,
+        q: _Configuration,
+        tips: Optional[Sequence[str]] = None,
+        rows: Literal["position", "pose"] = "position",
     ) -> NDArray[np.float64]:
-        """Position Jacobian ``(3 * len(tips), dof)``, m/rad; rows ``3i..3i+3`` are
-        ``tips[i]`` (default all tips, in ``tip_names`` order). Raises ``ValueError`` for a
-        bad ``q`` or an unknown or repeated tip."""
+        """World-aligned Jacobian ``(3 * len(tips), dof)``, m/rad: rows ``3i..3i+3`` are
+        ``tips[i]`` (default all tips, in ``tip_names`` order). ``rows="pose"``: ``(6 *
+        len(tips), dof)``, rows ``6i..6i+3`` linear, ``6i+3..6i+6`` angular (rad/rad).
+        Raises ``ValueError`` for a bad ``q``, an unknown or repeated tip or ``rows``."""
     def ik(
         self,
         targets: _Targets,
@@ -135,23 +192,13 @@ class Hand:
         q0: Optional[_Configuration] = None,
         max_iter: int = 500,
         tol: float = 1e-4,
-        *,
-        damping: str = ...,
-        k: int = ...,
-        couplings: bool = False,
-        weights: Mapping[str, float] = ...,
-        trace: bool = False,
-        dx_max: float = 3.5e-3,
-        gamma_max: float = ...,
-        limits: Literal["enforce", "ignore"] = "enforce",
-        stall_window: int = 10,
-        stall_ratio: float = 5e-3,
-        restarts: int = 4,
-        restart_below: float = 0.02,
+        **options: Unpack[_IkOptions],
     ) -> IkResult:
-        """Whole-hand IK from ``q0`` (default mid-range) onto ``targets``, every iterate
-        inside the limits. Options as the CLI's ``dexhand ik`` (see ``IK_OPTIONS``).
-        Raises ``ValueError`` for bad targets, ``q0``, method or options."""
+        """Whole-hand IK from ``q0`` (default mid-range) onto ``targets`` (positions, poses
+        ``{"position", "orientation"}``, directions ``{"position", "direction", "axis"}``,
+        each with an optional ``"weight"``), every iterate inside the limits. Options as the
+        CLI's ``dexhand ik`` (see ``IK_OPTIONS``). Raises ``ValueError`` for bad targets,
+        ``q0``, method or options."""
     def ik_batch(
         self,
         targets_list: Sequence[_Targets],
@@ -160,19 +207,7 @@ class Hand:
         max_iter: int = 500,
         tol: float = 1e-4,
         threads: Optional[int] = None,
-        *,
-        damping: str = ...,
-        k: int = ...,
-        couplings: bool = False,
-        weights: Mapping[str, float] = ...,
-        trace: bool = False,
-        dx_max: float = 3.5e-3,
-        gamma_max: float = ...,
-        limits: Literal["enforce", "ignore"] = "enforce",
-        stall_window: int = 10,
-        stall_ratio: float = 5e-3,
-        restarts: int = 4,
-        restart_below: float = 0.02,
+        **options: Unpack[_IkOptions],
     ) -> List[IkResult]:
         """``ik`` on every problem, in parallel on ``threads`` workers (default: all cores)
         with the GIL released; results in input order, equal to ``ik``'s. ``q0``: none, one

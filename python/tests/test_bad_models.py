@@ -60,34 +60,42 @@ def test_twenty_thousand_nested_urdf_elements_are_a_named_error(tmp_path: Path) 
     assert out.startswith("error") and "XML nesting depth" in out and "deep.urdf" in out, out
 
 
-def test_bad_models_raise_dexhand_error_naming_the_problem(tmp_path: Path) -> None:
-    no_limit = tmp_path / "no_limit.urdf"
-    no_limit.write_text(
+BAD_MODELS = [
+    # (file name, text, what the DexhandError says)
+    (
+        "no_limit.urdf",
         '<robot name="r"><link name="a"/><link name="b"/>'
-        '<joint name="j" type="revolute"><parent link="a"/><child link="b"/></joint></robot>'
-    )
-    with pytest.raises(dexhand.DexhandError, match=r"revolute joint 'j' has no <limit>"):
-        dexhand.Hand.load(str(no_limit))
-    cycle = tmp_path / "cycle.urdf"
-    cycle.write_text(
+        '<joint name="j" type="revolute"><parent link="a"/><child link="b"/></joint></robot>',
+        r"revolute joint 'j' has no <limit>",
+    ),
+    (
+        "cycle.urdf",
         '<robot name="r"><link name="a"/><link name="b"/>'
         '<joint name="ab" type="fixed"><parent link="a"/><child link="b"/></joint>'
-        '<joint name="ba" type="fixed"><parent link="b"/><child link="a"/></joint></robot>'
-    )
-    with pytest.raises(dexhand.DexhandError, match="cycle"):
-        dexhand.Hand.load(str(cycle))
-    far = tmp_path / "far.xml"
-    far.write_text(
+        '<joint name="ba" type="fixed"><parent link="b"/><child link="a"/></joint></robot>',
+        "cycle",
+    ),
+    (
+        "far.xml",
         '<mujoco><worldbody><body name="b" pos="0 0 1e308"><joint name="j" range="0 1"/>'
-        "</body></worldbody></mujoco>"
-    )
-    with pytest.raises(dexhand.DexhandError, match="exceeds the bound"):
-        dexhand.Hand.load(str(far))
-    coupling = tmp_path / "coupling.toml"
-    coupling.write_text(
+        "</body></worldbody></mujoco>",
+        "exceeds the bound",
+    ),
+    (
+        "coupling.toml",
         '[official.FF]\njoints = ["FFJ2", "FFJ1"]\nrows = [[1, 0, 0, 0], [1, 0, 0, 0]]\n'
         "[limits_official]\nFFJ2 = [0, 1]\nFFJ1 = [0, 1]\n"
-        '[coupling]\nFFJ1 = "NOPE"\n'
-    )
-    with pytest.raises(dexhand.DexhandError, match="NOPE"):
-        dexhand.Hand.load(str(coupling))
+        '[coupling]\nFFJ1 = "NOPE"\n',
+        "NOPE",
+    ),
+]
+
+
+@pytest.mark.parametrize("name,text,message", BAD_MODELS, ids=[m[0] for m in BAD_MODELS])
+def test_bad_models_raise_dexhand_error_naming_the_problem(
+    tmp_path: Path, name: str, text: str, message: str
+) -> None:
+    path = tmp_path / name
+    path.write_text(text)
+    with pytest.raises(dexhand.DexhandError, match=message):
+        dexhand.Hand.load(str(path))

@@ -19,10 +19,12 @@ def public(names) -> set:
 
 
 def stub_top_level() -> dict:
-    """Top-level stub names -> node (type aliases, which start with ``_`` and exist only
-    for type checkers, left out)."""
+    """Top-level stub names -> node (type aliases and typed dicts, which start with ``_``
+    and exist only for type checkers, left out)."""
     out = {}
     for node in STUB.body:
+        if isinstance(node, ast.ClassDef) and node.name.startswith("_"):
+            continue
         if isinstance(node, (ast.FunctionDef, ast.ClassDef)):
             out[node.name] = node
         elif isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):
@@ -34,10 +36,22 @@ def stub_top_level() -> dict:
     return out
 
 
+def typed_dict_keys(name: str) -> list:
+    """The keys of the stub's typed dict ``name``."""
+    (node,) = [n for n in STUB.body if isinstance(n, ast.ClassDef) and n.name == name]
+    return [n.target.id for n in node.body if isinstance(n, ast.AnnAssign)]
+
+
 def stub_parameters(fn: ast.FunctionDef) -> tuple:
-    """(positional names, keyword-only names, has **kwargs) of a stub function."""
+    """(positional names, keyword-only names, has **kwargs) of a stub function; the keys of
+    ``**kwargs: Unpack[TypedDict]`` count as keyword-only names."""
     positional = [a.arg for a in fn.args.posonlyargs + fn.args.args if a.arg != "self"]
-    return positional, [a.arg for a in fn.args.kwonlyargs], fn.args.kwarg is not None
+    keyword_only = [a.arg for a in fn.args.kwonlyargs]
+    kwarg = fn.args.kwarg
+    if kwarg is not None and isinstance(kwarg.annotation, ast.Subscript):
+        if getattr(kwarg.annotation.value, "id", None) == "Unpack":
+            keyword_only += typed_dict_keys(kwarg.annotation.slice.id)
+    return positional, keyword_only, kwarg is not None
 
 
 def runtime_parameters(obj) -> tuple:

@@ -5,7 +5,6 @@
 //! Python: `float64` numpy arrays, dicts in the model's tip order.
 
 use crate::errors::value_error;
-use dexhand::ik::Targets;
 use dexhand::kinematics::{check_configuration, configuration_from_pairs};
 use dexhand::HandModel;
 use numpy::ndarray::Array2;
@@ -152,32 +151,6 @@ pub fn names(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<String>> {
             type_name(obj)
         ))
     })
-}
-
-/// Fingertip targets: a dict tip name -> xyz (3 numbers, m, model root frame).
-pub fn targets(model: &HandModel, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Targets> {
-    let d = obj.cast::<PyDict>().map_err(|_| {
-        value_error(format!(
-            "{what}: expected a dict tip name -> [x, y, z], got {}",
-            type_name(obj)
-        ))
-    })?;
-    let mut targets = Targets::new(model);
-    for (k, v) in d.iter() {
-        let name = key_name(&k, what, "tip")?;
-        let xyz = vector(&v, &format!("{what}[{name:?}]"))?;
-        let p: [f64; 3] = xyz.as_slice().try_into().map_err(|_| {
-            value_error(format!(
-                "{what}[{name:?}]: expected 3 coordinates, got {}",
-                xyz.len()
-            ))
-        })?;
-        targets.set(model, &name, p).map_err(|e| named(what, e))?;
-    }
-    if targets.count() == 0 {
-        return Err(value_error(format!("{what}: no tip is targeted")));
-    }
-    Ok(targets)
 }
 
 /// A 2-D matrix of finite numbers (a float64 array fast, any 2-D array or a list of equal

@@ -1,11 +1,12 @@
 //! `dexhand.Hand`: a hand model (immutable) with forward kinematics, Jacobians and IK.
 
-use crate::convert::{array1, array2, configuration, count, names, targets, text, type_name};
+use crate::convert::{array1, array2, configuration, count, flag, names, text, type_name};
 use crate::errors::{
     dexhand_error, guard, ik_error, input_error, internal_error_message, model_error, value_error,
 };
 use crate::ik_options::IkRequest;
 use crate::ik_result::IkResult;
+use crate::targets::targets as read_targets;
 use dexhand::ik::problems::reachable_problems;
 use dexhand::ik::{IkError, IkReport, IkSolve, Targets};
 use dexhand::kinematics::{compute_jacobians, forward_kinematics};
@@ -13,6 +14,7 @@ use dexhand::model::io::dh::{load_dh_file, DhTableKind};
 use dexhand::model::io::urdf::load_urdf;
 use dexhand::model::load_model;
 use dexhand::{HandData, HandModel};
+use nalgebra::{DMatrix, UnitQuaternion};
 use numpy::{PyArray1, PyArray2, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
@@ -258,64 +260,112 @@ impl Hand {
     }
 
     /// Forward kinematics: a dict tip name -> position (float64 array of shape `(3,)`, m,
-    /// root frame), in `tip_names` order.
+    /// root frame), in `tip_names` order. With `orientation=True`, each tip's value is a dict
+    /// `{"position": (3,), "orientation": (4,)}`, the orientation the tip frame's unit
+    /// quaternion `[w, x, y, z]` (root frame) as `dexhand fk --json` prints it: the pose
+    /// target form `ik` takes.
     ///
-    /// Raises `ValueError` for a wrong length, an unknown joint or a value that is not finite.
-    fn fk<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
+    /// Raises `ValueError` for a wrong length, an unknown joint, a value that is not finite,
+    /// or an `orientation` that is not a bool.
+    #[pyo3(signature = (q, orientation=None), text_signature = "(self, q, orientation=False)")]
+    fn fk<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        orientation: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
         guard(|| {
-            let q = configuration(&self.model, q, "q")?;
-            let mut data = HandData::new(&self.model);
-            forward_kinematics(&self.model, &mut data, &q).map_err(input_error)?;
+            let orientation = match orientation.filter(|o| !o.is_none()) {
+                Some(o) => flag(o, "orientation")?,
+                None => false,
+            };
+            let data = self.kinematics(q)?;
             let out = PyDict::new(py);
-            for t in 0..self.model.n_tips() {
+            for (t, name) in self.model.tip_names().iter().enumerate() {
                 let p = data.tip_position(t);
-                out.set_item(&self.model.tip_names()[t], array1(py, &[p.x, p.y, p.z]))?;
+                let position = array1(py, p.as_slice());
+                if orientation {
+                    let r = UnitQuaternion::from_rotation_matrix(&data.tip_poses[t].rotation);
+                    let pose = PyDict::new(py);
+                    pose.set_item("position", position)?;
+                    pose.set_item("orientation", array1(py, &[r.w, r.i, r.j, r.k]))?;
+                    out.set_item(name, pose)?;
+                } else {
+                    out.set_item(name, position)?;
+                }
             }
             Ok(out)
         })
     }
 
-    /// The fingertips' position Jacobian `d p / d q`, m/rad, shape `(3 * len(tips), dof)`:
-    /// rows `3i..3i+3` are tip `tips[i]` (x, y, z in the root frame). `tips`: tip names
-    /// (default all, in `tip_names` order).
+    /// The fingertips' Jacobian, world-aligned, shape `(k * len(tips), dof)`. `rows`:
+    /// `"position"` (default, `k = 3`: rows `3i..3i+3` are `d p / d q` of tip `tips[i]`,
+    /// m/rad) or `"pose"` (`k = 6`: rows `6i..6i+3` the linear part as before, rows
+    /// `6i+3..6i+6` the angular velocity of the tip frame per joint rate, rad/rad). `tips`:
+    /// tip names (default all, in `tip_names` order).
     ///
-    /// Raises `ValueError` for a bad `q`, an unknown or repeated tip.
-    #[pyo3(signature = (q, tips=None))]
+    /// Raises `ValueError` for a bad `q`, an unknown or repeated tip, or unknown `rows`.
+    #[pyo3(
+        signature = (q, tips=None, rows=None),
+        text_signature = "(self, q, tips=None, rows='position')"
+    )]
     fn jacobian<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         tips: Option<&Bound<'py, PyAny>>,
+        rows: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         guard(|| {
-            let q = configuration(&self.model, q, "q")?;
+            let angular = match rows.filter(|r| !r.is_none()) {
+                None => false,
+                Some(r) => match text(r, "rows")?.as_str() {
+                    "position" => false,
+                    "pose" => true,
+                    other => {
+                        return Err(value_error(format!(
+                            "rows: '{other}' is neither 'position' nor 'pose'"
+                        )))
+                    }
+                },
+            };
             let tips = self.tip_indices(tips)?;
-            let mut data = HandData::new(&self.model);
-            forward_kinematics(&self.model, &mut data, &q).map_err(input_error)?;
+            let mut data = self.kinematics(q)?;
             compute_jacobians(&self.model, &mut data);
+            let blocks: &[&DMatrix<f64>] = if angular {
+                &[&data.jacobian_position, &data.jacobian_orientation]
+            } else {
+                &[&data.jacobian_position]
+            };
             let n = self.model.dof();
-            let mut rows = Vec::with_capacity(3 * tips.len() * n);
+            let mut values = Vec::with_capacity(3 * blocks.len() * tips.len() * n);
             for &t in &tips {
-                for r in 0..3 {
-                    for j in 0..n {
-                        rows.push(data.jacobian_position[(3 * t + r, j)]);
+                for block in blocks {
+                    for r in 3 * t..3 * t + 3 {
+                        values.extend(block.row(r).iter());
                     }
                 }
             }
-            array2(py, 3 * tips.len(), n, rows)
+            array2(py, 3 * blocks.len() * tips.len(), n, values)
         })
     }
 
-    /// Whole-hand inverse kinematics: move the targeted fingertips onto `targets` (a dict tip
-    /// name -> xyz, m) from `q0` (default: mid-range), every iterate inside the joint limits.
+    /// Whole-hand inverse kinematics: move the targeted fingertips onto `targets` from `q0`
+    /// (default: mid-range), every iterate inside the joint limits. `targets`: a dict tip
+    /// name -> `[x, y, z]` (m, root frame) or a target dict, the forms of the CLI's `ik
+    /// --batch` lines: `{"position": [x, y, z], "orientation": [w, x, y, z]}` (the whole tip
+    /// frame, a unit quaternion, root frame), `{"position": ..., "direction": [x, y, z],
+    /// "axis": [x, y, z]}` (the tip-frame axis, default z, along the direction; any non-zero
+    /// lengths), each with an optional `"weight"` (in [1e-6, 1e6]).
     ///
     /// `method`: `transpose`, `pinv`, `dls`, `dls-values`, `sdls` (default), `reduced-sdls`,
     /// `reduced-sdls-exact`, `esdls`, `esdls-estimate`, `reduced-esdls`. `max_iter` and
     /// `tol` (m, on every targeted tip) as the CLI's `--max-iter` and `--tol`. Options:
     /// `damping` (str, dls and dls-values, as `--damping`), `k` (int, as `--k`),
-    /// `couplings` (bool, as `--couplings`), `weights` (dict tip -> weight), `trace`
-    /// (bool), `dx_max`, `gamma_max`, `limits` (`"enforce"` | `"ignore"`), `stall_window`,
-    /// `stall_ratio`, `restarts`, `restart_below` (the driver settings; see `IK_OPTIONS`).
+    /// `couplings` (bool, as `--couplings`), `weights` (dict tip -> weight), `orientation_tol`
+    /// (rad), `trace` (bool), `dx_max`, `gamma_max`, `limits` (`"enforce"` | `"ignore"`),
+    /// `stall_window`, `stall_ratio`, `restarts`, `restart_below` (the driver settings; see
+    /// `IK_OPTIONS`).
     ///
     /// The GIL is released during the solve, so Python threads can solve in parallel.
     /// Returns an `IkResult`; not converging is a status, not an exception. Raises
@@ -324,10 +374,8 @@ impl Hand {
         signature = (targets, method=None, q0=None, max_iter=None, tol=None, **options),
         text_signature = "(self, targets, method='sdls', q0=None, max_iter=500, tol=1e-4, **options)"
     )]
-    #[allow(clippy::too_many_arguments)]
     fn ik(
         &self,
-        py: Python<'_>,
         targets: &Bound<'_, PyAny>,
         method: Option<&Bound<'_, PyAny>>,
         q0: Option<&Bound<'_, PyAny>>,
@@ -336,22 +384,18 @@ impl Hand {
         options: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<IkResult> {
         guard(|| {
-            let request = self.request(py, method, max_iter, tol, options)?;
-            let mut t = crate::convert::targets(&self.model, targets, "targets")?;
-            request.weigh(&self.model, &mut t)?;
-            let q0 = match q0.filter(|q| !q.is_none()) {
-                None => None,
-                Some(q) => Some(configuration(&self.model, q, "q0")?),
+            let request = self.request(targets.py(), method, max_iter, tol, options)?;
+            let problem = Problem {
+                targets: read_targets(&self.model, targets, "targets", &request.weights)?,
+                q0: match q0.filter(|q| !q.is_none()) {
+                    None => None,
+                    Some(q) => Some(configuration(&self.model, q, "q0")?),
+                },
             };
-            let problem = Problem { targets: t, q0 };
-            // the GIL is released for the solve (other Python threads run, or solve too)
-            let model = &self.model;
-            let request_ref = &request;
-            let report = py
-                .detach(move || {
-                    catch_unwind(AssertUnwindSafe(|| solve_one(model, request_ref, &problem)))
-                })
-                .map_err(|payload| dexhand_error(internal_error_message(payload.as_ref())))?
+            let report = self
+                .solve(targets.py(), &request, &[problem], None)?
+                .pop()
+                .ok_or_else(|| dexhand_error("internal error in dexhand: no result"))?
                 .map_err(ik_error)?;
             Ok(IkResult::from_report(
                 &self.model,
@@ -416,38 +460,16 @@ impl Hand {
             let q0s = self.batch_q0(q0, items.len())?;
             let mut problems = Vec::with_capacity(items.len());
             for (i, (item, q0)) in items.iter().zip(q0s).enumerate() {
-                let mut t = targets(&self.model, item, &format!("targets_list[{i}]"))?;
-                request.weigh(&self.model, &mut t)?;
-                problems.push(Problem { targets: t, q0 });
+                let what = format!("targets_list[{i}]");
+                let targets = read_targets(&self.model, item, &what, &request.weights)?;
+                problems.push(Problem { targets, q0 });
             }
-            let model = &self.model;
-            let request = &request;
-            let problems = &problems;
-            let solve_all = move || -> Vec<Result<IkReport, IkError>> {
-                problems
-                    .par_iter()
-                    .map(|p| solve_one(model, request, p))
-                    .collect()
-            };
-            // the GIL is released for the solves; a panic is caught here, without the GIL
-            let outcome: Result<Vec<Result<IkReport, IkError>>, String> = py.detach(move || {
-                catch_unwind(AssertUnwindSafe(|| match threads {
-                    None => Ok(solve_all()),
-                    Some(n) => rayon::ThreadPoolBuilder::new()
-                        .num_threads(n)
-                        .build()
-                        .map(|pool| pool.install(solve_all))
-                        .map_err(|e| format!("cannot start {n} worker threads: {e}")),
-                }))
-                .unwrap_or_else(|payload| Err(internal_error_message(payload.as_ref())))
-            });
-            let reports = outcome.map_err(dexhand_error)?;
-            reports
+            self.solve(py, &request, &problems, threads)?
                 .into_iter()
                 .enumerate()
                 .map(|(i, r)| {
                     r.map(|report| {
-                        IkResult::from_report(model, report, request.settings.record_trace)
+                        IkResult::from_report(&self.model, report, request.settings.record_trace)
                     })
                     .map_err(|e| match e {
                         IkError::Input(e) => value_error(format!("problem {i}: {e}")),
@@ -529,5 +551,56 @@ impl Hand {
             None => "sdls".to_string(),
         };
         IkRequest::parse(&self.model, &method, &max_iter, &tol, options)
+    }
+
+    /// Solves `problems`: one without `threads` on this thread, else in parallel on rayon's
+    /// pool (or a pool of `threads` workers). The GIL is released for the solves (other
+    /// Python threads run, or solve too); a panic is caught without the GIL.
+    fn solve(
+        &self,
+        py: Python<'_>,
+        request: &IkRequest,
+        problems: &[Problem],
+        threads: Option<usize>,
+    ) -> PyResult<Vec<Result<IkReport, IkError>>> {
+        let model = &self.model;
+        let solve_all = move || -> Vec<Result<IkReport, IkError>> {
+            if let ([problem], None) = (problems, threads) {
+                return vec![solve_one(model, request, problem)];
+            }
+            problems
+                .par_iter()
+                .map(|p| solve_one(model, request, p))
+                .collect()
+        };
+        let outcome = py.detach(move || {
+            catch_unwind(AssertUnwindSafe(|| match threads {
+                None => Ok(solve_all()),
+                Some(n) => rayon::ThreadPoolBuilder::new()
+                    .num_threads(n)
+                    .build()
+                    .map(|pool| pool.install(solve_all))
+                    .map_err(|e| format!("cannot start {n} worker threads: {e}")),
+            }))
+            .unwrap_or_else(|payload| Err(internal_error_message(payload.as_ref())))
+        });
+        outcome.map_err(dexhand_error)
+    }
+
+    /// Forward kinematics of the configuration `q` (the argument of that name), with every
+    /// tip position finite.
+    fn kinematics(&self, q: &Bound<'_, PyAny>) -> PyResult<HandData> {
+        let q = configuration(&self.model, q, "q")?;
+        let mut data = HandData::new(&self.model);
+        forward_kinematics(&self.model, &mut data, &q).map_err(input_error)?;
+        if let Some(t) =
+            (0..self.model.n_tips()).find(|&t| !data.tip_position(t).iter().all(|v| v.is_finite()))
+        {
+            return Err(value_error(format!(
+                "q: the position of {} is not finite (prismatic joint values too large?)",
+                self.model.tip_names()[t]
+            )));
+        }
+        Ok(data)
     }
 }

@@ -3,8 +3,9 @@
 //! its flags (`--method`, `--damping`, `--k`, `--max-iter`, `--tol`, `--couplings`), plus the
 //! driver settings the CLI leaves at their defaults.
 
-use crate::convert::{count, finite, flag, number, text, type_name};
+use crate::convert::{count, flag, key_name, number, text, type_name};
 use crate::errors::{input_error, value_error};
+use crate::targets::tip_weight;
 use dexhand::ik::{DampingRule, IkMethod, IkSettings, LimitHandling, Targets};
 use dexhand::HandModel;
 use pyo3::prelude::*;
@@ -23,7 +24,16 @@ pub const OPTIONS: &[(&str, &str)] = &[
          esdls-estimate, reduced-esdls), as --k",
     ),
     ("couplings", "keep J1 <= J2 on the coupled distal pairs (bool), as --couplings"),
-    ("weights", "dict tip -> weight (> 0) of that tip's rows (default 1)"),
+    (
+        "weights",
+        "dict tip -> weight (in [1e-6, 1e6]) of that tip's rows (default 1; or the target's \
+         \"weight\")",
+    ),
+    (
+        "orientation_tol",
+        "tolerance on every orientation or direction target, rad (default 0.1 deg; the \
+         CLI's --orientation-tol is in deg)",
+    ),
     ("trace", "record every iterate: IkResult.trace and trace_errors (bool)"),
     ("dx_max", "per-tip error clamp, m (> 0, inf disables; default 3.5e-3)"),
     ("gamma_max", "largest joint change per step, rad (default pi/4)"),
@@ -34,14 +44,14 @@ pub const OPTIONS: &[(&str, &str)] = &[
     ("restart_below", "largest residual that earns a restart, m (default 0.02)"),
 ];
 
-/// A validated IK request: method, driver settings and per-tip weights.
+/// A validated IK request: method, driver settings and the `weights` option.
 #[derive(Debug, Clone)]
 pub struct IkRequest {
     /// The method descriptor, with `damping` and `k` applied.
     pub method: IkMethod,
     /// Driver settings.
     pub settings: IkSettings,
-    /// `(tip, weight)` pairs, checked against the model.
+    /// `(tip, weight)` pairs, checked against the model; applied by [`crate::targets::targets`].
     pub weights: Vec<(String, f64)>,
 }
 
@@ -86,6 +96,7 @@ impl IkRequest {
                     "couplings" => settings.honour_couplings = flag(v, k)?,
                     "trace" => settings.record_trace = flag(v, k)?,
                     "weights" => weights = read_weights(model, v)?,
+                    "orientation_tol" => settings.orientation_tolerance = number(v, k)?,
                     "dx_max" => settings.dx_max = number(v, k)?,
                     "gamma_max" => settings.gamma_max = number(v, k)?,
                     "limits" => {
@@ -120,17 +131,6 @@ impl IkRequest {
             weights,
         })
     }
-
-    /// Applies the weights to `targets` (made for the same model).
-    ///
-    /// # Errors
-    /// `ValueError` for an unknown tip or a weight that is not finite and `> 0`.
-    pub fn weigh(&self, model: &HandModel, targets: &mut Targets) -> PyResult<()> {
-        for (tip, w) in &self.weights {
-            targets.set_weight(model, tip, *w).map_err(input_error)?;
-        }
-        Ok(())
-    }
 }
 
 /// `weights`: a dict tip -> weight.
@@ -145,13 +145,8 @@ fn read_weights(model: &HandModel, obj: &Bound<'_, PyAny>) -> PyResult<Vec<(Stri
     // checked once here, so a batch fails before any solve
     let mut probe = Targets::new(model);
     for (k, v) in d.iter() {
-        let tip: String = k.extract().map_err(|_| {
-            value_error(format!(
-                "weights: tip names must be str, got {}",
-                type_name(&k)
-            ))
-        })?;
-        let w = finite(&v, &format!("weights[{tip:?}]"))?;
+        let tip = key_name(&k, "weights", "tip")?;
+        let w = tip_weight(&v, &format!("weights[{tip:?}]"))?;
         probe.set_weight(model, &tip, w).map_err(input_error)?;
         out.push((tip, w));
     }

@@ -18,6 +18,9 @@ pub struct IkResult {
     q: Vec<f64>,
     /// `(tip name, error)` of the targeted tips, in the model's tip order.
     tip_errors: Vec<(String, f64)>,
+    max_orientation_error: f64,
+    /// `(tip name, error)` of the tips with an orientation or direction target, rad.
+    tip_orientation_errors: Vec<(String, f64)>,
     /// `(steps x dof)` row-major: the configuration before each step, when traced.
     trace_q: Option<Vec<f64>>,
     /// `(steps)`: the largest tip error before each step, when traced.
@@ -28,12 +31,15 @@ pub struct IkResult {
 impl IkResult {
     /// From the library's report; `traced` says whether the trace was asked for.
     pub fn from_report(model: &HandModel, report: IkReport, traced: bool) -> Self {
-        let tip_errors = report
-            .tip_errors
-            .iter()
-            .enumerate()
-            .filter_map(|(t, e)| e.map(|e| (model.tip_names()[t].clone(), e)))
-            .collect();
+        let named = |errors: &[Option<f64>]| -> Vec<(String, f64)> {
+            errors
+                .iter()
+                .enumerate()
+                .filter_map(|(t, e)| e.map(|e| (model.tip_names()[t].clone(), e)))
+                .collect()
+        };
+        let tip_errors = named(&report.tip_errors);
+        let tip_orientation_errors = named(&report.tip_orientation_errors);
         let (trace_q, trace_errors) = if traced {
             (
                 Some(
@@ -55,6 +61,8 @@ impl IkResult {
             limits_ok: report.limits_ok,
             q: report.q,
             tip_errors,
+            max_orientation_error: report.max_orientation_error,
+            tip_orientation_errors,
             trace_q,
             trace_errors,
             dof: model.dof(),
@@ -101,11 +109,22 @@ impl IkResult {
     /// tip order.
     #[getter]
     fn tip_errors<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        for (tip, e) in &self.tip_errors {
-            d.set_item(tip, *e)?;
-        }
-        Ok(d)
+        error_dict(py, &self.tip_errors)
+    }
+
+    /// The best iterate's largest orientation error, rad (0 without orientation or direction
+    /// targets).
+    #[getter]
+    fn max_orientation_error(&self) -> f64 {
+        self.max_orientation_error
+    }
+
+    /// Orientation error per tip with an orientation or direction target, rad: the angle of
+    /// `R_target R^T`, or between the tip's direction axis and its target direction. A dict
+    /// tip name -> float, in the model's tip order (empty without such targets).
+    #[getter]
+    fn tip_orientation_errors<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        error_dict(py, &self.tip_orientation_errors)
     }
 
     /// The best iterate is inside the joint limits (and `J1 <= J2` when `couplings=True`).
@@ -145,4 +164,13 @@ impl IkResult {
             if self.limits_ok { "True" } else { "False" }
         )
     }
+}
+
+/// A dict tip name -> error.
+fn error_dict<'py>(py: Python<'py>, errors: &[(String, f64)]) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    for (tip, e) in errors {
+        d.set_item(tip, *e)?;
+    }
+    Ok(d)
 }

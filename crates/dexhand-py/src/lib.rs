@@ -5,7 +5,8 @@
 //! One concern per file: [`hand`] (the `Hand` class: models, FK, Jacobians, IK and batches),
 //! [`ik_options`] (method and keyword options, as the CLI maps its flags), [`ik_result`]
 //! (`IkResult`), [`svd`] (`svd_estimate`), [`control`] (the chapter-4 scenarios),
-//! [`convert`] (Python <-> Rust values) and [`errors`] (`ValueError` / `DexhandError`, and
+//! [`targets`] (fingertip targets: positions, poses, directions, weights), [`convert`]
+//! (Python <-> Rust values) and [`errors`] (`ValueError` / `DexhandError`, and
 //! the panic guard every entry point runs in).
 #![warn(missing_docs)]
 
@@ -16,6 +17,7 @@ pub mod hand;
 pub mod ik_options;
 pub mod ik_result;
 pub mod svd;
+pub mod targets;
 
 use pyo3::prelude::*;
 
