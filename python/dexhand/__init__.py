@@ -2,9 +2,10 @@
 control for dexterous robot hands, with a Rust core.
 
 - :class:`Hand`: a hand model (``Hand.shadow()``, ``Hand.load(spec)``,
-  ``Hand.from_urdf(path)``, ``Hand.from_dh(path)``) with forward kinematics (``fk``), the
-  fingertip Jacobian (``jacobian``) and whole-hand inverse kinematics (``ik``, and
-  ``ik_batch`` in parallel with the GIL released).
+  ``Hand.from_urdf(path)``, ``Hand.from_dh(path)``) with forward kinematics (``fk``,
+  positions or poses), the fingertip Jacobian (``jacobian``, position or pose rows) and
+  whole-hand inverse kinematics onto positions, poses or directions (``ik``, and ``ik_batch``
+  in parallel with the GIL released).
 - :class:`IkResult`: the outcome of one solve.
 - :func:`svd_estimate`: the thesis's Algorithm 3 (smallest singular triples).
 - :mod:`dexhand.control`: the chapter-4 tendon-driven joint-control scenarios.

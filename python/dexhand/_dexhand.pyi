@@ -19,6 +19,7 @@ IK_OPTIONS: Dict[str, str]
 #: A joint configuration: ``dof`` values in ``Hand.joint_names`` order, or a dict joint
 #: name -> value (joints not named are 0).
 _Configuration = Union[ArrayLike, Mapping[str, float]]
+
 class _PoseTarget(TypedDict, total=False):
     """One tip's target as the CLI's ``ik --batch`` lines give it: a position (m, model root
     frame), optionally the whole tip frame (``orientation``, a unit quaternion ``[w, x, y,
@@ -30,15 +31,16 @@ class _PoseTarget(TypedDict, total=False):
     axis: ArrayLike
     weight: float
 
-#: Fingertip targets: a dict tip name -> (x, y, z) (m, model root frame) or a target dict.
-_Targets = Mapping[str, Union[ArrayLike, _PoseTarget]]
-
 class _Pose(TypedDict):
     """A tip frame: ``position`` ``(3,)``, m, and ``orientation`` ``(4,)``, the unit
     quaternion ``[w, x, y, z]``; root frame."""
 
     position: NDArray[np.float64]
     orientation: NDArray[np.float64]
+
+#: Fingertip targets: a dict tip name -> (x, y, z) (m, model root frame) or a target dict
+#: (an ``fk(q, orientation=True)`` pose is one).
+_Targets = Mapping[str, Union[ArrayLike, _PoseTarget, _Pose]]
 
 class _IkOptions(TypedDict, total=False):
     """The keyword options of ``Hand.ik`` / ``Hand.ik_batch`` (see ``IK_OPTIONS``)."""
@@ -56,6 +58,7 @@ class _IkOptions(TypedDict, total=False):
     stall_ratio: float
     restarts: int
     restart_below: float
+
 _Status = Literal["converged", "stalled", "max_iterations"]
 _Method = Literal[
     "transpose",
@@ -168,8 +171,9 @@ class Hand:
     ) -> Dict[str, NDArray[np.float64]]: ...
     @overload
     def fk(self, q: _Configuration, orientation: Literal[True]) -> Dict[str, _Pose]: ...
+    @overload
     def fk(
-        self, q: _Configuration, orientation: bool = False
+        self, q: _Configuration, orientation: bool
     ) -> Union[Dict[str, NDArray[np.float64]], Dict[str, _Pose]]:
         """Forward kinematics: tip name -> position ``(3,)``, m, in ``tip_names`` order; with
         ``orientation=True`` tip name -> ``{"position", "orientation"}`` (unit quaternion

@@ -151,6 +151,29 @@ def test_targets_text_form_and_orientation_tol_equal_python(hand: dexhand.Hand, 
     np.testing.assert_array_equal(weighted.q, option.q)
 
 
+def test_pose_targets_on_the_shadow_urdf_equal_the_cli(shared_models, cli, tmp_path: Path) -> None:
+    """The URDF's tip frames (z out of the fingertip, the default direction axis): poses,
+    directions with the default and a given axis, weights."""
+    urdf = shared_models / "sr_common" / "sr_hand_e3m5_right.urdf"
+    model = dexhand.Hand.load(str(urdf))
+    pose = model.fk(reachable_q(model, seed=4), orientation=True)
+    ff, mf, th = (pose[t] for t in ("rh_fftip", "rh_mftip", "rh_thtip"))
+    problems = [
+        {"rh_fftip": ff, "rh_thtip": th["position"]},
+        {
+            "rh_fftip": {"position": ff["position"], "direction": rotate(ff["orientation"], [0, 0, 1])},
+            "rh_mftip": {"position": mf["position"], "direction": rotate(mf["orientation"], [0, -1, 0]),
+                         "axis": [0, -1, 0], "weight": 0.5},
+            "rh_thtip": {"position": th["position"], "orientation": th["orientation"], "weight": 2.0},
+        },
+    ]
+    theirs = cli_solves(cli, tmp_path, problems, "--model", str(urdf))
+    for targets, cli_result in zip(problems, theirs):
+        ours = model.ik(targets)
+        assert_same_pose_solve(model, ours, cli_result)
+        assert ours.converged, ours
+
+
 def test_fk_orientation_equals_the_cli(hand: dexhand.Hand, cli) -> None:
     q = reachable_q(hand, seed=5)
     ours = hand.fk(q, orientation=True)
@@ -236,7 +259,7 @@ BAD_TARGETS = [
     ({"position": P, "weight": True}, ['targets["fftip"]["weight"]', "got bool"]),
     ({"position": P, "weight": 1e300}, ["tip weight of 'fftip'", "outside"]),
     ({1: P}, ['targets["fftip"]', "keys must be str"]),
-    (None, ['targets["fftip"]', "got NoneType"]),
+    (None, ['targets["fftip"]', "got NoneType", "[x, y, z] or a dict with the keys position, orientation"]),
     ([P], ['targets["fftip"]', "sequence of numbers"]),
 ]
 

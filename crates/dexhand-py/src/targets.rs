@@ -70,7 +70,13 @@ fn read_target(
 ) -> PyResult<bool> {
     let here = format!("{what}[{name:?}]");
     let Ok(d) = value.cast::<PyDict>() else {
-        let p = numbers::<3>(value, &here, POSITION)?;
+        let p = numbers::<3>(value, &here, POSITION).map_err(|e| {
+            value_error(format!(
+                "{} (a tip's target is [x, y, z] or a dict with the keys {})",
+                e.value(value.py()),
+                TARGET_KEYS.join(", ")
+            ))
+        })?;
         targets.set(model, name, p).map_err(|e| named(what, e))?;
         return Ok(false);
     };
