@@ -295,3 +295,24 @@ def test_other_bad_pose_arguments(hand: dexhand.Hand) -> None:
         hand.jacobian(np.zeros(hand.dof), rows="angular")
     with pytest.raises(ValueError, match="rows: expected a str"):
         hand.jacobian(np.zeros(hand.dof), rows=6)
+
+
+SLIDES = """<robot name="slides"><link name="base"/><link name="a"/><link name="tip"/>
+<joint name="s1" type="prismatic"><parent link="base"/><child link="a"/><axis xyz="1 0 0"/>
+<limit lower="0" upper="0.1" effort="1" velocity="1"/></joint>
+<joint name="s2" type="prismatic"><parent link="a"/><child link="tip"/><axis xyz="1 0 0"/>
+<limit lower="0" upper="0.1" effort="1" velocity="1"/></joint></robot>"""
+
+
+def test_fk_and_jacobian_refuse_a_tip_beyond_the_float_range(tmp_path: Path) -> None:
+    """Two finite prismatic values whose sum overflows: a ValueError naming the tip, not an
+    inf in the output (as the CLI's ``fk``)."""
+    path = tmp_path / "slides.urdf"
+    path.write_text(SLIDES)
+    model = dexhand.Hand.load(str(path))
+    for call in (lambda: model.fk([1e308, 1e308], orientation=True), lambda: model.jacobian([1e308, 1e308], rows="pose")):
+        with pytest.raises(ValueError, match="q: the position of tip is not finite"):
+            call()
+    pose = model.fk([1e307, 1e307], orientation=True)["tip"]
+    np.testing.assert_array_equal(pose["position"], [2e307, 0, 0])
+    np.testing.assert_array_equal(pose["orientation"], [1, 0, 0, 0])
