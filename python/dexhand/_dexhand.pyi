@@ -119,6 +119,12 @@ class Hand:
     @property
     def upper(self) -> NDArray[np.float64]:
         """Upper joint limits, ``(dof,)``."""
+    @property
+    def velocity_limits(self) -> NDArray[np.float64]:
+        """Joint velocity limits, rad/s (m/s), ``(dof,)``: the file's, else 2 rad/s (0.1 m/s)."""
+    @property
+    def velocity_limit_given(self) -> List[bool]:
+        """Per joint, whether the model file gave its velocity limit."""
     def fk(self, q: _Configuration) -> Dict[str, NDArray[np.float64]]:
         """Forward kinematics: tip name -> position ``(3,)``, m, in ``tip_names`` order.
         Raises ``ValueError`` for a bad ``q``."""

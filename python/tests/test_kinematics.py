@@ -36,6 +36,8 @@ def test_model_info_matches_the_cli(hand: dexhand.Hand, cli) -> None:
     assert [j["name"] for j in joints] == hand.joint_names
     np.testing.assert_array_equal([j["lower"] for j in joints], hand.lower)
     np.testing.assert_array_equal([j["upper"] for j in joints], hand.upper)
+    np.testing.assert_array_equal([j["velocity"] for j in joints], hand.velocity_limits)
+    assert [j["velocity_given"] for j in joints] == hand.velocity_limit_given
     tips = [t if isinstance(t, str) else t["name"] for t in info["tips"]]
     assert tips == hand.tip_names
 
@@ -159,3 +161,11 @@ def test_official_urdf_and_dh_table_equal_the_cli(shared_models, cli) -> None:
         for t in theirs["tips"]:
             np.testing.assert_allclose(ours[t["name"]], t["position"], rtol=0, atol=1e-12)
     assert cases[2][0].tip_names == ["fftip", "thtip"]
+
+
+def test_velocity_limits_are_the_official_ratings(hand: dexhand.Hand) -> None:
+    fast = {"THJ5", "THJ4", "THJ3", "THJ1"}
+    expected = [4.0 if name in fast else 2.0 for name in hand.joint_names]
+    np.testing.assert_array_equal(hand.velocity_limits, expected)
+    assert hand.velocity_limits.dtype == np.float64
+    assert all(hand.velocity_limit_given)

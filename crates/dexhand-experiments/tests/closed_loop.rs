@@ -10,29 +10,30 @@ use dexhand::sim::object::{Object, ObjectSpec, Sphere};
 use dexhand::sim::{ActuatedHand, SimError};
 use dexhand::HandData;
 use dexhand_experiments::closed_loop::{
-    run_loop_scenario, LoopScenario, LoopScenarioSettings, Summary,
+    ensemble, run_loop_scenario, LoopScenario, LoopScenarioSettings, Summary,
 };
 use dexhand_experiments::settings::{apply_overrides, merge_toml, SettingsError};
 use nalgebra::Vector3;
 use std::collections::HashSet;
 use std::path::Path;
 
-/// The default settings with the slow joint-error gain times `1 + i 1e-12`: a rounding-level
-/// change of the loop from the first tick on (examples/closed_loop_ensemble.rs).
-fn perturbed(i: u32) -> LoopScenarioSettings {
-    let mut settings = LoopScenarioSettings::default();
-    settings.loop_settings.joint_correction_gain *= 1.0 + f64::from(i) * 1e-12;
-    settings
-}
-
-/// The summaries of five runs of `scenario` on the Shadow Hand, run `i` [`perturbed`] by `i`.
+/// The summaries of five runs of `scenario` on the Shadow Hand, run `i` perturbed as run `i`
+/// of an ensemble (the slow joint-error gain times `1 + i 1e-12`, [`ensemble::perturbed`]).
+/// Each run's joint references stay within the velocity limits.
 fn perturbed_runs(scenario: LoopScenario) -> Vec<Summary> {
     let model = shadow_hand();
+    let settings = LoopScenarioSettings::default();
     (0..5)
         .map(|i| {
-            run_loop_scenario(&model, scenario, &perturbed(i))
+            let s = run_loop_scenario(&model, scenario, &ensemble::perturbed(&settings, i))
                 .unwrap()
-                .summary
+                .summary;
+            let fastest = &s.fastest_reference;
+            assert!(
+                fastest.speed_rad_s <= fastest.limit_rad_s * (1.0 + 1e-9),
+                "run {i}: {fastest:?}"
+            );
+            s
         })
         .collect()
 }
@@ -49,7 +50,7 @@ fn grasp_reaches_and_holds_the_sphere() {
     // The hold is one sample of a sensitive system: the loop's arithmetic changed at the
     // rounding level (here: the slow joint-error gain times 1 + i 1e-12) gives other
     // contact transients, and rounding-level changes of the IK's arithmetic give other
-    // approach postures, whose holds differ (examples/closed_loop_ensemble.rs; the
+    // approach postures, whose holds differ (`dexhand run NAME --ensemble N`; the
     // ensembles are in docs/BENCHMARKS.md section 11). So the band is
     // stated on five such runs: in every run the mean |F - F*| over the hold (from 1.4 s)
     // below 0.35 N, every grasping tip's mean force within 0.6 N of the 1 N reference (a

@@ -257,6 +257,21 @@ impl Hand {
         array1(py, self.model.upper())
     }
 
+    /// Joint velocity limits, rad/s (m/s), shape `(dof,)`: the model file's, else the
+    /// default (2 rad/s, 0.1 m/s; see `velocity_limit_given`).
+    #[getter]
+    fn velocity_limits<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, self.model.velocity_limits())
+    }
+
+    /// Per joint, whether the model file gave its velocity limit.
+    #[getter]
+    fn velocity_limit_given(&self) -> Vec<bool> {
+        (0..self.model.dof())
+            .map(|j| self.model.velocity_limit_given(j))
+            .collect()
+    }
+
     /// Forward kinematics: a dict tip name -> position (float64 array of shape `(3,)`, m,
     /// root frame), in `tip_names` order.
     ///

@@ -13,7 +13,7 @@ pub struct ModelArgs {
 
 #[derive(clap::Subcommand, Debug)]
 enum ModelAction {
-    /// List joints (name, lower, upper, parent), fingertips and couplings.
+    /// List joints (name, lower, upper, velocity limit, parent), fingertips and couplings.
     Info {
         #[command(flatten)]
         model: ModelArg,
@@ -55,6 +55,8 @@ pub fn run(args: ModelArgs) -> anyhow::Result<()> {
                     "type": if m.kinds()[j].is_revolute() { "revolute" } else { "prismatic" },
                     "lower": m.lower()[j],
                     "upper": m.upper()[j],
+                    "velocity": m.velocity_limits()[j],
+                    "velocity_given": m.velocity_limit_given(j),
                     "parent": name(m.parent(j)),
                 })
             })
@@ -85,8 +87,8 @@ pub fn run(args: ModelArgs) -> anyhow::Result<()> {
         m.n_tips()
     );
     println!(
-        "{:<4} {:<10} {:>10} {:>10}  {:<10}",
-        "#", "joint", "lower", "upper", "parent"
+        "{:<4} {:<10} {:>10} {:>10} {:>9}  {:<10}",
+        "#", "joint", "lower", "upper", "velocity", "parent"
     );
     for j in 0..m.dof() {
         let unit = if m.kinds()[j].is_revolute() {
@@ -94,15 +96,21 @@ pub fn run(args: ModelArgs) -> anyhow::Result<()> {
         } else {
             "m"
         };
+        // a velocity limit the file does not give is the default, marked *
+        let given = if m.velocity_limit_given(j) { " " } else { "*" };
         println!(
-            "{:<4} {:<10} {:>10.4} {:>10.4}  {:<10} {}",
+            "{:<4} {:<10} {:>10.4} {:>10.4} {:>8.2}{given}  {:<10} {}",
             j,
             m.joint_names()[j],
             m.lower()[j],
             m.upper()[j],
+            m.velocity_limits()[j],
             name(m.parent(j)).unwrap_or_else(|| "(base)".into()),
             unit
         );
+    }
+    if (0..m.dof()).any(|j| !m.velocity_limit_given(j)) {
+        println!("* velocity limit not in the file: the default (2 rad/s, 0.1 m/s)");
     }
     println!("fingertips:");
     for t in 0..m.n_tips() {

@@ -4,6 +4,7 @@ use anyhow::{Context, Result};
 use clap::Args;
 use dexhand::ik::IkMethod;
 use dexhand::sim::HandActuation;
+use dexhand_experiments::closed_loop::ensemble::run_ensemble as run_ensemble_with;
 use dexhand_experiments::closed_loop::{
     run_loop_scenario_with_progress, LoopOutput, LoopScenario, LoopScenarioSettings,
 };
@@ -58,6 +59,11 @@ pub struct RunArgs {
     /// `loop_settings.contact.stiffness=2000`).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
+    /// Run N copies under rounding-level perturbations (run i: the joint-error gain times
+    /// 1 + i 1e-12) on all cores and write DIR/NAME/ensemble.json (each run's figures, their
+    /// median, min and max) instead of one run's files.
+    #[arg(long, value_name = "N")]
+    ensemble: Option<usize>,
 }
 
 /// Runs `dexhand run`.
@@ -106,6 +112,18 @@ pub fn run(args: RunArgs) -> Result<()> {
     }
     let settings = apply_overrides(&settings, &args.set)?;
     let model = dexhand::model::builtin::shadow_hand();
+    if let Some(n) = args.ensemble {
+        let most = dexhand_experiments::closed_loop::ensemble::MAX_RUNS;
+        anyhow::ensure!(
+            (1..=most).contains(&n),
+            "--ensemble {n}: expected 1 to {most} runs"
+        );
+        anyhow::ensure!(
+            !args.realtime,
+            "--ensemble runs as fast as possible on every core: it cannot be paced (--realtime)"
+        );
+        return run_ensemble(&model, kind, &settings, n, &args.out);
+    }
     let mut last = -1i64;
     let label = kind.name();
     let out = run_loop_scenario_with_progress(&model, kind, &settings, &mut |f| {
@@ -121,6 +139,31 @@ pub fn run(args: RunArgs) -> Result<()> {
     let dir = args.out.join(kind.name());
     write_outputs(&dir, &out, !args.no_plots)?;
     print_summary(&out, &dir);
+    Ok(())
+}
+
+/// `dexhand run NAME --ensemble N`: the runs on every core, `ensemble.json`, the spread.
+fn run_ensemble(
+    model: &dexhand::HandModel,
+    kind: LoopScenario,
+    settings: &LoopScenarioSettings,
+    runs: usize,
+    out: &Path,
+) -> Result<()> {
+    let dir = out.join(kind.name());
+    std::fs::create_dir_all(&dir)
+        .with_context(|| format!("creating the output folder {}", dir.display()))?;
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let label = kind.name();
+    let ensemble = run_ensemble_with(model, kind, settings, runs, threads, &|done, all| {
+        eprint!("\r{label} ensemble: {done}/{all} runs");
+        let _ = std::io::stderr().flush();
+    })
+    .with_context(|| format!("ensemble of `{label}`"))?;
+    eprintln!();
+    let path = dir.join("ensemble.json");
+    dexhand_report::write_json(&path, &ensemble)?;
+    print!("{}", report::ensemble_summary(&ensemble, &path));
     Ok(())
 }
 

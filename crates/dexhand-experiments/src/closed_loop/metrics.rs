@@ -1,9 +1,10 @@
 //! The figures a run accumulates tick by tick: fingertip tracking (free motion and whole
-//! run), force tracking over the hold window, the peak contact force, the coupling and the
-//! object's displacement. Which tips and windows count is the planner's [`Evaluation`].
+//! run), force tracking and contact losses over the hold window, the fastest joint reference,
+//! the peak contact force, the coupling and the object's displacement. Which tips and windows count is the planner's [`Evaluation`].
 
 use super::planner::Evaluation;
-use super::summary::ForceStats;
+use super::summary::{FastestReference, ForceStats};
+use dexhand::model::HandModel;
 use dexhand::sim::LoopState;
 use nalgebra::Vector3;
 
@@ -23,7 +24,16 @@ pub struct LoopMetrics {
     force_sum: Vec<f64>,
     force_abs_error: Vec<f64>,
     force_max_error: Vec<f64>,
+    /// `(n_tips)`: contact losses in the window (the normal force drops to 0 while `F* > 0`),
+    /// and whether the tip pressed at the previous tick.
+    contact_losses: Vec<usize>,
+    pressing: Vec<bool>,
     force_n: usize,
+    /// IK period, s, and the joint references of the previous tick, rad.
+    period: f64,
+    last_q_ref: Vec<f64>,
+    /// The fastest joint reference: speed (rad/s) and joint.
+    fastest: (f64, usize),
     peak_force: f64,
     max_violation: f64,
     max_displacement: f64,
@@ -46,6 +56,8 @@ pub struct Tracking {
     pub force_mean_abs_error: Option<f64>,
     /// Largest fingertip normal force, N.
     pub peak_force: f64,
+    /// The fastest joint reference of the run.
+    pub fastest_reference: FastestReference,
     /// Largest `J1 - J2`, rad.
     pub max_coupling_violation: f64,
     /// Largest object displacement from rest, m.
@@ -53,8 +65,9 @@ pub struct Tracking {
 }
 
 impl LoopMetrics {
-    /// Empty sums for a run evaluated by `eval`, starting from `state`.
-    pub fn new(eval: Evaluation, state: &LoopState) -> Self {
+    /// Empty sums for a run evaluated by `eval`, starting from `state`, with IK ticks of
+    /// `period` s.
+    pub fn new(eval: Evaluation, state: &LoopState, period: f64) -> Self {
         let nt = state.tip_targets.len();
         Self {
             eval,
@@ -67,7 +80,12 @@ impl LoopMetrics {
             force_sum: vec![0.0; nt],
             force_abs_error: vec![0.0; nt],
             force_max_error: vec![0.0; nt],
+            contact_losses: vec![0; nt],
+            pressing: vec![false; nt],
             force_n: 0,
+            period,
+            last_q_ref: state.q_ref.clone(),
+            fastest: (0.0, 0),
             peak_force: 0.0,
             max_violation: f64::NEG_INFINITY,
             max_displacement: 0.0,
@@ -98,9 +116,23 @@ impl LoopMetrics {
                     self.force_sum[tip] += f;
                     self.force_abs_error[tip] += e;
                     self.force_max_error[tip] = self.force_max_error[tip].max(e);
+                    let pressing = f > 0.0;
+                    if self.pressing[tip] && !pressing && state.force_ref[tip] > 0.0 {
+                        self.contact_losses[tip] += 1;
+                    }
                 }
                 self.force_n += 1;
             }
+        }
+        for &tip in &self.eval.tips {
+            self.pressing[tip] = state.contacts[tip].normal_force > 0.0;
+        }
+        for (j, (q, last)) in state.q_ref.iter().zip(&mut self.last_q_ref).enumerate() {
+            let speed = (q - *last).abs() / self.period;
+            if speed > self.fastest.0 {
+                self.fastest = (speed, j);
+            }
+            *last = *q;
         }
         self.max_violation = self.max_violation.max(state.max_coupling_violation());
         self.max_displacement = self
@@ -108,8 +140,9 @@ impl LoopMetrics {
             .max((state.object.position - self.rest).norm());
     }
 
-    /// The figures; `tip_names` in model order.
-    pub fn finish(&self, tip_names: &[String]) -> Tracking {
+    /// The figures of a run on `model`.
+    pub fn finish(&self, model: &HandModel) -> Tracking {
+        let tip_names = model.tip_names();
         let rms = |sq: f64, n: usize| if n > 0 { (sq / n as f64).sqrt() } else { 0.0 };
         let force: Vec<ForceStats> = if self.force_n > 0 {
             let n = self.force_n as f64;
@@ -121,6 +154,7 @@ impl LoopMetrics {
                     mean_n: self.force_sum[tip] / n,
                     mean_abs_error_n: self.force_abs_error[tip] / n,
                     max_abs_error_n: self.force_max_error[tip],
+                    contact_losses: self.contact_losses[tip],
                 })
                 .collect()
         } else {
@@ -142,6 +176,11 @@ impl LoopMetrics {
             force_max_abs_error,
             force_mean_abs_error,
             peak_force: self.peak_force,
+            fastest_reference: FastestReference {
+                joint: model.joint_names()[self.fastest.1].clone(),
+                speed_rad_s: self.fastest.0,
+                limit_rad_s: model.velocity_limits()[self.fastest.1],
+            },
             max_coupling_violation: self.max_violation,
             object_max_displacement: self.max_displacement,
         }

@@ -19,6 +19,7 @@
 //! (the CSV columns, each defined once), [`metrics`] and [`summary`] (`summary.json`),
 //! [`recording`] (the viewer's frames), [`scenario_settings`] (the settings, serde tables).
 
+pub mod ensemble;
 pub mod grasp;
 pub mod knob;
 pub mod metrics;
@@ -34,7 +35,7 @@ pub mod trace;
 pub use pacer::{PacingReport, TimingStats};
 pub use planner::{Planner, ScenarioPlanner};
 pub use scenario_settings::LoopScenarioSettings;
-pub use summary::{ForceStats, StageTiming, Summary};
+pub use summary::{FastestReference, ForceStats, StageTiming, Summary};
 
 use dexhand::control::Trace;
 use dexhand::model::HandModel;
@@ -165,7 +166,7 @@ pub fn run_loop_scenario_with_progress(
     let mut traces = LoopTraces::new(&cl, rows);
     let mut frames = FrameLog::with_capacity(rows);
     let mut plan = Plan::from_state(&cl.state);
-    let mut metrics = LoopMetrics::new(planner.evaluation(), &cl.state);
+    let mut metrics = LoopMetrics::new(planner.evaluation(), &cl.state, period);
     let progress_every = (n_ticks / 100).max(1);
     cl.timer.reset();
     let mut pacer = Pacer::new(settings.realtime, period, n_ticks);
@@ -195,7 +196,7 @@ pub fn run_loop_scenario_with_progress(
         cl: &cl,
         ticks: n_ticks,
         timing,
-        tracking: metrics.finish(model.tip_names()),
+        tracking: metrics.finish(model),
         knob: planner.knob_outcome(),
         force_window_start: metrics.force_window_start(),
     });

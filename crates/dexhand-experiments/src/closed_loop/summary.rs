@@ -21,6 +21,20 @@ pub struct ForceStats {
     pub mean_abs_error_n: f64,
     /// Largest `|F - F*|`, N.
     pub max_abs_error_n: f64,
+    /// Contact losses: ticks at which the normal force dropped to 0 while `F* > 0`.
+    pub contact_losses: usize,
+}
+
+/// The fastest joint reference of a run: the largest `|q_ref(k) - q_ref(k-1)| / T` over the
+/// ticks and joints.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FastestReference {
+    /// Joint name.
+    pub joint: String,
+    /// Its speed, rad/s.
+    pub speed_rad_s: f64,
+    /// Its velocity limit (the model's), rad/s.
+    pub limit_rad_s: f64,
 }
 
 /// Per-stage timing.
@@ -115,6 +129,8 @@ pub struct Summary {
     pub max_coupling_violation_rad: f64,
     /// Largest fingertip normal force over the run, N.
     pub peak_force_n: f64,
+    /// The fastest joint reference over the run.
+    pub fastest_reference: FastestReference,
 }
 
 /// Per-stage timing of `timer` over `simulated` s.
@@ -204,6 +220,7 @@ impl Summary {
             object_max_displacement_m: t.object_max_displacement,
             max_coupling_violation_rad: t.max_coupling_violation,
             peak_force_n: t.peak_force,
+            fastest_reference: t.fastest_reference,
         }
     }
 }

@@ -3,7 +3,8 @@
 //! viewer's `recording.json` is written beside them by the caller, from
 //! [`LoopOutput::recording`] with these CSV files listed as its traces.
 
-use crate::closed_loop::LoopOutput;
+use crate::closed_loop::ensemble::Ensemble;
+use crate::closed_loop::{LoopOutput, Summary};
 use dexhand::control::Trace;
 use dexhand_report::{write_csv, write_json, Figure, LinePlot, ReportError, Series};
 use std::fmt::Write as _;
@@ -144,11 +145,32 @@ pub fn report_section(out: &LoopOutput, rel_dir: &str) -> String {
             b.to_degrees()
         ));
     }
+    if !s.force.is_empty() {
+        text.push_str(&format!(
+            "| contact losses in the hold | {} |\n",
+            contact_losses(s)
+        ));
+    }
+    let fastest = &s.fastest_reference;
+    text.push_str(&format!(
+        "| fastest joint reference | {} {:.2} rad/s (limit {:.1}) |\n",
+        fastest.joint, fastest.speed_rad_s, fastest.limit_rad_s
+    ));
     text.push_str(&format!(
         "| peak contact force | {:.2} N |\n| max J1 - J2 | {:.1e} rad |\n",
         s.peak_force_n, s.max_coupling_violation_rad
     ));
     text
+}
+
+/// `TIP N, ...`: the contact losses of each grasping tip over the hold.
+fn contact_losses(s: &Summary) -> String {
+    let losses: Vec<String> = s
+        .force
+        .iter()
+        .map(|f| format!("{} {}", f.tip, f.contact_losses))
+        .collect();
+    losses.join(", ")
 }
 
 /// The terminal summary of a run written to `dir`: one line per topic, each ending in a
@@ -200,6 +222,7 @@ pub fn terminal_summary(out: &LoopOutput, dir: &Path) -> String {
             max,
             s.force_window_start_s.unwrap_or(0.0)
         );
+        let _ = writeln!(text, "  contact losses in the hold: {}", contact_losses(s));
     }
     if let (Some(a), Some(b)) = (s.knob_angle_asked_rad, s.knob_angle_achieved_rad) {
         let _ = writeln!(
@@ -210,6 +233,12 @@ pub fn terminal_summary(out: &LoopOutput, dir: &Path) -> String {
             s.knob_strokes.unwrap_or(0)
         );
     }
+    let fastest = &s.fastest_reference;
+    let _ = writeln!(
+        text,
+        "  fastest joint reference {} {:.2} rad/s (limit {:.1} rad/s)",
+        fastest.joint, fastest.speed_rad_s, fastest.limit_rad_s
+    );
     let _ = writeln!(
         text,
         "  max J1 - J2 {:.2e} rad; peak force {:.2} N; wrote {}",
@@ -217,5 +246,26 @@ pub fn terminal_summary(out: &LoopOutput, dir: &Path) -> String {
         s.peak_force_n,
         dir.display()
     );
+    text
+}
+
+/// The terminal summary of an ensemble written to `path`: per figure its median and range.
+pub fn ensemble_summary(e: &Ensemble, path: &Path) -> String {
+    let mut text = String::new();
+    let _ = writeln!(
+        text,
+        "{}: {} runs ({})",
+        e.scenario,
+        e.runs.len(),
+        e.perturbation
+    );
+    for (name, median) in &e.median {
+        let _ = writeln!(
+            text,
+            "  {name:<28} median {median:.4}, range {:.4} .. {:.4}",
+            e.min[name], e.max[name]
+        );
+    }
+    let _ = writeln!(text, "  wrote {}", path.display());
     text
 }

@@ -23,6 +23,16 @@ pub const MAX_LENGTH: f64 = 1e3;
 /// Largest magnitude of a joint limit (rad or m) and of a mimic multiplier or offset.
 pub const MAX_COORDINATE: f64 = 1e3;
 
+/// Velocity limit of a revolute joint whose source gives none, rad/s: the rating of most
+/// Shadow Hand joints in the official URDF (docs/DESIGN.md section 9).
+pub const DEFAULT_REVOLUTE_VELOCITY: f64 = 2.0;
+
+/// Velocity limit of a prismatic joint whose source gives none, m/s (docs/DESIGN.md section 9).
+pub const DEFAULT_PRISMATIC_VELOCITY: f64 = 0.1;
+
+/// Largest velocity limit a source may give (rad/s or m/s).
+pub const MAX_VELOCITY: f64 = 1e4;
+
 /// Tolerance of the orthonormality of a placement's rotation, `max |R^T R - I|`.
 const ROTATION_TOLERANCE: f64 = 1e-6;
 
@@ -80,6 +90,8 @@ pub struct HandBuilder {
     joints: Vec<JointSpec>,
     tips: Vec<TipSpec>,
     couplings: Vec<CouplingSpec>,
+    /// `(joint name, velocity limit)` as the source gives them.
+    velocities: Vec<(String, f64)>,
 }
 
 impl HandBuilder {
@@ -116,6 +128,13 @@ impl HandBuilder {
             distal: distal.into(),
             middle: middle.into(),
         });
+        self
+    }
+
+    /// Gives a joint's velocity limit (rad/s or m/s); joints without one get
+    /// [`DEFAULT_REVOLUTE_VELOCITY`] or [`DEFAULT_PRISMATIC_VELOCITY`].
+    pub fn velocity_limit(mut self, joint: &str, limit: f64) -> Self {
+        self.velocities.push((joint.into(), limit));
         self
     }
 
@@ -232,6 +251,7 @@ impl HandBuilder {
             upper.push(j.upper);
         }
 
+        let (velocity, velocity_given) = velocity_limits(&kinds, &index, &self.velocities)?;
         let (subtree_start, subtree_end) = preorder_ranges(&parents);
 
         let mut tip_names = Vec::with_capacity(self.tips.len());
@@ -338,6 +358,8 @@ impl HandBuilder {
             kinds,
             lower,
             upper,
+            velocity,
+            velocity_given,
             tip_names,
             tip_parents,
             tip_offsets,
@@ -430,4 +452,38 @@ pub(crate) fn check_bound(
             bound,
         })
     }
+}
+
+/// `(n)` velocity limits and whether the source gave each: the given ones (checked, by joint
+/// name), else the default of the joint's kind.
+fn velocity_limits(
+    kinds: &[JointKind],
+    index: &HashMap<&str, usize>,
+    given: &[(String, f64)],
+) -> Result<(Vec<f64>, Vec<bool>), ModelError> {
+    let mut velocity: Vec<f64> = kinds
+        .iter()
+        .map(|k| match k {
+            JointKind::Revolute { .. } => DEFAULT_REVOLUTE_VELOCITY,
+            JointKind::Prismatic { .. } => DEFAULT_PRISMATIC_VELOCITY,
+        })
+        .collect();
+    let mut from_source = vec![false; kinds.len()];
+    for (name, limit) in given {
+        let j = *index
+            .get(name.as_str())
+            .ok_or_else(|| ModelError::UnknownName {
+                what: "velocity-limited joint",
+                name: name.clone(),
+            })?;
+        if !(limit.is_finite() && *limit > 0.0 && *limit <= MAX_VELOCITY) {
+            return Err(ModelError::InvalidValue {
+                context: format!("joint '{name}' velocity limit (must be in (0, {MAX_VELOCITY}])"),
+                value: *limit,
+            });
+        }
+        velocity[j] = *limit;
+        from_source[j] = true;
+    }
+    Ok((velocity, from_source))
 }

@@ -35,6 +35,25 @@ pub const SHADOW_UNDERACTUATED: [(&str, &str); 4] = [
     ("LFJ1", "LFJ2"),
 ];
 
+/// The Shadow Hand's joint velocity limits, rad/s, as the official URDF rates them (`<limit
+/// velocity>` of `sr_hand_c6m2_right.urdf`): 4 rad/s for THJ5, THJ4, THJ3 and THJ1, 2 rad/s
+/// for every other joint.
+pub const SHADOW_FAST_JOINTS: [&str; 4] = ["THJ5", "THJ4", "THJ3", "THJ1"];
+
+fn shadow_velocities() -> Vec<(String, f64)> {
+    SHADOW_JOINTS
+        .iter()
+        .map(|j| {
+            let v = if SHADOW_FAST_JOINTS.contains(j) {
+                4.0
+            } else {
+                2.0
+            };
+            (j.to_string(), v)
+        })
+        .collect()
+}
+
 /// A built-in model by name (`None` if the name is not built in).
 pub fn by_name(name: &str) -> Option<Result<HandModel, ModelError>> {
     Some(match name {
@@ -93,6 +112,7 @@ pub fn shadow_table() -> DhTable {
         base: frame0(),
         chains,
         underactuated: underactuated(),
+        velocities: shadow_velocities(),
     }
 }
 
@@ -123,6 +143,7 @@ pub fn thesis_table(interpreted: bool, chains: &[&str]) -> DhTable {
         base: frame0(),
         chains,
         underactuated: underactuated(),
+        velocities: shadow_velocities(),
     }
 }
 

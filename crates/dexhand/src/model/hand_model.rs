@@ -79,6 +79,10 @@ pub struct HandModel {
     pub(crate) lower: Vec<f64>,
     /// `(n)`: upper limit (rad or m).
     pub(crate) upper: Vec<f64>,
+    /// `(n)`: velocity limit (rad/s or m/s), > 0.
+    pub(crate) velocity: Vec<f64>,
+    /// `(n)`: whether the model's source gave the velocity limit (else a default).
+    pub(crate) velocity_given: Vec<bool>,
     pub(crate) tip_names: Vec<String>,
     /// `(n_tips)`: the joint that carries the tip, `None` if attached to the base.
     pub(crate) tip_parents: Vec<Option<usize>>,
@@ -141,6 +145,16 @@ impl HandModel {
     /// Upper limits, `(n)`.
     pub fn upper(&self) -> &[f64] {
         &self.upper
+    }
+    /// Velocity limits, `(n)` rad/s or m/s: the source's, else
+    /// [`crate::model::builder::DEFAULT_REVOLUTE_VELOCITY`] or
+    /// [`crate::model::builder::DEFAULT_PRISMATIC_VELOCITY`].
+    pub fn velocity_limits(&self) -> &[f64] {
+        &self.velocity
+    }
+    /// Whether the model's source gave joint `j`'s velocity limit (`false`: the default).
+    pub fn velocity_limit_given(&self, j: usize) -> bool {
+        self.velocity_given[j]
     }
     /// The middle of each joint's range, `(lower + upper) / 2`.
     pub fn mid_range(&self) -> Vec<f64> {

@@ -77,6 +77,10 @@ pub struct LoopSettings {
     pub ik_seed: IkSeed,
     /// Largest fingertip error used per IK iteration (`dx_max`), m. Default 3.5e-3 (thesis).
     pub ik_dx_max: f64,
+    /// Scale each tick's joint step so that no joint reference moves faster than the model's
+    /// velocity limit ([`crate::model::HandModel::velocity_limits`]). Default true; false
+    /// lets the IK's steps through as they are (up to `gamma_max` per iteration).
+    pub limit_reference_speed: bool,
     /// Actuator/controller (fine) step, s. Default 2e-5. Range [1e-6, 1e-3]; the IK period must
     /// be an integer multiple of it.
     pub plant_dt: f64,
@@ -124,6 +128,7 @@ impl Default for LoopSettings {
             ik_iterations: 1,
             ik_seed: IkSeed::Reference,
             ik_dx_max: 3.5e-3,
+            limit_reference_speed: true,
             plant_dt: 2e-5,
             contact_every: 2,
             position: PositionSmcParams::default(),

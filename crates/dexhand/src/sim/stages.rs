@@ -5,9 +5,11 @@
 //! 1. [`ClosedLoop::set_targets`] (the *targets* stage, fed by a scenario planner):
 //!    fingertip-centre targets and normal-force references `F*` (N) per tip;
 //! 2. [`ClosedLoop::ik_stage`]: `ik_iterations` iterations of the whole-hand IK, warm-started
-//!    from the joint references (or the measured joints, [`IkSeed`]); the result is projected
-//!    onto the free split of each pair (`J1 = J2`), which is what the motors hold in free
-//!    motion (see [`super::actuated_hand`]);
+//!    from the joint references (or the measured joints, [`IkSeed`]); the step from the last
+//!    references is scaled so that no joint reference moves faster than the model's velocity
+//!    limit ([`speed_scale`], docs/DESIGN.md section 9); the result is projected onto the free
+//!    split of each pair (`J1 = J2`), which is what the motors hold in free motion (see
+//!    [`super::actuated_hand`]);
 //! 3. [`ClosedLoop::reference_stage`]: joint references -> motor references (`J0* = J1* +
 //!    J2*`); force references -> joint torques `tau* = J^T (F* d)` (Eq. 4.53, `d` the
 //!    inward normal at the measured fingertip) -> motor torques, and the force-loop weights;
@@ -56,6 +58,22 @@ use crate::kinematics::{compute_jacobians, forward_kinematics};
 use nalgebra::Vector3;
 use serde::Serialize;
 use std::time::Instant;
+
+/// The factor in (0, 1] that keeps the step from `from` to `to` within the velocity limits
+/// over one period: `min(1, min_j v_j T / |to_j - from_j|)`. The whole step is scaled, so its
+/// direction (the IK's combination of the tips' motions) is kept; the averaging of the free
+/// split afterwards cannot make a joint faster than the faster of its pair.
+pub fn speed_scale(from: &[f64], to: &[f64], velocity: &[f64], period: f64) -> f64 {
+    let mut scale: f64 = 1.0;
+    for ((a, b), v) in from.iter().zip(to).zip(velocity) {
+        let step = (b - a).abs();
+        let allowed = v * period;
+        if step > allowed {
+            scale = scale.min(allowed / step);
+        }
+    }
+    scale
+}
 
 /// The timed stages.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -191,7 +209,19 @@ impl ClosedLoop {
             IkSeed::Measured => &s.q,
         };
         w.ik.solve_into(&model.hand, &w.ik_targets, Some(seed), &mut w.ik_report)?;
-        s.q_ref.copy_from_slice(&w.ik_report.q);
+        let scale = if model.settings.limit_reference_speed {
+            speed_scale(
+                &s.q_ref,
+                &w.ik_report.q,
+                model.hand.velocity_limits(),
+                model.period(),
+            )
+        } else {
+            1.0
+        };
+        for (r, q) in s.q_ref.iter_mut().zip(&w.ik_report.q) {
+            *r += scale * (q - *r);
+        }
         s.actuated.project_free_split(&mut s.q_ref);
         s.ik_last = IkTick {
             iterations: w.ik_report.iterations,

@@ -28,4 +28,5 @@ pub fn shared_dir() -> Option<PathBuf> {
 }
 
 /// The library's seeded generator, under the tests' short name (`Rng(seed)` builds one).
+#[allow(unused_imports)] // a test file that draws nothing still includes this module
 pub use dexhand::random::SplitMix64 as Rng;

@@ -104,6 +104,9 @@ pub struct DhTable {
     pub chains: Vec<DhChain>,
     /// `(distal, middle)` pairs with `q[distal] <= q[middle]` driven by one motor.
     pub underactuated: Vec<(String, String)>,
+    /// `(joint, limit)` velocity limits, rad/s (a file's `[velocity]` table); joints without
+    /// one get [`crate::model::builder::DEFAULT_REVOLUTE_VELOCITY`].
+    pub velocities: Vec<(String, f64)>,
 }
 
 impl DhTable {
@@ -223,6 +226,12 @@ impl DhTable {
         for (distal, middle) in &self.underactuated {
             if defined.contains_key(distal.as_str()) && defined.contains_key(middle.as_str()) {
                 builder = builder.underactuated(distal, middle);
+            }
+        }
+        // a velocity for a joint outside the chosen chains (a one-finger table) is not used
+        for (joint, limit) in &self.velocities {
+            if defined.contains_key(joint.as_str()) {
+                builder = builder.velocity_limit(joint, *limit);
             }
         }
         Ok(builder)
@@ -423,6 +432,30 @@ pub fn parse_dh_str(
             underactuated.push((k.clone(), middle.to_string()));
         }
     }
+    // `[velocity]`: `JOINT = rad/s` entries for joints of the table
+    let mut velocities = Vec::new();
+    if let Some(v) = doc.get("velocity") {
+        let Some(table) = v.as_table() else {
+            return Err(bad("[velocity] must be a table of JOINT = rad/s".into()));
+        };
+        for (joint, limit) in table {
+            let limit = match limit {
+                toml::Value::Float(x) => *x,
+                toml::Value::Integer(i) => *i as f64,
+                other => {
+                    return Err(bad(format!(
+                        "[velocity] {joint} = {other}: expected a number (rad/s)"
+                    )))
+                }
+            };
+            if !all_joints.contains(joint.as_str()) {
+                return Err(bad(format!(
+                    "[velocity] {joint}: no chain of the [{section}] table has this joint"
+                )));
+            }
+            velocities.push((joint.clone(), limit));
+        }
+    }
     let model_name = match kind {
         DhTableKind::Official => "dh-official",
         DhTableKind::ThesisInterpreted => "dh-thesis-interpreted",
@@ -433,6 +466,7 @@ pub fn parse_dh_str(
         base,
         chains: out,
         underactuated,
+        velocities,
     })
 }
 

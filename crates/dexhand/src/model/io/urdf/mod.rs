@@ -192,6 +192,10 @@ pub fn parse_urdf_str(
                             lower,
                             upper,
                         });
+                        // velocity 0 (and a continuous joint's absent <limit>) says nothing
+                        if j.limit.velocity != 0.0 {
+                            builder = builder.velocity_limit(&j.name, j.limit.velocity);
+                        }
                         joint_names.push(j.name.clone());
                         joint_parents.push(parent_joint);
                         (Some(joint_names.len() - 1), IsometryMatrix3::identity())
