@@ -165,6 +165,12 @@ class Hand:
     @property
     def upper(self) -> NDArray[np.float64]:
         """Upper joint limits, ``(dof,)``."""
+    @property
+    def velocity_limits(self) -> NDArray[np.float64]:
+        """Joint velocity limits, rad/s (m/s), ``(dof,)``: the file's, else 2 rad/s (0.1 m/s)."""
+    @property
+    def velocity_limit_given(self) -> List[bool]:
+        """Per joint, whether the model file gave its velocity limit."""
     @overload
     def fk(
         self, q: _Configuration, orientation: Literal[False] = False
