@@ -2,6 +2,7 @@
 //! report files are `dexhand_experiments::{chapter4, report::chapter4}`; this file parses the
 //! arguments, shows the progress and writes the recordings.
 
+use super::print_listing;
 use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
 use dexhand_experiments::chapter4::{run_joint_scenario_with_progress, KEYS};
@@ -52,19 +53,13 @@ enum ControlCommand {
 pub fn run(args: ControlArgs) -> Result<()> {
     match args.command {
         ControlCommand::List => {
-            for s in JointScenario::ALL {
-                println!("{:<14} {}", s.name(), s.description());
-            }
-            println!(
-                "{:<14} every scenario above plus the thesis variants, and control_report.md",
-                "all"
-            );
+            let all = "every scenario above plus the thesis variants, and control_report.md";
+            let scenarios = JointScenario::ALL.map(|s| (s.name(), s.description()));
+            print_listing(14, scenarios.into_iter().chain([("all", all)]));
             Ok(())
         }
         ControlCommand::Keys => {
-            for (k, d) in KEYS {
-                println!("{k:<20} {d}");
-            }
+            print_listing(20, KEYS.iter().copied());
             Ok(())
         }
         ControlCommand::Run {

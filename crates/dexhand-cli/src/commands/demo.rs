@@ -13,6 +13,7 @@ use dexhand_experiments::closed_loop::{
     run_loop_scenario, LoopOutput, LoopScenario, LoopScenarioSettings,
 };
 use dexhand_experiments::report::chapter3::report_markdown;
+use dexhand_experiments::report::markdown_table;
 use dexhand_report::write_text;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -224,18 +225,20 @@ fn metric_value(v: Option<f64>) -> String {
 /// The report section of the chapter-4 run: its description, trace plot and metrics.
 fn joint_section(scenario: JointScenario, result: &JointResult) -> String {
     let mut section = format!(
-        "\n# Chapter 4: one hybrid force-control run (`{}`)\n\n{}. ![trace](control/{}/trace.png)\n\n| metric | value | unit |\n|---|---|---|\n",
+        "\n# Chapter 4: one hybrid force-control run (`{}`)\n\n{}. ![trace](control/{}/trace.png)\n\n",
         scenario.name(),
         result.description,
         scenario.name()
     );
-    for m in &result.metrics {
-        section.push_str(&format!(
-            "| {} | {} | {} |\n",
-            m.name,
-            metric_value(m.value),
-            m.unit
-        ));
-    }
+    section.push_str(&markdown_table(
+        &["metric", "value", "unit"],
+        result.metrics.iter().map(|m| {
+            [
+                m.name.to_string(),
+                metric_value(m.value),
+                m.unit.to_string(),
+            ]
+        }),
+    ));
     section
 }

@@ -85,6 +85,14 @@ fn probe_output_folder(dir: &Path) -> anyhow::Result<()> {
         .with_context(|| format!("cannot write in the output folder {}", dir.display()))
 }
 
+/// Prints one `NAME DESCRIPTION` line per row, the names padded to `width`: the listing of
+/// the `list` and `keys` subcommands.
+pub fn print_listing<'a>(width: usize, rows: impl IntoIterator<Item = (&'a str, &'a str)>) {
+    for (name, description) in rows {
+        println!("{name:<width$} {description}");
+    }
+}
+
 /// The chapter-3 budget of `--quick` (small) or the default one.
 pub fn budget(quick: bool) -> Budget {
     if quick {

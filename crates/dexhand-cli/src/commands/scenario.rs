@@ -1,6 +1,6 @@
 //! `dexhand scenario`: the chapter-3 IK experiments (list, run NAME|all, report.md).
 
-use super::{budget, control_overrides, run_chapter3};
+use super::{budget, control_overrides, print_listing, run_chapter3};
 use anyhow::Result;
 use clap::{Args, Subcommand};
 use dexhand_experiments::chapter3::{Experiment, ModelSource};
@@ -44,13 +44,9 @@ enum ScenarioCommand {
 pub fn run(args: ScenarioArgs) -> Result<()> {
     match args.command {
         ScenarioCommand::List => {
-            for s in Experiment::ALL {
-                println!("{:<18} {}", s.name(), s.description());
-            }
-            println!(
-                "{:<18} every scenario above plus the chapter-4 control runs, and report.md",
-                "all"
-            );
+            let all = "every scenario above plus the chapter-4 control runs, and report.md";
+            let experiments = Experiment::ALL.map(|s| (s.name(), s.description()));
+            print_listing(18, experiments.into_iter().chain([("all", all)]));
             Ok(())
         }
         ScenarioCommand::Run {

@@ -5,6 +5,8 @@ pub mod chapter3;
 pub mod chapter4;
 pub mod closed_loop;
 mod error;
+mod markdown_table;
 pub mod recording;
 
 pub use error::{create_dir, WriteError};
+pub use markdown_table::markdown_table;

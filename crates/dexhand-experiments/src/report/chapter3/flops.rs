@@ -3,6 +3,7 @@
 
 use super::tables::verdict;
 use crate::chapter3::flops::{FlopsResult, FlopsRow, FlopsTable};
+use crate::report::markdown_table;
 use dexhand_report::{write_csv, LinePlot, ReportError, Series};
 use std::path::Path;
 
@@ -98,35 +99,56 @@ pub(super) fn report_section(x: &FlopsResult) -> String {
     r
 }
 
+/// The column titles of a task size's Markdown table.
+const TABLE_HEADER: [&str; 12] = [
+    "d",
+    "damped SDLS / Alg. 4",
+    "estimated Alg. 4 / exact",
+    "flops SDLS",
+    "flops Alg. 4",
+    "gain (%)",
+    "thesis gain (%)",
+    "flops exact",
+    "time SDLS (us)",
+    "time Alg. 4 (us)",
+    "time gain (%)",
+    "max step difference Alg. 4 / exact (rad)",
+];
+
+/// The cells of one `d` in the Markdown table, in [`TABLE_HEADER`] order.
+fn table_cells(row: &FlopsRow) -> [String; 12] {
+    [
+        row.d.to_string(),
+        format!("{} / {}", row.sdls_damped, row.reduced_damped),
+        format!("{} / {}", row.reduced_estimated, row.exact_estimated),
+        row.sdls_flops.to_string(),
+        row.reduced_flops.to_string(),
+        format!("{:.2}", row.gain_percent),
+        row.thesis_gain_percent
+            .map_or("-".into(), |g| format!("{g:.2}")),
+        row.exact_flops.to_string(),
+        format!("{:.2}", row.times[0] * 1e6),
+        format!("{:.2}", row.times[1] * 1e6),
+        format!("{:.1}", time_gain_percent(row)),
+        format!(
+            "{:.2e} / {:.2e}",
+            row.step_difference[0], row.step_difference[1]
+        ),
+    ]
+}
+
 /// The sub-section of one task size: its table and claims.
 fn table_section(t: &FlopsTable) -> String {
     let mut r = format!(
-        "{} (k = {}). ![flops](flops/{}.png)\n\n| d | damped SDLS / Alg. 4 | estimated Alg. 4 / exact | flops SDLS | flops Alg. 4 | gain (%) | thesis gain (%) | flops exact | time SDLS (us) | time Alg. 4 (us) | time gain (%) | max step difference Alg. 4 / exact (rad) |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        "{} (k = {}). ![flops](flops/{}.png)\n\n",
         t.label,
         t.k,
         flops_stem(t)
     );
-    for row in &t.rows {
-        r.push_str(&format!(
-            "| {} | {} / {} | {} / {} | {} | {} | {:.2} | {} | {} | {:.2} | {:.2} | {:.1} | {:.2e} / {:.2e} |\n",
-            row.d,
-            row.sdls_damped,
-            row.reduced_damped,
-            row.reduced_estimated,
-            row.exact_estimated,
-            row.sdls_flops,
-            row.reduced_flops,
-            row.gain_percent,
-            row.thesis_gain_percent
-                .map_or("-".into(), |g| format!("{g:.2}")),
-            row.exact_flops,
-            row.times[0] * 1e6,
-            row.times[1] * 1e6,
-            time_gain_percent(row),
-            row.step_difference[0],
-            row.step_difference[1]
-        ));
-    }
+    r.push_str(&markdown_table(
+        &TABLE_HEADER,
+        t.rows.iter().map(table_cells),
+    ));
     let g: Vec<f64> = t.rows.iter().map(|r| r.gain_percent).collect();
     let within = t
         .rows

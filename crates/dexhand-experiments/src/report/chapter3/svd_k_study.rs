@@ -5,6 +5,7 @@
 use super::tables::{opt, verdict};
 use super::traces::iters;
 use crate::chapter3::svd_k_study::{MatrixStudy, SvdKStudyResult};
+use crate::report::markdown_table;
 use dexhand_report::{write_csv, LinePlot, ReportError, Series};
 use std::path::Path;
 
@@ -144,22 +145,32 @@ pub(super) fn report_section(x: &SvdKStudyResult) -> String {
 /// The Markdown table of one matrix: the errors and flops of each `k`.
 fn study_table(s: &MatrixStudy) -> String {
     let mut r = format!(
-        "{} (singular values {:.4?}). ![k](svd-k-study/{}.png)\n\n| k | abs(norm difference) (thesis) | norm of difference | max abs sigma error | max rel sigma error | flops |\n|---|---|---|---|---|---|\n",
+        "{} (singular values {:.4?}). ![k](svd-k-study/{}.png)\n\n",
         s.label,
         s.sigma,
         k_study_stem(s)
     );
-    for row in &s.rows {
-        r.push_str(&format!(
-            "| {} | {:.3e} | {:.3e} | {:.3e} | {:.3e} | {} |\n",
-            row.k,
-            row.frobenius_norm_difference,
-            row.frobenius_of_difference,
-            row.max_abs_error,
-            row.max_rel_error,
-            row.flops
-        ));
-    }
+    let header = [
+        "k",
+        "abs(norm difference) (thesis)",
+        "norm of difference",
+        "max abs sigma error",
+        "max rel sigma error",
+        "flops",
+    ];
+    r.push_str(&markdown_table(
+        &header,
+        s.rows.iter().map(|row| {
+            [
+                row.k.to_string(),
+                format!("{:.3e}", row.frobenius_norm_difference),
+                format!("{:.3e}", row.frobenius_of_difference),
+                format!("{:.3e}", row.max_abs_error),
+                format!("{:.3e}", row.max_rel_error),
+                row.flops.to_string(),
+            ]
+        }),
+    ));
     r.push('\n');
     r
 }

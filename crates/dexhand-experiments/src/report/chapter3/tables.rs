@@ -2,6 +2,7 @@
 //! claim's verdict, an iteration count that may be missing.
 
 use crate::chapter3::SolveTrace;
+use crate::report::markdown_table;
 
 /// An iteration count, or `not reached`.
 pub(super) fn opt(v: Option<usize>) -> String {
@@ -34,21 +35,31 @@ pub(super) fn mean_centre_error(t: &SolveTrace) -> f64 {
 
 /// The Markdown table of solves: status, iterations, errors, oscillation, flops, limits.
 pub(super) fn runs_table(runs: &[SolveTrace]) -> String {
-    let mut s = String::from("| method | status | iterations to 0.1 mm | final error (mm) | oscillation, last 30 (rad) | mean centre error (rad) | flops/step | limits respected |\n|---|---|---|---|---|---|---|---|\n");
-    for t in runs {
-        s.push_str(&format!(
-            "| {} | {} | {} | {:.4} | {:.4} | {:.3} | {:.0} | {} |\n",
-            t.label,
-            t.status,
-            opt(t.iterations_to_tolerance),
-            t.final_error() * 1e3,
-            t.oscillation,
-            mean_centre_error(t),
-            t.mean_flops(),
-            t.limits_ok
-        ));
-    }
-    s
+    let header = [
+        "method",
+        "status",
+        "iterations to 0.1 mm",
+        "final error (mm)",
+        "oscillation, last 30 (rad)",
+        "mean centre error (rad)",
+        "flops/step",
+        "limits respected",
+    ];
+    markdown_table(
+        &header,
+        runs.iter().map(|t| {
+            [
+                t.label.clone(),
+                t.status.to_string(),
+                opt(t.iterations_to_tolerance),
+                format!("{:.4}", t.final_error() * 1e3),
+                format!("{:.4}", t.oscillation),
+                format!("{:.3}", mean_centre_error(t)),
+                format!("{:.0}", t.mean_flops()),
+                t.limits_ok.to_string(),
+            ]
+        }),
+    )
 }
 
 /// The terminal lines of solves, one per solve.

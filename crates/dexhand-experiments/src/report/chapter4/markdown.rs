@@ -3,6 +3,7 @@
 
 use super::{format_value, JointRun};
 use crate::chapter4::JointResult;
+use crate::report::markdown_table;
 
 /// The report of the runs of `dexhand control run all` (see [`super::report_jobs`]).
 pub fn report_markdown(runs: &[JointRun]) -> String {
@@ -59,21 +60,18 @@ fn section(
 
 /// A Markdown table: one row per `(run folder, label)`, one column per `(metric, header)`.
 fn table(runs: &[JointRun], rows: &[(&str, &str)], cols: &[(&str, &str)]) -> String {
-    let mut s = String::from("| run |");
-    for (_, h) in cols {
-        s.push_str(&format!(" {h} |"));
-    }
-    s.push_str("\n|---|");
-    s.push_str(&"---|".repeat(cols.len()));
-    s.push('\n');
-    for (dir, label) in rows {
-        s.push_str(&format!("| {label} (`{dir}`) |"));
-        for (metric, _) in cols {
-            s.push_str(&format!(" {} |", format_value(m(runs, dir, metric))));
-        }
-        s.push('\n');
-    }
-    s
+    let header: Vec<&str> = std::iter::once("run")
+        .chain(cols.iter().map(|(_, h)| *h))
+        .collect();
+    markdown_table(
+        &header,
+        rows.iter().map(|(dir, label)| {
+            std::iter::once(format!("{label} (`{dir}`)")).chain(
+                cols.iter()
+                    .map(|(metric, _)| format_value(m(runs, dir, metric))),
+            )
+        }),
+    )
 }
 
 /// The title, what the report is, and the timing of every run.
@@ -90,17 +88,17 @@ fn header(runs: &[JointRun]) -> String {
          sticking). Angles are gearbox angles in rad. Where the model disagrees with a claim, the \
          table says so: it reports what the equations do, not what the figure shows.\n\n",
     );
-    r.push_str("| run | simulated (s) | wall (s) | real-time factor |\n|---|---|---|---|\n");
-    for d in runs {
-        r.push_str(&format!(
-            "| `{}` | {:.2} | {:.2} | {:.0} |\n",
-            d.dir,
-            d.result.simulated_time,
-            d.wall,
-            d.result.simulated_time / d.wall.max(1e-9)
-        ));
-    }
-
+    r.push_str(&markdown_table(
+        &["run", "simulated (s)", "wall (s)", "real-time factor"],
+        runs.iter().map(|d| {
+            [
+                format!("`{}`", d.dir),
+                format!("{:.2}", d.result.simulated_time),
+                format!("{:.2}", d.wall),
+                format!("{:.0}", d.result.simulated_time / d.wall.max(1e-9)),
+            ]
+        }),
+    ));
     r
 }
 
