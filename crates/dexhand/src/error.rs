@@ -553,7 +553,7 @@ mod tests {
         assert_eq!(SimError::from(e).to_string(), text);
     }
 
-    /// The kept thin wrappers check the same range and keep only the unit of the old text.
+    /// The kept thin wrapper checks the same range and keeps only the unit of the old text.
     #[test]
     fn the_module_wrappers_check_the_one_range() {
         let e = crate::sim::check("ik_dx_max", 0.0, 0.0, 1.0, true, "(0, 1] m").unwrap_err();
@@ -562,8 +562,5 @@ mod tests {
             "`ik_dx_max` = 0 is out of range: expected (0, 1] m"
         );
         assert!(crate::sim::check("ik_dx_max", 1.0, 0.0, 1.0, true, "(0, 1] m").is_ok());
-        let e = crate::control::check("c", -1.0, 0.0, 1e7, false).unwrap_err();
-        assert_eq!(e.to_string(), "`c` = -1 is out of range: expected [0, 1e7]");
-        assert!(crate::control::check("c", 1e7, 0.0, 1e7, false).is_ok());
     }
 }

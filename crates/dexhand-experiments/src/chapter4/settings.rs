@@ -15,59 +15,45 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 impl JointScenario {
-    /// The scenario's default settings.
-    pub fn default_settings(self) -> JointSettings {
-        let base = JointSettings::default();
+    /// The scenario's simulated time, s.
+    fn default_duration(self) -> f64 {
         match self {
-            JointScenario::OpenLoop => JointSettings {
-                duration: 0.8,
-                theta0: 0.6,
-                ..base
-            },
-            JointScenario::Speed => JointSettings {
-                duration: 1.0,
-                theta0: 0.15,
-                ..base
-            },
-            JointScenario::Position => base,
-            JointScenario::Disturbance => JointSettings {
-                theta_to: 0.5,
-                duration: 2.5,
-                ..base
-            },
-            JointScenario::Sine => JointSettings {
-                theta0: 0.65,
-                duration: 4.0,
-                ..base
-            },
-            JointScenario::Sampled => JointSettings {
-                sample_outer: 0.02,
-                duration: 4.0,
-                ..base
-            },
-            JointScenario::Delay => JointSettings {
-                delay: 0.4,
-                delay_model: DelayModel::Exact,
-                duration: 4.0,
-                ..base
-            },
-            JointScenario::Pwm => JointSettings {
-                dt: 1e-6,
-                record_dt: 2e-5,
-                duration: 0.6,
-                ..base
-            },
-            JointScenario::HybridForce => JointSettings {
-                theta0: base.wall_angle,
-                duration: 14.0,
-                ..base
-            },
-            JointScenario::HybridTorque => JointSettings {
-                theta0: base.wall_angle,
-                duration: 8.3,
-                ..base
-            },
+            JointScenario::OpenLoop => 0.8,
+            JointScenario::Speed => 1.0,
+            JointScenario::Position => JointSettings::default().duration,
+            JointScenario::Disturbance => 2.5,
+            JointScenario::Sine | JointScenario::Sampled | JointScenario::Delay => 4.0,
+            JointScenario::Pwm => 0.6,
+            JointScenario::HybridForce => 14.0,
+            JointScenario::HybridTorque => 8.3,
         }
+    }
+
+    /// The scenario's default settings: the [`JointSettings::default`] (those of `position`)
+    /// with the scenario's simulated time and the settings it is about.
+    pub fn default_settings(self) -> JointSettings {
+        let mut s = JointSettings {
+            duration: self.default_duration(),
+            ..JointSettings::default()
+        };
+        match self {
+            JointScenario::OpenLoop => s.theta0 = 0.6,
+            JointScenario::Speed => s.theta0 = 0.15,
+            JointScenario::Position => {}
+            JointScenario::Disturbance => s.theta_to = 0.5,
+            JointScenario::Sine => s.theta0 = 0.65,
+            JointScenario::Sampled => s.sample_outer = 0.02,
+            JointScenario::Delay => {
+                s.delay = 0.4;
+                s.delay_model = DelayModel::Exact;
+            }
+            JointScenario::Pwm => {
+                s.dt = 1e-6;
+                s.record_dt = 2e-5;
+            }
+            JointScenario::HybridForce | JointScenario::HybridTorque => s.theta0 = s.wall_angle,
+        }
+        s
     }
 }
 

@@ -45,6 +45,21 @@ pub struct Column {
     pub read: fn(&Sample<'_>, usize) -> f64,
 }
 
+/// The [`Column`] `name` (unit, meaning) that `read`s its value: one row of a schema.
+const fn column(
+    name: &'static str,
+    unit: &'static str,
+    meaning: &'static str,
+    read: fn(&Sample<'_>, usize) -> f64,
+) -> Column {
+    Column {
+        name,
+        unit,
+        meaning,
+        read,
+    }
+}
+
 /// Columns repeated over the same entities.
 #[derive(Debug, Clone, Copy)]
 pub struct ColumnGroup {
@@ -61,221 +76,80 @@ pub struct TraceSchema {
     pub groups: &'static [ColumnGroup],
 }
 
+#[rustfmt::skip]
 const TIME: ColumnGroup = ColumnGroup {
     per: Per::Run,
-    columns: &[Column {
-        name: "t",
-        unit: "s",
-        meaning: "simulated time at the end of the tick",
-        read: |s, _| s.cl.state.time,
-    }],
+    columns: &[column("t", "s", "simulated time at the end of the tick", |s, _| s.cl.state.time)],
 };
 
 /// `motors.csv`: per motor, its reference, angles, current, command and load.
+#[rustfmt::skip]
 pub const MOTOR_TRACE: TraceSchema = TraceSchema {
     groups: &[
         TIME,
         ColumnGroup {
             per: Per::Motor,
             columns: &[
-                Column {
-                    name: "ref",
-                    unit: "rad",
-                    meaning: "motor reference (with the joint-error correction)",
-                    read: |s, m| s.cl.state.motor_ref[m],
-                },
-                Column {
-                    name: "theta",
-                    unit: "rad",
-                    meaning: "gearbox angle",
-                    read: |s, m| s.cl.state.actuated.states[m].angle,
-                },
-                Column {
-                    name: "joint",
-                    unit: "rad",
-                    meaning: "joint-side angle of the backlash (J1 + J2 for a pair)",
-                    read: |s, m| s.cl.state.actuated.states[m].joint_angle,
-                },
-                Column {
-                    name: "current",
-                    unit: "A",
-                    meaning: "armature current",
-                    read: |s, m| s.cl.state.actuated.states[m].current,
-                },
-                Column {
-                    name: "voltage",
-                    unit: "V",
-                    meaning: "voltage command",
-                    read: |s, m| s.cl.state.voltage[m],
-                },
-                Column {
-                    name: "offset",
-                    unit: "rad",
-                    meaning: "outer-loop offset added to the position reference",
-                    read: |s, m| s.cl.state.offset[m],
-                },
-                Column {
-                    name: "load",
-                    unit: "N m",
-                    meaning: "load torque of the contacts",
-                    read: |s, m| s.cl.state.motor_load[m],
-                },
+                column("ref", "rad", "motor reference (with the joint-error correction)", |s, m| s.cl.state.motor_ref[m]),
+                column("theta", "rad", "gearbox angle", |s, m| s.cl.state.actuated.states[m].angle),
+                column("joint", "rad", "joint-side angle of the backlash (J1 + J2 for a pair)", |s, m| s.cl.state.actuated.states[m].joint_angle),
+                column("current", "A", "armature current", |s, m| s.cl.state.actuated.states[m].current),
+                column("voltage", "V", "voltage command", |s, m| s.cl.state.voltage[m]),
+                column("offset", "rad", "outer-loop offset added to the position reference", |s, m| s.cl.state.offset[m]),
+                column("load", "N m", "load torque of the contacts", |s, m| s.cl.state.motor_load[m]),
             ],
         },
     ],
 };
 
 /// `fingertips.csv`: per fingertip, its target and measured centre, error, forces and gap.
+#[rustfmt::skip]
 pub const TIP_TRACE: TraceSchema = TraceSchema {
     groups: &[
         TIME,
         ColumnGroup {
             per: Per::Tip,
             columns: &[
-                Column {
-                    name: "x_ref",
-                    unit: "m",
-                    meaning: "target x (world frame)",
-                    read: |s, t| s.cl.state.tip_targets[t].x,
-                },
-                Column {
-                    name: "y_ref",
-                    unit: "m",
-                    meaning: "target y",
-                    read: |s, t| s.cl.state.tip_targets[t].y,
-                },
-                Column {
-                    name: "z_ref",
-                    unit: "m",
-                    meaning: "target z",
-                    read: |s, t| s.cl.state.tip_targets[t].z,
-                },
-                Column {
-                    name: "x",
-                    unit: "m",
-                    meaning: "measured fingertip-centre x",
-                    read: |s, t| s.cl.state.tip_position(t).x,
-                },
-                Column {
-                    name: "y",
-                    unit: "m",
-                    meaning: "measured y",
-                    read: |s, t| s.cl.state.tip_position(t).y,
-                },
-                Column {
-                    name: "z",
-                    unit: "m",
-                    meaning: "measured z",
-                    read: |s, t| s.cl.state.tip_position(t).z,
-                },
-                Column {
-                    name: "error",
-                    unit: "m",
-                    meaning: "distance from the target",
-                    read: |s, t| (s.cl.state.tip_position(t) - s.cl.state.tip_targets[t]).norm(),
-                },
-                Column {
-                    name: "force_ref",
-                    unit: "N",
-                    meaning: "normal-force reference",
-                    read: |s, t| s.cl.state.force_ref[t],
-                },
-                Column {
-                    name: "force",
-                    unit: "N",
-                    meaning: "contact normal force",
-                    read: |s, t| s.cl.state.contacts[t].normal_force,
-                },
-                Column {
-                    name: "gap",
-                    unit: "m",
-                    meaning: "distance to the object's surface (NaN: no surface in reach)",
-                    read: |s, t| {
-                        let gap = s.cl.state.contacts[t].gap;
-                        if gap.is_finite() {
-                            gap
-                        } else {
-                            f64::NAN
-                        }
-                    },
-                },
+                column("x_ref", "m", "target x (world frame)", |s, t| s.cl.state.tip_targets[t].x),
+                column("y_ref", "m", "target y", |s, t| s.cl.state.tip_targets[t].y),
+                column("z_ref", "m", "target z", |s, t| s.cl.state.tip_targets[t].z),
+                column("x", "m", "measured fingertip-centre x", |s, t| s.cl.state.tip_position(t).x),
+                column("y", "m", "measured y", |s, t| s.cl.state.tip_position(t).y),
+                column("z", "m", "measured z", |s, t| s.cl.state.tip_position(t).z),
+                column("error", "m", "distance from the target", |s, t| (s.cl.state.tip_position(t) - s.cl.state.tip_targets[t]).norm()),
+                column("force_ref", "N", "normal-force reference", |s, t| s.cl.state.force_ref[t]),
+                column("force", "N", "contact normal force", |s, t| s.cl.state.contacts[t].normal_force),
+                column("gap", "m", "distance to the object's surface (NaN: no surface in reach)", |s, t| {
+                    Some(s.cl.state.contacts[t].gap).filter(|g| g.is_finite()).unwrap_or(f64::NAN)
+                }),
             ],
         },
     ],
 };
 
 /// `state.csv`: the joints (reference and measured), the object and the loop.
+#[rustfmt::skip]
 pub const STATE_TRACE: TraceSchema = TraceSchema {
     groups: &[
         TIME,
         ColumnGroup {
             per: Per::Joint,
             columns: &[
-                Column {
-                    name: "ref",
-                    unit: "rad",
-                    meaning: "joint reference (IK)",
-                    read: |s, j| s.cl.state.q_ref[j],
-                },
-                Column {
-                    name: "",
-                    unit: "rad",
-                    meaning: "measured joint angle",
-                    read: |s, j| s.cl.state.q[j],
-                },
+                column("ref", "rad", "joint reference (IK)", |s, j| s.cl.state.q_ref[j]),
+                column("", "rad", "measured joint angle", |s, j| s.cl.state.q[j]),
             ],
         },
         ColumnGroup {
             per: Per::Run,
             columns: &[
-                Column {
-                    name: "knob_angle",
-                    unit: "rad",
-                    meaning: "knob angle about its axis",
-                    read: |s, _| s.cl.state.object.angle,
-                },
-                Column {
-                    name: "knob_speed",
-                    unit: "rad/s",
-                    meaning: "knob speed",
-                    read: |s, _| s.cl.state.object.speed,
-                },
-                Column {
-                    name: "object_x",
-                    unit: "m",
-                    meaning: "object centre x (world frame)",
-                    read: |s, _| s.cl.state.object.position.x,
-                },
-                Column {
-                    name: "object_y",
-                    unit: "m",
-                    meaning: "object centre y",
-                    read: |s, _| s.cl.state.object.position.y,
-                },
-                Column {
-                    name: "object_z",
-                    unit: "m",
-                    meaning: "object centre z",
-                    read: |s, _| s.cl.state.object.position.z,
-                },
-                Column {
-                    name: "push_x",
-                    unit: "N",
-                    meaning: "external push on the object along x",
-                    read: |s, _| s.cl.state.push.x,
-                },
-                Column {
-                    name: "ik_error",
-                    unit: "m",
-                    meaning: "largest tip error of the IK's iterate",
-                    read: |s, _| s.cl.state.ik_last.max_error,
-                },
-                Column {
-                    name: "latency",
-                    unit: "s",
-                    meaning: "tick latency (completion - release)",
-                    read: |s, _| s.latency,
-                },
+                column("knob_angle", "rad", "knob angle about its axis", |s, _| s.cl.state.object.angle),
+                column("knob_speed", "rad/s", "knob speed", |s, _| s.cl.state.object.speed),
+                column("object_x", "m", "object centre x (world frame)", |s, _| s.cl.state.object.position.x),
+                column("object_y", "m", "object centre y", |s, _| s.cl.state.object.position.y),
+                column("object_z", "m", "object centre z", |s, _| s.cl.state.object.position.z),
+                column("push_x", "N", "external push on the object along x", |s, _| s.cl.state.push.x),
+                column("ik_error", "m", "largest tip error of the IK's iterate", |s, _| s.cl.state.ik_last.max_error),
+                column("latency", "s", "tick latency (completion - release)", |s, _| s.latency),
             ],
         },
     ],

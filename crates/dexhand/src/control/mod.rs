@@ -38,7 +38,7 @@ pub use torque_pi::{TorquePi, TorquePiParams};
 pub use waveform::Waveform;
 
 use crate::actuation::{ActuatorError, ActuatorParams, Direction, SheathFriction};
-use crate::error::{check_range, OutOfRange, Range};
+use crate::error::OutOfRange;
 use serde::Serialize;
 use thiserror::Error;
 
@@ -58,24 +58,6 @@ pub enum ControlError {
         /// Simulated time, s.
         time: f64,
     },
-}
-
-/// `Ok` when `value` is finite and in `[lo, hi]` (`(lo, hi]` with `open_low`).
-///
-/// Deprecated: a thin wrapper kept for callers outside the library; use
-/// [`check_range`] with a [`Range`], which also carries the unit.
-pub fn check(
-    name: &'static str,
-    value: f64,
-    lo: f64,
-    hi: f64,
-    open_low: bool,
-) -> Result<(), ControlError> {
-    Ok(check_range(
-        name,
-        value,
-        Range::from_bounds(lo, hi, open_low),
-    )?)
 }
 
 /// What the controllers measure. Which loop reads which field is stated by each controller.
