@@ -3,6 +3,10 @@
 //! do on the file's own kinematic tree, for random configurations; a model that is not the
 //! same hand (the thesis's table) gets none. Skips, saying so, without the shared models.
 
+#[allow(unused_imports)] // its test generator
+#[path = "../../dexhand/tests/common/mod.rs"]
+mod common;
+
 use dexhand::model::builtin::shadow_hand;
 use dexhand::model::{load_model, HandModel};
 use dexhand::record::{JointMotion, KinematicDescription, Recording};
@@ -11,20 +15,9 @@ use dexhand_view::ModelGeometry;
 use nalgebra::{IsometryMatrix3, Rotation3, Translation3, Unit, Vector3};
 use std::path::PathBuf;
 
+/// The shared models folder, or `None` after a skip message (the library's test helper).
 fn shared_models() -> Option<PathBuf> {
-    let dir = std::env::var_os("DEXHAND_SHARED")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared"))
-        .join("models");
-    if dir.is_dir() {
-        Some(dir)
-    } else {
-        eprintln!(
-            "SKIP: {} not found; the visuals-on-models tests need it",
-            dir.display()
-        );
-        None
-    }
+    common::shared_dir().map(|dir| dir.join("models"))
 }
 
 /// Forward kinematics of a recorded description, as the page computes it.

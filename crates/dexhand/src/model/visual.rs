@@ -312,106 +312,24 @@ mod tests {
     }
 }
 
+/// What the loaders' tests share: a tolerance and a folder holding one file.
 #[cfg(test)]
-mod shared_models {
-    use super::*;
+pub(crate) mod test_support {
+    use nalgebra::Vector3;
+    use std::path::{Path, PathBuf};
 
-    /// The project's shared models folder, or `None` (after saying so) when absent.
-    fn shared_models() -> Option<PathBuf> {
-        let dir = std::env::var_os("DEXHAND_SHARED")
-            .map(PathBuf::from)
-            .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared"))
-            .join("models");
-        if dir.is_dir() {
-            Some(dir)
-        } else {
-            eprintln!(
-                "SKIP: {} not found; the shared-model visual tests need it",
-                dir.display()
-            );
-            None
-        }
+    /// Whether `a` is `b` within 1e-9 (m, or a unit vector's components).
+    pub(crate) fn near(a: &Vector3<f64>, b: [f64; 3]) -> bool {
+        (a - Vector3::from(b)).norm() < 1e-9
     }
 
-    #[test]
-    fn official_urdf_menagerie_mjcf_and_allegro_visuals() {
-        let Some(models) = shared_models() else {
-            return;
-        };
-        let o = VisualOptions::default();
-        let urdf = load_visuals(&models.join("sr_common/sr_hand_e3m5_right.urdf"), &o).unwrap();
-        let mjcf = load_visuals(
-            &models.join("mujoco_menagerie/shadow_hand/right_hand.xml"),
-            &o,
-        )
-        .unwrap();
-        let allegro = load_visuals(
-            &models.join("dex-urdf/allegro_hand/allegro_hand_right.urdf"),
-            &o,
-        )
-        .unwrap();
-        for vm in [&urdf, &mjcf, &allegro] {
-            eprintln!(
-                "{}: {} joints, {} visuals, notes {:?}",
-                vm.source.display(),
-                vm.joints.len(),
-                vm.visuals.len(),
-                vm.notes
-            );
-            assert!(vm.notes.is_empty(), "{:?}", vm.notes);
-        }
-        assert_eq!(urdf.joints.len(), 24);
-        assert_eq!(mjcf.joints.len(), 24);
-        assert_eq!(allegro.joints.len(), 16);
-        let meshes = |vm: &VisualModel| {
-            vm.visuals
-                .iter()
-                .filter(|v| matches!(v.shape, VisualShape::Mesh { .. }))
-                .count()
-        };
-        // forearm, wrist, palm, lf metacarpal, 4 x (knuckle, proximal, middle, distal), 3 thumb
-        assert_eq!(meshes(&urdf), 23);
-        // the Menagerie splits the forearm in two meshes
-        assert_eq!(meshes(&mjcf), 24);
-        assert!(meshes(&allegro) >= 16);
-        // the joints of the kinematic loaders, in their order, with their origins and axes
-        // at q = 0
-        let check = |vm: &VisualModel, spec: &str| {
-            let model = crate::model::load_model(spec).unwrap();
-            let mut data = crate::HandData::new(&model);
-            let q = vec![0.0; model.dof()];
-            crate::kinematics::forward_kinematics(&model, &mut data, &q).unwrap();
-            assert_eq!(model.joint_names().len(), vm.joints.len());
-            for (i, j) in vm.joints.iter().enumerate() {
-                assert_eq!(model.joint_names()[i], j.name);
-                assert!(
-                    (data.joint_origins[i] - j.origin).norm() < 1e-9,
-                    "{}",
-                    j.name
-                );
-                assert!((data.joint_axes[i] - j.axis).norm() < 1e-9, "{}", j.name);
-            }
-        };
-        check(
-            &urdf,
-            models
-                .join("sr_common/sr_hand_e3m5_right.urdf")
-                .to_str()
-                .unwrap(),
-        );
-        check(
-            &allegro,
-            models
-                .join("dex-urdf/allegro_hand/allegro_hand_right.urdf")
-                .to_str()
-                .unwrap(),
-        );
-        check(
-            &mjcf,
-            models
-                .join("mujoco_menagerie/shadow_hand/right_hand.xml")
-                .to_str()
-                .unwrap(),
-        );
+    /// A temporary folder holding the file `rel` (its folders created) with `content`, and
+    /// that file's path.
+    pub(crate) fn folder_with_file(rel: &Path, content: &str) -> (tempfile::TempDir, PathBuf) {
+        let tmp = tempfile::tempdir().unwrap();
+        let file = tmp.path().join(rel);
+        std::fs::create_dir_all(file.parent().unwrap()).unwrap();
+        std::fs::write(&file, content).unwrap();
+        (tmp, file)
     }
 }

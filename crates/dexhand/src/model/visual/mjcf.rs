@@ -663,16 +663,11 @@ impl Walk<'_, '_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn near(a: &Vector3<f64>, b: [f64; 3]) -> bool {
-        (a - Vector3::from(b)).norm() < 1e-9
-    }
+    use crate::model::visual::test_support::{folder_with_file, near};
 
     #[test]
     fn mjcf_classes_childclass_meshdir_and_groups() {
-        let tmp = tempfile::tempdir().unwrap();
-        std::fs::create_dir_all(tmp.path().join("assets")).unwrap();
-        std::fs::write(tmp.path().join("assets").join("palm.obj"), "v 0 0 0\n").unwrap();
+        let (tmp, _) = folder_with_file(Path::new("assets/palm.obj"), "v 0 0 0\n");
         let xml = r#"<mujoco>
           <compiler angle="radian" meshdir="assets"/>
           <default>

@@ -189,17 +189,12 @@ fn urdf_pose(p: &urdf_rs::Pose) -> Option<IsometryMatrix3<f64>> {
 mod tests {
     use super::*;
     use crate::model::visual::normalise;
-
-    fn near(a: &Vector3<f64>, b: [f64; 3]) -> bool {
-        (a - Vector3::from(b)).norm() < 1e-9
-    }
+    use crate::model::visual::test_support::{folder_with_file, near};
 
     #[test]
     fn urdf_visuals_are_placed_at_q_zero_and_tagged_with_their_joint() {
-        let tmp = tempfile::tempdir().unwrap();
-        let pkg = tmp.path().join("hand_description").join("meshes");
-        std::fs::create_dir_all(&pkg).unwrap();
-        std::fs::write(pkg.join("palm.stl"), "solid x\nendsolid x\n").unwrap();
+        let mesh = Path::new("hand_description/meshes/palm.stl");
+        let (tmp, palm) = folder_with_file(mesh, "solid x\nendsolid x\n");
         let urdf = r#"<robot name="t">
           <material name="Red"><color rgba="1 0 0 1"/></material>
           <link name="base">
@@ -247,7 +242,7 @@ mod tests {
         assert!(near(&p.pose.translation.vector, [0.0, 0.0, 0.05]));
         match &p.shape {
             VisualShape::Mesh { file, scale } => {
-                assert_eq!(file, &normalise(&pkg.join("palm.stl")));
+                assert_eq!(file, &normalise(&palm));
                 assert_eq!(scale, &[0.001; 3]);
             }
             s => panic!("{s:?}"),
