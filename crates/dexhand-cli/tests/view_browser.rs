@@ -435,6 +435,20 @@ fn run_dexhand(args: &[&str]) {
     );
 }
 
+/// Records `dexhand run grasp-sphere-closed` for 1.3 s (approach, touch and the start of the
+/// squeeze: contact forces in the last frames) into `out`; returns the run folder.
+fn record_grasp(out: &Path) -> PathBuf {
+    let args = [
+        "run",
+        "grasp-sphere-closed",
+        "--duration",
+        "1.3",
+        "--no-plots",
+    ];
+    common::run_into(&args, out);
+    out.join("grasp-sphere-closed")
+}
+
 /// `dexhand view DIR --port 0 EXTRA...`: the child and the URL it prints.
 fn serve(dir: &Path, extra: &[&str]) -> (Guard, String) {
     let mut child = Command::new(dexhand())
@@ -465,18 +479,7 @@ fn viewer_plays_a_closed_loop_run_in_headless_chromium() {
         return;
     };
     let tmp = tempfile::tempdir().unwrap();
-    let out = tmp.path().to_str().unwrap();
-    // 1.3 s: approach, touch and the start of the squeeze (contact forces in the last frames)
-    run_dexhand(&[
-        "run",
-        "grasp-sphere-closed",
-        "--duration",
-        "1.3",
-        "--no-plots",
-        "--out",
-        out,
-    ]);
-    let dir = tmp.path().join("grasp-sphere-closed");
+    let dir = record_grasp(tmp.path());
     let rec = Recording::load(&dir).unwrap();
     let (_server, url) = serve(&dir, &[]);
     let b = Browser::start(&chromium, &chromedriver);
@@ -585,27 +588,18 @@ fn viewer_shows_a_chapter3_knob_turn_and_a_traces_only_control_run() {
         return;
     };
     let tmp = tempfile::tempdir().unwrap();
-    let out = tmp.path().to_str().unwrap();
-    run_dexhand(&[
-        "scenario",
-        "run",
-        "knob-turn",
-        "--quick",
-        "--no-plots",
-        "--out",
-        out,
-    ]);
+    let knob_turn = ["scenario", "run", "knob-turn", "--quick", "--no-plots"];
+    common::run_into(&knob_turn, tmp.path());
     let ctl = tmp.path().join("control");
-    run_dexhand(&[
+    let hybrid_force = [
         "control",
         "run",
         "hybrid-force",
         "--set",
         "duration=0.3",
         "--no-plots",
-        "--out",
-        ctl.to_str().unwrap(),
-    ]);
+    ];
+    common::run_into(&hybrid_force, &ctl);
     let knob = tmp.path().join("knob-turn");
     run_dexhand(&["view", "--export", knob.to_str().unwrap()]);
     let b = Browser::start(&chromium, &chromedriver);
@@ -708,19 +702,9 @@ fn viewer_draws_the_meshes_of_urdf_and_mjcf_hands_served_and_exported() {
     };
     let models = shared.join("models");
     let tmp = tempfile::tempdir().unwrap();
-    let out = tmp.path().to_str().unwrap();
     // the built-in hand, with the official URDF (COLLADA meshes, package://) and the
     // Menagerie MJCF (OBJ meshes, classes, a world turned by the forearm's quaternion)
-    run_dexhand(&[
-        "run",
-        "grasp-sphere-closed",
-        "--duration",
-        "1.3",
-        "--no-plots",
-        "--out",
-        out,
-    ]);
-    let grasp = tmp.path().join("grasp-sphere-closed");
+    let grasp = record_grasp(tmp.path());
     // the Allegro hand, recorded with its own URDF (OBJ meshes, relative paths)
     let allegro = models.join("dex-urdf/allegro_hand/allegro_hand_right.urdf");
     let allegro_model = dexhand::model::load_model(allegro.to_str().unwrap()).unwrap();

@@ -5,14 +5,10 @@
 
 mod common;
 
-use assert_cmd::Command;
+use common::{dexhand, run_into};
 use dexhand::record::Recording;
 use std::net::TcpListener;
 use std::path::Path;
-
-fn dexhand() -> Command {
-    Command::cargo_bin("dexhand").unwrap()
-}
 
 fn stderr_of(args: &[&str], dir: &Path) -> String {
     let out = dexhand().args(args).arg(dir).output().unwrap();
@@ -56,19 +52,17 @@ fn view_of_a_folder_that_is_not_a_run_fails_clearly() {
 #[test]
 fn view_on_a_port_in_use_fails_clearly() {
     let tmp = tempfile::tempdir().unwrap();
-    dexhand()
-        .args([
+    run_into(
+        &[
             "control",
             "run",
             "hybrid-force",
             "--set",
             "duration=0.05",
             "--no-plots",
-            "--out",
-        ])
-        .arg(tmp.path())
-        .assert()
-        .success();
+        ],
+        tmp.path(),
+    );
     let dir = tmp.path().join("hybrid-force");
     let taken = TcpListener::bind("127.0.0.1:0").unwrap();
     let port = taken.local_addr().unwrap().port().to_string();
@@ -88,11 +82,7 @@ fn view_on_a_port_in_use_fails_clearly() {
 #[test]
 fn scenario_runs_and_the_demo_record_what_the_viewer_needs() {
     let tmp = tempfile::tempdir().unwrap();
-    dexhand()
-        .args(["demo", "--quick", "--no-plots", "--out"])
-        .arg(tmp.path())
-        .assert()
-        .success();
+    run_into(&["demo", "--quick", "--no-plots"], tmp.path());
     // the demo's top folder is not a run, and says which folders are
     let e = stderr_of(&["view"], tmp.path());
     assert!(
@@ -139,18 +129,10 @@ fn scenario_runs_and_the_demo_record_what_the_viewer_needs() {
     assert_eq!(control.runs[0].traces[0].file, "trace.csv");
 
     // a numerical study has no hand motion either
-    dexhand()
-        .args([
-            "scenario",
-            "run",
-            "svd-k-study",
-            "--quick",
-            "--no-plots",
-            "--out",
-        ])
-        .arg(tmp.path())
-        .assert()
-        .success();
+    run_into(
+        &["scenario", "run", "svd-k-study", "--quick", "--no-plots"],
+        tmp.path(),
+    );
     let svd = check_run_folder(&tmp.path().join("svd-k-study"));
     assert!(svd.runs.iter().all(|r| r.model.is_none()));
     assert_eq!(
@@ -160,18 +142,10 @@ fn scenario_runs_and_the_demo_record_what_the_viewer_needs() {
     );
 
     // the index study: one 6-joint model, one run per method
-    dexhand()
-        .args([
-            "scenario",
-            "run",
-            "index-reach",
-            "--quick",
-            "--no-plots",
-            "--out",
-        ])
-        .arg(tmp.path())
-        .assert()
-        .success();
+    run_into(
+        &["scenario", "run", "index-reach", "--quick", "--no-plots"],
+        tmp.path(),
+    );
     let index = check_run_folder(&tmp.path().join("index-reach"));
     assert_eq!(index.models[0].dof(), 6);
     assert_eq!(index.runs.len(), 8);
@@ -223,18 +197,16 @@ fn view_export_embeds_the_model_files_meshes_found_through_the_package_path() {
         return;
     };
     let tmp = tempfile::tempdir().unwrap();
-    dexhand()
-        .args([
+    run_into(
+        &[
             "run",
             "grasp-sphere-closed",
             "--duration",
             "0.05",
             "--no-plots",
-            "--out",
-        ])
-        .arg(tmp.path())
-        .assert()
-        .success();
+        ],
+        tmp.path(),
+    );
     let dir = tmp.path().join("grasp-sphere-closed");
     let sr_common = shared.join("models/sr_common");
     let urdf = sr_common.join("sr_hand_e3m5_right.urdf");

@@ -192,6 +192,7 @@ pub fn resolve_package(name: &str, model_dir: &Path, package_path: &[PathBuf]) -
 
 /// Collects resolved meshes and notes while a file is read.
 struct MeshResolver<'a> {
+    source: PathBuf,
     model_dir: PathBuf,
     options: &'a VisualOptions,
     folders: Vec<PathBuf>,
@@ -207,6 +208,7 @@ impl<'a> MeshResolver<'a> {
             model_dir
         };
         let mut r = Self {
+            source: path.to_path_buf(),
             model_dir: model_dir.clone(),
             options,
             folders: Vec::new(),
@@ -214,6 +216,18 @@ impl<'a> MeshResolver<'a> {
         };
         r.add_folder(model_dir);
         r
+    }
+
+    /// The file's model: `joints` and `visuals`, with the mesh folders and the notes gathered
+    /// while resolving.
+    fn into_model(self, joints: Vec<VisualJoint>, visuals: Vec<Visual>) -> VisualModel {
+        VisualModel {
+            source: self.source,
+            joints,
+            visuals,
+            mesh_folders: self.folders,
+            notes: self.notes,
+        }
     }
 
     fn add_folder(&mut self, dir: PathBuf) {

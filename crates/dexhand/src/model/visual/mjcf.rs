@@ -457,13 +457,7 @@ pub fn parse_mjcf_visuals(
     }
     let (joints, visuals, notes) = (walk.joints, walk.visuals, walk.notes);
     resolver.notes.extend(notes);
-    Ok(VisualModel {
-        source: path.to_path_buf(),
-        joints,
-        visuals,
-        mesh_folders: resolver.folders,
-        notes: resolver.notes,
-    })
+    Ok(resolver.into_model(joints, visuals))
 }
 
 /// The walk over the body tree at `q = 0`.

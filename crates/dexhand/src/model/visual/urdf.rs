@@ -154,13 +154,7 @@ pub fn parse_urdf_visuals(
     if visited != robot.links.len() {
         return Err(malformed("the links do not form a tree".into()));
     }
-    Ok(VisualModel {
-        source: path.to_path_buf(),
-        joints,
-        visuals,
-        mesh_folders: resolver.folders,
-        notes: resolver.notes,
-    })
+    Ok(resolver.into_model(joints, visuals))
 }
 
 /// A link waiting in the depth-first walk.
