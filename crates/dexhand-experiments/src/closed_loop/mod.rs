@@ -27,14 +27,17 @@ pub mod planner;
 mod posture;
 pub mod push;
 pub mod recording;
+pub mod scenario_planner;
 pub mod scenario_settings;
 pub mod summary;
 pub mod trace;
 
+pub use metrics::ForceStats;
 pub use pacer::{PacingReport, TimingStats};
-pub use planner::{Planner, ScenarioPlanner};
+pub use planner::Planner;
+pub use scenario_planner::ScenarioPlanner;
 pub use scenario_settings::LoopScenarioSettings;
-pub use summary::{ForceStats, StageTiming, Summary};
+pub use summary::{StageTiming, Summary};
 
 use dexhand::control::Trace;
 use dexhand::model::HandModel;
