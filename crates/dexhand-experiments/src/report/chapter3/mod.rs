@@ -2,7 +2,7 @@
 //!
 //! Each experiment writes `OUT/NAME/`: `summary.json` ([`ExperimentOutput::summary`]), its CSV
 //! traces and PNG/SVG plots (one file of this module per experiment) and `recording.json`
-//! ([`super::recording::scenario_recording`]). [`report_markdown`] puts each thesis claim
+//! ([`scenario_recording`]). [`report_markdown`] puts each thesis claim
 //! beside what was measured.
 
 mod flops;
@@ -10,11 +10,13 @@ mod grasp_sphere;
 mod index;
 mod jla_norms;
 mod knob_turn;
+mod recording;
 mod svd_k_study;
 mod tables;
 mod traces;
 
 pub use knob_turn::knob_columns;
+pub use recording::scenario_recording;
 pub use traces::{slug, trace_columns, trace_stem};
 
 pub(crate) use flops::flops_stem;
@@ -23,7 +25,7 @@ pub(crate) use jla_norms::target_sets;
 pub(crate) use knob_turn::knob_stem;
 pub(crate) use svd_k_study::{k_study_stem, sigma_stem};
 
-use super::recording::{scenario_recording, write_recording};
+use super::recording::write_recording;
 use super::{create_dir, WriteError};
 use crate::chapter3::{Budget, ExperimentOutput, ExperimentResult};
 use dexhand_report::{write_json, ReportError};
