@@ -3,22 +3,9 @@
 //! object's displacement. Which tips and windows count is the planner's [`Evaluation`].
 
 use super::planner::Evaluation;
+use super::summary::ForceStats;
 use dexhand::sim::LoopState;
 use nalgebra::Vector3;
-use serde::Serialize;
-
-/// Force tracking of one fingertip over the hold window.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct ForceStats {
-    /// Fingertip name.
-    pub tip: String,
-    /// Mean normal force, N.
-    pub mean_n: f64,
-    /// Mean `|F - F*|`, N.
-    pub mean_abs_error_n: f64,
-    /// Largest `|F - F*|`, N.
-    pub max_abs_error_n: f64,
-}
 
 /// Running sums and extremes over the ticks of a run.
 #[derive(Debug, Clone)]

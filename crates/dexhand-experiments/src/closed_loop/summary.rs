@@ -2,13 +2,26 @@
 //! figures (fingertip and force tracking for the grasps, the knob's angle and strokes for the
 //! knob turn, the object's displacement for the push).
 
-use super::metrics::{ForceStats, Tracking};
+use super::metrics::Tracking;
 use super::pacer::{PacingReport, TimingStats};
 use super::planner::KnobOutcome;
 use super::{method_name, LoopScenario, LoopScenarioSettings};
 use crate::realtime::RealtimeGrant;
 use dexhand::sim::{ClosedLoop, HybridMode, Stage, StageTimer};
 use serde::Serialize;
+
+/// Force tracking of one fingertip over the hold window.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ForceStats {
+    /// Fingertip name.
+    pub tip: String,
+    /// Mean normal force, N.
+    pub mean_n: f64,
+    /// Mean `|F - F*|`, N.
+    pub mean_abs_error_n: f64,
+    /// Largest `|F - F*|`, N.
+    pub max_abs_error_n: f64,
+}
 
 /// Per-stage timing.
 #[derive(Debug, Clone, PartialEq, Serialize)]
