@@ -32,12 +32,11 @@ pub mod scenario_settings;
 pub mod summary;
 pub mod trace;
 
-pub use metrics::ForceStats;
 pub use pacer::{PacingReport, TimingStats};
 pub use planner::Planner;
 pub use scenario_planner::ScenarioPlanner;
 pub use scenario_settings::LoopScenarioSettings;
-pub use summary::{StageTiming, Summary};
+pub use summary::{ForceStats, StageTiming, Summary};
 
 use dexhand::control::Trace;
 use dexhand::model::HandModel;
