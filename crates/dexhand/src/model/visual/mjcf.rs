@@ -457,13 +457,7 @@ pub fn parse_mjcf_visuals(
     }
     let (joints, visuals, notes) = (walk.joints, walk.visuals, walk.notes);
     resolver.notes.extend(notes);
-    Ok(VisualModel {
-        source: path.to_path_buf(),
-        joints,
-        visuals,
-        mesh_folders: resolver.folders,
-        notes: resolver.notes,
-    })
+    Ok(resolver.into_model(joints, visuals))
 }
 
 /// The walk over the body tree at `q = 0`.
@@ -663,16 +657,11 @@ impl Walk<'_, '_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn near(a: &Vector3<f64>, b: [f64; 3]) -> bool {
-        (a - Vector3::from(b)).norm() < 1e-9
-    }
+    use crate::model::visual::test_support::{folder_with_file, near};
 
     #[test]
     fn mjcf_classes_childclass_meshdir_and_groups() {
-        let tmp = tempfile::tempdir().unwrap();
-        std::fs::create_dir_all(tmp.path().join("assets")).unwrap();
-        std::fs::write(tmp.path().join("assets").join("palm.obj"), "v 0 0 0\n").unwrap();
+        let (tmp, _) = folder_with_file(Path::new("assets/palm.obj"), "v 0 0 0\n");
         let xml = r#"<mujoco>
           <compiler angle="radian" meshdir="assets"/>
           <default>
