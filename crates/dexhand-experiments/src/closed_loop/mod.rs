@@ -33,11 +33,12 @@ pub mod scenario_settings;
 pub mod summary;
 pub mod trace;
 
+pub use metrics::{FastestReference, ForceStats};
 pub use pacer::{PacingReport, TimingStats};
 pub use planner::Planner;
 pub use scenario_planner::ScenarioPlanner;
 pub use scenario_settings::LoopScenarioSettings;
-pub use summary::{FastestReference, ForceStats, StageTiming, Summary};
+pub use summary::{StageTiming, Summary};
 
 use dexhand::control::Trace;
 use dexhand::model::HandModel;

@@ -2,40 +2,13 @@
 //! figures (fingertip and force tracking for the grasps, the knob's angle and strokes for the
 //! knob turn, the object's displacement for the push).
 
-use super::metrics::Tracking;
+use super::metrics::{FastestReference, ForceStats, Tracking};
 use super::pacer::{PacingReport, TimingStats};
 use super::planner::KnobOutcome;
 use super::{method_name, LoopScenario, LoopScenarioSettings};
 use crate::realtime::RealtimeGrant;
 use dexhand::sim::{ClosedLoop, HybridMode, Stage, StageTimer};
 use serde::Serialize;
-
-/// Force tracking of one fingertip over the hold window.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct ForceStats {
-    /// Fingertip name.
-    pub tip: String,
-    /// Mean normal force, N.
-    pub mean_n: f64,
-    /// Mean `|F - F*|`, N.
-    pub mean_abs_error_n: f64,
-    /// Largest `|F - F*|`, N.
-    pub max_abs_error_n: f64,
-    /// Contact losses: ticks at which the normal force dropped to 0 while `F* > 0`.
-    pub contact_losses: usize,
-}
-
-/// The fastest joint reference of a run: the largest `|q_ref(k) - q_ref(k-1)| / T` over the
-/// ticks and joints.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct FastestReference {
-    /// Joint name.
-    pub joint: String,
-    /// Its speed, rad/s.
-    pub speed_rad_s: f64,
-    /// Its velocity limit (the model's), rad/s.
-    pub limit_rad_s: f64,
-}
 
 /// Per-stage timing.
 #[derive(Debug, Clone, PartialEq, Serialize)]
