@@ -17,7 +17,7 @@ use super::actuated_hand::{ActuatedHand, Drive};
 use super::fingertip_contact::TipContact;
 use super::loop_settings::LoopSettings;
 use super::object::{Object, ObjectSpec};
-use super::stages::StageTimer;
+use super::stage_timer::StageTimer;
 use super::SimError;
 use crate::control::Cascade;
 use crate::data::HandData;

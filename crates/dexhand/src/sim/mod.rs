@@ -36,6 +36,7 @@ pub mod closed_loop;
 pub mod fingertip_contact;
 pub mod loop_settings;
 pub mod object;
+pub mod stage_timer;
 pub mod stages;
 
 pub use actuated_hand::{
@@ -45,7 +46,7 @@ pub use closed_loop::{ClosedLoop, IkTick, LoopModel, LoopState};
 pub use fingertip_contact::{ContactParams, TipContact};
 pub use loop_settings::{HybridMode, IkSeed, LoopSettings, PositionFeedback};
 pub use object::{Knob, Mount, Object, ObjectSpec, Sphere};
-pub use stages::{Stage, StageStat, StageTimer};
+pub use stage_timer::{Stage, StageStat, StageTimer};
 
 use crate::actuation::ActuatorError;
 use crate::control::ControlError;

@@ -1,5 +1,5 @@
 //! The closed loop of Fig. 5.1 as named, public stages, each callable
-//! on its own and timed by a [`StageTimer`].
+//! on its own and timed by a [`super::StageTimer`].
 //!
 //! One IK tick (period `1 / ik_rate`, default 1 ms) is [`ClosedLoop::tick`]:
 //! 1. [`ClosedLoop::set_targets`] (the *targets* stage, fed by a scenario planner):
@@ -52,11 +52,11 @@ use super::actuated_hand::Drive;
 use super::closed_loop::{ClosedLoop, IkTick};
 use super::fingertip_contact::{compute_contacts, joint_load_torques, object_wrench};
 use super::loop_settings::{IkSeed, PositionFeedback};
+use super::stage_timer::Stage;
 use super::{check, SimError};
 use crate::control::{CascadeReference, Measurement};
 use crate::kinematics::{compute_jacobians, forward_kinematics};
 use nalgebra::Vector3;
-use serde::Serialize;
 use std::time::Instant;
 
 /// The factor in (0, 1] that keeps the step from `from` to `to` within the velocity limits
@@ -73,103 +73,6 @@ pub fn speed_scale(from: &[f64], to: &[f64], velocity: &[f64], period: f64) -> f
         }
     }
     scale
-}
-
-/// The timed stages.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-pub enum Stage {
-    /// Fingertip targets and force references (the planner).
-    Targets,
-    /// Whole-hand IK.
-    Ik,
-    /// Joint -> motor references, `J^T F` force mapping.
-    Reference,
-    /// Per-motor hybrid controllers (one call = all 20 motors, one fine step).
-    Controller,
-    /// Actuator models (one call = all 20 motors, one fine step).
-    Actuator,
-    /// Contacts, `tau = J^T F`, object dynamics (includes its FK).
-    Contact,
-    /// FK of the measured joints at the end of a tick.
-    Kinematics,
-}
-
-impl Stage {
-    /// Every stage, in loop order.
-    pub const ALL: [Stage; 7] = [
-        Stage::Targets,
-        Stage::Ik,
-        Stage::Reference,
-        Stage::Controller,
-        Stage::Actuator,
-        Stage::Contact,
-        Stage::Kinematics,
-    ];
-
-    /// Snake-case name.
-    pub fn name(&self) -> &'static str {
-        match self {
-            Stage::Targets => "targets",
-            Stage::Ik => "ik",
-            Stage::Reference => "reference",
-            Stage::Controller => "controller",
-            Stage::Actuator => "actuator",
-            Stage::Contact => "contact",
-            Stage::Kinematics => "kinematics",
-        }
-    }
-}
-
-/// Accumulated wall-clock time of one stage.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
-pub struct StageStat {
-    /// Number of calls.
-    pub calls: u64,
-    /// Total time, s.
-    pub total_s: f64,
-    /// Longest call, s.
-    pub max_s: f64,
-}
-
-impl StageStat {
-    /// Mean time per call, s (0 without calls).
-    pub fn mean_s(&self) -> f64 {
-        if self.calls == 0 {
-            0.0
-        } else {
-            self.total_s / self.calls as f64
-        }
-    }
-}
-
-/// A cheap stage timer: one `Instant::now()` pair per stage call (~50 ns), no allocation.
-#[derive(Debug, Clone, Default)]
-pub struct StageTimer {
-    stats: [StageStat; 7],
-}
-
-impl StageTimer {
-    /// Adds the time since `start` to `stage`.
-    #[inline]
-    pub fn record(&mut self, stage: Stage, start: Instant) {
-        let dt = start.elapsed().as_secs_f64();
-        let s = &mut self.stats[stage as usize];
-        s.calls += 1;
-        s.total_s += dt;
-        if dt > s.max_s {
-            s.max_s = dt;
-        }
-    }
-
-    /// The statistics of one stage.
-    pub fn stat(&self, stage: Stage) -> StageStat {
-        self.stats[stage as usize]
-    }
-
-    /// Clears every statistic.
-    pub fn reset(&mut self) {
-        self.stats = Default::default();
-    }
 }
 
 impl ClosedLoop {
