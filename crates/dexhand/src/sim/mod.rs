@@ -25,7 +25,7 @@
 //!   defaults and a `validate`);
 //! - [`closed_loop`]: [`ClosedLoop`] and its data: the fixed [`LoopModel`], the [`LoopState`]
 //!   that the stages write and a scenario sets, a private workspace;
-//! - [`stages`]: the named stages of [`ClosedLoop`] and the [`StageTimer`].
+//! - [`stages`]: the named stages of [`ClosedLoop`]; [`stage_timer`]: their [`StageTimer`].
 //!
 //! The scenarios that drive the loop (planners, pacing, traces, summaries) are experiments and
 //! live in the `dexhand-experiments` crate.
