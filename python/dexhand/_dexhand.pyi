@@ -148,6 +148,7 @@ class Hand:
         stall_ratio: float = 5e-3,
         restarts: int = 4,
         restart_below: float = 0.02,
+        step_control: Literal["thesis", "adaptive"] = "adaptive",
     ) -> IkResult:
         """Whole-hand IK from ``q0`` (default mid-range) onto ``targets``, every iterate
         inside the limits. Options as the CLI's ``dexhand ik`` (see ``IK_OPTIONS``).
@@ -173,6 +174,7 @@ class Hand:
         stall_ratio: float = 5e-3,
         restarts: int = 4,
         restart_below: float = 0.02,
+        step_control: Literal["thesis", "adaptive"] = "adaptive",
     ) -> List[IkResult]:
         """``ik`` on every problem, in parallel on ``threads`` workers (default: all cores)
         with the GIL released; results in input order, equal to ``ik``'s. ``q0``: none, one

@@ -1,11 +1,11 @@
 //! The IK arguments of `Hand.ik` and `Hand.ik_batch`: the method name and `**options`, mapped
 //! onto the library's [`IkMethod`] and [`IkSettings`] exactly as the CLI's `dexhand ik` maps
-//! its flags (`--method`, `--damping`, `--k`, `--max-iter`, `--tol`, `--couplings`), plus the
-//! driver settings the CLI leaves at their defaults.
+//! its flags (`--method`, `--damping`, `--k`, `--max-iter`, `--tol`, `--couplings`,
+//! `--step-control`), plus the driver settings the CLI leaves at their defaults.
 
 use crate::convert::{count, finite, flag, number, text, type_name};
 use crate::errors::{input_error, value_error};
-use dexhand::ik::{DampingRule, IkMethod, IkSettings, LimitHandling, Targets};
+use dexhand::ik::{DampingRule, IkMethod, IkSettings, LimitHandling, StepControl, Targets};
 use dexhand::HandModel;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -32,6 +32,11 @@ pub const OPTIONS: &[(&str, &str)] = &[
     ("stall_ratio", "relative progress that counts (default 5e-3)"),
     ("restarts", "restarts after a stall near the target (default 4)"),
     ("restart_below", "largest residual that earns a restart, m (default 0.02)"),
+    (
+        "step_control",
+        "'adaptive' (default: a trust region on the per-tip clamp) or 'thesis' (the fixed \
+         dx_max and gamma_max clamps), as --step-control",
+    ),
 ];
 
 /// A validated IK request: method, driver settings and per-tip weights.
@@ -103,6 +108,10 @@ impl IkRequest {
                     "stall_ratio" => settings.stall_ratio = number(v, k)?,
                     "restarts" => settings.restarts = count(v, k)?,
                     "restart_below" => settings.restart_below = number(v, k)?,
+                    "step_control" => {
+                        settings.step_control =
+                            text(v, k)?.parse::<StepControl>().map_err(input_error)?
+                    }
                     _ => {
                         return Err(value_error(format!(
                             "unknown option '{k}' (options: {})",

@@ -117,7 +117,8 @@ fn unreachable_targets_stall_within_100_iterations_inside_the_limits() {
 fn clamped_steps_need_at_least_distance_over_dx_max_iterations() {
     let model = shadow_hand();
     let problems = reachable_problems(&model, 20, 4);
-    let mut ik = IkSolve::new(&model, IkMethod::Sdls, IkSettings::default()).unwrap();
+    // the thesis's fixed clamps (the adaptive control's radius grows past dx_max)
+    let mut ik = IkSolve::new(&model, IkMethod::Sdls, IkSettings::thesis()).unwrap();
     let mid = model.mid_range();
     let mut data = dexhand::HandData::new(&model);
     dexhand::kinematics::forward_kinematics(&model, &mut data, &mid).unwrap();
@@ -345,10 +346,12 @@ fn report_last_iterate_moves_a_tracking_loop_that_the_best_iterate_would_freeze(
     let model = shadow_hand();
     let (q0, targets) = knob_tracking_case(&model);
     let method = IkMethod::from_name("reduced-esdls").unwrap();
+    // the closed loop's tracking runs the thesis's fixed clamps (with the adaptive control a
+    // solve's trust radius is its own, so chained solves are not one longer solve)
     let short = |last: bool, iterations: usize| IkSettings {
         max_iterations: iterations,
         report_last_iterate: last,
-        ..IkSettings::default()
+        ..IkSettings::thesis()
     };
     // the best iterate of a one-step solve is the seed (the step raised the largest error)
     let mut best = IkSolve::new(&model, method, short(false, 1)).unwrap();

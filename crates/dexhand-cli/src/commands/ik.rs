@@ -3,7 +3,7 @@
 use super::ModelArg;
 use anyhow::{bail, Context};
 use dexhand::ik::{
-    DampingRule, IkMethod, IkReport, IkSettings, IkSolve, OrientationTarget, Targets,
+    DampingRule, IkMethod, IkReport, IkSettings, IkSolve, OrientationTarget, StepControl, Targets,
 };
 use dexhand::kinematics::parse_configuration;
 use dexhand::HandModel;
@@ -95,6 +95,10 @@ pub struct IkArgs {
     /// Keep J1 <= J2 on the coupled distal pairs.
     #[arg(long)]
     couplings: bool,
+    /// Step control: adaptive (a trust region on the per-tip clamp: a few long steps to far
+    /// targets) or thesis (the fixed clamps dx_max = 3.5 mm, gamma_max = 45 deg).
+    #[arg(long, default_value = "adaptive", value_name = "thesis|adaptive")]
+    step_control: StepControl,
     /// Print JSON.
     #[arg(long)]
     json: bool,
@@ -109,6 +113,7 @@ pub fn run(args: IkArgs) -> anyhow::Result<()> {
         tolerance: args.tol,
         orientation_tolerance: args.orientation_tol.to_radians(),
         honour_couplings: args.couplings,
+        step_control: args.step_control,
         ..IkSettings::default()
     };
     settings.validate().context("solver settings")?;

@@ -293,9 +293,10 @@ pub(crate) fn mean(v: &[f64]) -> f64 {
     }
 }
 
-/// Settings of the scenarios' solves: the thesis's parameters (dx_max 3.5 mm, gamma_max
-/// 45 deg, tolerance 0.1 mm), limits enforced, the trace recorded; with `fixed_length` the
-/// stall test is off so the solve runs `max_iterations` steps unless it converges.
+/// Settings of the scenarios' solves: the thesis's parameters (its fixed clamps, dx_max
+/// 3.5 mm and gamma_max 45 deg, [`IkSettings::thesis`]; tolerance 0.1 mm), limits enforced,
+/// the trace recorded; with `fixed_length` the stall test is off so the solve runs
+/// `max_iterations` steps unless it converges.
 ///
 /// Thesis reproductions run the bare algorithms: no restarts (the thesis has none), and a
 /// patient stall test (30 iterations, 0.1 %), since the extended methods' error is not
@@ -307,7 +308,7 @@ pub fn scenario_settings(max_iterations: usize, fixed_length: bool) -> IkSetting
         stall_window: if fixed_length { max_iterations + 1 } else { 30 },
         stall_ratio: 1e-3,
         restarts: 0,
-        ..IkSettings::default()
+        ..IkSettings::thesis()
     }
 }
 

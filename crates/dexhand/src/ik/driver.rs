@@ -1,9 +1,10 @@
 //! The IK driver: one loop shared by every method.
 
 use super::pose_error::{direction_error, rotation_error};
+use super::step_control::{huber_merit, linear_model, TrustState};
 use super::{
-    AnySolver, IkError, IkMethod, IkSettings, IkSolver, LimitHandling, OrientationTarget, StepInfo,
-    Targets, Task,
+    AnySolver, IkError, IkMethod, IkSettings, IkSolver, LimitHandling, OrientationTarget,
+    StepControl, StepInfo, StepOutcome, Targets, Task,
 };
 use crate::data::HandData;
 use crate::error::InputError;
@@ -46,6 +47,10 @@ pub struct IterationRecord {
     pub tip_errors: Vec<f64>,
     /// m: the largest of `tip_errors`.
     pub max_error: f64,
+    /// m: the per-tip error clamp of the step: `dx_max` with the thesis's clamps, the trust
+    /// region's radius with the adaptive control. A record whose `q` equals the previous
+    /// record's follows a rejected trial step.
+    pub clamp: f64,
     /// What the step reported.
     pub step: StepInfo,
 }
@@ -107,6 +112,11 @@ pub struct IkSolve {
     method: IkMethod,
     solver: AnySolver,
     data: HandData,
+    /// The adaptive control's saved iterate: the FK and Jacobians of `prev_q`, the iterate a
+    /// trial step left (swapped back into `data` when the trial is rejected).
+    saved: HandData,
+    prev_q: Vec<f64>,
+    q_start: Vec<f64>,
     q: Vec<f64>,
     dq: Vec<f64>,
     best_q: Vec<f64>,
@@ -133,6 +143,9 @@ impl IkSolve {
             method,
             solver: method.build()?,
             data: HandData::new(model),
+            saved: HandData::new(model),
+            prev_q: vec![0.0; n],
+            q_start: vec![0.0; n],
             q: vec![0.0; n],
             dq: vec![0.0; n],
             best_q: vec![0.0; n],
@@ -220,6 +233,7 @@ impl IkSolve {
             project_couplings(model, &mut self.q);
         }
         self.task.prepare(model, targets);
+        self.q_start.copy_from_slice(&self.q);
 
         let s = self.settings;
         let mut best = f64::INFINITY;
@@ -236,9 +250,27 @@ impl IkSolve {
         // the best error of the current run (since the start or the last restart)
         let mut run_best = f64::INFINITY;
         let mut kicker = super::problems::SplitMix64(0x5EED);
+        // the adaptive control's trust region (none with the thesis's clamps, and after the
+        // fallback restart)
+        let mut region = match s.step_control {
+            StepControl::Adaptive(region) => Some(TrustState::new(region)),
+            StepControl::Thesis => None,
+        };
         loop {
             forward_kinematics(model, &mut self.data, &self.q)?;
-            let (max_error, merit) = self.tip_errors(targets);
+            let (mut max_error, mut merit) = self.tip_errors(targets);
+            // a trial step whose Huber merit rose is undone (back to the iterate it left),
+            // unless it was the last step allowed: it is then the solve's last iterate
+            let mut restored = false;
+            if let Some(region) = region.as_mut().filter(|_| iterations < s.max_iterations) {
+                let after = self.huber(targets, region.radius);
+                if region.judge(after) == Some(false) {
+                    std::mem::swap(&mut self.data, &mut self.saved);
+                    self.q.copy_from_slice(&self.prev_q);
+                    (max_error, merit) = self.tip_errors(targets);
+                    restored = true;
+                }
+            }
             if merit < best {
                 best = merit;
                 self.best_q.copy_from_slice(&self.q);
@@ -256,19 +288,27 @@ impl IkSolve {
                     status = IkStatus::Stalled;
                     break;
                 }
-                // a local minimum near the target: restart from the best iterate, moved
                 restarts_left -= 1;
-                let amplitude = RESTART_AMPLITUDE
-                    [(s.restarts - restarts_left - 1).min(RESTART_AMPLITUDE.len() - 1)];
-                for j in 0..n {
-                    let range = model.upper()[j] - model.lower()[j];
-                    self.q[j] = self.best_q[j] + amplitude * range * (2.0 * kicker.uniform() - 1.0);
-                }
-                if enforce {
-                    crate::kinematics::clamp_to_limits(model, &mut self.q);
-                }
-                if s.honour_couplings {
-                    project_couplings(model, &mut self.q);
+                if region.take().is_some() {
+                    // the adaptive control's long steps can end in a local minimum that the
+                    // thesis's short ones avoid: the first restart runs the thesis's clamps
+                    // from the start
+                    self.q.copy_from_slice(&self.q_start);
+                } else {
+                    // a local minimum near the target: restart from the best iterate, moved
+                    let amplitude = RESTART_AMPLITUDE
+                        [(s.restarts - restarts_left - 1).min(RESTART_AMPLITUDE.len() - 1)];
+                    for j in 0..n {
+                        let range = model.upper()[j] - model.lower()[j];
+                        self.q[j] =
+                            self.best_q[j] + amplitude * range * (2.0 * kicker.uniform() - 1.0);
+                    }
+                    if enforce {
+                        crate::kinematics::clamp_to_limits(model, &mut self.q);
+                    }
+                    if s.honour_couplings {
+                        project_couplings(model, &mut self.q);
+                    }
                 }
                 stall_reference = f64::INFINITY;
                 run_best = f64::INFINITY;
@@ -280,18 +320,32 @@ impl IkSolve {
                 status = IkStatus::MaxIterations;
                 break;
             }
-            compute_jacobians(model, &mut self.data);
-            let info = self.step(model, targets)?;
+            if !restored {
+                compute_jacobians(model, &mut self.data);
+            }
+            let clamps = match &region {
+                Some(region) => IkSettings {
+                    dx_max: region.radius,
+                    orientation_clamp: region.radius / s.orientation_scale,
+                    ..s
+                },
+                None => s,
+            };
+            let info = self.step(model, targets, &clamps)?;
             if s.record_trace {
                 trace.push(IterationRecord {
                     q: self.q.clone(),
                     tip_errors: self.tip_err.clone(),
                     max_error,
+                    clamp: clamps.dx_max,
                     step: info,
                 });
             }
             flops_total += info.flops;
             steps += 1;
+            if let Some(region) = &mut region {
+                self.start_trial(model, targets, region, &clamps);
+            }
             let moved = self.dq.iter().any(|v| v.abs() > 1e-15);
             for j in 0..n {
                 self.q[j] += self.dq[j];
@@ -378,7 +432,8 @@ impl IkSolve {
         self.q.copy_from_slice(q);
         forward_kinematics(model, &mut self.data, &self.q)?;
         compute_jacobians(model, &mut self.data);
-        let info = self.step(model, targets)?;
+        let settings = self.settings;
+        let info = self.step(model, targets, &settings)?;
         for j in 0..q.len() {
             q[j] += self.dq[j];
         }
@@ -457,10 +512,76 @@ impl IkSolve {
         }
     }
 
-    /// Builds the task and computes `dq`, keeping every iterate inside the limits.
-    fn step(&mut self, model: &HandModel, targets: &Targets) -> Result<StepInfo, IkError> {
+    /// The Huber merit ([`huber_merit`]) at the iterate of `data` for the radius `r`. Call
+    /// after [`IkSolve::tip_errors`] at the same iterate.
+    fn huber(&self, targets: &Targets, r: f64) -> f64 {
+        huber_merit(
+            targets,
+            &self.tip_err,
+            &self.tip_orientation_err,
+            self.settings.orientation_scale,
+            r,
+        )
+    }
+
+    /// The adaptive control's part of a step just solved from the iterate in `data`
+    /// (`clamps` are the trust region's): extends an unclamped step along `dq` to the
+    /// minimum of its linear model ([`crate::ik::TrustRegion::max_extension`]; joint limits and
+    /// `gamma_max` kept), records what the model predicts for the trial, and saves the
+    /// iterate (`q`, and its FK and Jacobians in `saved`) for the trial's judgement.
+    fn start_trial(
+        &mut self,
+        model: &HandModel,
+        targets: &Targets,
+        region: &mut TrustState,
+        clamps: &IkSettings,
+    ) {
+        let l = self.settings.orientation_scale;
+        let r = region.radius;
+        let before = self.huber(targets, r);
+        let clamped = targets.targeted().any(|t| {
+            self.tip_err[t] > clamps.dx_max
+                || self.tip_orientation_err[t] > clamps.orientation_clamp
+        });
+        let mut lin = linear_model(&self.data, targets, &self.dq, l, r);
+        if !clamped {
+            let largest = self.dq.iter().fold(0.0f64, |a, d| a.max(d.abs()));
+            let a = region.extension(&lin, largest, clamps.gamma_max);
+            if a > 1.0 {
+                let enforce = self.settings.limits == LimitHandling::Enforce;
+                let (lower, upper) = (model.lower(), model.upper());
+                for j in 0..self.dq.len() {
+                    let next = self.q[j] + a * self.dq[j];
+                    self.dq[j] = if enforce {
+                        next.clamp(lower[j], upper[j]) - self.q[j]
+                    } else {
+                        a * self.dq[j]
+                    };
+                }
+                lin = linear_model(&self.data, targets, &self.dq, l, r);
+            }
+        }
+        region.trial = Some(StepOutcome {
+            before,
+            predicted: lin.huber,
+            after: f64::NAN,
+            motion: lin.motion,
+            clamped,
+        });
+        self.prev_q.copy_from_slice(&self.q);
+        std::mem::swap(&mut self.data, &mut self.saved);
+    }
+
+    /// Builds the task with the clamps of `s` (the settings, or the adaptive control's
+    /// radius) and computes `dq`, keeping every iterate inside the limits.
+    fn step(
+        &mut self,
+        model: &HandModel,
+        targets: &Targets,
+        s: &IkSettings,
+    ) -> Result<StepInfo, IkError> {
         let n = model.dof();
-        let s = self.settings;
+        let s = *s;
         // task rows: weighted (and scaled) Jacobian rows and clamped, weighted errors
         self.task.fill(&self.data, targets, &s);
         let enforce = s.limits == LimitHandling::Enforce;

@@ -7,6 +7,8 @@
 //!   preallocated workspace;
 //! - [`IkSolve`] is the driver: it iterates FK -> task -> step -> limits -> update, stops on
 //!   convergence, stall or the iteration cap, and returns an [`IkReport`] with the best iterate;
+//!   [`StepControl`] sizes each step's clamps: the thesis's fixed ones, or (the default) a
+//!   trust region on them that takes a few long steps to far targets;
 //! - [`Targets`] give each targeted tip a position and optionally an orientation
 //!   ([`OrientationTarget`]: a whole frame, or one tip axis along a direction); [`Task`] turns
 //!   them into row blocks of 3, 6 or 5 rows, which every method solves (the blocks are SDLS's
@@ -23,6 +25,7 @@ pub mod problems;
 mod reduced_sdls;
 mod sdls;
 mod settings;
+mod step_control;
 mod targets;
 mod task;
 mod transpose;
@@ -36,6 +39,7 @@ pub use pinv::PseudoinverseSolver;
 pub use reduced_sdls::{ReducedSdlsSolver, ReducedVariant};
 pub use sdls::{sdls_combine, SdlsSolver, SdlsTriples};
 pub use settings::{IkSettings, LimitHandling};
+pub use step_control::{StepControl, StepOutcome, TrustRegion};
 pub use targets::{OrientationTarget, Targets, DEFAULT_DIRECTION_AXIS, QUATERNION_NORM_TOLERANCE};
 pub use task::{position_blocks, BlockKind, Task, TaskBlock};
 pub use transpose::TransposeSolver;

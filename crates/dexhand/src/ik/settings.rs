@@ -1,5 +1,6 @@
 //! Settings of the IK driver, with documented defaults and validation.
 
+use super::StepControl;
 use crate::error::InputError;
 
 /// How the driver treats joint limits.
@@ -36,16 +37,25 @@ pub struct IkSettings {
     /// vector is shortened to this angle before the solve. Default `dx_max / L` = 0.07 rad
     /// (4.0 deg): a clamped orientation error then has the same length in the scaled rows as
     /// a clamped position error, and a 4 deg turn of a joint 50 mm behind the tip moves the
-    /// tip 3.5 mm, the step the position clamp allows. `f64::INFINITY` disables.
+    /// tip 3.5 mm, the step the position clamp allows. `f64::INFINITY` disables. The
+    /// adaptive step control clamps at `r / L` instead, `r` its radius.
     pub orientation_clamp: f64,
     /// Iteration cap. Default 500.
     pub max_iterations: usize,
     /// Per-tip error clamp `dx_max` (m): each tip's error vector is shortened to this length
     /// before the solve (Buss & Kim; thesis: 3.5 mm). `f64::INFINITY` disables. Default 3.5e-3.
+    /// With the adaptive step control the trust region's radius takes its place in a solve
+    /// (it still clamps the steps of [`crate::ik::IkSolve::iterate`]).
     pub dx_max: f64,
     /// Largest joint change per step, `gamma_max` (rad), used by the SDLS family and as a
-    /// safety clamp of the transpose method. Default 45 deg.
+    /// safety clamp of the transpose method, and the bound of the adaptive step control's
+    /// extension of a step for every method. Default 45 deg.
     pub gamma_max: f64,
+    /// How each step's clamps are sized: the thesis's fixed `dx_max` / `orientation_clamp`
+    /// / `gamma_max` ([`StepControl::Thesis`]), or a trust region on the per-tip clamp
+    /// ([`StepControl::Adaptive`], the default; [`IkSettings::thesis`] gives the thesis's).
+    /// [`crate::ik::IkSolve::iterate`] always takes one step with the fixed clamps.
+    pub step_control: StepControl,
     /// Joint limit handling. Default [`LimitHandling::Enforce`].
     pub limits: LimitHandling,
     /// Keep `J1 <= J2` on the coupled distal pairs: after each step a pair that violates it is
@@ -87,6 +97,7 @@ impl Default for IkSettings {
             max_iterations: 500,
             dx_max: 3.5e-3,
             gamma_max: std::f64::consts::FRAC_PI_4,
+            step_control: StepControl::default(),
             limits: LimitHandling::Enforce,
             honour_couplings: false,
             stall_window: 10,
@@ -100,6 +111,15 @@ impl Default for IkSettings {
 }
 
 impl IkSettings {
+    /// The defaults with the thesis's fixed clamps ([`StepControl::Thesis`]): the settings
+    /// of the thesis's experiments and of the closed loop, whose iterates they fix.
+    pub fn thesis() -> Self {
+        Self {
+            step_control: StepControl::Thesis,
+            ..Self::default()
+        }
+    }
+
     /// Checks every field's range.
     ///
     /// # Errors
@@ -176,6 +196,6 @@ impl IkSettings {
             self.stall_ratio.is_finite() && (0.0..1.0).contains(&self.stall_ratio),
             "in [0, 1)",
         )?;
-        Ok(())
+        self.step_control.validate()
     }
 }
