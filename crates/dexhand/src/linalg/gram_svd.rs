@@ -161,8 +161,10 @@ impl GramSvd {
     }
 
     /// [`GramSvd::compute_blocked`] for a wide `J` whose far side is read in row layout
-    /// ([`GramSvd::wide_rows`]) only: `sigma` and `u` are set, `v` is left as it was (its
-    /// transposition is skipped). A tall `J` gets the whole [`GramSvd::compute`].
+    /// ([`GramSvd::wide_rows`]) only: `sigma` and the row layout are set; on the tree path
+    /// `u` and `v` are left as they were (the row layout is built from the eigenvectors
+    /// directly), on the dense path `u` is set. A tall `J` gets the whole
+    /// [`GramSvd::compute`].
     ///
     /// # Errors
     /// As [`GramSvd::compute`].
@@ -229,8 +231,14 @@ impl GramSvd {
         for (s, l) in self.sigma.iter_mut().zip(values) {
             *s = l.max(0.0).sqrt();
         }
-        self.u.as_mut_slice().copy_from_slice(vectors.as_slice());
-        flops += self.far_side_wide(j, cutoff, fill_v);
+        // the row layout reads the tree's eigenvectors where `u` is not asked for
+        let source = if tree && !fill_v {
+            FarSource::Tree
+        } else {
+            self.u.as_mut_slice().copy_from_slice(vectors.as_slice());
+            FarSource::U
+        };
+        flops += self.far_side_wide(j, cutoff, fill_v, source, tree);
         self.flops = flops;
     }
 }
@@ -241,11 +249,21 @@ impl GramSvd {
     /// each column of `J` (a finger's joint moves one 3-row block only): per four-lane chunk
     /// of the padded row, one accumulator over the column's non-zero rows, then (when
     /// `fill_v`) a transposition. Returns the flops.
-    fn far_side_wide(&mut self, j: &DMatrix<f64>, cutoff: f64, fill_v: bool) -> u64 {
+    fn far_side_wide(
+        &mut self,
+        j: &DMatrix<f64>,
+        cutoff: f64,
+        fill_v: bool,
+        source: FarSource,
+        tree: bool,
+    ) -> u64 {
         let (m, n) = j.shape();
         let k = m;
         let kp = self.scale.len();
-        let u = self.u.as_slice();
+        let u = match source {
+            FarSource::Tree => self.tree.vectors.as_slice(),
+            FarSource::U => self.u.as_slice(),
+        };
         for (i, sc) in self.scale.iter_mut().enumerate() {
             *sc = match self.sigma.get(i) {
                 Some(&s) if s > cutoff && s > 0.0 => 1.0 / s,
@@ -274,8 +292,16 @@ impl GramSvd {
         #[cfg(target_arch = "x86_64")]
         let done = if self.simd && m <= 8 * LANES {
             let masks = &mut self.column_masks;
+            // the tree path found the columns' non-zero rows already
+            let known = match (tree, self.tree.column_rows()) {
+                (true, Some(rows)) => {
+                    masks.copy_from_slice(rows);
+                    true
+                }
+                _ => false,
+            };
             // SAFETY: `simd` is only set when the CPU supports AVX2
-            flops += unsafe { avx2::far_side(&self.us, kp, js, m, masks, &mut self.vt) };
+            flops += unsafe { avx2::far_side(&self.us, kp, js, m, masks, known, &mut self.vt) };
             true
         } else {
             false
@@ -296,6 +322,15 @@ impl GramSvd {
         }
         flops
     }
+}
+
+/// Where the wide far side reads `U` from.
+#[derive(Debug, Clone, Copy)]
+enum FarSource {
+    /// The tree eigensolver's vectors (`u` not filled).
+    Tree,
+    /// `u`.
+    U,
 }
 
 /// `vt` row `c` `= sum_r J[r, c] us[r, :]` over the non-zero `J[r, c]` (column-major `js`
@@ -343,6 +378,8 @@ mod avx2 {
     use crate::linalg::simd::{load, nonzero_mask, store};
     use std::arch::x86_64::*;
 
+    /// `masks` are each column's non-zero rows: found here, or given (`known`).
+    ///
     /// # Safety
     /// The CPU must support AVX2, POPCNT and BMI1; `m <= 32` (up to eight chunks per row;
     /// larger `m` take the portable loop).
@@ -353,12 +390,15 @@ mod avx2 {
         js: &[f64],
         m: usize,
         masks: &mut [u64],
+        known: bool,
         vt: &mut [f64],
     ) -> u64 {
         assert!(m <= kp && kp <= 8 * LANES && kp % LANES == 0);
-        for (mask, col) in masks.iter_mut().zip(js.chunks_exact(m)) {
-            // SAFETY: the caller's contract
-            *mask = unsafe { nonzero_mask(col) };
+        if !known {
+            for (mask, col) in masks.iter_mut().zip(js.chunks_exact(m)) {
+                // SAFETY: the caller's contract
+                *mask = unsafe { nonzero_mask(col) };
+            }
         }
         let masks = &masks[..];
         // SAFETY: the caller's contract, passed on

@@ -49,7 +49,9 @@ pub(crate) unsafe fn store_unchecked(x: &mut [f64], at: usize, v: __m256d) {
     unsafe { _mm256_storeu_pd(x.as_mut_ptr().add(at), v) }
 }
 
-/// The non-zero entries of `col` (at most 64) as a bit mask, four per compare.
+/// The non-zero entries of `col` (at most 64) as a bit mask, four per compare (NaN counts,
+/// `-0.0` does not); a partial last chunk is read as the four entries that end the column
+/// (when there are four), its bits shifted into place.
 ///
 /// # Safety
 /// As [`load`].
@@ -58,15 +60,23 @@ pub(crate) unsafe fn store_unchecked(x: &mut [f64], at: usize, v: __m256d) {
 pub(crate) unsafe fn nonzero_mask(col: &[f64]) -> u64 {
     debug_assert!(col.len() <= 64);
     let zero = _mm256_setzero_pd();
+    let n = col.len();
     let (mut mask, mut r) = (0u64, 0);
-    while r + LANES <= col.len() {
+    while r + LANES <= n {
         // SAFETY: AVX support is the caller's contract
         let nz = unsafe { _mm256_cmp_pd::<_CMP_NEQ_UQ>(load(col, r), zero) };
         mask |= (_mm256_movemask_pd(nz) as u64) << r;
         r += LANES;
     }
-    for (t, &x) in col.iter().enumerate().skip(r) {
-        mask |= u64::from(x != 0.0) << t;
+    if r < n && n >= LANES {
+        // the last four entries: rows n - 4..n, of which the top n - r are new
+        // SAFETY: AVX support is the caller's contract
+        let nz = unsafe { _mm256_cmp_pd::<_CMP_NEQ_UQ>(load(col, n - LANES), zero) };
+        mask |= ((_mm256_movemask_pd(nz) as u64) >> (LANES - (n - r))) << r;
+    } else {
+        for (t, &x) in col.iter().enumerate().skip(r) {
+            mask |= u64::from(x != 0.0) << t;
+        }
     }
     mask
 }

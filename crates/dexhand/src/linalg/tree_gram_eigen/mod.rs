@@ -63,6 +63,9 @@ pub struct TreeGramEigen {
     blocks: Vec<BlockWork>,
     /// `(m)`: the block of each row.
     block_of_row: Vec<u32>,
+    /// `(n)`: the non-zero rows of each column of the last `J` as bits (`m <= 64` only),
+    /// found while classifying the columns.
+    column_rows: Vec<u64>,
     /// Indices of the shared columns of the last `compute`.
     shared: Vec<usize>,
     /// `(m)`: the current eigenvalues, aligned with the columns of `e`.
@@ -115,6 +118,7 @@ impl TreeGramEigen {
             mp,
             blocks: Vec::new(),
             block_of_row: vec![0; m],
+            column_rows: Vec::new(),
             shared: Vec::with_capacity(MAX_SHARED),
             d: vec![0.0; m],
             e: vec![0.0; mp * m],
@@ -147,6 +151,12 @@ impl TreeGramEigen {
         self.flops
     }
 
+    /// The non-zero rows of each column of the last successfully decomposed `J`, as bits
+    /// (row `r` is bit `r`; `-0.0` counts as zero): `None` for `m > 64`.
+    pub fn column_rows(&self) -> Option<&[u64]> {
+        (self.dim() <= 64).then_some(&self.column_rows[..])
+    }
+
     /// Decomposes `J J^T` for `j` (`m x n`) with its rows grouped in `blocks` (`(start, len)`,
     /// contiguous, covering `0..m` in order). Returns `Ok(false)` without a result when the
     /// structure does not apply: fewer than two blocks (or more than 64), blocks that do not
@@ -173,6 +183,9 @@ impl TreeGramEigen {
         }
         if !self.set_blocks(blocks) {
             return Ok(false);
+        }
+        if self.column_rows.len() != j.ncols() {
+            self.column_rows = vec![0; j.ncols()];
         }
         #[cfg(target_arch = "x86_64")]
         {
@@ -204,10 +217,23 @@ impl TreeGramEigen {
         let mut flops = 0u64;
         for c in 0..n {
             let col = &js[c * m..(c + 1) * m];
-            // the blocks this column touches, as bits (branch-free; -0.0 counts as zero)
+            // the blocks this column touches, as bits (-0.0 counts as zero): from the
+            // column's non-zero rows, found four at a time, when the rows fit in a mask
             let mut touched = 0u64;
-            for (&x, &b) in col.iter().zip(&self.block_of_row) {
-                touched |= u64::from(x.to_bits() << 1 != 0) << b;
+            if m <= 64 {
+                // the blocks tile the rows in order: a column is private exactly when its
+                // first and last non-zero rows are in one block
+                let rows = self.nonzero_rows(col);
+                self.column_rows[c] = rows;
+                if rows != 0 {
+                    let first = self.block_of_row[rows.trailing_zeros() as usize];
+                    let last = self.block_of_row[63 - rows.leading_zeros() as usize];
+                    touched = if first == last { 1 << first } else { 0b11 };
+                }
+            } else {
+                for (&x, &b) in col.iter().zip(&self.block_of_row) {
+                    touched |= u64::from(x.to_bits() << 1 != 0) << b;
+                }
             }
             if touched.count_ones() > 1 {
                 if self.shared.len() == MAX_SHARED {
@@ -270,6 +296,23 @@ impl TreeGramEigen {
         }
         self.flops = flops;
         Ok(true)
+    }
+}
+
+impl TreeGramEigen {
+    /// The non-zero entries of `col` (at most 64) as bits: NaN counts, `-0.0` does not.
+    #[inline(always)]
+    fn nonzero_rows(&self, col: &[f64]) -> u64 {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if self.simd {
+                // SAFETY: `simd` is only set when the CPU supports AVX2
+                return unsafe { crate::linalg::simd::nonzero_mask(col) };
+            }
+        }
+        col.iter()
+            .enumerate()
+            .fold(0, |mask, (r, &x)| mask | u64::from(x != 0.0) << r)
     }
 }
 
