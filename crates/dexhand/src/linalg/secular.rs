@@ -101,14 +101,32 @@ impl SecularRoots {
         self.done[..kp].fill(0.0);
         self.sums(k, simd);
         let mut flops = (7 * k * k) as u64;
+        // every array below holds at least kp entries (the padded length); the selects are
+        // branch-free, as the side of each root is as good as random
+        assert!([
+            &self.dk,
+            &self.psi,
+            &self.phi,
+            &self.tau,
+            &self.org,
+            &self.lo_pole
+        ]
+        .iter()
+        .all(|a| a.len() >= kp));
+        assert!([&self.hi_pole, &self.lo, &self.hi, &self.done]
+            .iter()
+            .all(|a| a.len() >= kp));
+        assert!(self.origin.len() >= kp && kp >= 1);
         for i in 0..kp {
             let last = i + 1 >= k;
             let half = self.tau[i];
             let f = 1.0 + self.psi[i] + self.phi[i];
-            // origin: the left pole if the root is left of the midpoint (or the last root)
-            let o = if last || f > 0.0 { i } else { i + 1 };
-            self.origin[i] = o;
-            let org = if o == i { self.dk[i] } else { self.dk[i + 1] };
+            // origin: the left pole if the root is left of the midpoint (or the last root),
+            // else the right one; the offset `(d_i - org) + half` is `half` at the left pole
+            let right = !last & !(f > 0.0);
+            self.origin[i] = i + usize::from(right);
+            let next = self.dk[(i + 1).min(kp - 1)];
+            let org = if right { next } else { self.dk[i] };
             self.org[i] = org;
             self.lo_pole[i] = self.dk[i] - org;
             if last {
@@ -119,14 +137,10 @@ impl SecularRoots {
                 self.hi[i] = znorm2 * (1.0 + 16.0 * f64::EPSILON);
                 self.tau[i] = half;
             } else {
-                self.hi_pole[i] = self.dk[i + 1] - org;
+                self.hi_pole[i] = next - org;
                 self.lo[i] = self.lo_pole[i];
                 self.hi[i] = self.hi_pole[i];
-                self.tau[i] = if o == i {
-                    half
-                } else {
-                    (self.dk[i] - org) + half
-                };
+                self.tau[i] = self.lo_pole[i] + half;
             }
             self.done[i] = if i >= k { 1.0 } else { 0.0 };
         }

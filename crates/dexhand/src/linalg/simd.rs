@@ -80,3 +80,30 @@ pub(crate) unsafe fn nonzero_mask(col: &[f64]) -> u64 {
     }
     mask
 }
+
+#[cfg(test)]
+mod tests {
+    use super::nonzero_mask;
+
+    /// Whole and partial last chunks give the scalar test's bits: NaN counts, `-0.0` not.
+    #[test]
+    fn nonzero_mask_equals_the_scalar_test() {
+        if !crate::linalg::simd_available() {
+            return;
+        }
+        let values = [0.0, -0.0, 1.0, f64::NAN, -2.5, 1e-300];
+        for len in 0..=23 {
+            for shift in 0..values.len() {
+                let col: Vec<f64> = (0..len)
+                    .map(|i| values[(i * 7 + shift) % values.len()])
+                    .collect();
+                let want = col
+                    .iter()
+                    .enumerate()
+                    .fold(0u64, |m, (r, &x)| m | u64::from(x != 0.0) << r);
+                // SAFETY: AVX2 is available (checked above)
+                assert_eq!(unsafe { nonzero_mask(&col) }, want, "{col:?}");
+            }
+        }
+    }
+}

@@ -50,6 +50,9 @@ use sort::sort_indices_descending;
 /// The most shared columns handled as rank-one updates (beyond, the dense path is cheaper).
 pub const MAX_SHARED: usize = 4;
 
+/// [`TreeGramEigen`]'s mark of a column that is not private to a block.
+const NOT_PRIVATE: u32 = u32::MAX;
+
 /// Workspace and result of the structured eigendecomposition of `J J^T` (`m x m`).
 #[derive(Debug, Clone)]
 pub struct TreeGramEigen {
@@ -66,6 +69,8 @@ pub struct TreeGramEigen {
     /// `(n)`: the non-zero rows of each column of the last `J` as bits (`m <= 64` only),
     /// found while classifying the columns.
     column_rows: Vec<u64>,
+    /// `(n)`: the block a private column belongs to ([`NOT_PRIVATE`] for the others).
+    column_block: Vec<u32>,
     /// Indices of the shared columns of the last `compute`.
     shared: Vec<usize>,
     /// `(m)`: the current eigenvalues, aligned with the columns of `e`.
@@ -119,6 +124,7 @@ impl TreeGramEigen {
             blocks: Vec::new(),
             block_of_row: vec![0; m],
             column_rows: Vec::new(),
+            column_block: Vec::new(),
             shared: Vec::with_capacity(MAX_SHARED),
             d: vec![0.0; m],
             e: vec![0.0; mp * m],
@@ -186,6 +192,7 @@ impl TreeGramEigen {
         }
         if self.column_rows.len() != j.ncols() {
             self.column_rows = vec![0; j.ncols()];
+            self.column_block = vec![NOT_PRIVATE; j.ncols()];
         }
         #[cfg(target_arch = "x86_64")]
         {
@@ -207,12 +214,9 @@ impl TreeGramEigen {
     #[inline(always)]
     fn decompose(&mut self, j: &DMatrix<f64>) -> Result<bool, LinalgError> {
         let (m, n, mp) = (self.dim(), j.ncols(), self.mp);
-        // classify the columns: private to one block (accumulated into its Gram matrix at
-        // once) or shared by several
+        // classify the columns: private to one block (accumulated into its Gram matrix) or
+        // shared by several
         self.shared.clear();
-        for blk in &mut self.blocks {
-            blk.gram.fill(0.0);
-        }
         let js = j.as_slice();
         let mut flops = 0u64;
         for c in 0..n {
@@ -235,21 +239,51 @@ impl TreeGramEigen {
                     touched |= u64::from(x.to_bits() << 1 != 0) << b;
                 }
             }
+            self.column_block[c] = NOT_PRIVATE;
             if touched.count_ones() > 1 {
                 if self.shared.len() == MAX_SHARED {
                     return Ok(false);
                 }
                 self.shared.push(c);
             } else if touched != 0 {
-                let blk = &mut self.blocks[touched.trailing_zeros() as usize];
-                let (s, l) = (blk.start, blk.len);
-                let x = &col[s..s + l];
-                for q in 0..l {
-                    for p in q..l {
-                        blk.gram[q * l + p] += x[p] * x[q];
-                    }
+                self.column_block[c] = touched.trailing_zeros();
+            }
+        }
+        // each block's Gram matrix over its private columns, in column order (3 x 3 blocks
+        // in registers)
+        for (b, blk) in self.blocks.iter_mut().enumerate() {
+            let (s, l) = (blk.start, blk.len);
+            let columns = self.column_block.iter().enumerate();
+            let mine = columns
+                .filter(|(_, &owner)| owner == b as u32)
+                .map(|(c, _)| c);
+            if l == 3 {
+                let mut g = [0.0; 6];
+                for c in mine {
+                    let x = &js[c * m + s..c * m + s + 3];
+                    g[0] += x[0] * x[0];
+                    g[1] += x[1] * x[0];
+                    g[2] += x[2] * x[0];
+                    g[3] += x[1] * x[1];
+                    g[4] += x[2] * x[1];
+                    g[5] += x[2] * x[2];
+                    flops += 12;
                 }
-                flops += (l * (l + 1)) as u64;
+                blk.gram.fill(0.0);
+                let [g00, g10, g20, g11, g21, g22] = g;
+                (blk.gram[0], blk.gram[1], blk.gram[2]) = (g00, g10, g20);
+                (blk.gram[4], blk.gram[5], blk.gram[8]) = (g11, g21, g22);
+            } else {
+                blk.gram.fill(0.0);
+                for c in mine {
+                    let x = &js[c * m + s..c * m + s + l];
+                    for q in 0..l {
+                        for p in q..l {
+                            blk.gram[q * l + p] += x[p] * x[q];
+                        }
+                    }
+                    flops += (l * (l + 1)) as u64;
+                }
             }
         }
         // the block-diagonal part: each block decomposed on its own

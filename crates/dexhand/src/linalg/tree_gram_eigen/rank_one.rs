@@ -39,10 +39,17 @@ impl TreeGramEigen {
             self.deflated[s] = false;
             if let Some(p) = last_kept {
                 let (zp, zq) = (self.zs[p], self.zs[s]);
+                flops += 8;
+                if clearly_apart(zp, zq, self.ds[s] - self.ds[p], tol) {
+                    // the rotation's off-diagonal term is above `tol` (its bound says so)
+                    self.kept[k] = s;
+                    k += 1;
+                    last_kept = Some(s);
+                    continue;
+                }
                 let r = (zp * zp + zq * zq).sqrt();
                 let (c, sn) = (zq / r, zp / r);
                 let off = c * sn * (self.ds[s] - self.ds[p]);
-                flops += 8;
                 if off.abs() <= tol {
                     // new basis: b_p = c e_p - sn e_s (weight 0), b_s = sn e_p + c e_s
                     let (dp, dq) = (self.ds[p], self.ds[s]);
@@ -166,6 +173,18 @@ impl TreeGramEigen {
     }
 }
 
+/// Whether the deflating rotation of two poles `gap = d_s - d_p` apart with weights `zp`,
+/// `zq` has an off-diagonal term `|zp zq gap| / (zp^2 + zq^2)` clearly above `tol`, by the
+/// bound `|zp zq| / (zp^2 + zq^2) >= min / (2 max)` of `|zp|`, `|zq|`: with the margin of
+/// `2.000001` against rounding, `true` implies that the exact test (`sqrt`, two divisions)
+/// would not deflate; `false` leaves it to that test.
+#[inline(always)]
+fn clearly_apart(zp: f64, zq: f64, gap: f64, tol: f64) -> bool {
+    let (a, b) = (zp.abs(), zq.abs());
+    let (small, large) = if a < b { (a, b) } else { (b, a) };
+    small * gap.abs() > 2.000001 * large * tol
+}
+
 /// [`TreeGramEigen::update_vectors`] in AVX2 + FMA intrinsics, four lanes per register.
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
@@ -260,5 +279,42 @@ mod avx2 {
                 i += pair;
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::clearly_apart;
+
+    /// The cheap bound never claims "apart" for a pair the exact test would deflate: over
+    /// weights and gaps around the tolerance (ratios of weights from 1e-8 to 1), `true`
+    /// implies an exact off-diagonal term above `tol`; and it is conclusive for pairs well
+    /// apart.
+    #[test]
+    fn clearly_apart_implies_the_exact_test_keeps_the_pair() {
+        let tol = 1e-15;
+        let (mut conclusive, mut cases) = (0, 0);
+        for zp_exp in -8..=0 {
+            for zq in [0.3, -0.7, 1.0, 2.5] {
+                let zp = 10f64.powi(zp_exp) * 0.37;
+                for gap_scale in [0.5, 0.999, 1.0, 1.001, 2.0, 2.1, 10.0, 1e6, 1e12] {
+                    for sign in [1.0, -1.0] {
+                        // gaps around where the exact term crosses tol
+                        let exact_at_tol = tol * (zp * zp + zq * zq) / (zp * zq).abs();
+                        let gap = sign * gap_scale * exact_at_tol;
+                        let r = (zp * zp + zq * zq).sqrt();
+                        let off = (zq / r) * (zp / r) * gap;
+                        cases += 1;
+                        if clearly_apart(zp, zq, gap, tol) {
+                            conclusive += 1;
+                            assert!(off.abs() > tol, "zp {zp} zq {zq} gap {gap}: {off}");
+                        }
+                    }
+                }
+            }
+        }
+        assert!(conclusive > cases / 4, "{conclusive} of {cases}");
+        assert!(clearly_apart(1.0, 1.0, 1.0, 1e-12));
+        assert!(!clearly_apart(1.0, 1.0, 1e-13, 1e-12));
     }
 }
