@@ -84,8 +84,12 @@ pub(super) unsafe fn jacobi3_lanes<const G: usize>(
                     _mm256_or_pd(_mm256_and_pd(sign, theta), one),
                     _mm256_add_pd(abs(theta), root),
                 );
-                let t_big = _mm256_div_pd(_mm256_set1_pd(0.5), theta);
-                let t = _mm256_blendv_pd(t_normal, t_big, big);
+                // `0.5 / theta` only where a lane needs it (almost never: a division saved)
+                let t = if _mm256_movemask_pd(big) == 0 {
+                    t_normal
+                } else {
+                    _mm256_blendv_pd(t_normal, _mm256_div_pd(_mm256_set1_pd(0.5), theta), big)
+                };
                 let t = _mm256_blendv_pd(t, zero, small);
                 let c = _mm256_div_pd(one, _mm256_sqrt_pd(_mm256_fmadd_pd(t, t, one)));
                 let s = _mm256_mul_pd(t, c);
