@@ -13,6 +13,7 @@ pub mod kinematics;
 pub mod linalg;
 pub mod model;
 pub mod prelude;
+pub mod random;
 pub mod record;
 pub mod sim;
 

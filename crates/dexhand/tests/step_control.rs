@@ -390,71 +390,73 @@ const THESIS_REFERENCE: [(&str, usize, &str, usize, u64, u64); 40] = [
 ];
 
 /// The same for one pose problem (tips 0 full frame, 1 direction, 4 position with weight 2,
-/// from problem 1's source configuration), without and with the coupling projection.
+/// from problem 1's source configuration), without and with the coupling projection
+/// (recorded with the fixed-clamp driver's direction targets normalized after scaling by
+/// their largest component).
 const THESIS_POSE_REFERENCE: [(&str, bool, &str, usize, u64, u64); 8] = [
     (
         "dls",
         false,
         "converged",
         133,
-        0xdeb3c1ff872b0ce0,
-        0x3f10965e684c0bc2,
+        0x45a87219442cff3f,
+        0x3f10965e684c09cd,
     ),
     (
         "dls",
         true,
         "converged",
         130,
-        0x634cebf5e80a006d,
-        0x3f108c0397926efb,
+        0xfb85e38ff18af760,
+        0x3f108c0397926ea1,
     ),
     (
         "sdls",
         false,
         "converged",
         39,
-        0x5a6754845e5ad55f,
-        0x3ef9ef6ed7fdb240,
+        0xbe0d5b57fcb16aab,
+        0x3ef9ef6ed7fdb37f,
     ),
     (
         "sdls",
         true,
         "converged",
         39,
-        0x7bbcccf379213f32,
+        0x8511d5c3b69a3e73,
         0x3ef584c1e254c8c3,
     ),
     (
         "reduced-sdls",
         false,
         "converged",
-        63,
-        0x9bf891f287a44f84,
-        0x3f0747b4b170bcbf,
+        42,
+        0x2c74164b4c528ae4,
+        0x3f10872585e6de0d,
     ),
     (
         "reduced-sdls",
         true,
         "converged",
-        64,
-        0x498f4eb10a22d5c2,
-        0x3efda85dcfc5bde4,
+        71,
+        0xecc6d4d36658e8f6,
+        0x3ed446a21756d127,
     ),
     (
         "esdls",
         false,
         "converged",
         73,
-        0x4909dca4845b715a,
-        0x3f108023a0559f5b,
+        0xa846d63f55393b57,
+        0x3f108023a267ccea,
     ),
     (
         "esdls",
         true,
         "converged",
-        186,
-        0xce6adfa718ab9d56,
-        0x3f108352e1981cfb,
+        205,
+        0x7934d340686944db,
+        0x3f10621bb48c6c71,
     ),
 ];
 
@@ -672,8 +674,8 @@ fn accepted_steps_never_raise_the_merit_and_rejected_ones_shrink_the_radius() {
     }
 }
 
-/// Unreachable targets stall, with the adaptive control, within 50 iterations for every
-/// method, every iterate inside the limits.
+/// Unreachable targets stall inside the limits: with the adaptive control within 50
+/// iterations for every method, with the thesis's clamps within 100 for the main methods.
 #[test]
 fn unreachable_targets_stall_within_50_iterations() {
     let model = shadow_hand();
@@ -683,28 +685,36 @@ fn unreachable_targets_stall_within_50_iterations() {
         [0.0, -0.01, 0.7],
         [0.2, -0.2, 0.1],
     ];
-    for name in IkMethod::NAMES {
-        let mut ik = IkSolve::new(
-            &model,
-            IkMethod::from_name(name).unwrap(),
-            adaptive_with_trace(),
-        )
-        .unwrap();
-        for p in far {
-            let mut t = Targets::new(&model);
-            t.set(&model, "fftip", p).unwrap();
-            t.set(&model, "thtip", [p[0], p[1] - 0.05, p[2]]).unwrap();
-            let r = ik.solve(&model, &t, None).unwrap();
-            assert_eq!(r.status, IkStatus::Stalled, "{name} {p:?}");
-            assert!(
-                r.iterations <= 50,
-                "{name} {p:?}: {} iterations",
-                r.iterations
-            );
-            assert!(r
-                .trace
-                .iter()
-                .all(|rec| within_limits(&model, &rec.q, 1e-12)));
+    let thesis = IkSettings {
+        record_trace: true,
+        ..IkSettings::thesis()
+    };
+    let main_methods = ["sdls", "dls", "reduced-sdls", "pinv", "esdls"];
+    for (settings, cap, names) in [
+        (adaptive_with_trace(), 50, &IkMethod::NAMES[..]),
+        (thesis, 100, &main_methods[..]),
+    ] {
+        for name in names {
+            let method = IkMethod::from_name(name).unwrap();
+            let mut ik = IkSolve::new(&model, method, settings).unwrap();
+            for p in far {
+                let mut t = Targets::new(&model);
+                t.set(&model, "fftip", p).unwrap();
+                t.set(&model, "thtip", [p[0], p[1] - 0.05, p[2]]).unwrap();
+                let r = ik.solve(&model, &t, None).unwrap();
+                let control = settings.step_control;
+                assert_eq!(r.status, IkStatus::Stalled, "{name} {control} {p:?}");
+                assert!(
+                    r.iterations <= cap,
+                    "{name} {control} {p:?}: {} iterations",
+                    r.iterations
+                );
+                assert!(r.limits_ok && r.q.iter().all(|v| v.is_finite()));
+                assert!(r
+                    .trace
+                    .iter()
+                    .all(|rec| within_limits(&model, &rec.q, 1e-12)));
+            }
         }
     }
 }

@@ -1,7 +1,7 @@
 //! The composed joint actuator and its integrator (thesis Eq. 4.1-4.16, 4.37).
 //!
 //! State `(i, w, th)` plus the backlash state and the joint-side angle ([`ActuatorState`]).
-//! Between mode changes the model is linear (Eq. 4.37 with the gear ratio, DESIGN.md):
+//! Between mode changes the model is linear (Eq. 4.37 with the gear ratio, docs/DESIGN.md):
 //!
 //! ```text
 //! di/dt  = a1 u - a2 i - a3 w,   a1 = 1/La, a2 = Ra/La, a3 = Kv N/La
@@ -26,7 +26,8 @@ use super::gearbox::Gearbox;
 use super::joint_load::ExternalLoad;
 use super::motor::DcMotor;
 use super::sheath_friction::{Direction, SheathFriction};
-use super::{check_range, ActuatorError};
+use super::ActuatorError;
+use crate::error::{check_range, OutOfRange, Range};
 use nalgebra::{Matrix3, Matrix3x2, SMatrix, Vector2, Vector3};
 use serde::Serialize;
 
@@ -82,7 +83,7 @@ impl ActuatorParams {
         u / (self.motor.speed_constant * self.gearbox.ratio)
     }
 
-    /// Load-side friction magnitude at the joint angle, N m (Table 4.1, DESIGN.md units).
+    /// Load-side friction magnitude at the joint angle, N m (Table 4.1, docs/DESIGN.md units).
     #[inline]
     pub fn friction_torque(&self, theta_joint: f64, dir: Direction) -> f64 {
         self.friction
@@ -170,7 +171,7 @@ impl Actuator {
     /// range [1e-8, 1e-2]).
     pub fn new(params: ActuatorParams, dt: f64) -> Result<Self, ActuatorError> {
         params.validate()?;
-        check_range("dt", dt, 1e-8, 1e-2, false, "[1e-8, 1e-2] s")?;
+        check_range("dt", dt, Range::closed(1e-8, 1e-2).unit("s"))?;
         let m = &params.motor;
         let g = &params.gearbox;
         let j = params.inertia();
@@ -187,11 +188,9 @@ impl Actuator {
         let phi = e.fixed_view::<3, 3>(0, 0).into_owned();
         let gamma = e.fixed_view::<3, 2>(0, 3).into_owned();
         if phi.iter().chain(gamma.iter()).any(|x| !x.is_finite()) {
-            return Err(ActuatorError::OutOfRange {
-                name: "dt",
-                value: dt,
-                expected: "a step whose discretisation is finite",
-            });
+            return Err(
+                OutOfRange::condition("dt", dt, "a step whose discretisation is finite").into(),
+            );
         }
         Ok(Self {
             params,

@@ -7,12 +7,13 @@
 //! period start, as a PWM peripheral does. The period start is then the middle of the `-U0`
 //! phase, where the current ripple crosses its mean, which is where motor drivers sample the
 //! current. (Latching at the ripple valley, as edge-aligned PWM would, biases the measured
-//! current by half the ripple; the current SMC's `Ra i` term turns that bias into a runaway.) [`PwmMode::Averaged`] applies `u` itself (the
-//! period average, the default); [`PwmMode::Switched`] applies the exact mean of the switched
-//! waveform over each integration step, so the step must be much shorter than the period to
-//! resolve the ripple.
+//! current by half the ripple; the current SMC's `Ra i` term turns that bias into a
+//! runaway.) [`PwmMode::Averaged`] applies `u` itself (the period average, the default);
+//! [`PwmMode::Switched`] applies the exact mean of the switched waveform over each
+//! integration step, so the step must be much shorter than the period to resolve the ripple.
 
-use super::{check_range, ActuatorError};
+use super::ActuatorError;
+use crate::error::{check_range, Range};
 use serde::Serialize;
 
 /// Averaged or switched bridge.
@@ -59,8 +60,16 @@ pub struct PwmState {
 impl Pwm {
     /// Checks the supply and frequency.
     pub fn validate(&self) -> Result<(), ActuatorError> {
-        check_range("pwm_supply", self.supply, 0.0, 1000.0, true, "(0, 1000] V")?;
-        check_range("pwm_freq", self.frequency, 1.0, 1e7, false, "[1, 1e7] Hz")?;
+        check_range(
+            "pwm_supply",
+            self.supply,
+            Range::open_low(0.0, 1000.0).unit("V"),
+        )?;
+        check_range(
+            "pwm_freq",
+            self.frequency,
+            Range::closed(1.0, 1e7).unit("Hz"),
+        )?;
         Ok(())
     }
 

@@ -6,13 +6,14 @@
 //! i* = (|dw*/dt + lambda w* - lambda w + b2 T_l_hat| + c |s|) / b1 * tanh(s)   (Eq. 4.48)
 //! ```
 //!
-//! with `b1 = N eta Kt / J`, `b2 = 1/J` (with the gear ratio, DESIGN.md), `T_l_hat` the
+//! with `b1 = N eta Kt / J`, `b2 = 1/J` (with the gear ratio, docs/DESIGN.md), `T_l_hat` the
 //! nominal friction only, `c` = 1000 1/s (not in the thesis), `lambda` = 30 1/s by default
 //! (8, 30, 80 in Fig. 4.28-4.30). `w* = 0` unless feed-forward is asked for; `sign` may
 //! replace `tanh`.
 
-use super::{check, ControlError, Measurement, NominalFriction, SwitchLaw};
+use super::{ControlError, Measurement, SmcPlant, SwitchLaw};
 use crate::actuation::ActuatorParams;
+use crate::error::{check_range, Range};
 use serde::Serialize;
 
 /// Position-SMC settings.
@@ -50,23 +51,18 @@ pub struct PositionReference {
 /// The position/speed SMC. Reads `theta` and `omega`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PositionSmc {
-    b1: f64,
-    b2: f64,
+    plant: SmcPlant,
     params: PositionSmcParams,
-    friction: NominalFriction,
 }
 
 impl PositionSmc {
     /// Builds the controller from its settings and the nominal actuator parameters.
     pub fn new(params: PositionSmcParams, actuator: &ActuatorParams) -> Result<Self, ControlError> {
-        check("lambda", params.lambda, 0.0, 1e5, true)?;
-        check("c", params.c, 0.0, 1e7, false)?;
-        actuator.validate()?;
+        check_range("lambda", params.lambda, Range::open_low(0.0, 1e5))?;
+        check_range("c", params.c, Range::closed(0.0, 1e7))?;
         Ok(Self {
-            b1: actuator.b1(),
-            b2: actuator.b2(),
+            plant: SmcPlant::new(actuator)?,
             params,
-            friction: NominalFriction::new(actuator),
         })
     }
 
@@ -81,10 +77,8 @@ impl PositionSmc {
     pub fn step(&mut self, r: PositionReference, m: &Measurement, _dt: f64) -> f64 {
         let s = self.surface(&r, m);
         let l = self.params.lambda;
-        let tl = self.friction.torque(m.theta, m.omega, s);
-        let i0 = ((r.accel + l * r.omega - l * m.omega + self.b2 * tl).abs()
-            + self.params.c * s.abs())
-            / self.b1;
-        i0 * self.params.law.apply(s)
+        let drive = r.accel + l * r.omega - l * m.omega;
+        self.plant
+            .current_reference(drive, s, m, self.params.c, self.params.law)
     }
 }

@@ -1,7 +1,7 @@
 //! Settings of the IK driver, with documented defaults and validation.
 
 use super::StepControl;
-use crate::error::InputError;
+use crate::error::{InputError, OutOfRange};
 
 /// How the driver treats joint limits.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -125,77 +125,80 @@ impl IkSettings {
     /// # Errors
     /// [`InputError::OutOfRange`] naming the field.
     pub fn validate(&self) -> Result<(), InputError> {
-        let check = |name, v: f64, ok: bool, range| {
-            if ok {
-                Ok(())
-            } else {
-                Err(InputError::OutOfRange {
-                    name,
-                    value: v,
-                    range,
-                })
-            }
-        };
-        check(
+        check_condition(
             "tolerance",
             self.tolerance,
             self.tolerance.is_finite() && self.tolerance > 0.0,
             "finite, > 0 (m)",
         )?;
-        check(
+        check_condition(
             "orientation_tolerance",
             self.orientation_tolerance,
             self.orientation_tolerance.is_finite() && self.orientation_tolerance > 0.0,
             "finite, > 0 (rad)",
         )?;
-        check(
+        check_condition(
             "orientation_scale",
             self.orientation_scale,
             self.orientation_scale.is_finite() && self.orientation_scale > 0.0,
             "finite, > 0 (m/rad)",
         )?;
-        check(
+        check_condition(
             "orientation_clamp",
             self.orientation_clamp,
             self.orientation_clamp > 0.0 && !self.orientation_clamp.is_nan(),
             "> 0 (rad), or infinity",
         )?;
-        check(
+        check_condition(
             "max_iterations",
             self.max_iterations as f64,
             self.max_iterations >= 1,
             ">= 1",
         )?;
-        check(
+        check_condition(
             "dx_max",
             self.dx_max,
             self.dx_max > 0.0 && !self.dx_max.is_nan(),
             "> 0 (m), or infinity",
         )?;
-        check(
+        check_condition(
             "gamma_max",
             self.gamma_max,
             self.gamma_max.is_finite() && self.gamma_max > 0.0,
             "finite, > 0 (rad)",
         )?;
-        check(
+        check_condition(
             "stall_window",
             self.stall_window as f64,
             self.stall_window >= 1,
             ">= 1",
         )?;
-        check(
+        check_condition(
             "restart_below",
             self.restart_below,
             self.restart_below.is_finite() && self.restart_below >= 0.0,
             "finite, >= 0 (m)",
         )?;
-        check(
+        check_condition(
             "stall_ratio",
             self.stall_ratio,
             self.stall_ratio.is_finite() && (0.0..1.0).contains(&self.stall_ratio),
             "in [0, 1)",
         )?;
         self.step_control.validate()
+    }
+}
+
+/// `Ok` when `ok`, else an [`OutOfRange`] for `name = value` with the condition it breaks.
+pub(crate) fn check_condition(
+    name: &'static str,
+    value: f64,
+    ok: bool,
+    condition: &'static str,
+) -> Result<(), OutOfRange> {
+    if ok {
+        Ok(())
+    } else {
+        Err(OutOfRange::condition(name, value, condition))
     }
 }

@@ -20,6 +20,7 @@
 //! targets take a few long steps; near ones converge as the methods do without clamps.
 
 use super::pose_error::{direction_error, rotation_error};
+use super::settings::check_condition;
 use super::{OrientationTarget, Targets};
 use crate::data::HandData;
 use crate::error::InputError;
@@ -162,13 +163,7 @@ impl TrustRegion {
     /// # Errors
     /// [`InputError::OutOfRange`] naming the parameter.
     pub fn validate(&self) -> Result<(), InputError> {
-        let check = |name, value: f64, ok: bool, range| {
-            if ok {
-                Ok(())
-            } else {
-                Err(InputError::OutOfRange { name, value, range })
-            }
-        };
+        let check = check_condition;
         check(
             "min_radius",
             self.min_radius,
@@ -216,7 +211,8 @@ impl TrustRegion {
             self.max_extension,
             self.max_extension.is_finite() && self.max_extension >= 1.0,
             "finite, >= 1",
-        )
+        )?;
+        Ok(())
     }
 
     /// Judges a step taken with radius `radius`: `(accepted, next radius)`. A step is

@@ -1,7 +1,7 @@
 //! Algorithm 3 of the thesis: estimate the smallest `d` (or all) singular triples of a matrix
 //! by repeated inverse iteration on its Gram matrix, each found value deflated to the top.
 //!
-//! Read as DESIGN.md section 2 prescribes:
+//! Read as docs/DESIGN.md section 2 prescribes:
 //! - `H_0 = J J^T + eps I` with a tiny `eps = 1e-13 tr(J J^T)` keeps the Cholesky factor
 //!   defined when `J` is singular; `eps` is subtracted from each estimate.
 //! - Each value `i` starts from a fixed dense vector with the earlier `u`'s projected out
@@ -17,6 +17,7 @@
 //! For a tall matrix (`m > n`) the same runs on `J^T J` and `u = J v / sigma` (Eq. 3.79).
 
 use super::{Cholesky, LinalgError};
+use crate::error::{check_range, InputError, Range};
 use nalgebra::DMatrix;
 
 /// Settings of [`SvdEstimate`].
@@ -34,6 +35,25 @@ impl Default for SvdEstimateSettings {
             iterations: 3,
             warm_start: false,
         }
+    }
+}
+
+impl SvdEstimateSettings {
+    /// The largest `iterations` accepted: the inverse iteration converges linearly, so a few
+    /// tens of iterations reach rounding level, and the cap bounds the work of a mistyped `k`.
+    pub const MAX_ITERATIONS: usize = 1000;
+
+    /// Checks that `iterations` is in `1..=MAX_ITERATIONS`.
+    ///
+    /// # Errors
+    /// [`InputError::OutOfRange`] naming `iterations`.
+    pub fn validate(&self) -> Result<(), InputError> {
+        check_range(
+            "iterations (k)",
+            self.iterations as f64,
+            Range::closed(1.0, Self::MAX_ITERATIONS as f64),
+        )
+        .map_err(InputError::from)
     }
 }
 
@@ -207,15 +227,8 @@ mod tests {
 
     /// A matrix with a known spectrum: `U diag(s) V^T` from seeded orthogonal factors.
     fn with_spectrum(m: usize, n: usize, s: &[f64], seed: u64) -> DMatrix<f64> {
-        let mut st = seed;
-        let mut rnd = |r: usize, c: usize| {
-            DMatrix::from_fn(r, c, |_, _| {
-                st = st
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
-                (st >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-            })
-        };
+        let mut rng = crate::random::SplitMix64::new(seed);
+        let mut rnd = |r: usize, c: usize| DMatrix::from_fn(r, c, |_, _| rng.uniform_in(-0.5, 0.5));
         let u = rnd(m, m).qr().q();
         let v = rnd(n, n).qr().q();
         let mut d = DMatrix::zeros(m, n);
@@ -320,6 +333,20 @@ mod tests {
         sorted.sort_by(|a, b| a.partial_cmp(b).unwrap());
         for (x, y) in e.sigma.iter().zip(&sorted) {
             assert!((x - y).abs() < 1e-6, "{x} vs {y}");
+        }
+    }
+
+    #[test]
+    fn settings_bound_the_iterations() {
+        let with = |iterations| SvdEstimateSettings {
+            iterations,
+            warm_start: false,
+        };
+        assert!(with(1).validate().is_ok());
+        assert!(with(SvdEstimateSettings::MAX_ITERATIONS).validate().is_ok());
+        for k in [0, SvdEstimateSettings::MAX_ITERATIONS + 1, usize::MAX] {
+            let e = with(k).validate().unwrap_err();
+            assert!(e.to_string().contains("iterations"), "{e}");
         }
     }
 }

@@ -21,29 +21,35 @@
 //! - [`object`]: a (optionally spring-mounted) sphere and a knob turning about its axis;
 //! - [`fingertip_contact`]: spring-damper normal force, regularised Coulomb friction, `tau = J^T F`
 //!   (Eq. 4.53);
-//! - [`stages`]: [`ClosedLoop`], its named stages and the [`StageTimer`];
+//! - [`loop_settings`]: [`LoopSettings`], the loop's settings (serde tables with documented
+//!   defaults and a `validate`);
+//! - [`closed_loop`]: [`ClosedLoop`] and its data: the fixed [`LoopModel`], the [`LoopState`]
+//!   that the stages write and a scenario sets, a private workspace;
+//! - [`stages`]: the named stages of [`ClosedLoop`] and the [`StageTimer`].
 //!
 //! The scenarios that drive the loop (planners, pacing, traces, summaries) are experiments and
 //! live in the `dexhand-experiments` crate.
 #![warn(missing_docs)]
 
 pub mod actuated_hand;
+pub mod closed_loop;
 pub mod fingertip_contact;
+pub mod loop_settings;
 pub mod object;
 pub mod stages;
 
 pub use actuated_hand::{
     ActuatedHand, CouplingParams, Drive, HandActuation, MotorSpec, MOTOR_NAMES,
 };
+pub use closed_loop::{ClosedLoop, IkTick, LoopModel, LoopState};
 pub use fingertip_contact::{ContactParams, TipContact};
+pub use loop_settings::{HybridMode, IkSeed, LoopSettings, PositionFeedback};
 pub use object::{Knob, Mount, Object, ObjectSpec, Sphere};
-pub use stages::{
-    ClosedLoop, HybridMode, IkSeed, LoopSettings, PositionFeedback, Stage, StageStat, StageTimer,
-};
+pub use stages::{Stage, StageStat, StageTimer};
 
 use crate::actuation::ActuatorError;
 use crate::control::ControlError;
-use crate::error::InputError;
+use crate::error::{InputError, OutOfRange, Range};
 use crate::ik::IkError;
 use std::path::PathBuf;
 use thiserror::Error;
@@ -52,15 +58,8 @@ use thiserror::Error;
 #[derive(Debug, Error)]
 pub enum SimError {
     /// A setting is NaN, infinite or outside its documented range.
-    #[error("setting `{name}` = {value} is invalid: expected {expected}")]
-    OutOfRange {
-        /// Setting name.
-        name: &'static str,
-        /// Offending value.
-        value: f64,
-        /// Documented range.
-        expected: &'static str,
-    },
+    #[error(transparent)]
+    OutOfRange(#[from] OutOfRange),
     /// A name (motor, joint, tip, scenario, IK method) refers to nothing.
     #[error("unknown {what} `{name}` (known: {known})")]
     UnknownName {
@@ -72,7 +71,7 @@ pub enum SimError {
         known: String,
     },
     /// A parameter file could not be read.
-    #[error("cannot read {path}: {source}")]
+    #[error("cannot read {path}")]
     Io {
         /// File.
         path: PathBuf,
@@ -88,7 +87,7 @@ pub enum SimError {
         message: String,
     },
     /// A motor parameter is invalid.
-    #[error("motor `{motor}`: {source}")]
+    #[error("motor `{motor}`")]
     Motor {
         /// Motor name.
         motor: String,
@@ -118,6 +117,11 @@ pub enum SimError {
 }
 
 /// `Ok` when `value` is finite and in `[lo, hi]` (`(lo, hi]` with `open_low`).
+///
+/// Deprecated: a thin wrapper kept for callers outside the library; use
+/// [`check_range`](crate::error::check_range) with a [`Range`], which writes the expected
+/// text from the numbers. Of `expected` only the unit after the interval (`"(0, 1] m"` gives
+/// `m`) is kept, so the message's numbers are the ones checked.
 pub fn check(
     name: &'static str,
     value: f64,
@@ -126,14 +130,10 @@ pub fn check(
     open_low: bool,
     expected: &'static str,
 ) -> Result<(), SimError> {
-    let low_ok = if open_low { value > lo } else { value >= lo };
-    if value.is_finite() && low_ok && value <= hi {
-        Ok(())
-    } else {
-        Err(SimError::OutOfRange {
-            name,
-            value,
-            expected,
-        })
-    }
+    let unit = match expected.rfind([']', ')']) {
+        Some(end) => expected[end + 1..].trim(),
+        None => expected,
+    };
+    let range = Range::from_bounds(lo, hi, open_low).unit(unit);
+    Ok(crate::error::check_range(name, value, range)?)
 }
