@@ -82,10 +82,7 @@ impl PoseTask {
 }
 
 fn pose_step(method: IkMethod, task: &PoseTask) -> (Vec<f64>, StepInfo) {
-    let mut solver = method.build().unwrap();
-    let mut dq = vec![0.0; 24];
-    let info = solver.step(&task.ctx(), &mut dq).unwrap();
-    (dq, info)
+    step_on(method, &task.ctx())
 }
 
 /// Kinds of the pose tasks: 23 rows (frame, direction, two positions, frame), 25 rows
@@ -99,30 +96,9 @@ fn pose_block_steps_equal_the_dense_svd_formulas() {
         let task = PoseTask::new(random_q(600 + seed), 700 + seed, kinds);
         let m = task.j().nrows();
         assert_eq!(m, [23, 25, 30][seed as usize % 3]);
-        let (s, u, v) = reference_svd(task.j());
         let e = DVector::from_column_slice(task.task.error());
         assert!(e.norm() > 1e-3, "the test needs errors");
-        let reference = reference_pinv(&s, &u, &v, &e, 1e-3);
-        let (dq, _) = pose_step(IkMethod::Pseudoinverse { truncation: 1e-3 }, &task);
-        assert_close(&dq, reference.as_slice(), 1e-7, "pinv with pose blocks");
-        let lambda = 0.01;
-        let reference = reference_dls(&s, &u, &v, &e, lambda);
-        let (dq, _) = pose_step(
-            IkMethod::Dls {
-                rule: DampingRule::Fixed { lambda },
-                iterations: 2,
-            },
-            &task,
-        );
-        assert_close(&dq, reference.as_slice(), 1e-10, "dls with pose blocks");
-        let reference = reference_transpose(task.j(), &e);
-        let (dq, _) = pose_step(IkMethod::Transpose, &task);
-        assert_close(
-            &dq,
-            reference.as_slice(),
-            1e-12,
-            "transpose with pose blocks",
-        );
+        assert_dense_formula_steps(&task.ctx(), 1e-7, " with pose blocks");
         // SDLS with blocks of 6 and 5 rows, and the exact reduced variant equal to it
         let (dq, _) = pose_step(IkMethod::Sdls, &task);
         let (reference, stats) = reference_sdls_blocks(

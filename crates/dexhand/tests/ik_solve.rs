@@ -79,42 +79,6 @@ fn sdls_batch_success_rate_on_500_seeded_problems() {
 }
 
 #[test]
-fn unreachable_targets_stall_within_100_iterations_inside_the_limits() {
-    let model = shadow_hand();
-    let far = [
-        [0.5, 0.0, 0.0],
-        [0.0, 0.3, 0.3],
-        [0.0, -0.01, 0.7],
-        [0.2, -0.2, 0.1],
-    ];
-    for name in ["sdls", "dls", "reduced-sdls", "pinv", "esdls"] {
-        let mut ik = IkSolve::new(
-            &model,
-            IkMethod::from_name(name).unwrap(),
-            settings_with_trace(),
-        )
-        .unwrap();
-        for p in far {
-            let mut t = Targets::new(&model);
-            t.set(&model, "fftip", p).unwrap();
-            t.set(&model, "thtip", [p[0], p[1] - 0.05, p[2]]).unwrap();
-            let r = ik.solve(&model, &t, None).unwrap();
-            assert_eq!(r.status, IkStatus::Stalled, "{name} {p:?}");
-            assert!(
-                r.iterations <= 100,
-                "{name} {p:?}: {} iterations",
-                r.iterations
-            );
-            assert!(r.limits_ok && r.q.iter().all(|v| v.is_finite()));
-            assert!(r
-                .trace
-                .iter()
-                .all(|rec| within_limits(&model, &rec.q, 1e-12)));
-        }
-    }
-}
-
-#[test]
 fn clamped_steps_need_at_least_distance_over_dx_max_iterations() {
     let model = shadow_hand();
     let problems = reachable_problems(&model, 20, 4);

@@ -17,28 +17,7 @@ use nalgebra::{DMatrix, DVector};
 fn pinv_and_dls_steps_equal_the_dense_svd_formulas() {
     for seed in 0..20 {
         let task = Task::new(random_q(seed), seed, 3e-3);
-        let (s, u, v) = reference_svd(&task.j);
-        let e = DVector::from_column_slice(&task.e);
-        // pseudoinverse, truncated at 1e-3 sigma_max
-        let reference = reference_pinv(&s, &u, &v, &e, 1e-3);
-        let (dq, _) = step(IkMethod::Pseudoinverse { truncation: 1e-3 }, &task);
-        assert_close(&dq, reference.as_slice(), 1e-8, "pinv");
-        // DLS, fixed lambda
-        let lambda = 0.01;
-        let reference = reference_dls(&s, &u, &v, &e, lambda);
-        let (dq, info) = step(
-            IkMethod::Dls {
-                rule: DampingRule::Fixed { lambda },
-                iterations: 2,
-            },
-            &task,
-        );
-        assert_close(&dq, reference.as_slice(), 1e-10, "dls");
-        assert_eq!(info.damping, Some(lambda));
-        // transpose: alpha J^T e with the optimal alpha
-        let reference = reference_transpose(&task.j, &e);
-        let (dq, _) = step(IkMethod::Transpose, &task);
-        assert_close(&dq, reference.as_slice(), 1e-12, "transpose");
+        assert_dense_formula_steps(&task.ctx(), 1e-8, "");
     }
 }
 

@@ -460,6 +460,16 @@ const THESIS_POSE_REFERENCE: [(&str, bool, &str, usize, u64, u64); 8] = [
     ),
 ];
 
+/// A solve's status, iteration count, [`trace_hash`] and the bits of its largest error.
+fn fingerprint(r: &IkReport) -> (&'static str, usize, u64, u64) {
+    (
+        r.status.as_str(),
+        r.iterations,
+        trace_hash(r),
+        r.max_error.to_bits(),
+    )
+}
+
 /// The thesis's clamps ([`IkSettings::thesis`]) give the iterates of the driver before the
 /// adaptive control, bit for bit: every method, position and pose targets, weights,
 /// couplings (the reference was recorded with that driver).
@@ -475,12 +485,7 @@ fn thesis_control_reproduces_the_iterates_of_the_fixed_clamp_driver_bit_for_bit(
         let mut ik = IkSolve::new(&model, IkMethod::from_name(name).unwrap(), settings).unwrap();
         let r = ik.solve(&model, &set[k].targets, None).unwrap();
         assert_eq!(
-            (
-                r.status.as_str(),
-                r.iterations,
-                trace_hash(&r),
-                r.max_error.to_bits()
-            ),
+            fingerprint(&r),
             (status, iterations, hash, max_error),
             "{name}, problem {k}"
         );
@@ -518,12 +523,7 @@ fn thesis_control_reproduces_the_iterates_of_the_fixed_clamp_driver_bit_for_bit(
         let mut ik = IkSolve::new(&model, IkMethod::from_name(name).unwrap(), s).unwrap();
         let r = ik.solve(&model, &t, None).unwrap();
         assert_eq!(
-            (
-                r.status.as_str(),
-                r.iterations,
-                trace_hash(&r),
-                r.max_error.to_bits()
-            ),
+            fingerprint(&r),
             (status, iterations, hash, max_error),
             "{name}, couplings {couplings}"
         );

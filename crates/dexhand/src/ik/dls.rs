@@ -70,6 +70,39 @@ pub(crate) fn dense_start(x: &mut [f64]) {
     x.iter_mut().for_each(|v| *v *= inv);
 }
 
+/// The Gram matrix `J J^T` of the step's Jacobian into `gram`, and its trace: the flops, and
+/// `None` when the trace is not positive (no joint moves any row: nothing to solve).
+pub(crate) fn gram_and_trace(ctx: &StepContext, gram: &mut DMatrix<f64>) -> (u64, Option<f64>) {
+    let flops = gram_rows(ctx.jacobian, gram);
+    let trace: f64 = (0..gram.nrows()).map(|i| gram[(i, i)]).sum();
+    (flops, (trace > 0.0).then_some(trace))
+}
+
+/// Alg. 1's inverse iteration on the factor `h` of `J J^T + shift I`, `iterations` times:
+/// `x = h^-1 u`, `sigma^2 = 1/||x|| - shift`, `u = x/||x||`. Returns the last `sigma^2` (0
+/// with no iteration) and the flops.
+pub(crate) fn inverse_iteration(
+    h: &Cholesky,
+    shift: f64,
+    iterations: usize,
+    u: &mut [f64],
+    x: &mut [f64],
+) -> (f64, u64) {
+    let m = u.len();
+    let (mut s2, mut flops) = (0.0, 0);
+    for _ in 0..iterations {
+        x.copy_from_slice(u);
+        flops += h.solve_in_place(x);
+        let norm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
+        s2 = 1.0 / norm - shift;
+        for (u, x) in u.iter_mut().zip(x.iter()) {
+            *u = x / norm;
+        }
+        flops += (3 * m + 3) as u64;
+    }
+    (s2, flops)
+}
+
 impl IkSolver for DlsSolver {
     fn name(&self) -> &'static str {
         "dls"
@@ -82,17 +115,15 @@ impl IkSolver for DlsSolver {
             method: "dls",
             source,
         };
-        let mut flops = gram_rows(ctx.jacobian, &mut self.gram);
-        let trace: f64 = (0..m).map(|i| self.gram[(i, i)]).sum();
-        if !(trace > 0.0) {
-            // no joint moves any row: nothing to solve
+        let (mut flops, trace) = gram_and_trace(ctx, &mut self.gram);
+        let Some(trace) = trace else {
             dq.fill(0.0);
             return Ok(StepInfo {
                 flops,
                 damping: Some(0.0),
                 ..Default::default()
             });
-        }
+        };
         let eps = 1e-13 * trace;
         let dx_norm = ctx.error.iter().map(|v| v * v).sum::<f64>().sqrt();
         let mut info = StepInfo::default();
@@ -113,17 +144,14 @@ impl IkSolver for DlsSolver {
             self.chol.factor_in_place().map_err(numerical)?;
             flops += self.chol.flops();
             info.manipulability = Some(manipulability_from_cholesky(&self.chol));
-            let mut s2 = 0.0;
-            for _ in 0..self.iterations {
-                self.x.copy_from_slice(&self.u_min);
-                flops += self.chol.solve_in_place(&mut self.x);
-                let norm = self.x.iter().map(|v| v * v).sum::<f64>().sqrt();
-                s2 = 1.0 / norm - eps;
-                for (u, x) in self.u_min.iter_mut().zip(&self.x) {
-                    *u = x / norm;
-                }
-                flops += (3 * m + 3) as u64;
-            }
+            let (s2, f) = inverse_iteration(
+                &self.chol,
+                eps,
+                self.iterations,
+                &mut self.u_min,
+                &mut self.x,
+            );
+            flops += f;
             sigma_min = s2.max(0.0).sqrt();
             info.sigma_min = Some(sigma_min);
         }

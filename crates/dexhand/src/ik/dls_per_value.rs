@@ -1,8 +1,8 @@
 //! DLS with its own damping for each small singular value (thesis sec. 3.3.2).
 
-use super::dls::dense_start;
+use super::dls::{dense_start, gram_and_trace, inverse_iteration};
 use super::{DampingRule, IkError, IkSolver, StepContext, StepInfo};
-use crate::linalg::{gram_rows, mul_transpose, Cholesky};
+use crate::linalg::{mul_transpose, Cholesky};
 use nalgebra::DMatrix;
 
 /// Per-value damping, Eq. 3.56-3.64 as docs/DESIGN.md reads them: with a small uniform `lambda`,
@@ -64,16 +64,15 @@ impl IkSolver for DlsPerValueSolver {
             method: "dls-values",
             source,
         };
-        let mut flops = gram_rows(ctx.jacobian, &mut self.gram);
-        let trace: f64 = (0..m).map(|i| self.gram[(i, i)]).sum();
-        if !(trace > 0.0) {
+        let (mut flops, trace) = gram_and_trace(ctx, &mut self.gram);
+        let Some(trace) = trace else {
             dq.fill(0.0);
             return Ok(StepInfo {
                 flops,
                 damping: Some(self.lambda),
                 ..Default::default()
             });
-        }
+        };
         let l2 = self.lambda * self.lambda;
         self.h
             .factor
@@ -93,17 +92,8 @@ impl IkSolver for DlsPerValueSolver {
         let mut sigma_min = None;
         for i in 0..self.max_values.min(m) {
             dense_start(&mut self.u);
-            let mut s2 = 0.0;
-            for _ in 0..self.iterations {
-                self.x.copy_from_slice(&self.u);
-                flops += self.h.solve_in_place(&mut self.x);
-                let norm = self.x.iter().map(|v| v * v).sum::<f64>().sqrt();
-                s2 = 1.0 / norm - l2;
-                for (u, x) in self.u.iter_mut().zip(&self.x) {
-                    *u = x / norm;
-                }
-                flops += (3 * m + 3) as u64;
-            }
+            let (s2, f) = inverse_iteration(&self.h, l2, self.iterations, &mut self.u, &mut self.x);
+            flops += f;
             let sigma = s2.max(0.0).sqrt();
             if i == 0 {
                 sigma_min = Some(sigma);

@@ -433,45 +433,40 @@ impl ExtendedSdlsSolver {
     }
 
     fn solve_extended(&mut self, gamma_max: f64, dq: &mut [f64]) -> Result<StepInfo, LinalgError> {
-        let count;
         let mut info = StepInfo::default();
+        // the SDLS combination of `count` singular triples of the extended system
+        let (je, ee, blocks, rho) = (&self.je, &self.ee, &self.blocks, &mut self.rho);
+        let mut combine =
+            |sigma: &[f64], u: &DMatrix<f64>, v: &DMatrix<f64>, count, dq: &mut [f64]| {
+                let triples = SdlsTriples {
+                    sigma,
+                    u,
+                    v,
+                    count,
+                    jacobian: je,
+                    error: ee,
+                    blocks,
+                    gamma_max,
+                };
+                sdls_combine(&triples, rho, dq)
+            };
         match self.svd_mode {
             ExtendedSvd::Full => {
-                self.svd.compute(&self.je)?;
-                count = self.svd.sigma.len();
-                let (f, d) = sdls_combine(
-                    &SdlsTriples {
-                        sigma: &self.svd.sigma,
-                        u: &self.svd.u,
-                        v: &self.svd.v,
-                        count,
-                        jacobian: &self.je,
-                        error: &self.ee,
-                        blocks: &self.blocks,
-                        gamma_max,
-                    },
-                    &mut self.rho,
-                    dq,
-                );
+                self.svd.compute(je)?;
+                let count = self.svd.sigma.len();
+                let (f, d) = combine(&self.svd.sigma, &self.svd.u, &self.svd.v, count, dq);
                 info.flops = f + self.svd.flops();
                 info.damped_values = d;
                 info.sigma_min = self.svd.sigma.last().copied();
             }
             ExtendedSvd::Estimated { .. } => {
-                self.estimate.compute(&self.je, None)?;
-                count = self.estimate.count();
-                let (f, d) = sdls_combine(
-                    &SdlsTriples {
-                        sigma: &self.estimate.sigma,
-                        u: &self.estimate.u,
-                        v: &self.estimate.v,
-                        count,
-                        jacobian: &self.je,
-                        error: &self.ee,
-                        blocks: &self.blocks,
-                        gamma_max,
-                    },
-                    &mut self.rho,
+                self.estimate.compute(je, None)?;
+                let count = self.estimate.count();
+                let (f, d) = combine(
+                    &self.estimate.sigma,
+                    &self.estimate.u,
+                    &self.estimate.v,
+                    count,
                     dq,
                 );
                 info.flops = f + self.estimate.flops();

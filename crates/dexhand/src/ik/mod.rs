@@ -103,17 +103,13 @@ pub enum IkMethod {
 impl IkMethod {
     /// The CLI names: `transpose`, `pinv`, `dls`, `dls-values`, `sdls`, `reduced-sdls`,
     /// `reduced-sdls-exact`, `esdls`, `esdls-estimate`, `reduced-esdls`.
+    // one line per family
+    #[rustfmt::skip]
     pub const NAMES: [&'static str; 10] = [
-        "transpose",
-        "pinv",
-        "dls",
-        "dls-values",
-        "sdls",
-        "reduced-sdls",
-        "reduced-sdls-exact",
-        "esdls",
-        "esdls-estimate",
-        "reduced-esdls",
+        "transpose", "pinv",
+        "dls", "dls-values",
+        "sdls", "reduced-sdls", "reduced-sdls-exact",
+        "esdls", "esdls-estimate", "reduced-esdls",
     ];
 
     /// The method of a CLI name, with default parameters (`None` for an unknown name; the
@@ -205,22 +201,31 @@ impl IkMethod {
     /// # Errors
     /// [`InputError::OutOfRange`] naming the parameter.
     pub fn validate(&self) -> Result<(), InputError> {
+        self.build().map(drop)
+    }
+
+    /// Builds the stateful solver (its workspace is sized on the first step), after checking
+    /// the parameters.
+    ///
+    /// # Errors
+    /// As [`IkMethod::validate`].
+    pub fn build(&self) -> Result<AnySolver, InputError> {
         let positive = |name, v: f64| -> Result<(), InputError> {
             Ok(check_range(name, v, Range::above(0.0))?)
         };
         let at_least_one = |name, v: usize| -> Result<(), InputError> {
             Ok(check_range(name, v as f64, Range::at_least(1.0))?)
         };
-        match *self {
-            Self::Transpose | Self::Sdls => Ok(()),
-            Self::Pseudoinverse { truncation } => Ok(check_range(
-                "truncation",
-                truncation,
-                Range::open_high(0.0, 1.0),
-            )?),
+        Ok(match *self {
+            Self::Transpose => AnySolver::Transpose(TransposeSolver::default()),
+            Self::Pseudoinverse { truncation } => {
+                check_range("truncation", truncation, Range::open_high(0.0, 1.0))?;
+                AnySolver::Pseudoinverse(PseudoinverseSolver::new(truncation))
+            }
             Self::Dls { rule, iterations } => {
                 rule.validate()?;
-                at_least_one("iterations", iterations)
+                at_least_one("iterations", iterations)?;
+                AnySolver::Dls(DlsSolver::new(rule, iterations))
             }
             Self::DlsPerValue {
                 rule,
@@ -231,48 +236,24 @@ impl IkMethod {
                 rule.validate()?;
                 positive("lambda", lambda)?;
                 at_least_one("max_values", max_values)?;
-                at_least_one("iterations", iterations)
-            }
-            Self::ReducedSdls { iterations, .. } => at_least_one("iterations", iterations),
-            Self::ExtendedSdls { jla, svd } => {
-                jla.validate()?;
-                match svd {
-                    ExtendedSvd::Full => Ok(()),
-                    ExtendedSvd::Estimated { iterations }
-                    | ExtendedSvd::Reduced { iterations, .. } => {
-                        at_least_one("iterations", iterations)
-                    }
-                }
-            }
-        }
-    }
-
-    /// Builds the stateful solver (its workspace is sized on the first step).
-    ///
-    /// # Errors
-    /// As [`IkMethod::validate`].
-    pub fn build(&self) -> Result<AnySolver, InputError> {
-        self.validate()?;
-        Ok(match *self {
-            Self::Transpose => AnySolver::Transpose(TransposeSolver::default()),
-            Self::Pseudoinverse { truncation } => {
-                AnySolver::Pseudoinverse(PseudoinverseSolver::new(truncation))
-            }
-            Self::Dls { rule, iterations } => AnySolver::Dls(DlsSolver::new(rule, iterations)),
-            Self::DlsPerValue {
-                rule,
-                lambda,
-                max_values,
-                iterations,
-            } => {
+                at_least_one("iterations", iterations)?;
                 AnySolver::DlsPerValue(DlsPerValueSolver::new(rule, lambda, max_values, iterations))
             }
             Self::Sdls => AnySolver::Sdls(SdlsSolver::default()),
             Self::ReducedSdls {
                 variant,
                 iterations,
-            } => AnySolver::ReducedSdls(ReducedSdlsSolver::new(variant, iterations)),
+            } => {
+                at_least_one("iterations", iterations)?;
+                AnySolver::ReducedSdls(ReducedSdlsSolver::new(variant, iterations))
+            }
             Self::ExtendedSdls { jla, svd } => {
+                jla.validate()?;
+                if let ExtendedSvd::Estimated { iterations }
+                | ExtendedSvd::Reduced { iterations, .. } = svd
+                {
+                    at_least_one("iterations", iterations)?;
+                }
                 AnySolver::ExtendedSdls(Box::new(ExtendedSdlsSolver::new(jla, svd)))
             }
         })

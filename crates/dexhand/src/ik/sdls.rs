@@ -200,6 +200,17 @@ pub struct SdlsTask<'a> {
     pub gamma_max: f64,
 }
 
+impl<'a> SdlsTask<'a> {
+    /// The error's task rows (`jacobian.nrows()` of them), the blocks and `gamma_max`.
+    fn parts(&self) -> (&'a [f64], &'a [(usize, usize)], f64) {
+        (
+            &self.error[..self.jacobian.nrows()],
+            self.blocks,
+            self.gamma_max,
+        )
+    }
+}
+
 /// The SDLS combination ([`sdls_combine`]'s formulas) on the row layout of a wide SVD,
 /// across four singular values at a time: with `us = U diag(1/sigma)` and `vt = V` by rows,
 /// `a_i = sum_r e_r us_{r,i} = (u_i . e) / sigma_i`, `N_i / M_i = sigma_i^2 (sum_l
@@ -250,11 +261,7 @@ fn coefficients(
     let WideRows {
         kp, scale, us, vt, ..
     } = *rows;
-    let (error, blocks, gamma_max) = (
-        &task.error[..task.jacobian.nrows()],
-        task.blocks,
-        task.gamma_max,
-    );
+    let (error, blocks, gamma_max) = task.parts();
     let mut clamped = 0;
     let mut live_count = 0;
     for (c, f4) in f.chunks_exact_mut(LANES).enumerate() {
@@ -338,11 +345,7 @@ mod avx2 {
         f: &mut [f64],
         dq: &mut [f64],
     ) -> (usize, usize) {
-        let (error, blocks, gamma_max) = (
-            &task.error[..task.jacobian.nrows()],
-            task.blocks,
-            task.gamma_max,
-        );
+        let (error, blocks, gamma_max) = task.parts();
         // the loads and stores below: `us` rows `r < m` and `vt` rows `j < n` of `kp`, chunks
         // of `scale` and `f` below kp, blocks inside `0..m`
         let (m, n, kp) = (error.len(), rho.len(), rows.kp);

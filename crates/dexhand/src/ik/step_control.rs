@@ -438,31 +438,18 @@ mod tests {
             c.validate().unwrap();
         }
         assert!("fixed".parse::<StepControl>().is_err());
+        let with = |change: fn(&mut TrustRegion)| {
+            let mut t = TrustRegion::default();
+            change(&mut t);
+            t
+        };
         let bad = [
-            TrustRegion {
-                shrink: 1.0,
-                ..Default::default()
-            },
-            TrustRegion {
-                grow: 0.5,
-                ..Default::default()
-            },
-            TrustRegion {
-                initial_radius: 1.0,
-                ..Default::default()
-            },
-            TrustRegion {
-                good_ratio: 0.1,
-                ..Default::default()
-            },
-            TrustRegion {
-                min_radius: 0.0,
-                ..Default::default()
-            },
-            TrustRegion {
-                max_extension: 0.5,
-                ..Default::default()
-            },
+            with(|t| t.shrink = 1.0),
+            with(|t| t.grow = 0.5),
+            with(|t| t.initial_radius = 1.0),
+            with(|t| t.good_ratio = 0.1),
+            with(|t| t.min_radius = 0.0),
+            with(|t| t.max_extension = 0.5),
         ];
         for t in bad {
             assert!(StepControl::Adaptive(t).validate().is_err(), "{t:?}");

@@ -61,10 +61,46 @@ impl Task {
 }
 
 pub fn step(method: IkMethod, task: &Task) -> (Vec<f64>, StepInfo) {
+    step_on(method, &task.ctx())
+}
+
+/// One step of a fresh solver of `method` on a step context of the 24-joint hand.
+pub fn step_on(method: IkMethod, ctx: &StepContext) -> (Vec<f64>, StepInfo) {
     let mut solver = method.build().unwrap();
     let mut dq = vec![0.0; 24];
-    let info = solver.step(&task.ctx(), &mut dq).unwrap();
+    let info = solver.step(ctx, &mut dq).unwrap();
     (dq, info)
+}
+
+/// The pseudoinverse (truncated at 1e-3 `sigma_max`, to `pinv_tol`), fixed-lambda DLS and
+/// transpose steps on a context equal the dense-SVD formulas; `label` names the task.
+pub fn assert_dense_formula_steps(ctx: &StepContext, pinv_tol: f64, label: &str) {
+    let (s, u, v) = reference_svd(ctx.jacobian);
+    let e = DVector::from_column_slice(ctx.error);
+    let reference = reference_pinv(&s, &u, &v, &e, 1e-3);
+    let (dq, _) = step_on(IkMethod::Pseudoinverse { truncation: 1e-3 }, ctx);
+    assert_close(&dq, reference.as_slice(), pinv_tol, &format!("pinv{label}"));
+    let lambda = 0.01;
+    let reference = reference_dls(&s, &u, &v, &e, lambda);
+    let rule = DampingRule::Fixed { lambda };
+    let (dq, info) = step_on(
+        IkMethod::Dls {
+            rule,
+            iterations: 2,
+        },
+        ctx,
+    );
+    assert_close(&dq, reference.as_slice(), 1e-10, &format!("dls{label}"));
+    assert_eq!(info.damping, Some(lambda));
+    // transpose: alpha J^T e with the optimal alpha
+    let reference = reference_transpose(ctx.jacobian, &e);
+    let (dq, _) = step_on(IkMethod::Transpose, ctx);
+    assert_close(
+        &dq,
+        reference.as_slice(),
+        1e-12,
+        &format!("transpose{label}"),
+    );
 }
 
 /// Reference SVD triples from nalgebra (sorted descending).
