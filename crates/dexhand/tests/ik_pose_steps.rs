@@ -181,44 +181,17 @@ fn extended_rows_with_pose_blocks_equal_finite_differences() {
         let mut solver = ExtendedSdlsSolver::new(jla, ExtendedSvd::Full);
         let mut dq = vec![0.0; 24];
         solver.step(&task.ctx(), &mut dq).unwrap();
-        let je = solver.extended_system().0.clone();
-        let ne0 = solver.null_space().clone();
-        let k: Vec<f64> = (0..24)
-            .map(|i| jla.weight(q[i], model.lower()[i], model.upper()[i]))
-            .collect();
-        let grad = |q: &[f64]| -> DVector<f64> {
-            DVector::from_fn(24, |i, _| {
-                let range = model.upper()[i] - model.lower()[i];
-                let x = (q[i] - 0.5 * (model.lower()[i] + model.upper()[i])) / range;
-                k[i] * 2.0 * x / range
-            })
-        };
-        let g_aligned = |q: &[f64]| -> DVector<f64> {
+        let solve_at = |q: &[f64]| {
             let t = PoseTask::new(q.to_vec(), 900 + seed, kinds);
             let mut s = ExtendedSdlsSolver::new(jla, ExtendedSvd::Full);
-            let mut d = vec![0.0; 24];
-            s.step(&t.ctx(), &mut d).unwrap();
-            let ne = s.null_space().clone();
-            let svd = (ne.transpose() * &ne0).svd(true, true);
-            let r = svd.u.unwrap() * svd.v_t.unwrap();
-            (ne * r).transpose() * grad(q)
+            s.step(&t.ctx(), &mut [0.0; 24]).unwrap();
+            s
         };
         // a larger step than for positions: the null space is computed to ~1e-16 / sigma_min^2
         // and the direction tasks' sigma_min is ~1e-3
-        let h = 1e-5;
-        for j in [0usize, 1, 3, 5, 8, 12, 20, 23] {
-            let mut qp = q.clone();
-            qp[j] += h;
-            let mut qm = q.clone();
-            qm[j] -= h;
-            let fd = (g_aligned(&qp) - g_aligned(&qm)) / (2.0 * h);
-            let col: Vec<f64> = (m..24).map(|r| je[(r, j)]).collect();
-            let err = (DVector::from_vec(col.clone()) - &fd).norm();
-            assert!(
-                err < 1e-5 * (1.0 + fd.norm()),
-                "seed {seed}: J_add column {j}: {col:?} vs {fd:?}"
-            );
-        }
+        let joints = [0usize, 1, 3, 5, 8, 12, 20, 23];
+        let what = format!("seed {seed}, pose blocks");
+        assert_extended_rows_equal_differences(&q, m, 1e-5, &joints, &what, solve_at);
         // the step does not depend on the null-space basis
         let mut rng = Rng(seed + 1);
         let rot = DMatrix::from_fn(24 - m, 24 - m, |_, _| rng.uniform() - 0.5)

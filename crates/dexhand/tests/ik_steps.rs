@@ -234,48 +234,14 @@ fn extended_rows_equal_finite_differences_of_the_optimality_condition() {
         q[3] = model.upper()[3] - 0.04;
         q[8] = model.lower()[8] + 0.03;
         q[20] = model.upper()[20] - 0.05;
-        let task = Task::new(q.clone(), seed, 3.5e-3);
-        let mut solver = ExtendedSdlsSolver::new(jla, ExtendedSvd::Full);
-        let mut dq = vec![0.0; 24];
-        solver.step(&task.ctx(), &mut dq).unwrap();
-        let (je, _) = solver.extended_system();
-        let je = je.clone();
-        let ne0 = solver.null_space().clone();
-        let k: Vec<f64> = (0..24)
-            .map(|i| jla.weight(q[i], model.lower()[i], model.upper()[i]))
-            .collect();
-        let grad = |q: &[f64]| -> DVector<f64> {
-            DVector::from_fn(24, |i, _| {
-                let range = model.upper()[i] - model.lower()[i];
-                let x = (q[i] - 0.5 * (model.lower()[i] + model.upper()[i])) / range;
-                k[i] * 2.0 * x / range
-            })
-        };
-        let g_aligned = |q: &[f64]| -> DVector<f64> {
+        let solve_at = |q: &[f64]| {
             let t = Task::new(q.to_vec(), seed, 3.5e-3);
             let mut s = ExtendedSdlsSolver::new(jla, ExtendedSvd::Full);
-            let mut d = vec![0.0; 24];
-            s.step(&t.ctx(), &mut d).unwrap();
-            let ne = s.null_space().clone();
-            // R = polar factor of ne^T ne0: ne R is the basis closest to ne0
-            let svd = (ne.transpose() * &ne0).svd(true, true);
-            let r = svd.u.unwrap() * svd.v_t.unwrap();
-            (ne * r).transpose() * grad(q)
+            s.step(&t.ctx(), &mut [0.0; 24]).unwrap();
+            s
         };
-        let h = 1e-6;
-        for j in [0usize, 1, 3, 8, 12, 20, 23] {
-            let mut qp = q.clone();
-            qp[j] += h;
-            let mut qm = q.clone();
-            qm[j] -= h;
-            let fd = (g_aligned(&qp) - g_aligned(&qm)) / (2.0 * h);
-            let col: Vec<f64> = (15..24).map(|r| je[(r, j)]).collect();
-            let err = (DVector::from_vec(col.clone()) - &fd).norm();
-            assert!(
-                err < 1e-5 * (1.0 + fd.norm()),
-                "J_add column {j}: {col:?} vs {fd:?}"
-            );
-        }
+        let joints = [0usize, 1, 3, 8, 12, 20, 23];
+        assert_extended_rows_equal_differences(&q, 15, 1e-6, &joints, "positions", solve_at);
     }
 }
 

@@ -70,12 +70,26 @@ pub(crate) fn dense_start(x: &mut [f64]) {
     x.iter_mut().for_each(|v| *v *= inv);
 }
 
-/// The Gram matrix `J J^T` of the step's Jacobian into `gram`, and its trace: the flops, and
-/// `None` when the trace is not positive (no joint moves any row: nothing to solve).
-pub(crate) fn gram_and_trace(ctx: &StepContext, gram: &mut DMatrix<f64>) -> (u64, Option<f64>) {
+/// The Gram matrix `J J^T` of the step's Jacobian into `gram`: its flops and trace, or, when
+/// the trace is not positive (no joint moves any row: nothing to solve), `dq` zeroed and the
+/// step's report with damping `damping`.
+pub(crate) fn gram_and_trace(
+    ctx: &StepContext,
+    gram: &mut DMatrix<f64>,
+    dq: &mut [f64],
+    damping: f64,
+) -> Result<(u64, f64), StepInfo> {
     let flops = gram_rows(ctx.jacobian, gram);
     let trace: f64 = (0..gram.nrows()).map(|i| gram[(i, i)]).sum();
-    (flops, (trace > 0.0).then_some(trace))
+    if trace > 0.0 {
+        return Ok((flops, trace));
+    }
+    dq.fill(0.0);
+    Err(StepInfo {
+        flops,
+        damping: Some(damping),
+        ..Default::default()
+    })
 }
 
 /// Alg. 1's inverse iteration on the factor `h` of `J J^T + shift I`, `iterations` times:
@@ -111,18 +125,10 @@ impl IkSolver for DlsSolver {
     fn step(&mut self, ctx: &StepContext, dq: &mut [f64]) -> Result<StepInfo, IkError> {
         let m = ctx.jacobian.nrows();
         self.ensure(m);
-        let numerical = |source| IkError::Numerical {
-            method: "dls",
-            source,
-        };
-        let (mut flops, trace) = gram_and_trace(ctx, &mut self.gram);
-        let Some(trace) = trace else {
-            dq.fill(0.0);
-            return Ok(StepInfo {
-                flops,
-                damping: Some(0.0),
-                ..Default::default()
-            });
+        let numerical = IkError::numerical("dls");
+        let (mut flops, trace) = match gram_and_trace(ctx, &mut self.gram, dq, 0.0) {
+            Ok(gram) => gram,
+            Err(nothing_to_solve) => return Ok(nothing_to_solve),
         };
         let eps = 1e-13 * trace;
         let dx_norm = ctx.error.iter().map(|v| v * v).sum::<f64>().sqrt();

@@ -60,18 +60,10 @@ impl IkSolver for DlsPerValueSolver {
             self.x = vec![0.0; m];
             self.z = vec![0.0; m];
         }
-        let numerical = |source| IkError::Numerical {
-            method: "dls-values",
-            source,
-        };
-        let (mut flops, trace) = gram_and_trace(ctx, &mut self.gram);
-        let Some(trace) = trace else {
-            dq.fill(0.0);
-            return Ok(StepInfo {
-                flops,
-                damping: Some(self.lambda),
-                ..Default::default()
-            });
+        let numerical = IkError::numerical("dls-values");
+        let (mut flops, trace) = match gram_and_trace(ctx, &mut self.gram, dq, self.lambda) {
+            Ok(gram) => gram,
+            Err(nothing_to_solve) => return Ok(nothing_to_solve),
         };
         let l2 = self.lambda * self.lambda;
         self.h

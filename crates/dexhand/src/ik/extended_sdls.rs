@@ -506,10 +506,7 @@ impl IkSolver for ExtendedSdlsSolver {
     }
 
     fn step(&mut self, ctx: &StepContext, dq: &mut [f64]) -> Result<StepInfo, IkError> {
-        let numerical = |source| IkError::Numerical {
-            method: "esdls",
-            source,
-        };
+        let numerical = IkError::numerical("esdls");
         let build = self.build_extended(ctx, None).map_err(numerical)?;
         let mut info = self.solve_extended(ctx.gamma_max, dq).map_err(numerical)?;
         info.flops += build;
@@ -529,10 +526,7 @@ impl ExtendedSdlsSolver {
         rotation: &DMatrix<f64>,
         dq: &mut [f64],
     ) -> Result<StepInfo, IkError> {
-        let numerical = |source| IkError::Numerical {
-            method: "esdls",
-            source,
-        };
+        let numerical = IkError::numerical("esdls");
         self.build_extended(ctx, Some(rotation))
             .map_err(numerical)?;
         self.solve_extended(ctx.gamma_max, dq).map_err(numerical)

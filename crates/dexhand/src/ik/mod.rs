@@ -424,6 +424,15 @@ pub enum IkError {
     },
 }
 
+impl IkError {
+    /// The [`IkError::Numerical`] of `method`, for `map_err`.
+    pub(crate) fn numerical(
+        method: &'static str,
+    ) -> impl Fn(crate::linalg::LinalgError) -> Self + Copy {
+        move |source| Self::Numerical { method, source }
+    }
+}
+
 /// One IK method's stateful solver: computes the joint step of one iteration.
 pub trait IkSolver {
     /// Method name.

@@ -34,10 +34,7 @@ impl IkSolver for PseudoinverseSolver {
         }
         self.svd
             .compute_blocked(ctx.jacobian, ctx.row_blocks)
-            .map_err(|source| IkError::Numerical {
-                method: "pinv",
-                source,
-            })?;
+            .map_err(IkError::numerical("pinv"))?;
         let mut flops = self.svd.flops();
         let (m, n) = ctx.jacobian.shape();
         dq.fill(0.0);

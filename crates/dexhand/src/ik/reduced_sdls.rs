@@ -73,10 +73,7 @@ impl IkSolver for ReducedSdlsSolver {
                 None,
                 dq,
             )
-            .map_err(|source| IkError::Numerical {
-                method: "reduced-sdls",
-                source,
-            })
+            .map_err(IkError::numerical("reduced-sdls"))
     }
 }
 

@@ -55,10 +55,7 @@ impl IkSolver for SdlsSolver {
             self.rho = vec![0.0; n];
             self.coefficients = vec![0.0; m.div_ceil(LANES) * LANES];
         }
-        let numerical = |source| IkError::Numerical {
-            method: "sdls",
-            source,
-        };
+        let numerical = IkError::numerical("sdls");
         if m <= n {
             self.svd
                 .compute_blocked_rows(ctx.jacobian, ctx.row_blocks)

@@ -257,3 +257,51 @@ pub fn assert_close(a: &[f64], b: &[f64], tol: f64, what: &str) {
         .fold(0.0, f64::max);
     assert!(d < tol, "{what}: max difference {d:e}");
 }
+
+/// The extended rows `J_add` of ESDLS at `q` (task rows `m..24`) equal Procrustes-aligned
+/// central differences (step `h`, over `joints`) of `g = Ne^T grad psi`, with the weights `K`
+/// frozen at `q`; `solve_at(q)` returns a full-SVD ESDLS solver after one step at `q`.
+pub fn assert_extended_rows_equal_differences(
+    q: &[f64],
+    m: usize,
+    h: f64,
+    joints: &[usize],
+    what: &str,
+    solve_at: impl Fn(&[f64]) -> ExtendedSdlsSolver,
+) {
+    let jla = JlaSettings::default();
+    let model = shadow_hand();
+    let solver = solve_at(q);
+    let je = solver.extended_system().0.clone();
+    let ne0 = solver.null_space().clone();
+    let k: Vec<f64> = (0..24)
+        .map(|i| jla.weight(q[i], model.lower()[i], model.upper()[i]))
+        .collect();
+    let grad = |q: &[f64]| -> DVector<f64> {
+        DVector::from_fn(24, |i, _| {
+            let range = model.upper()[i] - model.lower()[i];
+            let x = (q[i] - 0.5 * (model.lower()[i] + model.upper()[i])) / range;
+            k[i] * 2.0 * x / range
+        })
+    };
+    let g_aligned = |q: &[f64]| -> DVector<f64> {
+        let ne = solve_at(q).null_space().clone();
+        // R = polar factor of ne^T ne0: ne R is the basis closest to ne0
+        let svd = (ne.transpose() * &ne0).svd(true, true);
+        let r = svd.u.unwrap() * svd.v_t.unwrap();
+        (ne * r).transpose() * grad(q)
+    };
+    for &j in joints {
+        let mut qp = q.to_vec();
+        qp[j] += h;
+        let mut qm = q.to_vec();
+        qm[j] -= h;
+        let fd = (g_aligned(&qp) - g_aligned(&qm)) / (2.0 * h);
+        let col: Vec<f64> = (m..24).map(|r| je[(r, j)]).collect();
+        let err = (DVector::from_vec(col.clone()) - &fd).norm();
+        assert!(
+            err < 1e-5 * (1.0 + fd.norm()),
+            "{what}: J_add column {j}: {col:?} vs {fd:?}"
+        );
+    }
+}
