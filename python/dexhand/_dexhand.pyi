@@ -58,6 +58,7 @@ class _IkOptions(TypedDict, total=False):
     stall_ratio: float
     restarts: int
     restart_below: float
+    step_control: Literal["thesis", "adaptive"]
 
 _Status = Literal["converged", "stalled", "max_iterations"]
 _Method = Literal[

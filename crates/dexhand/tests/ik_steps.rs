@@ -17,28 +17,7 @@ use nalgebra::{DMatrix, DVector};
 fn pinv_and_dls_steps_equal_the_dense_svd_formulas() {
     for seed in 0..20 {
         let task = Task::new(random_q(seed), seed, 3e-3);
-        let (s, u, v) = reference_svd(&task.j);
-        let e = DVector::from_column_slice(&task.e);
-        // pseudoinverse, truncated at 1e-3 sigma_max
-        let reference = reference_pinv(&s, &u, &v, &e, 1e-3);
-        let (dq, _) = step(IkMethod::Pseudoinverse { truncation: 1e-3 }, &task);
-        assert_close(&dq, reference.as_slice(), 1e-8, "pinv");
-        // DLS, fixed lambda
-        let lambda = 0.01;
-        let reference = reference_dls(&s, &u, &v, &e, lambda);
-        let (dq, info) = step(
-            IkMethod::Dls {
-                rule: DampingRule::Fixed { lambda },
-                iterations: 2,
-            },
-            &task,
-        );
-        assert_close(&dq, reference.as_slice(), 1e-10, "dls");
-        assert_eq!(info.damping, Some(lambda));
-        // transpose: alpha J^T e with the optimal alpha
-        let reference = reference_transpose(&task.j, &e);
-        let (dq, _) = step(IkMethod::Transpose, &task);
-        assert_close(&dq, reference.as_slice(), 1e-12, "transpose");
+        assert_dense_formula_steps(&task.ctx(), 1e-8, "");
     }
 }
 
@@ -255,48 +234,14 @@ fn extended_rows_equal_finite_differences_of_the_optimality_condition() {
         q[3] = model.upper()[3] - 0.04;
         q[8] = model.lower()[8] + 0.03;
         q[20] = model.upper()[20] - 0.05;
-        let task = Task::new(q.clone(), seed, 3.5e-3);
-        let mut solver = ExtendedSdlsSolver::new(jla, ExtendedSvd::Full);
-        let mut dq = vec![0.0; 24];
-        solver.step(&task.ctx(), &mut dq).unwrap();
-        let (je, _) = solver.extended_system();
-        let je = je.clone();
-        let ne0 = solver.null_space().clone();
-        let k: Vec<f64> = (0..24)
-            .map(|i| jla.weight(q[i], model.lower()[i], model.upper()[i]))
-            .collect();
-        let grad = |q: &[f64]| -> DVector<f64> {
-            DVector::from_fn(24, |i, _| {
-                let range = model.upper()[i] - model.lower()[i];
-                let x = (q[i] - 0.5 * (model.lower()[i] + model.upper()[i])) / range;
-                k[i] * 2.0 * x / range
-            })
-        };
-        let g_aligned = |q: &[f64]| -> DVector<f64> {
+        let solve_at = |q: &[f64]| {
             let t = Task::new(q.to_vec(), seed, 3.5e-3);
             let mut s = ExtendedSdlsSolver::new(jla, ExtendedSvd::Full);
-            let mut d = vec![0.0; 24];
-            s.step(&t.ctx(), &mut d).unwrap();
-            let ne = s.null_space().clone();
-            // R = polar factor of ne^T ne0: ne R is the basis closest to ne0
-            let svd = (ne.transpose() * &ne0).svd(true, true);
-            let r = svd.u.unwrap() * svd.v_t.unwrap();
-            (ne * r).transpose() * grad(q)
+            s.step(&t.ctx(), &mut [0.0; 24]).unwrap();
+            s
         };
-        let h = 1e-6;
-        for j in [0usize, 1, 3, 8, 12, 20, 23] {
-            let mut qp = q.clone();
-            qp[j] += h;
-            let mut qm = q.clone();
-            qm[j] -= h;
-            let fd = (g_aligned(&qp) - g_aligned(&qm)) / (2.0 * h);
-            let col: Vec<f64> = (15..24).map(|r| je[(r, j)]).collect();
-            let err = (DVector::from_vec(col.clone()) - &fd).norm();
-            assert!(
-                err < 1e-5 * (1.0 + fd.norm()),
-                "J_add column {j}: {col:?} vs {fd:?}"
-            );
-        }
+        let joints = [0usize, 1, 3, 8, 12, 20, 23];
+        assert_extended_rows_equal_differences(&q, 15, 1e-6, &joints, "positions", solve_at);
     }
 }
 

@@ -5,7 +5,8 @@ use super::problems::JsonLines;
 use super::ModelArg;
 use anyhow::{bail, Context};
 use dexhand::ik::{
-    DampingRule, IkMethod, IkReport, IkSettings, IkSolve, IkStatus, OrientationTarget, Targets,
+    DampingRule, IkMethod, IkReport, IkSettings, IkSolve, IkStatus, OrientationTarget, StepControl,
+    Targets,
 };
 use dexhand::kinematics::parse_configuration;
 use dexhand::linalg::SvdEstimateSettings;
@@ -129,6 +130,10 @@ pub struct IkArgs {
     /// Keep J1 <= J2 on the coupled distal pairs.
     #[arg(long)]
     couplings: bool,
+    /// Step control: adaptive (a trust region on the per-tip clamp: a few long steps to far
+    /// targets) or thesis (the fixed clamps dx_max = 3.5 mm, gamma_max = 45 deg).
+    #[arg(long, default_value = "adaptive", value_name = "thesis|adaptive")]
+    step_control: StepControl,
     /// Print JSON (a batch always writes JSON lines, so not with --batch).
     #[arg(long, conflicts_with = "batch")]
     json: bool,
@@ -146,6 +151,7 @@ pub fn run(args: IkArgs) -> anyhow::Result<()> {
         tolerance: args.tol,
         orientation_tolerance: args.orientation_tol.to_radians(),
         honour_couplings: args.couplings,
+        step_control: args.step_control,
         ..IkSettings::default()
     };
     settings.validate().context("solver settings")?;

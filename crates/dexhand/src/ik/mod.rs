@@ -7,6 +7,8 @@
 //!   preallocated workspace;
 //! - [`IkSolve`] is the driver: it iterates FK -> task -> step -> limits -> update, stops on
 //!   convergence, stall or the iteration cap, and returns an [`IkReport`] with the best iterate;
+//!   [`StepControl`] sizes each step's clamps: the thesis's fixed ones, or (the default) a
+//!   trust region on them that takes a few long steps to far targets;
 //! - [`Targets`] give each targeted tip a position and optionally an orientation
 //!   ([`OrientationTarget`]: a whole frame, or one tip axis along a direction); [`Task`] turns
 //!   them into row blocks of 3, 6 or 5 rows, which every method solves (the blocks are SDLS's
@@ -23,6 +25,7 @@ pub mod problems;
 mod reduced_sdls;
 mod sdls;
 mod settings;
+mod step_control;
 mod targets;
 mod task;
 mod transpose;
@@ -36,6 +39,7 @@ pub use pinv::PseudoinverseSolver;
 pub use reduced_sdls::{ReducedSdlsSolver, ReducedVariant};
 pub use sdls::{sdls_combine, SdlsSolver, SdlsTriples};
 pub use settings::{IkSettings, LimitHandling};
+pub use step_control::{StepControl, StepOutcome, TrustRegion};
 pub use targets::{OrientationTarget, Targets, DEFAULT_DIRECTION_AXIS, QUATERNION_NORM_TOLERANCE};
 pub use task::{position_blocks, BlockKind, Task, TaskBlock};
 pub use transpose::TransposeSolver;
@@ -99,17 +103,13 @@ pub enum IkMethod {
 impl IkMethod {
     /// The CLI names: `transpose`, `pinv`, `dls`, `dls-values`, `sdls`, `reduced-sdls`,
     /// `reduced-sdls-exact`, `esdls`, `esdls-estimate`, `reduced-esdls`.
+    // one line per family
+    #[rustfmt::skip]
     pub const NAMES: [&'static str; 10] = [
-        "transpose",
-        "pinv",
-        "dls",
-        "dls-values",
-        "sdls",
-        "reduced-sdls",
-        "reduced-sdls-exact",
-        "esdls",
-        "esdls-estimate",
-        "reduced-esdls",
+        "transpose", "pinv",
+        "dls", "dls-values",
+        "sdls", "reduced-sdls", "reduced-sdls-exact",
+        "esdls", "esdls-estimate", "reduced-esdls",
     ];
 
     /// The method of a CLI name, with default parameters (`None` for an unknown name; the
@@ -201,22 +201,31 @@ impl IkMethod {
     /// # Errors
     /// [`InputError::OutOfRange`] naming the parameter.
     pub fn validate(&self) -> Result<(), InputError> {
+        self.build().map(drop)
+    }
+
+    /// Builds the stateful solver (its workspace is sized on the first step), after checking
+    /// the parameters.
+    ///
+    /// # Errors
+    /// As [`IkMethod::validate`].
+    pub fn build(&self) -> Result<AnySolver, InputError> {
         let positive = |name, v: f64| -> Result<(), InputError> {
             Ok(check_range(name, v, Range::above(0.0))?)
         };
         let at_least_one = |name, v: usize| -> Result<(), InputError> {
             Ok(check_range(name, v as f64, Range::at_least(1.0))?)
         };
-        match *self {
-            Self::Transpose | Self::Sdls => Ok(()),
-            Self::Pseudoinverse { truncation } => Ok(check_range(
-                "truncation",
-                truncation,
-                Range::open_high(0.0, 1.0),
-            )?),
+        Ok(match *self {
+            Self::Transpose => AnySolver::Transpose(TransposeSolver::default()),
+            Self::Pseudoinverse { truncation } => {
+                check_range("truncation", truncation, Range::open_high(0.0, 1.0))?;
+                AnySolver::Pseudoinverse(PseudoinverseSolver::new(truncation))
+            }
             Self::Dls { rule, iterations } => {
                 rule.validate()?;
-                at_least_one("iterations", iterations)
+                at_least_one("iterations", iterations)?;
+                AnySolver::Dls(DlsSolver::new(rule, iterations))
             }
             Self::DlsPerValue {
                 rule,
@@ -227,48 +236,24 @@ impl IkMethod {
                 rule.validate()?;
                 positive("lambda", lambda)?;
                 at_least_one("max_values", max_values)?;
-                at_least_one("iterations", iterations)
-            }
-            Self::ReducedSdls { iterations, .. } => at_least_one("iterations", iterations),
-            Self::ExtendedSdls { jla, svd } => {
-                jla.validate()?;
-                match svd {
-                    ExtendedSvd::Full => Ok(()),
-                    ExtendedSvd::Estimated { iterations }
-                    | ExtendedSvd::Reduced { iterations, .. } => {
-                        at_least_one("iterations", iterations)
-                    }
-                }
-            }
-        }
-    }
-
-    /// Builds the stateful solver (its workspace is sized on the first step).
-    ///
-    /// # Errors
-    /// As [`IkMethod::validate`].
-    pub fn build(&self) -> Result<AnySolver, InputError> {
-        self.validate()?;
-        Ok(match *self {
-            Self::Transpose => AnySolver::Transpose(TransposeSolver::default()),
-            Self::Pseudoinverse { truncation } => {
-                AnySolver::Pseudoinverse(PseudoinverseSolver::new(truncation))
-            }
-            Self::Dls { rule, iterations } => AnySolver::Dls(DlsSolver::new(rule, iterations)),
-            Self::DlsPerValue {
-                rule,
-                lambda,
-                max_values,
-                iterations,
-            } => {
+                at_least_one("iterations", iterations)?;
                 AnySolver::DlsPerValue(DlsPerValueSolver::new(rule, lambda, max_values, iterations))
             }
             Self::Sdls => AnySolver::Sdls(SdlsSolver::default()),
             Self::ReducedSdls {
                 variant,
                 iterations,
-            } => AnySolver::ReducedSdls(ReducedSdlsSolver::new(variant, iterations)),
+            } => {
+                at_least_one("iterations", iterations)?;
+                AnySolver::ReducedSdls(ReducedSdlsSolver::new(variant, iterations))
+            }
             Self::ExtendedSdls { jla, svd } => {
+                jla.validate()?;
+                if let ExtendedSvd::Estimated { iterations }
+                | ExtendedSvd::Reduced { iterations, .. } = svd
+                {
+                    at_least_one("iterations", iterations)?;
+                }
                 AnySolver::ExtendedSdls(Box::new(ExtendedSdlsSolver::new(jla, svd)))
             }
         })
@@ -437,6 +422,15 @@ pub enum IkError {
         /// The linear-algebra error.
         source: crate::linalg::LinalgError,
     },
+}
+
+impl IkError {
+    /// The [`IkError::Numerical`] of `method`, for `map_err`.
+    pub(crate) fn numerical(
+        method: &'static str,
+    ) -> impl Fn(crate::linalg::LinalgError) -> Self + Copy {
+        move |source| Self::Numerical { method, source }
+    }
 }
 
 /// One IK method's stateful solver: computes the joint step of one iteration.

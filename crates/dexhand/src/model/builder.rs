@@ -24,10 +24,10 @@ pub const MAX_LENGTH: f64 = 1e3;
 pub const MAX_COORDINATE: f64 = 1e3;
 
 /// Velocity limit of a revolute joint whose source gives none, rad/s: the rating of most
-/// Shadow Hand joints in the official URDF (docs/DESIGN.md section 9).
+/// Shadow Hand joints in the official URDF (docs/DESIGN.md section 10).
 pub const DEFAULT_REVOLUTE_VELOCITY: f64 = 2.0;
 
-/// Velocity limit of a prismatic joint whose source gives none, m/s (docs/DESIGN.md section 9).
+/// Velocity limit of a prismatic joint whose source gives none, m/s (docs/DESIGN.md section 10).
 pub const DEFAULT_PRISMATIC_VELOCITY: f64 = 0.1;
 
 /// Largest velocity limit a source may give (rad/s or m/s).

@@ -61,10 +61,46 @@ impl Task {
 }
 
 pub fn step(method: IkMethod, task: &Task) -> (Vec<f64>, StepInfo) {
+    step_on(method, &task.ctx())
+}
+
+/// One step of a fresh solver of `method` on a step context of the 24-joint hand.
+pub fn step_on(method: IkMethod, ctx: &StepContext) -> (Vec<f64>, StepInfo) {
     let mut solver = method.build().unwrap();
     let mut dq = vec![0.0; 24];
-    let info = solver.step(&task.ctx(), &mut dq).unwrap();
+    let info = solver.step(ctx, &mut dq).unwrap();
     (dq, info)
+}
+
+/// The pseudoinverse (truncated at 1e-3 `sigma_max`, to `pinv_tol`), fixed-lambda DLS and
+/// transpose steps on a context equal the dense-SVD formulas; `label` names the task.
+pub fn assert_dense_formula_steps(ctx: &StepContext, pinv_tol: f64, label: &str) {
+    let (s, u, v) = reference_svd(ctx.jacobian);
+    let e = DVector::from_column_slice(ctx.error);
+    let reference = reference_pinv(&s, &u, &v, &e, 1e-3);
+    let (dq, _) = step_on(IkMethod::Pseudoinverse { truncation: 1e-3 }, ctx);
+    assert_close(&dq, reference.as_slice(), pinv_tol, &format!("pinv{label}"));
+    let lambda = 0.01;
+    let reference = reference_dls(&s, &u, &v, &e, lambda);
+    let rule = DampingRule::Fixed { lambda };
+    let (dq, info) = step_on(
+        IkMethod::Dls {
+            rule,
+            iterations: 2,
+        },
+        ctx,
+    );
+    assert_close(&dq, reference.as_slice(), 1e-10, &format!("dls{label}"));
+    assert_eq!(info.damping, Some(lambda));
+    // transpose: alpha J^T e with the optimal alpha
+    let reference = reference_transpose(ctx.jacobian, &e);
+    let (dq, _) = step_on(IkMethod::Transpose, ctx);
+    assert_close(
+        &dq,
+        reference.as_slice(),
+        1e-12,
+        &format!("transpose{label}"),
+    );
 }
 
 /// Reference SVD triples from nalgebra (sorted descending).
@@ -220,4 +256,52 @@ pub fn assert_close(a: &[f64], b: &[f64], tol: f64, what: &str) {
         .map(|(x, y)| (x - y).abs())
         .fold(0.0, f64::max);
     assert!(d < tol, "{what}: max difference {d:e}");
+}
+
+/// The extended rows `J_add` of ESDLS at `q` (task rows `m..24`) equal Procrustes-aligned
+/// central differences (step `h`, over `joints`) of `g = Ne^T grad psi`, with the weights `K`
+/// frozen at `q`; `solve_at(q)` returns a full-SVD ESDLS solver after one step at `q`.
+pub fn assert_extended_rows_equal_differences(
+    q: &[f64],
+    m: usize,
+    h: f64,
+    joints: &[usize],
+    what: &str,
+    solve_at: impl Fn(&[f64]) -> ExtendedSdlsSolver,
+) {
+    let jla = JlaSettings::default();
+    let model = shadow_hand();
+    let solver = solve_at(q);
+    let je = solver.extended_system().0.clone();
+    let ne0 = solver.null_space().clone();
+    let k: Vec<f64> = (0..24)
+        .map(|i| jla.weight(q[i], model.lower()[i], model.upper()[i]))
+        .collect();
+    let grad = |q: &[f64]| -> DVector<f64> {
+        DVector::from_fn(24, |i, _| {
+            let range = model.upper()[i] - model.lower()[i];
+            let x = (q[i] - 0.5 * (model.lower()[i] + model.upper()[i])) / range;
+            k[i] * 2.0 * x / range
+        })
+    };
+    let g_aligned = |q: &[f64]| -> DVector<f64> {
+        let ne = solve_at(q).null_space().clone();
+        // R = polar factor of ne^T ne0: ne R is the basis closest to ne0
+        let svd = (ne.transpose() * &ne0).svd(true, true);
+        let r = svd.u.unwrap() * svd.v_t.unwrap();
+        (ne * r).transpose() * grad(q)
+    };
+    for &j in joints {
+        let mut qp = q.to_vec();
+        qp[j] += h;
+        let mut qm = q.to_vec();
+        qm[j] -= h;
+        let fd = (g_aligned(&qp) - g_aligned(&qm)) / (2.0 * h);
+        let col: Vec<f64> = (m..24).map(|r| je[(r, j)]).collect();
+        let err = (DVector::from_vec(col.clone()) - &fd).norm();
+        assert!(
+            err < 1e-5 * (1.0 + fd.norm()),
+            "{what}: J_add column {j}: {col:?} vs {fd:?}"
+        );
+    }
 }

@@ -50,6 +50,9 @@ use sort::sort_indices_descending;
 /// The most shared columns handled as rank-one updates (beyond, the dense path is cheaper).
 pub const MAX_SHARED: usize = 4;
 
+/// [`TreeGramEigen`]'s mark of a column that is not private to a block.
+const NOT_PRIVATE: u32 = u32::MAX;
+
 /// Workspace and result of the structured eigendecomposition of `J J^T` (`m x m`).
 #[derive(Debug, Clone)]
 pub struct TreeGramEigen {
@@ -63,6 +66,11 @@ pub struct TreeGramEigen {
     blocks: Vec<BlockWork>,
     /// `(m)`: the block of each row.
     block_of_row: Vec<u32>,
+    /// `(n)`: the non-zero rows of each column of the last `J` as bits (`m <= 64` only),
+    /// found while classifying the columns.
+    column_rows: Vec<u64>,
+    /// `(n)`: the block a private column belongs to ([`NOT_PRIVATE`] for the others).
+    column_block: Vec<u32>,
     /// Indices of the shared columns of the last `compute`.
     shared: Vec<usize>,
     /// `(m)`: the current eigenvalues, aligned with the columns of `e`.
@@ -115,6 +123,8 @@ impl TreeGramEigen {
             mp,
             blocks: Vec::new(),
             block_of_row: vec![0; m],
+            column_rows: Vec::new(),
+            column_block: Vec::new(),
             shared: Vec::with_capacity(MAX_SHARED),
             d: vec![0.0; m],
             e: vec![0.0; mp * m],
@@ -147,6 +157,12 @@ impl TreeGramEigen {
         self.flops
     }
 
+    /// The non-zero rows of each column of the last successfully decomposed `J`, as bits
+    /// (row `r` is bit `r`; `-0.0` counts as zero): `None` for `m > 64`.
+    pub fn column_rows(&self) -> Option<&[u64]> {
+        (self.dim() <= 64).then_some(&self.column_rows[..])
+    }
+
     /// Decomposes `J J^T` for `j` (`m x n`) with its rows grouped in `blocks` (`(start, len)`,
     /// contiguous, covering `0..m` in order). Returns `Ok(false)` without a result when the
     /// structure does not apply: fewer than two blocks (or more than 64), blocks that do not
@@ -174,6 +190,10 @@ impl TreeGramEigen {
         if !self.set_blocks(blocks) {
             return Ok(false);
         }
+        if self.column_rows.len() != j.ncols() {
+            self.column_rows = vec![0; j.ncols()];
+            self.column_block = vec![NOT_PRIVATE; j.ncols()];
+        }
         #[cfg(target_arch = "x86_64")]
         {
             if self.simd {
@@ -194,36 +214,76 @@ impl TreeGramEigen {
     #[inline(always)]
     fn decompose(&mut self, j: &DMatrix<f64>) -> Result<bool, LinalgError> {
         let (m, n, mp) = (self.dim(), j.ncols(), self.mp);
-        // classify the columns: private to one block (accumulated into its Gram matrix at
-        // once) or shared by several
+        // classify the columns: private to one block (accumulated into its Gram matrix) or
+        // shared by several
         self.shared.clear();
-        for blk in &mut self.blocks {
-            blk.gram.fill(0.0);
-        }
         let js = j.as_slice();
         let mut flops = 0u64;
         for c in 0..n {
             let col = &js[c * m..(c + 1) * m];
-            // the blocks this column touches, as bits (branch-free; -0.0 counts as zero)
+            // the blocks this column touches, as bits (-0.0 counts as zero): from the
+            // column's non-zero rows, found four at a time, when the rows fit in a mask
             let mut touched = 0u64;
-            for (&x, &b) in col.iter().zip(&self.block_of_row) {
-                touched |= u64::from(x.to_bits() << 1 != 0) << b;
+            if m <= 64 {
+                // the blocks tile the rows in order: a column is private exactly when its
+                // first and last non-zero rows are in one block
+                let rows = self.nonzero_rows(col);
+                self.column_rows[c] = rows;
+                if rows != 0 {
+                    let first = self.block_of_row[rows.trailing_zeros() as usize];
+                    let last = self.block_of_row[63 - rows.leading_zeros() as usize];
+                    touched = if first == last { 1 << first } else { 0b11 };
+                }
+            } else {
+                for (&x, &b) in col.iter().zip(&self.block_of_row) {
+                    touched |= u64::from(x.to_bits() << 1 != 0) << b;
+                }
             }
+            self.column_block[c] = NOT_PRIVATE;
             if touched.count_ones() > 1 {
                 if self.shared.len() == MAX_SHARED {
                     return Ok(false);
                 }
                 self.shared.push(c);
             } else if touched != 0 {
-                let blk = &mut self.blocks[touched.trailing_zeros() as usize];
-                let (s, l) = (blk.start, blk.len);
-                let x = &col[s..s + l];
-                for q in 0..l {
-                    for p in q..l {
-                        blk.gram[q * l + p] += x[p] * x[q];
-                    }
+                self.column_block[c] = touched.trailing_zeros();
+            }
+        }
+        // each block's Gram matrix over its private columns, in column order (3 x 3 blocks
+        // in registers)
+        for (b, blk) in self.blocks.iter_mut().enumerate() {
+            let (s, l) = (blk.start, blk.len);
+            let columns = self.column_block.iter().enumerate();
+            let mine = columns
+                .filter(|(_, &owner)| owner == b as u32)
+                .map(|(c, _)| c);
+            if l == 3 {
+                let mut g = [0.0; 6];
+                for c in mine {
+                    let x = &js[c * m + s..c * m + s + 3];
+                    g[0] += x[0] * x[0];
+                    g[1] += x[1] * x[0];
+                    g[2] += x[2] * x[0];
+                    g[3] += x[1] * x[1];
+                    g[4] += x[2] * x[1];
+                    g[5] += x[2] * x[2];
+                    flops += 12;
                 }
-                flops += (l * (l + 1)) as u64;
+                blk.gram.fill(0.0);
+                let [g00, g10, g20, g11, g21, g22] = g;
+                (blk.gram[0], blk.gram[1], blk.gram[2]) = (g00, g10, g20);
+                (blk.gram[4], blk.gram[5], blk.gram[8]) = (g11, g21, g22);
+            } else {
+                blk.gram.fill(0.0);
+                for c in mine {
+                    let x = &js[c * m + s..c * m + s + l];
+                    for q in 0..l {
+                        for p in q..l {
+                            blk.gram[q * l + p] += x[p] * x[q];
+                        }
+                    }
+                    flops += (l * (l + 1)) as u64;
+                }
             }
         }
         // the block-diagonal part: each block decomposed on its own
@@ -270,6 +330,23 @@ impl TreeGramEigen {
         }
         self.flops = flops;
         Ok(true)
+    }
+}
+
+impl TreeGramEigen {
+    /// The non-zero entries of `col` (at most 64) as bits: NaN counts, `-0.0` does not.
+    #[inline(always)]
+    fn nonzero_rows(&self, col: &[f64]) -> u64 {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if self.simd {
+                // SAFETY: `simd` is only set when the CPU supports AVX2
+                return unsafe { crate::linalg::simd::nonzero_mask(col) };
+            }
+        }
+        col.iter()
+            .enumerate()
+            .fold(0, |mask, (r, &x)| mask | u64::from(x != 0.0) << r)
     }
 }
 
