@@ -1,7 +1,9 @@
 //! The `dexhand` command-line tool.
 mod commands;
 
+use clap::error::ErrorKind;
 use clap::{ArgMatches, CommandFactory, FromArgMatches, Parser, Subcommand};
+use std::ffi::OsString;
 use std::path::PathBuf;
 
 /// dexhand: whole-hand kinematics, inverse kinematics and tendon-driven joint control.
@@ -66,6 +68,64 @@ fn accept_negative_numbers(cmd: clap::Command) -> clap::Command {
         }
     })
     .mut_subcommands(accept_negative_numbers)
+}
+
+/// The parsed command line of `args` (the program name first), or the message of a usage
+/// error. clap's "invalid UTF-8 was detected in one or more arguments" does not say which
+/// argument, so that error is replaced by [`invalid_utf8_message`].
+fn parse(args: &[OsString]) -> Result<ArgMatches, clap::Error> {
+    command().try_get_matches_from(args).map_err(|e| {
+        if e.kind() == ErrorKind::InvalidUtf8 {
+            clap::Error::raw(ErrorKind::InvalidUtf8, invalid_utf8_message(args) + "\n")
+        } else {
+            e
+        }
+    })
+}
+
+/// Which argument of `args` clap refused for not being UTF-8 (a path may be any bytes, a
+/// text value may not): the first one that still fails the parse when every other one is
+/// made UTF-8, named by its flag, its position and the place of its first bad byte.
+fn invalid_utf8_message(args: &[OsString]) -> String {
+    let lossy = |a: &OsString| OsString::from(a.to_string_lossy().into_owned());
+    let bad: Vec<usize> = (1..args.len())
+        .filter(|&i| args[i].to_str().is_none())
+        .collect();
+    let refused = |i: usize| {
+        let only_i: Vec<OsString> = (0..args.len())
+            .map(|k| {
+                if k == i {
+                    args[k].clone()
+                } else {
+                    lossy(&args[k])
+                }
+            })
+            .collect();
+        matches!(command().try_get_matches_from(only_i), Err(e) if e.kind() == ErrorKind::InvalidUtf8)
+    };
+    let Some(i) = bad
+        .iter()
+        .copied()
+        .find(|&i| refused(i))
+        .or(bad.first().copied())
+    else {
+        return "an argument is not valid UTF-8".into();
+    };
+    let at = std::str::from_utf8(args[i].as_encoded_bytes())
+        .err()
+        .map_or(0, |e| e.valid_up_to() + 1);
+    let text = args[i].to_string_lossy();
+    let previous = args[i - 1].to_string_lossy();
+    let place = format!("argument {i}, byte {at}");
+    match text.split_once('=') {
+        Some((flag, value)) if flag.starts_with("--") => {
+            format!("{flag}: the value '{value}' ({place}) is not valid UTF-8")
+        }
+        _ if previous.starts_with("--") && !previous.contains('=') => {
+            format!("{previous}: the value '{text}' ({place}) is not valid UTF-8")
+        }
+        _ => format!("the argument '{text}' ({place}) is not valid UTF-8"),
+    }
 }
 
 /// The output folder of `matches` when its command is one of [`OUTPUT_FOLDER_COMMANDS`]
@@ -134,7 +194,8 @@ fn main() -> std::process::ExitCode {
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
-    let matches = command().get_matches();
+    let args: Vec<OsString> = std::env::args_os().collect();
+    let matches = parse(&args).unwrap_or_else(|e| e.exit());
     let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
     let checked = match output_folder(&matches) {
         Some(dir) => commands::check_output_folder(&dir),

@@ -24,6 +24,12 @@ impl Inputs {
             "[motor.FFJ3]\nresistance = -1\n",
         )
         .unwrap();
+        std::fs::write(p.join("params_motor.toml"), "[motor.XX]\nratio = 1\n").unwrap();
+        std::fs::write(
+            p.join("params_coupling.toml"),
+            "[coupling]\nreturn_stiffness = -1\n",
+        )
+        .unwrap();
         std::fs::write(p.join("settings_key.toml"), "lambdax = 1\n").unwrap();
         std::fs::write(p.join("matrix.csv"), "1,2\n3\n").unwrap();
         for (name, recording) in [
@@ -166,6 +172,63 @@ fn every_error_says_each_clause_once_and_names_its_input_once() {
             ]),
             "`resistance`".into(),
             "motor `FFJ3`",
+        ),
+        (
+            "parameter out of range (the file)",
+            args(&[
+                "run",
+                "grasp-sphere-closed",
+                "--params",
+                &i.path("params_range.toml"),
+            ]),
+            i.path("params_range.toml"),
+            "`resistance`",
+        ),
+        (
+            "unknown motor in a parameter file",
+            args(&[
+                "run",
+                "grasp-sphere-closed",
+                "--params",
+                &i.path("params_motor.toml"),
+            ]),
+            i.path("params_motor.toml"),
+            "unknown motor `XX`",
+        ),
+        (
+            "coupling parameter out of range",
+            args(&[
+                "run",
+                "grasp-sphere-closed",
+                "--params",
+                &i.path("params_coupling.toml"),
+            ]),
+            i.path("params_coupling.toml"),
+            "`return_stiffness`",
+        ),
+        (
+            "ik tolerance 0",
+            args(&["ik", "--targets", "fftip=0.03,-0.06,0.42", "--tol", "0"]),
+            "--tol 0".into(),
+            "> 0 (m)",
+        ),
+        (
+            "ik orientation tolerance NaN",
+            args(&[
+                "ik",
+                "--targets",
+                "fftip=0.03,-0.06,0.42",
+                "--orientation-tol",
+                "nan",
+            ]),
+            "--orientation-tol NaN".into(),
+            "(deg)",
+        ),
+        (
+            "problems written into a folder",
+            args(&["problems", "--count", "1", "--out", &i.path("run_eof")]),
+            i.path("run_eof"),
+            "it is a folder",
         ),
         (
             "missing settings file",
@@ -393,6 +456,100 @@ fn flags_that_do_not_apply_are_errors() {
         err.contains("'--export' cannot be used with '--port"),
         "{err}"
     );
+}
+
+#[test]
+fn the_knob_flags_apply_to_the_knob_turn_only() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().display().to_string();
+    for (scenario, flag) in [
+        ("grasp-sphere-closed", "--knob-angle"),
+        ("sphere-push-closed", "--stroke-angle"),
+    ] {
+        let m = message(&error_of(&args(&[
+            "run", scenario, flag, "10", "--out", &out,
+        ])));
+        assert_eq!(
+            m,
+            format!("{flag} applies to knob-turn-closed, not to {scenario}")
+        );
+    }
+}
+
+#[cfg(unix)]
+#[test]
+fn an_argument_that_is_not_utf8_is_named_by_its_flag() {
+    use std::ffi::OsString;
+    use std::os::unix::ffi::OsStringExt;
+    let bad = |bytes: &[u8]| OsString::from_vec(bytes.to_vec());
+    let cases: Vec<(Vec<OsString>, &str)> = vec![
+        (
+            vec!["fk".into(), "--q".into(), bad(b"FFJ3=0.\xff")],
+            "--q: the value 'FFJ3=0.\u{fffd}' (argument 3, byte 8) is not valid UTF-8",
+        ),
+        (
+            vec!["fk".into(), bad(b"--q=\xff")],
+            "--q: the value '\u{fffd}' (argument 2, byte 5) is not valid UTF-8",
+        ),
+        // a path may be any bytes: the text value after it is the one refused
+        (
+            vec![
+                "ik".into(),
+                "--batch".into(),
+                bad(b"\xff.jsonl"),
+                "--method".into(),
+                bad(b"sd\xffls"),
+            ],
+            "--method: the value 'sd\u{fffd}ls' (argument 5, byte 3) is not valid UTF-8",
+        ),
+        (
+            vec!["run".into(), bad(b"x\xff")],
+            "the argument 'x\u{fffd}' (argument 2, byte 2) is not valid UTF-8",
+        ),
+    ];
+    for (argv, want) in cases {
+        let out = dexhand().args(&argv).output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "{argv:?}: a usage error");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(message(&err), want, "{argv:?}");
+    }
+}
+
+#[cfg(unix)]
+#[test]
+fn lines_written_to_a_device_or_through_a_link_keep_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    // a pipe (as a device) is written in place, not replaced by a regular file
+    let fifo = tmp.path().join("pipe");
+    let c_path = std::ffi::CString::new(fifo.display().to_string()).unwrap();
+    // SAFETY: a valid NUL-terminated path
+    assert_eq!(unsafe { libc::mkfifo(c_path.as_ptr(), 0o600) }, 0);
+    let reader = {
+        let fifo = fifo.clone();
+        std::thread::spawn(move || std::fs::read_to_string(fifo).unwrap())
+    };
+    dexhand()
+        .args(["problems", "--count", "2", "--out"])
+        .arg(&fifo)
+        .assert()
+        .success();
+    let kind = std::fs::symlink_metadata(&fifo).unwrap().file_type();
+    assert!(!kind.is_file(), "the pipe was replaced by a file");
+    assert_eq!(reader.join().unwrap().lines().count(), 2);
+    // a link stays a link; the file it names gets the lines
+    let link = tmp.path().join("link.jsonl");
+    std::os::unix::fs::symlink("real.jsonl", &link).unwrap();
+    dexhand()
+        .args(["problems", "--count", "2", "--out"])
+        .arg(&link)
+        .assert()
+        .success();
+    assert!(std::fs::symlink_metadata(&link)
+        .unwrap()
+        .file_type()
+        .is_symlink());
+    let text = std::fs::read_to_string(tmp.path().join("real.jsonl")).unwrap();
+    assert_eq!(text.lines().count(), 2);
 }
 
 #[test]

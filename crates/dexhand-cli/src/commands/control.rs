@@ -136,8 +136,9 @@ fn run_job(
 /// Writes a run's files (see `dexhand_experiments::report::chapter4::write_outputs`) and its
 /// recording for the viewer.
 pub(crate) fn write_outputs(dir: &Path, r: &JointResult, wall: f64, plots: bool) -> Result<()> {
+    let name = dir.display().to_string();
     report::write_outputs(dir, r, wall, plots)
-        .with_context(|| format!("writing {}", dir.display()))?;
+        .map_err(|e| super::naming_once(e, &name, || format!("writing {name}")))?;
     let title = dir
         .file_name()
         .map_or_else(|| r.scenario.clone(), |f| f.to_string_lossy().into_owned());

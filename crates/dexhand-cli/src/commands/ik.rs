@@ -141,6 +141,15 @@ pub fn run(args: IkArgs) -> anyhow::Result<()> {
     }
     let model = args.model.load()?;
     let method = args.method.method()?;
+    // named by their flags (the settings' own check names the field, in radians)
+    for (flag, v, unit) in [
+        ("--tol", args.tol, "m"),
+        ("--orientation-tol", args.orientation_tol, "deg"),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            bail!("{flag} {v}: expected a finite tolerance > 0 ({unit})");
+        }
+    }
     let settings = IkSettings {
         max_iterations: usize::try_from(args.max_iter).context("--max-iter")?,
         tolerance: args.tol,

@@ -39,12 +39,23 @@ impl ModelArg {
         dexhand::model::load_model(&self.model).map_err(|e| {
             // `FILE.xml#TIP=...`: the loader's messages name FILE
             let file = self.model.split('#').next().unwrap_or(&self.model);
-            if e.to_string().contains(file) {
-                anyhow::Error::new(e)
-            } else {
-                anyhow::Error::new(e).context(format!("loading model '{}'", self.model))
-            }
+            naming_once(e, file, || format!("loading model '{}'", self.model))
         })
+    }
+}
+
+/// `error` with the context `what()` unless its message (causes included) already names
+/// `input`: a message names its input once.
+pub fn naming_once(
+    error: impl Into<anyhow::Error>,
+    input: &str,
+    what: impl FnOnce() -> String,
+) -> anyhow::Error {
+    let error = error.into();
+    if format!("{error:#}").contains(input) {
+        error
+    } else {
+        error.context(what())
     }
 }
 

@@ -1,7 +1,7 @@
 //! `dexhand problems`: seeded reachable IK problems as JSON lines, streamed.
 
 use super::ModelArg;
-use anyhow::Context;
+use anyhow::{bail, Context};
 use dexhand::ik::problems::ReachableProblems;
 use serde_json::{json, Map, Value};
 use std::fs::File;
@@ -50,9 +50,12 @@ pub fn run(args: ProblemsArgs) -> anyhow::Result<()> {
 /// Where a command's JSON lines go, line by line: stdout, or a temporary sibling of the
 /// output file that [`JsonLines::finish`] syncs and renames over it, so a reader never sees
 /// half a file and a run that fails or is killed leaves the previous file as it was (a
-/// failed run removes its temporary file; a killed one leaves it beside the target).
+/// failed run removes its temporary file; a killed one leaves it beside the target). A
+/// device or pipe (`/dev/null`) is written in place: renaming over it would replace it.
 pub struct JsonLines {
     out: BufWriter<Sink>,
+    /// The output as messages name it: the path given, or `stdout`.
+    name: String,
     /// `(temporary file, target)` while the file is not committed.
     pending: Option<(PathBuf, PathBuf)>,
 }
@@ -82,30 +85,58 @@ impl JsonLines {
     /// Lines to `path` (atomically, creating its directory) or, for `None`, to stdout.
     ///
     /// # Errors
-    /// The directory or the temporary file cannot be created (naming the path).
+    /// `path` is a folder, or its folder or temporary file cannot be created (naming the
+    /// path).
     pub fn create(path: Option<&Path>) -> anyhow::Result<Self> {
-        let Some(path) = path else {
-            return Ok(Self {
-                out: BufWriter::new(Sink::Stdout(std::io::stdout().lock())),
-                pending: None,
-            });
+        let Some(given) = path else {
+            return Ok(Self::new(
+                Sink::Stdout(std::io::stdout().lock()),
+                "stdout",
+                None,
+            ));
         };
-        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        let name = given.display().to_string();
+        match std::fs::metadata(given) {
+            Ok(m) if m.is_dir() => bail!("cannot write {name}: it is a folder"),
+            Ok(m) if !m.is_file() => {
+                let file = File::options()
+                    .write(true)
+                    .open(given)
+                    .with_context(|| format!("cannot write {name}"))?;
+                return Ok(Self::new(Sink::File(file), &name, None));
+            }
+            _ => {}
         }
-        let name = path
+        let path = link_target(given);
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            if let Err(e) = std::fs::create_dir_all(dir) {
+                // the system's "File exists" does not say which component is in the way
+                if let Some(file) = dir.ancestors().find(|d| d.is_file()) {
+                    bail!("{} is a file, not a folder", file.display());
+                }
+                return Err(e)
+                    .with_context(|| format!("cannot create the folder {}", dir.display()));
+            }
+        }
+        let file_name = path
             .file_name()
-            .with_context(|| format!("--out {}: not a file name", path.display()))?;
+            .with_context(|| format!("--out {name}: not a file name"))?;
         let tmp = path.with_file_name(format!(
             ".{}.tmp-{}",
-            name.to_string_lossy(),
+            file_name.to_string_lossy(),
             std::process::id()
         ));
-        let file = File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
-        Ok(Self {
-            out: BufWriter::with_capacity(1 << 16, Sink::File(file)),
-            pending: Some((tmp, path.to_path_buf())),
-        })
+        let file = File::create(&tmp)
+            .with_context(|| format!("cannot create a temporary file beside {name}"))?;
+        Ok(Self::new(Sink::File(file), &name, Some((tmp, path))))
+    }
+
+    fn new(sink: Sink, name: &str, pending: Option<(PathBuf, PathBuf)>) -> Self {
+        Self {
+            out: BufWriter::with_capacity(1 << 16, sink),
+            name: name.to_string(),
+            pending,
+        }
     }
 
     /// Writes `text` and a newline.
@@ -116,7 +147,7 @@ impl JsonLines {
         self.out
             .write_all(text.as_bytes())
             .and_then(|()| self.out.write_all(b"\n"))
-            .with_context(|| format!("writing {}", self.name()))
+            .with_context(|| format!("cannot write {}", self.name))
     }
 
     /// Flushes the lines; for a file, syncs it and renames it over the target.
@@ -124,30 +155,39 @@ impl JsonLines {
     /// # Errors
     /// The flush, sync or rename fails (naming the output).
     pub fn finish(mut self) -> anyhow::Result<()> {
-        let name = self.name();
-        self.out
-            .flush()
-            .with_context(|| format!("writing {name}"))?;
-        if let Some((tmp, path)) = self.pending.take() {
-            let committed = match self.out.get_ref() {
+        let committed = self.out.flush().and_then(|()| {
+            let Some((tmp, path)) = self.pending.take() else {
+                return Ok(());
+            };
+            let synced = match self.out.get_ref() {
                 Sink::File(f) => f.sync_all(),
                 Sink::Stdout(_) => Ok(()),
-            }
-            .and_then(|()| std::fs::rename(&tmp, &path));
-            if let Err(e) = committed {
-                let _ = std::fs::remove_file(&tmp);
-                return Err(e).with_context(|| format!("writing {}", path.display()));
-            }
-        }
-        Ok(())
+            };
+            synced
+                .and_then(|()| std::fs::rename(&tmp, &path))
+                .inspect_err(|_| {
+                    let _ = std::fs::remove_file(&tmp);
+                })
+        });
+        committed.with_context(|| format!("cannot write {}", self.name))
     }
+}
 
-    fn name(&self) -> String {
-        match &self.pending {
-            Some((_, path)) => path.display().to_string(),
-            None => "stdout".into(),
-        }
+/// `path` with its symbolic links followed to the file they name (which need not exist yet),
+/// so that the rename replaces that file, not the link.
+fn link_target(path: &Path) -> PathBuf {
+    let mut p = path.to_path_buf();
+    // as many links as the system follows in one path
+    for _ in 0..40 {
+        let Ok(target) = std::fs::read_link(&p) else {
+            break;
+        };
+        // a relative target is relative to the link's folder
+        p = p
+            .parent()
+            .map_or_else(|| target.clone(), |dir| dir.join(&target));
     }
+    p
 }
 
 impl Drop for JsonLines {

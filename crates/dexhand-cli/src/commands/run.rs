@@ -69,6 +69,19 @@ pub fn run(args: RunArgs) -> Result<()> {
         return Ok(());
     }
     let kind = LoopScenario::from_name(&args.name)?;
+    let knob_flag = [
+        ("--knob-angle", args.knob_angle),
+        ("--stroke-angle", args.stroke_angle),
+    ]
+    .into_iter()
+    .find_map(|(flag, v)| v.is_some().then_some(flag));
+    if let Some(flag) = knob_flag.filter(|_| kind != LoopScenario::KnobTurn) {
+        anyhow::bail!(
+            "{flag} applies to {}, not to {}",
+            LoopScenario::KnobTurn.name(),
+            kind.name()
+        );
+    }
     let mut settings = LoopScenarioSettings {
         duration: args.duration,
         realtime: args.realtime,
@@ -102,7 +115,10 @@ pub fn run(args: RunArgs) -> Result<()> {
     settings.loop_settings.ik_iterations = args.ik_iterations;
     settings.loop_settings.ik_rate = args.ik_rate;
     if let Some(p) = &args.params {
-        settings.loop_settings.actuation = HandActuation::load(p)?;
+        // the read and syntax errors name the file; the range errors need it said
+        let name = p.display().to_string();
+        settings.loop_settings.actuation = HandActuation::load(p)
+            .map_err(|e| super::naming_once(e, &name, || format!("--params {name}")))?;
     }
     let settings = apply_overrides(&settings, &args.set)?;
     let model = dexhand::model::builtin::shadow_hand();
