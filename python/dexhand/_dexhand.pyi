@@ -205,3 +205,6 @@ def control_run(
 
 def _raise_internal_panic() -> None:
     """Raises a Rust panic inside the guard (for the test suite): ``DexhandError``."""
+
+def _raise_ik_numerical_error() -> None:
+    """Raises the ``DexhandError`` of a numerical IK failure (for the test suite)."""

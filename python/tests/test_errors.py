@@ -6,6 +6,7 @@ all of them."""
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 import pytest
@@ -115,10 +116,25 @@ def test_bad_batches(hand: dexhand.Hand) -> None:
 
 def test_bad_problem_requests(hand: dexhand.Hand) -> None:
     bad_input(lambda: hand.problems(-1), "count", ">= 0")
-    bad_input(lambda: hand.problems(10**9), "at most 10000000")
+    bad_input(lambda: hand.problems(10**9), "at most 1000000 problems")
     bad_input(lambda: hand.problems(3, seed=-5), "seed")
     bad_input(lambda: hand.problems(2.0), "count", "expected an int")
     assert hand.problems(0) == []
+
+
+def test_a_problem_count_beyond_memory_is_refused_before_any_work(hand: dexhand.Hand) -> None:
+    # all problems are returned at once (about 1 kB each): two million would take gigabytes
+    start = time.perf_counter()
+    bad_input(lambda: hand.problems(2_000_000), "count = 2000000", "at most 1000000", "dexhand problems")
+    assert time.perf_counter() - start < 1.0
+
+
+def test_a_numerical_ik_failure_says_its_cause() -> None:
+    with pytest.raises(dexhand.DexhandError) as info:
+        dexhand._dexhand._raise_ik_numerical_error()
+    message = str(info.value)
+    assert message.startswith("numerical failure in sdls: "), message
+    assert "not positive definite (pivot 2" in message, message
 
 
 def test_model_files_that_cannot_be_loaded(tmp_path) -> None:

@@ -478,15 +478,49 @@ fn svd_bad_matrices_and_flags_are_named() {
             &["m.csv", "1e308", "row 1, column 1"],
         );
     }
-    // squarable entries are fine for the full SVD; a range too wide for Alg. 3 is an error
-    // naming the matrix, not a null or a zero
+    // squarable entries are fine for either method; a value that Alg. 3 cannot resolve
+    // beside a much larger one is finite and said to be unresolved, not a silent zero
     std::fs::write(&m, "1e150,0\n0,1e-150\n").unwrap();
     succeeds(&["svd", "--matrix", s(&m), "--json"]);
     std::fs::write(&m, "1e100,0\n0,1\n").unwrap();
-    fails_naming(
-        &["svd", "--matrix", s(&m), "--method", "estimate", "--json"],
-        &["m.csv", "--method full"],
+    let out = succeeds(&["svd", "--matrix", s(&m), "--method", "estimate", "--json"]);
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let values = v["singular_values"].as_array().unwrap();
+    assert!(
+        (values[0].as_f64().unwrap() / 1e100 - 1.0).abs() < 1e-12,
+        "{v}"
     );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("warning: ") && err.contains("m.csv") && err.contains("sigma_2 below"),
+        "{err}"
+    );
+    assert!(err.contains("--method full"), "{err}");
+    // far from unit scale, the values themselves
+    for (large, small) in [(1e140, 1e139), (1e-140, 1e-141)] {
+        std::fs::write(&m, format!("{large:e},0\n0,{small:e}\n")).unwrap();
+        let out = succeeds(&[
+            "svd",
+            "--matrix",
+            s(&m),
+            "--method",
+            "estimate",
+            "--k",
+            "30",
+            "--json",
+        ]);
+        let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+        let values = v["singular_values"].as_array().unwrap();
+        for (got, want) in values.iter().zip([large, small]) {
+            let got = got.as_f64().unwrap();
+            assert!((got - want).abs() <= 1e-9 * want, "{got} vs {want}");
+        }
+        assert!(
+            out.stderr.is_empty(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
     std::fs::write(&m, "1e10,0\n0,1\n").unwrap();
     succeeds(&["svd", "--matrix", s(&m), "--method", "estimate", "--json"]);
     std::fs::write(&m, "0,2,0,0\n-3,0,0,0\n0,0,0,1\n").unwrap();

@@ -539,6 +539,71 @@ pub fn generated() -> Vec<Regression> {
         args.push(OsString::from_vec(b"FFJ3=0.\xff".to_vec()));
     }
     out.push(reg("cli_fk_q_not_utf8", bad_utf8));
+    // the CLI formats' leftovers: Alg. 3 on a matrix whose values span 1e100, a knob flag on
+    // another scenario, a parameter out of range in a --params file
+    out.push(reg_check(
+        "cli_svd_estimate_wide_range",
+        cli(
+            Format::Csv,
+            main_file(Format::Csv, b"1e100,0\n0,1\n".to_vec()),
+            &[
+                "svd", "--matrix", "{main}", "--method", "estimate", "--json",
+            ],
+            CliOutput::Json,
+        ),
+        Kind::NonFinite,
+        |o| {
+            (o.exit != Exit::Code(0)).then(|| {
+                "Alg. 3 gives up on diag(1e100, 1) (its iterates left the f64 range)".into()
+            })
+        },
+    ));
+    out.push(reg_check(
+        "cli_run_knob_angle_on_grasp",
+        cli(
+            Format::Args,
+            vec![],
+            &[
+                "run",
+                "grasp-sphere-closed",
+                "--knob-angle",
+                "10",
+                "--duration",
+                "0.01",
+                "--no-plots",
+                "--out",
+                "{dir}/out",
+            ],
+            CliOutput::Text,
+        ),
+        Kind::Silent,
+        |o| {
+            (o.exit == Exit::Code(0))
+                .then(|| "--knob-angle is accepted by a scenario without a knob".into())
+        },
+    ));
+    out.push(reg(
+        "cli_run_params_out_of_range",
+        cli(
+            Format::Args,
+            vec![(
+                "params.toml".into(),
+                b"[coupling]\nreturn_stiffness = -1\n".to_vec(),
+            )],
+            &[
+                "run",
+                "grasp-sphere-closed",
+                "--params",
+                "{main}",
+                "--duration",
+                "0.01",
+                "--no-plots",
+                "--out",
+                "{dir}/out",
+            ],
+            CliOutput::Text,
+        ),
+    ));
     out
 }
 

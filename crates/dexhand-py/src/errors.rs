@@ -56,11 +56,13 @@ pub fn model_error(e: ModelError) -> PyErr {
     dexhand_error(message)
 }
 
-/// An IK error: invalid input is a `ValueError`, a numerical failure a `DexhandError`.
+/// An IK error: invalid input is a `ValueError`, a numerical failure a `DexhandError` that
+/// says its cause (the error shows only the method; the decomposition's failure is its
+/// source).
 pub fn ik_error(e: IkError) -> PyErr {
     match e {
         IkError::Input(e) => input_error(e),
-        IkError::Numerical { .. } => dexhand_error(e.to_string()),
+        IkError::Numerical { source, .. } => dexhand_error(format!("{e}: {source}")),
     }
 }
 

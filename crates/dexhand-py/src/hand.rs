@@ -6,7 +6,7 @@ use crate::errors::{
 };
 use crate::ik_options::IkRequest;
 use crate::ik_result::IkResult;
-use dexhand::ik::problems::reachable_problems;
+use dexhand::ik::problems::ReachableProblems;
 use dexhand::ik::{IkError, IkReport, IkSolve, Targets};
 use dexhand::kinematics::{compute_jacobians, forward_kinematics};
 use dexhand::model::io::dh::{load_dh_file, DhTableKind};
@@ -49,9 +49,10 @@ fn solve_one(
     ik.solve(model, &problem.targets, problem.q0.as_deref())
 }
 
-/// Most problems `Hand.problems` makes in one call (a larger count is a typo, not a request
-/// for gigabytes).
-const MAX_PROBLEMS: usize = 10_000_000;
+/// Most problems `Hand.problems` makes in one call: they are returned at once, as dicts of
+/// arrays of about 1 kB each, so a million is about 1 GB (`dexhand problems --count`
+/// streams more to a file in constant memory).
+const MAX_PROBLEMS: usize = 1_000_000;
 
 /// Most worker threads `Hand.ik_batch` starts.
 const MAX_THREADS: usize = 1024;
@@ -461,7 +462,7 @@ impl Hand {
     /// `count` seeded reachable IK problems (every tip targeted at its FK position in a
     /// random in-limit configuration), exactly those of the CLI's `dexhand problems --count
     /// COUNT --seed SEED`: a list of target dicts tip -> xyz. Raises `ValueError` for a
-    /// negative count or seed, or more than 10 million problems.
+    /// negative count or seed, or more than a million problems.
     #[pyo3(signature = (count, seed=None), text_signature = "(self, count, seed=1)")]
     fn problems<'py>(
         &self,
@@ -473,7 +474,8 @@ impl Hand {
             let n = crate::convert::count(count, "count")?;
             if n > MAX_PROBLEMS {
                 return Err(value_error(format!(
-                    "count = {n}: at most {MAX_PROBLEMS} problems per call"
+                    "count = {n}: at most {MAX_PROBLEMS} problems per call (all are returned \
+                     at once; `dexhand problems --count` streams more to a file)"
                 )));
             }
             let seed = match seed.filter(|s| !s.is_none()) {
@@ -481,8 +483,9 @@ impl Hand {
                 Some(s) => u64::try_from(crate::convert::count(s, "seed")?)
                     .map_err(|_| value_error("seed: too large"))?,
             };
-            reachable_problems(&self.model, n, seed)
-                .iter()
+            // one problem at a time into its dict: only the dicts are held
+            ReachableProblems::new(&self.model, seed)
+                .take(n)
                 .map(|p| {
                     let d = PyDict::new(py);
                     for t in p.targets.targeted() {

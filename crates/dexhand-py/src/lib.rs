@@ -26,6 +26,19 @@ fn _raise_internal_panic() -> PyResult<()> {
     errors::guard(|| -> PyResult<()> { panic!("deliberate panic for the test suite") })
 }
 
+/// Raises the error of a numerical IK failure (a Cholesky factor that fails), for the test
+/// suite: proves that the `DexhandError` says the cause, not only the method.
+#[pyfunction]
+fn _raise_ik_numerical_error() -> PyResult<()> {
+    Err(errors::ik_error(dexhand::ik::IkError::Numerical {
+        method: "sdls",
+        source: dexhand::linalg::LinalgError::NotPositiveDefinite {
+            pivot: 2,
+            value: -1.0,
+        },
+    }))
+}
+
 /// Number of worker threads `Hand.ik_batch` uses by default (rayon's global pool: one per
 /// core unless `RAYON_NUM_THREADS` says otherwise).
 #[pyfunction]
@@ -61,5 +74,6 @@ fn _dexhand(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(control::control_run, m)?)?;
     m.add_function(wrap_pyfunction!(default_threads, m)?)?;
     m.add_function(wrap_pyfunction!(_raise_internal_panic, m)?)?;
+    m.add_function(wrap_pyfunction!(_raise_ik_numerical_error, m)?)?;
     Ok(())
 }

@@ -4,7 +4,7 @@ use anyhow::{bail, Context};
 use dexhand::linalg::{SvdEstimate, SvdEstimateSettings};
 use nalgebra::DMatrix;
 use serde_json::json;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// The largest matrix side accepted: a full SVD of 1000 x 1000 takes about a second, and the
 /// hand's Jacobians are 30 x 24.
@@ -126,6 +126,29 @@ pub fn read_matrix(path: &PathBuf) -> anyhow::Result<DMatrix<f64>> {
     Ok(a)
 }
 
+/// Warns (on stderr) of the estimated values below `1e-7 ||A||_F`: Alg. 3 resolves them only
+/// to about `1e-13 ||A||_F` (its shift `1e-13 tr(A A^T)`; `diag(1e100, 1)` gives 0 for the
+/// 1) and leaves their far-side vector at 0, so the reader learns that `--method full` is
+/// the one to trust there. `smallest` are the values, smallest first, of `k = min(m, n)`.
+fn warn_unresolved(path: &Path, a: &DMatrix<f64>, smallest: &[f64], k: usize) {
+    let floor = 1e-7 * a.norm();
+    let unresolved: Vec<String> = smallest
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| **s < floor)
+        .map(|(i, _)| format!("sigma_{}", k - i))
+        .collect();
+    if !unresolved.is_empty() {
+        eprintln!(
+            "warning: {}: {} below 1e-7 of the matrix's norm ({floor:.1e}), where Alg. 3 \
+             resolves values only to about 1e-13 of it and gives no vector v; --method full \
+             computes them exactly",
+            path.display(),
+            unresolved.join(", ")
+        );
+    }
+}
+
 /// Runs `dexhand svd`.
 pub fn run(args: SvdArgs) -> anyhow::Result<()> {
     let estimate = args.method == "estimate";
@@ -162,8 +185,10 @@ pub fn run(args: SvdArgs) -> anyhow::Result<()> {
         };
         settings.validate().context("--k")?;
         let mut est = SvdEstimate::new(m, n, settings);
-        est.compute(&a, args.count)
-            .context("estimating the singular values")?;
+        est.compute(&a, args.count).with_context(|| {
+            format!("{}: estimating the singular values", args.matrix.display())
+        })?;
+        warn_unresolved(&args.matrix, &a, &est.sigma[..est.count()], k);
         (0..est.count())
             .map(|i| {
                 (
@@ -178,14 +203,8 @@ pub fn run(args: SvdArgs) -> anyhow::Result<()> {
         t.0.is_finite() && t.1.iter().chain(&t.2).all(|v| v.is_finite())
     };
     if !triples.iter().all(finite) {
-        let why = if estimate {
-            "the entries span too wide a range for Alg. 3 (its inverse iterates underflow); \
-             --method full computes these values"
-        } else {
-            "the entries are too large or too small"
-        };
         bail!(
-            "{}: the {} SVD gave a non-finite value: {why}",
+            "{}: the {} SVD gave a non-finite value: the entries are too large or too small",
             args.matrix.display(),
             args.method
         );

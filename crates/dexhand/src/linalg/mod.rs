@@ -82,6 +82,12 @@ pub enum LinalgError {
     /// The iteration did not converge (NaN or infinite entries).
     #[error("eigenvalue iteration did not converge (non-finite input?)")]
     NotConverged,
+    /// A singular value exceeds the `f64` range (of a matrix with entries near it).
+    #[error("singular value {index} (from the smallest) exceeds the f64 range")]
+    Overflow {
+        /// Its place among the estimated values, 0 for the smallest.
+        index: usize,
+    },
     /// Sizes do not match the workspace.
     #[error("dimension mismatch: expected {expected:?}, got {got:?}")]
     Dimension {

@@ -22,17 +22,51 @@ pub enum GramSide {
     Input,
 }
 
+/// The `k x k` Gram matrix of one side of `J`, shifted by a multiple of the identity, and its
+/// Cholesky factor: the workspace of the inverse iterations of Alg. 1-3, with an iterate, the
+/// flops of the last call and whether one ran (for a warm start).
+#[derive(Debug, Clone)]
+pub(super) struct ShiftedGram {
+    pub(super) gram: DMatrix<f64>,
+    pub(super) chol: Cholesky,
+    pub(super) x: Vec<f64>,
+    pub(super) warm: bool,
+    pub(super) flops: u64,
+}
+
+impl ShiftedGram {
+    pub(super) fn new(k: usize) -> Self {
+        Self {
+            gram: DMatrix::zeros(k, k),
+            chol: Cholesky::new(k),
+            x: vec![0.0; k],
+            warm: false,
+            flops: 0,
+        }
+    }
+
+    /// `tr(G)`, of the Gram matrix as formed (before the shift).
+    pub(super) fn trace(&self) -> f64 {
+        (0..self.x.len()).map(|i| self.gram[(i, i)]).sum()
+    }
+
+    /// Adds `shift` to the diagonal and factors `G + shift I`; returns the flops.
+    pub(super) fn factor_shifted(&mut self, shift: f64) -> Result<u64, LinalgError> {
+        for i in 0..self.x.len() {
+            self.gram[(i, i)] += shift;
+        }
+        self.chol.factor(&self.gram)?;
+        Ok(self.chol.flops())
+    }
+}
+
 /// Workspace of the smallest-singular-value estimate for `m x n` matrices.
 #[derive(Debug, Clone)]
 pub struct SmallestSingular {
     side: GramSide,
-    gram: DMatrix<f64>,
-    chol: Cholesky,
+    work: ShiftedGram,
     /// The estimated singular vector (`u_m` for Alg. 1, `v_m` for Alg. 2), unit length.
     pub vector: Vec<f64>,
-    x: Vec<f64>,
-    warm: bool,
-    flops: u64,
 }
 
 impl SmallestSingular {
@@ -44,18 +78,14 @@ impl SmallestSingular {
         };
         Self {
             side,
-            gram: DMatrix::zeros(k, k),
-            chol: Cholesky::new(k),
+            work: ShiftedGram::new(k),
             vector: vec![0.0; k],
-            x: vec![0.0; k],
-            warm: false,
-            flops: 0,
         }
     }
 
     /// Flops of the last call.
     pub fn flops(&self) -> u64 {
-        self.flops
+        self.work.flops
     }
 
     /// Estimates `sigma_min` of `j` with damping `lambda` (m) and `iterations >= 1`
@@ -84,21 +114,17 @@ impl SmallestSingular {
                 got: (m, n),
             });
         }
+        let w = &mut self.work;
         let mut flops = match self.side {
-            GramSide::Output => gram_rows(j, &mut self.gram),
+            GramSide::Output => gram_rows(j, &mut w.gram),
             GramSide::Input => {
-                self.gram.gemm_tr(1.0, j, j, 0.0);
+                w.gram.gemm_tr(1.0, j, j, 0.0);
                 (2 * m * n * n) as u64
             }
         };
-        let trace: f64 = (0..k).map(|i| self.gram[(i, i)]).sum();
-        let l2 = lambda * lambda + 1e-13 * trace.max(f64::MIN_POSITIVE);
-        for i in 0..k {
-            self.gram[(i, i)] += l2;
-        }
-        self.chol.factor(&self.gram)?;
-        flops += self.chol.flops();
-        if !(warm_start && self.warm) {
+        let l2 = lambda * lambda + 1e-13 * w.trace().max(f64::MIN_POSITIVE);
+        flops += w.factor_shifted(l2)?;
+        if !(warm_start && w.warm) {
             // e_m, the thesis's start (the last unit vector), mixed with a dense part so that
             // it is never an exact eigenvector of a matrix with zero rows
             let norm = ((k as f64) * 1e-2 + 1.0).sqrt();
@@ -108,17 +134,17 @@ impl SmallestSingular {
         }
         let mut s2 = 0.0;
         for _ in 0..iterations.max(1) {
-            self.x.copy_from_slice(&self.vector);
-            flops += self.chol.solve_in_place(&mut self.x);
-            let norm = self.x.iter().map(|v| v * v).sum::<f64>().sqrt();
+            w.x.copy_from_slice(&self.vector);
+            flops += w.chol.solve_in_place(&mut w.x);
+            let norm = w.x.iter().map(|v| v * v).sum::<f64>().sqrt();
             s2 = 1.0 / norm - l2;
-            for (v, x) in self.vector.iter_mut().zip(&self.x) {
+            for (v, x) in self.vector.iter_mut().zip(&w.x) {
                 *v = x / norm;
             }
             flops += (3 * k + 3) as u64;
         }
-        self.warm = true;
-        self.flops = flops;
+        w.warm = true;
+        w.flops = flops;
         Ok(s2.max(0.0).sqrt())
     }
 }

@@ -15,8 +15,17 @@
 //! - `v = J^T u / sigma` (Eq. 3.78), which fixes the signs; `v` is never estimated apart.
 //!
 //! For a tall matrix (`m > n`) the same runs on `J^T J` and `u = J v / sigma` (Eq. 3.79).
+//!
+//! A matrix whose largest entry is far from 1 (beyond `2^±100`) runs scaled by the power of
+//! two nearest that entry, and its values are scaled back: the inverse iterates have norms up
+//! to `1 / eps`, whose squares leave the `f64` range otherwise (on `diag(1e100, 1)` they
+//! square to 0, and the estimate was NaN). A power of two changes no bit of the arithmetic,
+//! so the scaled run gives the values of an exact unscaled one. Either way the shift `eps`
+//! bounds the resolution: a value below about `3e-7 sqrt(tr(J J^T))` comes out between 0
+//! and that bound (the `1` of `diag(1e100, 1)` as 0).
 
-use super::{Cholesky, LinalgError};
+use super::smallest_singular::ShiftedGram;
+use super::LinalgError;
 use crate::error::{check_range, InputError, Range};
 use nalgebra::DMatrix;
 
@@ -69,12 +78,10 @@ pub struct SvdEstimate {
     /// `(n x k)`: right singular vectors `J^T u_i / sigma_i`.
     pub v: DMatrix<f64>,
     count: usize,
-    gram: DMatrix<f64>,
-    chol: Cholesky,
-    x: Vec<f64>,
+    work: ShiftedGram,
     y: Vec<f64>,
-    warm: bool,
-    flops: u64,
+    /// `(m x n)`: the matrix scaled into the range where the iterates stay finite.
+    scaled: DMatrix<f64>,
 }
 
 impl SvdEstimate {
@@ -87,12 +94,9 @@ impl SvdEstimate {
             u: DMatrix::zeros(m, k),
             v: DMatrix::zeros(n, k),
             count: 0,
-            gram: DMatrix::zeros(k, k),
-            chol: Cholesky::new(k),
-            x: vec![0.0; k],
+            work: ShiftedGram::new(k),
             y: vec![0.0; k],
-            warm: false,
-            flops: 0,
+            scaled: DMatrix::zeros(m, n),
         }
     }
 
@@ -103,15 +107,16 @@ impl SvdEstimate {
 
     /// Flops of the last call.
     pub fn flops(&self) -> u64 {
-        self.flops
+        self.work.flops
     }
 
     /// Estimates the `count` smallest singular triples of `j` (`count = None`: all
     /// `min(m, n)`). Allocation-free.
     ///
     /// # Errors
-    /// [`LinalgError::Dimension`] for a wrong shape or count, and
-    /// [`LinalgError::NotPositiveDefinite`] only for non-finite input.
+    /// [`LinalgError::Dimension`] for a wrong shape or count,
+    /// [`LinalgError::NotPositiveDefinite`] only for non-finite input, and
+    /// [`LinalgError::Overflow`] for a singular value beyond the `f64` range.
     pub fn compute(&mut self, j: &DMatrix<f64>, count: Option<usize>) -> Result<(), LinalgError> {
         let (m, n) = (self.u.nrows(), self.v.nrows());
         let k = m.min(n);
@@ -129,60 +134,67 @@ impl SvdEstimate {
             });
         }
         let wide = m <= n;
-        let mut flops = if wide {
-            super::gram_rows(j, &mut self.gram)
+        let scale = range_scale(j);
+        let mut flops = 0;
+        let j = if scale == 1.0 {
+            j
         } else {
-            super::gram_columns(j, &mut self.gram)
+            let inv = 1.0 / scale;
+            self.scaled.zip_apply(j, |s, v| *s = v * inv);
+            flops += (m * n) as u64;
+            &self.scaled
         };
-        let trace: f64 = (0..k).map(|i| self.gram[(i, i)]).sum();
+        let w = &mut self.work;
+        flops += if wide {
+            super::gram_rows(j, &mut w.gram)
+        } else {
+            super::gram_columns(j, &mut w.gram)
+        };
+        let trace = w.trace();
         let eps = 1e-13 * trace.max(f64::MIN_POSITIVE);
         let beta = trace.max(f64::MIN_POSITIVE);
-        for i in 0..k {
-            self.gram[(i, i)] += eps;
-        }
-        self.chol.factor(&self.gram)?;
-        flops += self.chol.flops();
+        flops += w.factor_shifted(eps)?;
         let iterations = self.settings.iterations.max(1);
-        let warm = self.settings.warm_start && self.warm;
+        let warm = self.settings.warm_start && w.warm;
         {
             let near = if wide { &mut self.u } else { &mut self.v };
             for i in 0..count {
                 // start vector: previous u_i, or a fixed dense vector; earlier u's out
                 for r in 0..k {
-                    self.x[r] = if warm {
+                    w.x[r] = if warm {
                         near[(r, i)]
                     } else {
                         1.0 + (r as f64 + 1.0) / (k as f64 + 1.0)
                     };
                 }
                 for p in 0..i {
-                    let d: f64 = (0..k).map(|r| near[(r, p)] * self.x[r]).sum();
+                    let d: f64 = (0..k).map(|r| near[(r, p)] * w.x[r]).sum();
                     for r in 0..k {
-                        self.x[r] -= d * near[(r, p)];
+                        w.x[r] -= d * near[(r, p)];
                     }
                 }
-                normalize_or_unit(&mut self.x, i);
+                normalize_or_unit(&mut w.x, i);
                 flops += (4 * k * i + 3 * k) as u64;
                 let mut s2 = 0.0;
                 for _ in 0..iterations {
-                    flops += self.chol.solve_in_place(&mut self.x);
-                    let norm = self.x.iter().map(|v| v * v).sum::<f64>().sqrt();
+                    flops += w.chol.solve_in_place(&mut w.x);
+                    let norm = w.x.iter().map(|v| v * v).sum::<f64>().sqrt();
                     s2 = 1.0 / norm;
                     let inv = s2;
-                    self.x.iter_mut().for_each(|v| *v *= inv);
+                    w.x.iter_mut().for_each(|v| *v *= inv);
                     flops += (3 * k + 2) as u64;
                 }
                 self.sigma[i] = (s2 - eps).max(0.0).sqrt();
                 for r in 0..k {
-                    near[(r, i)] = self.x[r];
+                    near[(r, i)] = w.x[r];
                 }
                 if i + 1 < count {
-                    self.y.copy_from_slice(&self.x);
-                    flops += self.chol.rank_one_update(beta, &mut self.y);
+                    self.y.copy_from_slice(&w.x);
+                    flops += w.chol.rank_one_update(beta, &mut self.y);
                 }
             }
         }
-        // far side: v = J^T u / sigma (or u = J v / sigma)
+        // far side: v = J^T u / sigma (or u = J v / sigma), both of the scaled matrix
         let smax = beta.sqrt();
         for i in 0..count {
             let s = self.sigma[i];
@@ -203,11 +215,34 @@ impl SvdEstimate {
             }
             flops += (2 * m * n) as u64;
         }
+        if scale != 1.0 {
+            for (i, s) in self.sigma[..count].iter_mut().enumerate() {
+                *s *= scale;
+                if !s.is_finite() {
+                    return Err(LinalgError::Overflow { index: i });
+                }
+            }
+            flops += count as u64;
+        }
         self.count = count;
-        self.warm = true;
-        self.flops = flops;
+        w.warm = true;
+        w.flops = flops;
         Ok(())
     }
+}
+
+/// The power of two nearest the largest `|j_ik|`, or 1 when that entry is within `2^±100`
+/// (where the iterates of Alg. 3 stay well inside the `f64` range for any size up to
+/// 1000 x 1000), zero or not finite (which the factorisation reports).
+fn range_scale(j: &DMatrix<f64>) -> f64 {
+    let largest = j.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let near_one = 2f64.powi(-100)..=2f64.powi(100);
+    if largest == 0.0 || !largest.is_finite() || near_one.contains(&largest) {
+        return 1.0;
+    }
+    // 2^±1000 keeps the power itself finite and normal; the rest of the range is covered
+    let e = (largest.log2().round() as i32).clamp(-1000, 1000);
+    2f64.powi(e)
 }
 
 fn normalize_or_unit(x: &mut [f64], i: usize) {
@@ -334,6 +369,57 @@ mod tests {
         for (x, y) in e.sigma.iter().zip(&sorted) {
             assert!((x - y).abs() < 1e-6, "{x} vs {y}");
         }
+    }
+
+    /// Alg. 3 on `j` with 40 iterations per value: `(sigma, u, v)`.
+    fn estimate(j: &DMatrix<f64>) -> Result<SvdEstimate, LinalgError> {
+        let (m, n) = j.shape();
+        let settings = SvdEstimateSettings {
+            iterations: 40,
+            warm_start: false,
+        };
+        let mut e = SvdEstimate::new(m, n, settings);
+        e.compute(j, None).map(|()| e)
+    }
+
+    #[test]
+    fn matrices_far_from_unit_scale_give_their_values() {
+        let s = [3.0, 1.5, 1.0, 0.4];
+        let a = with_spectrum(4, 6, &s, 8);
+        let unit = estimate(&a).unwrap();
+        for scale in [1e150, 1e-150, 2f64.powi(300), 1e-300] {
+            let e = estimate(&(&a * scale)).unwrap();
+            for i in 0..4 {
+                let want = unit.sigma[i] * scale;
+                assert!(
+                    (e.sigma[i] - want).abs() <= 1e-12 * want,
+                    "scale {scale:e}, sigma {i}: {} vs {want}",
+                    e.sigma[i]
+                );
+                assert!((e.u.column(i) - unit.u.column(i)).norm() < 1e-9);
+                assert!((e.v.column(i) - unit.v.column(i)).norm() < 1e-9);
+            }
+        }
+    }
+
+    #[test]
+    fn a_wide_range_of_values_gives_finite_values() {
+        // the largest value exact, the smallest below the shift's resolution: near 0
+        for (a, b) in [(1e100, 1.0), (1.0, 1e-100), (1e300, 1e-300)] {
+            let j = DMatrix::from_row_slice(2, 2, &[a, 0.0, 0.0, b]);
+            let e = estimate(&j).unwrap();
+            assert!(e.sigma.iter().all(|x| x.is_finite()), "{:?}", e.sigma);
+            assert!((e.sigma[1] - a).abs() <= 1e-12 * a, "{:?}", e.sigma);
+            assert!(e.sigma[0] <= 1e-6 * a, "{:?}", e.sigma);
+            assert!(e.u.iter().chain(e.v.iter()).all(|x| x.is_finite()));
+            assert!((e.u.column(1).norm() - 1.0).abs() < 1e-12);
+        }
+        // values beyond the f64 range are an error, not inf
+        let huge = DMatrix::from_element(2, 2, 1.5e308);
+        assert_eq!(
+            estimate(&huge).err(),
+            Some(LinalgError::Overflow { index: 1 })
+        );
     }
 
     #[test]
