@@ -70,9 +70,9 @@ fn accept_negative_numbers(cmd: clap::Command) -> clap::Command {
     .mut_subcommands(accept_negative_numbers)
 }
 
-/// The parsed command line of `args` (the program name first), or the message of a usage
-/// error. clap's "invalid UTF-8 was detected in one or more arguments" does not say which
-/// argument, so that error is replaced by [`invalid_utf8_message`].
+/// The parsed command line of `args` (the program name first), or its usage error. clap's
+/// "invalid UTF-8 was detected in one or more arguments" does not say which argument, so
+/// that error is replaced by [`invalid_utf8_message`].
 fn parse(args: &[OsString]) -> Result<ArgMatches, clap::Error> {
     command().try_get_matches_from(args).map_err(|e| {
         if e.kind() == ErrorKind::InvalidUtf8 {
@@ -92,14 +92,10 @@ fn invalid_utf8_message(args: &[OsString]) -> String {
         .filter(|&i| args[i].to_str().is_none())
         .collect();
     let refused = |i: usize| {
-        let only_i: Vec<OsString> = (0..args.len())
-            .map(|k| {
-                if k == i {
-                    args[k].clone()
-                } else {
-                    lossy(&args[k])
-                }
-            })
+        let only_i: Vec<OsString> = args
+            .iter()
+            .enumerate()
+            .map(|(k, a)| if k == i { a.clone() } else { lossy(a) })
             .collect();
         matches!(command().try_get_matches_from(only_i), Err(e) if e.kind() == ErrorKind::InvalidUtf8)
     };

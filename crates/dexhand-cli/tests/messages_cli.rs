@@ -90,6 +90,7 @@ fn args(list: &[&str]) -> Vec<String> {
 #[test]
 fn every_error_says_each_clause_once_and_names_its_input_once() {
     let i = Inputs::new();
+    let run_with_params = |file: &str| args(&["run", "grasp-sphere-closed", "--params", file]);
     let under_file = i.path("file/sub");
     // (case, arguments, the input the message names, a fragment it contains)
     let cases: Vec<(&str, Vec<String>, String, &str)> = vec![
@@ -175,34 +176,19 @@ fn every_error_says_each_clause_once_and_names_its_input_once() {
         ),
         (
             "parameter out of range (the file)",
-            args(&[
-                "run",
-                "grasp-sphere-closed",
-                "--params",
-                &i.path("params_range.toml"),
-            ]),
+            run_with_params(&i.path("params_range.toml")),
             i.path("params_range.toml"),
             "`resistance`",
         ),
         (
             "unknown motor in a parameter file",
-            args(&[
-                "run",
-                "grasp-sphere-closed",
-                "--params",
-                &i.path("params_motor.toml"),
-            ]),
+            run_with_params(&i.path("params_motor.toml")),
             i.path("params_motor.toml"),
             "unknown motor `XX`",
         ),
         (
             "coupling parameter out of range",
-            args(&[
-                "run",
-                "grasp-sphere-closed",
-                "--params",
-                &i.path("params_coupling.toml"),
-            ]),
+            run_with_params(&i.path("params_coupling.toml")),
             i.path("params_coupling.toml"),
             "`return_stiffness`",
         ),

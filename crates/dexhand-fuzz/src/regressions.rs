@@ -558,22 +558,17 @@ pub fn generated() -> Vec<Regression> {
             })
         },
     ));
+    // a short grasp run into the case folder, with `flags`
+    let grasp = |flags: &[&'static str]| {
+        let tail = ["--duration", "0.01", "--no-plots", "--out", "{dir}/out"];
+        [&["run", "grasp-sphere-closed"][..], flags, &tail].concat()
+    };
     out.push(reg_check(
         "cli_run_knob_angle_on_grasp",
         cli(
             Format::Args,
             vec![],
-            &[
-                "run",
-                "grasp-sphere-closed",
-                "--knob-angle",
-                "10",
-                "--duration",
-                "0.01",
-                "--no-plots",
-                "--out",
-                "{dir}/out",
-            ],
+            &grasp(&["--knob-angle", "10"]),
             CliOutput::Text,
         ),
         Kind::Silent,
@@ -590,17 +585,7 @@ pub fn generated() -> Vec<Regression> {
                 "params.toml".into(),
                 b"[coupling]\nreturn_stiffness = -1\n".to_vec(),
             )],
-            &[
-                "run",
-                "grasp-sphere-closed",
-                "--params",
-                "{main}",
-                "--duration",
-                "0.01",
-                "--no-plots",
-                "--out",
-                "{dir}/out",
-            ],
+            &grasp(&["--params", "{main}"]),
             CliOutput::Text,
         ),
     ));
