@@ -50,8 +50,8 @@ fn solve_one(
 }
 
 /// Most problems `Hand.problems` makes in one call: they are returned at once, as dicts of
-/// arrays of about 1 kB each, so a million is about 1 GB (`dexhand problems --count`
-/// streams more to a file in constant memory).
+/// arrays of about 1.3 kB each (100,000 take 130 MB and 4 s), so a million is about 1.3 GB
+/// (`dexhand problems --count` streams more to a file in constant memory).
 const MAX_PROBLEMS: usize = 1_000_000;
 
 /// Most worker threads `Hand.ik_batch` starts.
