@@ -127,9 +127,10 @@ pub fn read_matrix(path: &PathBuf) -> anyhow::Result<DMatrix<f64>> {
 }
 
 /// Warns (on stderr) of the estimated values below `1e-7 ||A||_F`: Alg. 3 resolves them only
-/// to about `1e-13 ||A||_F` (its shift `1e-13 tr(A A^T)`; `diag(1e100, 1)` gives 0 for the
-/// 1) and leaves their far-side vector at 0, so the reader learns that `--method full` is
-/// the one to trust there. `smallest` are the values, smallest first, of `k = min(m, n)`.
+/// to about `1e-13 ||A||_F` (its shift is `1e-13 tr(A A^T)`, and `diag(1e100, 1)` gives 0 for
+/// its smaller value) and leaves their far-side vector at 0, so the reader learns that
+/// `--method full` is the one to trust there. `smallest` are the values, smallest first, of
+/// `k = min(m, n)`.
 fn warn_unresolved(path: &Path, a: &DMatrix<f64>, smallest: &[f64], k: usize) {
     let floor = 1e-7 * a.norm();
     let unresolved: Vec<String> = smallest
