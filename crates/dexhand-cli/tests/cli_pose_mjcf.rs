@@ -149,7 +149,7 @@ fn pose_target_syntax_errors_name_the_problem() {
             &format!("fftip={p}"),
             "--orientation-tol=-1",
         ],
-        "orientation_tolerance",
+        "--orientation-tol -1: expected a finite tolerance > 0 (deg)",
     );
 }
 
