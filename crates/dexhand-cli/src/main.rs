@@ -182,6 +182,26 @@ fn redundant_context(context: &str, cause: &str) -> bool {
     last.len() >= 3 && (last.contains('/') || last.contains('.')) && cause.contains(last)
 }
 
+/// A standard output that fails (`> /dev/full`, a full disk) is an error with exit status 1,
+/// not a crash: `println!` panics on a write error, and this hook turns exactly that panic
+/// into the message and the exit status; every other panic keeps the default report.
+fn stdout_errors_exit_cleanly() {
+    let default_hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let payload = info.payload();
+        let message = payload
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| payload.downcast_ref::<&str>().copied())
+            .unwrap_or("");
+        if let Some(cause) = message.strip_prefix("failed printing to stdout: ") {
+            eprintln!("error: cannot write to standard output: {cause}");
+            std::process::exit(1);
+        }
+        default_hook(info);
+    }));
+}
+
 fn main() -> std::process::ExitCode {
     // a closed pipe (`dexhand ... | head`) ends the process quietly, as for C tools, instead
     // of making `println!` panic
@@ -190,6 +210,7 @@ fn main() -> std::process::ExitCode {
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
+    stdout_errors_exit_cleanly();
     let args: Vec<OsString> = std::env::args_os().collect();
     let matches = parse(&args).unwrap_or_else(|e| e.exit());
     let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());

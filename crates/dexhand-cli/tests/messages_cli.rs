@@ -559,3 +559,25 @@ fn an_absent_shared_folder_skips_or_fails_as_asked() {
         Some(Path::new(&absent))
     );
 }
+
+#[test]
+fn a_full_standard_output_is_an_error_not_a_crash() {
+    let Ok(full) = std::fs::OpenOptions::new().write(true).open("/dev/full") else {
+        eprintln!("SKIP: no /dev/full on this machine");
+        return;
+    };
+    for args in [&["model", "info", "--json"][..], &["fk", "--q", "FFJ3=0.5"]] {
+        let bin = assert_cmd::cargo::cargo_bin("dexhand");
+        let out = std::process::Command::new(bin)
+            .args(args)
+            .stdout(full.try_clone().unwrap())
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {stderr}");
+        assert!(
+            stderr.contains("cannot write to standard output") && !stderr.contains("panicked"),
+            "{args:?}: {stderr}"
+        );
+    }
+}
