@@ -6,6 +6,7 @@ use crate::case::{Case, CliOutput, Format, Run};
 use crate::generate::{cli, models};
 use crate::mutate::json::{self, Json, JsonEdit};
 use crate::mutate::{size_of, text, xml, Edit, Plan, ATTR_VALUES, ELEMENT_NAMES, TOML_VALUES};
+use crate::regressions::GOOD_TARGETS;
 use crate::rng::Rng;
 use std::ffi::OsString;
 use std::path::{Path, PathBuf};
@@ -201,7 +202,7 @@ const METHODS: &[&str] = &[
 pub fn build_case(format: Format, plan: &Plan, seeds: &Seeds, big: usize) -> Case {
     let pool = seeds.of(format);
     let k = plan.base as usize % (pool.len() + 1);
-    let mut rng = Rng(plan.seed);
+    let mut rng = Rng::new(plan.seed);
     let main = Case::main_name(format);
     let (label, base, siblings) = if k == 0 {
         ("generated".to_string(), None, Vec::new())
@@ -323,6 +324,22 @@ pub fn build_case(format: Format, plan: &Plan, seeds: &Seeds, big: usize) -> Cas
     }
 }
 
+/// `ik --json --max-iter 30` (a short solve) and then `tail`.
+pub fn ik_quick<'a>(tail: &[&'a str]) -> Vec<&'a str> {
+    let mut args = vec!["ik", "--json", "--max-iter", "30"];
+    args.extend_from_slice(tail);
+    args
+}
+
+/// `svd` of the case's main file by the estimate method, as JSON, and then `tail`.
+pub fn svd_estimate<'a>(tail: &[&'a str]) -> Vec<&'a str> {
+    let mut args = vec![
+        "svd", "--matrix", "{main}", "--method", "estimate", "--json",
+    ];
+    args.extend_from_slice(tail);
+    args
+}
+
 fn cli_run(args: &[&str], output: CliOutput) -> Run {
     Run::Cli {
         args: args.iter().map(OsString::from).collect(),
@@ -333,7 +350,6 @@ fn cli_run(args: &[&str], output: CliOutput) -> Run {
 /// `args` cases: a flag value generated for one of the templates, then edited.
 fn build_args_case(plan: &Plan, rng: &mut Rng, origin: String) -> Case {
     use std::os::unix::ffi::OsStringExt;
-    let good_targets = "fftip=0.033,-0.01,0.43;thtip=0.03,-0.06,0.36";
     let template = plan.variant % 11;
     let value: String = match template {
         0 => cli::q_text(rng),
@@ -374,66 +390,35 @@ fn build_args_case(plan: &Plan, rng: &mut Rng, origin: String) -> Case {
     let mut args: Vec<OsString> = Vec::new();
     let mut push = |xs: &[&str]| args.extend(xs.iter().map(OsString::from));
     let output = CliOutput::Json;
+    let direction_target = "fftip=0.033,-0.01,0.43^0,0,1";
     match template {
         0 => push(&["fk", "--json", "--q"]),
-        1 => push(&["ik", "--json", "--max-iter", "30", "--targets"]),
-        2 => push(&[
-            "ik",
-            "--json",
-            "--max-iter",
-            "30",
-            "--targets",
-            good_targets,
-            "--q0",
-        ]),
+        1 => push(&ik_quick(&["--targets"])),
+        2 => push(&ik_quick(&["--targets", GOOD_TARGETS, "--q0"])),
         3 => push(&["problems", "--seed", "1", "--count"]),
-        4 => push(&[
-            "svd", "--matrix", "{main}", "--method", "estimate", "--json", "--k",
-        ]),
-        5 => push(&[
-            "ik",
-            "--json",
-            "--max-iter",
-            "30",
+        4 => push(&svd_estimate(&["--k"])),
+        5 => push(&ik_quick(&[
             "--targets",
-            good_targets,
+            GOOD_TARGETS,
             "--method",
             "reduced-sdls",
             "--k",
-        ]),
-        6 => push(&[
-            "ik",
-            "--json",
-            "--max-iter",
-            "30",
+        ])),
+        6 => push(&ik_quick(&["--targets", GOOD_TARGETS, "--tol"])),
+        7 => push(&["ik", "--json", "--targets", GOOD_TARGETS, "--max-iter"]),
+        8 => push(&ik_quick(&[
             "--targets",
-            good_targets,
-            "--tol",
-        ]),
-        7 => push(&["ik", "--json", "--targets", good_targets, "--max-iter"]),
-        8 => push(&[
-            "ik",
-            "--json",
-            "--max-iter",
-            "30",
-            "--targets",
-            "fftip=0.033,-0.01,0.43^0,0,1",
+            direction_target,
             "--direction-axis",
-        ]),
-        9 => push(&[
-            "ik",
-            "--json",
-            "--max-iter",
-            "30",
+        ])),
+        9 => push(&ik_quick(&[
             "--targets",
-            good_targets,
+            GOOD_TARGETS,
             "--method",
             "dls",
             "--damping",
-        ]),
-        _ => push(&[
-            "svd", "--matrix", "{main}", "--method", "estimate", "--json", "--count",
-        ]),
+        ])),
+        _ => push(&svd_estimate(&["--count"])),
     }
     args.push(value);
     let output = if template == 3 {
@@ -616,29 +601,16 @@ fn apply_include(files: &mut Vec<(String, Vec<u8>)>, kind: u8, size: u16, pick: 
             into_root(files, inc("za.xml"));
         }
         1 => into_root(files, inc(&main)),
-        2 => {
-            let levels = size_of(size, 25);
-            for l in 0..levels {
-                let next = if l + 1 < levels {
-                    inc(&format!("zl{}.xml", l + 1)).repeat(2)
-                } else {
-                    "<default/>".into()
-                };
-                add(files, format!("zl{l}.xml"), models::mjcf_wrapper(&next));
+        2 | 3 => {
+            let (prefix, levels, fanout, last) = if kind % 10 == 2 {
+                ("zl", size_of(size, 25), 2, "<default/>")
+            } else {
+                ("zc", size_of(size, 200), 1, "")
+            };
+            for (name, text) in models::include_ladder(prefix, levels, fanout, last) {
+                add(files, name, text);
             }
-            into_root(files, inc("zl0.xml"));
-        }
-        3 => {
-            let n = size_of(size, 200);
-            for l in 0..n {
-                let next = if l + 1 < n {
-                    inc(&format!("zc{}.xml", l + 1))
-                } else {
-                    String::new()
-                };
-                add(files, format!("zc{l}.xml"), models::mjcf_wrapper(&next));
-            }
-            into_root(files, inc("zc0.xml"));
+            into_root(files, inc(&format!("{prefix}0.xml")));
         }
         4 => into_root(files, inc("nope.xml")),
         5 => into_root(

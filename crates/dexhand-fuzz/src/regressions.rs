@@ -3,7 +3,7 @@
 //! clean error or a finite result, and some must also pass a check of their own (an error
 //! where a silent acceptance was, a message that does not lie).
 
-use crate::build::corpus_dir;
+use crate::build::{corpus_dir, ik_quick, svd_estimate};
 use crate::case::{Case, CliOutput, Format, Run};
 use crate::exec::{Exit, Outcome};
 use crate::finding::{Finding, Kind};
@@ -40,6 +40,11 @@ pub const DH_TWO_ROWS: &str = "[limits_official]\nFFJ2 = [0, 1.5]\nFFJ1 = [0, 1.
 /// Targets every fingertip of the built-in hand can reach.
 pub const GOOD_TARGETS: &str = "fftip=0.033,-0.01,0.43;thtip=0.03,-0.06,0.36";
 
+/// [`MJCF_ONE_JOINT`] with an include of `file` first.
+fn mjcf_including(file: &str) -> String {
+    MJCF_ONE_JOINT.replace("<mujoco>", &format!("<mujoco><include file=\"{file}\"/>"))
+}
+
 fn load(format: Format, files: Vec<(String, Vec<u8>)>, origin: &str) -> Case {
     Case {
         format,
@@ -67,12 +72,32 @@ fn cli(format: Format, files: Vec<(String, Vec<u8>)>, args: &[&str], output: Cli
     }
 }
 
+/// A `dexhand` run of flags only, printing one JSON document.
+fn flags(args: &[&str]) -> Case {
+    cli(Format::Args, vec![], args, CliOutput::Json)
+}
+
+/// A `dexhand` run of flags only, printing JSON lines.
+fn flags_lines(args: &[&str]) -> Case {
+    cli(Format::Args, vec![], args, CliOutput::JsonLines)
+}
+
+/// Exit status 0 with nothing on stderr: a run that says nothing of what it did.
+fn quiet_success(o: &Outcome) -> bool {
+    o.exit == Exit::Code(0) && o.stderr_text().trim().is_empty()
+}
+
 fn reg(name: &str, case: Case) -> Regression {
     Regression {
         name: name.into(),
         case,
         check: None,
     }
+}
+
+/// A regression case that loads `text` as the main file of `format`.
+fn reg_file(name: &str, format: Format, text: impl Into<Vec<u8>>, origin: &str) -> Regression {
+    reg(name, load(format, main_file(format, text), origin))
 }
 
 fn reg_check(name: &str, case: Case, kind: Kind, check: Check) -> Regression {
@@ -93,6 +118,15 @@ fn message(o: &Outcome) -> String {
         .unwrap_or_else(|| o.stderr_text())
 }
 
+/// `Some("what: message")` when the error message says one of the `wrong` things.
+fn wrong_message(o: &Outcome, wrong: &[&str], what: &str) -> Option<String> {
+    let m = message(o);
+    wrong
+        .iter()
+        .any(|w| m.contains(w))
+        .then(|| format!("{what}: {m}"))
+}
+
 fn library_accepted(o: &Outcome) -> bool {
     o.stdout_text().contains("\"result\":\"ok\"")
 }
@@ -106,51 +140,35 @@ pub fn generated() -> Vec<Regression> {
     deep.push_str(r#"<joint name="j" axis="0 0 1" range="-1 1"/><site name="tip"/>"#);
     deep.push_str(&"</body>".repeat(10_000));
     deep.push_str("</worldbody></mujoco>\n");
-    out.push(reg(
+    out.push(reg_file(
         "mjcf_nested_bodies_10000",
-        load(
-            Format::Mjcf,
-            main_file(Format::Mjcf, deep),
-            "10,000 nested <body>",
-        ),
+        Format::Mjcf,
+        deep,
+        "10,000 nested <body>",
     ));
     let mut deep = String::from(r#"<robot name="r"><link name="base"/>"#);
     deep.push_str(&"<x>".repeat(20_000));
     deep.push_str(&"</x>".repeat(20_000));
     deep.push_str(&URDF_ONE_JOINT[URDF_ONE_JOINT.find("<link name=\"tip\"/>").unwrap_or(0)..]);
-    out.push(reg(
+    out.push(reg_file(
         "urdf_nested_unknown_20000",
-        load(
-            Format::Urdf,
-            main_file(Format::Urdf, deep),
-            "20,000 nested unknown elements",
-        ),
+        Format::Urdf,
+        deep,
+        "20,000 nested unknown elements",
     ));
     // blow-ups
     let chain = format!(
         "<robot name=\"r\"><link name=\"base\"/>{}</robot>\n",
         models::urdf_chain("base", 100_000)
     );
-    out.push(reg(
+    out.push(reg_file(
         "urdf_chain_100000",
-        load(
-            Format::Urdf,
-            main_file(Format::Urdf, chain),
-            "a chain of 100,000 joints",
-        ),
+        Format::Urdf,
+        chain,
+        "a chain of 100,000 joints",
     ));
-    let mut files = main_file(
-        Format::Mjcf,
-        MJCF_ONE_JOINT.replace("<mujoco>", "<mujoco><include file=\"zl0.xml\"/>"),
-    );
-    for l in 0..25 {
-        let next = if l + 1 < 25 {
-            format!("<include file=\"zl{}.xml\"/>", l + 1).repeat(2)
-        } else {
-            "<default/>".into()
-        };
-        files.push((format!("zl{l}.xml"), models::mjcf_wrapper(&next)));
-    }
+    let mut files = main_file(Format::Mjcf, mjcf_including("zl0.xml"));
+    files.extend(models::include_ladder("zl", 25, 2, "<default/>"));
     out.push(reg(
         "mjcf_include_bomb_25",
         load(
@@ -159,56 +177,33 @@ pub fn generated() -> Vec<Regression> {
             "each file includes the next twice, 25 levels",
         ),
     ));
-    let mut files = main_file(
-        Format::Mjcf,
-        MJCF_ONE_JOINT.replace("<mujoco>", "<mujoco><include file=\"zc0.xml\"/>"),
-    );
-    for l in 0..33 {
-        let next = if l + 1 < 33 {
-            format!("<include file=\"zc{}.xml\"/>", l + 1)
-        } else {
-            String::new()
-        };
-        files.push((format!("zc{l}.xml"), models::mjcf_wrapper(&next)));
-    }
+    let mut files = main_file(Format::Mjcf, mjcf_including("zc0.xml"));
+    files.extend(models::include_ladder("zc", 33, 1, ""));
     out.push(reg_check(
         "mjcf_include_chain_33",
         load(Format::Mjcf, files, "33 nested includes of distinct files"),
         Kind::BadError,
         |o| {
-            let m = message(o);
-            m.contains("includes itself")
-                .then(|| format!("no file includes itself, but the error says so: {m}"))
+            wrong_message(
+                o,
+                &["includes itself"],
+                "no file includes itself, but the error says so",
+            )
         },
     ));
-    out.push(reg(
+    out.push(reg_file(
         "mjcf_include_dev_zero",
-        load(
-            Format::Mjcf,
-            main_file(
-                Format::Mjcf,
-                MJCF_ONE_JOINT.replace("<mujoco>", "<mujoco><include file=\"/dev/zero\"/>"),
-            ),
-            "an include of an endless file",
-        ),
+        Format::Mjcf,
+        mjcf_including("/dev/zero"),
+        "an include of an endless file",
     ));
     out.push(reg(
         "cli_problems_count_1e12",
-        cli(
-            Format::Args,
-            vec![],
-            &["problems", "--count", "1000000000000"],
-            CliOutput::JsonLines,
-        ),
+        flags_lines(&["problems", "--count", "1000000000000"]),
     ));
     out.push(reg(
         "cli_problems_count_u64_max",
-        cli(
-            Format::Args,
-            vec![],
-            &["problems", "--count", "18446744073709551615"],
-            CliOutput::JsonLines,
-        ),
+        flags_lines(&["problems", "--count", "18446744073709551615"]),
     ));
     let matrix = b"1,2,3\n4,5,6\n7,8,10\n".to_vec();
     out.push(reg(
@@ -231,31 +226,21 @@ pub fn generated() -> Vec<Regression> {
     ));
     out.push(reg(
         "cli_ik_reduced_sdls_k_1e9",
-        cli(
-            Format::Args,
-            vec![],
-            &[
-                "ik",
-                "--json",
-                "--targets",
-                GOOD_TARGETS,
-                "--method",
-                "reduced-sdls",
-                "--k",
-                "1000000000",
-            ],
-            CliOutput::Json,
-        ),
+        flags(&[
+            "ik",
+            "--json",
+            "--targets",
+            GOOD_TARGETS,
+            "--method",
+            "reduced-sdls",
+            "--k",
+            "1000000000",
+        ]),
     ));
     // accepted silently
     out.push(reg(
         "cli_ik_targets_1e300",
-        cli(
-            Format::Args,
-            vec![],
-            &["ik", "--json", "--targets", "fftip=1e300,0,0.4"],
-            CliOutput::Json,
-        ),
+        flags(&["ik", "--json", "--targets", "fftip=1e300,0,0.4"]),
     ));
     out.push(reg(
         "cli_svd_1e308",
@@ -331,66 +316,40 @@ pub fn generated() -> Vec<Regression> {
     ));
     out.push(reg_check(
         "cli_fk_q_out_of_limits",
-        cli(
-            Format::Args,
-            vec![],
-            &["fk", "--json", "--q", "FFJ3=5"],
-            CliOutput::Json,
-        ),
+        flags(&["fk", "--json", "--q", "FFJ3=5"]),
         Kind::Silent,
-        |o| {
-            (o.exit == Exit::Code(0) && o.stderr_text().trim().is_empty())
-                .then(|| "FFJ3=5 is outside FFJ3's limits, and fk says nothing".into())
-        },
+        |o| quiet_success(o).then(|| "FFJ3=5 is outside FFJ3's limits, and fk says nothing".into()),
     ));
     out.push(reg_check(
         "cli_fk_q_empty_item",
-        cli(
-            Format::Args,
-            vec![],
-            &["fk", "--json", "--q", "FFJ3=0.1,,FFJ2=0.2"],
-            CliOutput::Json,
-        ),
+        flags(&["fk", "--json", "--q", "FFJ3=0.1,,FFJ2=0.2"]),
         Kind::Silent,
         |o| (o.exit == Exit::Code(0)).then(|| "an empty item in --q is accepted".into()),
     ));
     out.push(reg_check(
         "cli_bench_ik_problems_0",
-        cli(
-            Format::Args,
-            vec![],
-            &[
-                "bench",
-                "ik",
-                "--problems",
-                "0",
-                "--methods",
-                "sdls",
-                "--json",
-            ],
-            CliOutput::Json,
-        ),
+        flags(&[
+            "bench",
+            "ik",
+            "--problems",
+            "0",
+            "--methods",
+            "sdls",
+            "--json",
+        ]),
         Kind::Silent,
-        |o| {
-            (o.exit == Exit::Code(0) && o.stderr_text().trim().is_empty())
-                .then(|| "--problems 0 runs one problem without a word".into())
-        },
+        |o| quiet_success(o).then(|| "--problems 0 runs one problem without a word".into()),
     ));
     out.push(reg(
         "cli_ik_out_without_batch",
-        cli(
-            Format::Args,
-            vec![],
-            &[
-                "ik",
-                "--json",
-                "--targets",
-                GOOD_TARGETS,
-                "--out",
-                "{dir}/out.jsonl",
-            ],
-            CliOutput::Json,
-        ),
+        flags(&[
+            "ik",
+            "--json",
+            "--targets",
+            GOOD_TARGETS,
+            "--out",
+            "{dir}/out.jsonl",
+        ]),
     ));
     // messages that lie
     let cycle = r#"<robot name="r"><link name="a"/><link name="b"/>
@@ -407,9 +366,11 @@ pub fn generated() -> Vec<Regression> {
         ),
         Kind::BadError,
         |o| {
-            let m = message(o);
-            m.contains("found 0 ()")
-                .then(|| format!("a cycle is reported as an empty root list: {m}"))
+            wrong_message(
+                o,
+                &["found 0 ()"],
+                "a cycle is reported as an empty root list",
+            )
         },
     ));
     out.push(reg_check(
@@ -424,9 +385,11 @@ pub fn generated() -> Vec<Regression> {
         ),
         Kind::BadError,
         |o| {
-            let m = message(o);
-            (m.contains("'FF' and 'FF'") || m.contains("difference inf"))
-                .then(|| format!("a joint repeated in one chain is reported as shared by two: {m}"))
+            wrong_message(
+                o,
+                &["'FF' and 'FF'", "difference inf"],
+                "a joint repeated in one chain is reported as shared by two",
+            )
         },
     ));
     // found by the fuzzer (the ones that need a selector or flags; the others are files of
@@ -440,24 +403,13 @@ pub fn generated() -> Vec<Regression> {
         suffix: "#t1=b@1e308,0,0".into(),
     };
     out.push(reg("mjcf_tip_offset_1e308", tip_far));
-    let mut no_chain = load(
-        Format::Dh,
-        main_file(Format::Dh, DH_TWO_ROWS),
-        "an empty chain list in the model selector",
-    );
-    no_chain.run = Run::Load {
-        suffix: "#official:".into(),
-    };
-    out.push(reg("dh_empty_chain_list", no_chain));
     let tiny = b"1e-77,2e-77,3e-77\n4e-77,5e-77,6e-77\n7e-77,8e-77,10e-77\n".to_vec();
     out.push(reg(
         "csv_estimate_tiny_1e-77",
         cli(
             Format::Csv,
             main_file(Format::Csv, tiny),
-            &[
-                "svd", "--matrix", "{main}", "--method", "estimate", "--json",
-            ],
+            &svd_estimate(&[]),
             CliOutput::Json,
         ),
     ));
@@ -467,29 +419,18 @@ pub fn generated() -> Vec<Regression> {
         cli(
             Format::Csv,
             main_file(Format::Csv, large),
-            &[
-                "svd", "--matrix", "{main}", "--method", "estimate", "--json",
-            ],
+            &svd_estimate(&[]),
             CliOutput::Json,
         ),
     ));
     out.push(reg(
         "cli_direction_axis_1e308",
-        cli(
-            Format::Args,
-            vec![],
-            &[
-                "ik",
-                "--json",
-                "--max-iter",
-                "30",
-                "--targets",
-                "fftip=0.033,-0.01,0.43^0,0,1",
-                "--direction-axis",
-                "1e308,0,0",
-            ],
-            CliOutput::Json,
-        ),
+        flags(&ik_quick(&[
+            "--targets",
+            "fftip=0.033,-0.01,0.43^0,0,1",
+            "--direction-axis",
+            "1e308,0,0",
+        ])),
     ));
     out.push(reg_check(
         "jsonl_direction_axis_1e308",
@@ -512,34 +453,51 @@ pub fn generated() -> Vec<Regression> {
     ));
     out.push(reg(
         "cli_ik_tol_0",
-        cli(
-            Format::Args,
-            vec![],
-            &["ik", "--json", "--targets", GOOD_TARGETS, "--tol", "0"],
-            CliOutput::Json,
-        ),
+        flags(&["ik", "--json", "--targets", GOOD_TARGETS, "--tol", "0"]),
     ));
     out.push(reg(
         "cli_problems_count_2_pow_32",
-        cli(
-            Format::Args,
-            vec![],
-            &["problems", "--count", "4294967296"],
-            CliOutput::JsonLines,
-        ),
+        flags_lines(&["problems", "--count", "4294967296"]),
     ));
-    let mut bad_utf8 = cli(
-        Format::Args,
-        vec![],
-        &["fk", "--json", "--q"],
-        CliOutput::Json,
-    );
+    let mut bad_utf8 = flags(&["fk", "--json", "--q"]);
     if let Run::Cli { args, .. } = &mut bad_utf8.run {
         use std::os::unix::ffi::OsStringExt;
         args.push(OsString::from_vec(b"FFJ3=0.\xff".to_vec()));
     }
     out.push(reg("cli_fk_q_not_utf8", bad_utf8));
+    out.extend(model_messages());
     out
+}
+
+/// Model errors that named nothing of the input, or lied (the small ones with no check of
+/// their own are files of `corpus/regressions/`).
+fn model_messages() -> Vec<Regression> {
+    let mut no_chain = load(
+        Format::Dh,
+        main_file(Format::Dh, DH_TWO_ROWS),
+        "an empty chain list in the model selector",
+    );
+    no_chain.run = Run::Load {
+        suffix: "#official:".into(),
+    };
+    let no_links = load(
+        Format::Urdf,
+        main_file(Format::Urdf, "<robot name=\"r\">\n</robot>\n"),
+        "a URDF without links",
+    );
+    vec![
+        reg_check("dh_empty_chain_list", no_chain, Kind::BadError, |o| {
+            let m = message(o);
+            (!m.contains("empty")).then(|| format!("an empty chain list is not called so: {m}"))
+        }),
+        reg_check("urdf_no_links", no_links, Kind::BadError, |o| {
+            wrong_message(
+                o,
+                &["found 0"],
+                "a URDF without links is reported as a graph without a root",
+            )
+        }),
+    ]
 }
 
 /// The files and folders of `corpus/regressions/`: `NAME.urdf`, `NAME.xml`, `NAME.toml` are

@@ -1,28 +1,27 @@
-//! A small deterministic generator (SplitMix64) for the random models and problems that a
-//! plan's seed value expands into.
+//! The deterministic generator for the random models and problems that a plan's seed value
+//! expands into: the library's SplitMix64, with the draws the generators need.
 
-/// SplitMix64.
+use dexhand::random::SplitMix64;
+
+/// The library's [`SplitMix64`] with the draws of the fuzzer's generators (ranges, indices,
+/// choices, unit vectors).
 #[derive(Debug, Clone)]
-pub struct Rng(pub u64);
+pub struct Rng(SplitMix64);
 
 impl Rng {
-    /// The next 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
+    /// A generator whose sequence is fixed by `seed`.
+    pub const fn new(seed: u64) -> Self {
+        Self(SplitMix64::new(seed))
     }
 
     /// Uniform in `[0, 1)`.
     pub fn uniform(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+        self.0.uniform()
     }
 
     /// Uniform in `[lo, hi)`.
     pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.uniform()
+        self.0.uniform_in(lo, hi)
     }
 
     /// Uniform in `0..n` (0 for `n == 0`).
@@ -30,7 +29,7 @@ impl Rng {
         if n == 0 {
             0
         } else {
-            (self.next_u64() % n as u64) as usize
+            (self.0.next_u64() % n as u64) as usize
         }
     }
 

@@ -319,7 +319,7 @@ fn known_findings_parse_and_match() {
 
 #[test]
 fn generated_models_load_and_pass_the_checks() {
-    let mut rng = Rng(3);
+    let mut rng = Rng::new(3);
     let dir = tempfile::tempdir().unwrap();
     for k in 0..40 {
         for (ext, text) in [

@@ -398,6 +398,27 @@ pub enum ModelError {
         /// Why it is needed, or empty.
         note: &'static str,
     },
+    /// An error of a model read from a file whose own message names no file (a duplicate or
+    /// unknown name, a graph that is not a tree, an empty model ...), with the file and, when
+    /// the parser knows it, the line. The inner error's message is this one's tail, so it is
+    /// not also a `source()`.
+    #[error("{}{}: {error}", path.display(), line.map(|l| format!(":{l}")).unwrap_or_default())]
+    InFile {
+        /// The file.
+        path: PathBuf,
+        /// The line (1-based), when known.
+        line: Option<usize>,
+        /// What is wrong.
+        error: Box<ModelError>,
+    },
+    /// A model specification (`FILE.toml#TABLE:CHAINS`) cannot be read.
+    #[error("model specification '{spec}': {reason}")]
+    BadSpec {
+        /// The specification given.
+        spec: String,
+        /// What is wrong with it.
+        reason: String,
+    },
 }
 
 /// A joint configuration, target or option given by the user is invalid.

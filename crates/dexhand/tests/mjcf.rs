@@ -182,7 +182,7 @@ fn menagerie_default_tips_are_the_finger_end_bodies() {
     let scene = shared.join("models/mujoco_menagerie/shadow_hand/scene_right.xml");
     let e = load_mjcf(&scene, &MjcfOptions::default()).unwrap_err();
     assert!(
-        matches!(&e, ModelError::UnsupportedJoint { kind, .. } if kind == "free"),
+        matches!(e.without_file(), ModelError::UnsupportedJoint { kind, .. } if kind == "free"),
         "{e}"
     );
 }

@@ -304,12 +304,16 @@ fn shared_dh_file_official_equals_builtin() {
     let printed_ff = load_model(&format!("{}#printed:FF", path.display())).unwrap();
     assert_eq!(printed_ff.dof(), 6);
     assert!(matches!(
-        load_model(&format!("{}#printed", path.display())),
-        Err(ModelError::InconsistentSharedJoint { .. })
+        load_model(&format!("{}#printed", path.display()))
+            .unwrap_err()
+            .without_file(),
+        ModelError::InconsistentSharedJoint { .. }
     ));
     assert!(matches!(
-        load_model(&format!("{}#official:XX", path.display())),
-        Err(ModelError::UnknownName { what: "chain", .. })
+        load_model(&format!("{}#official:XX", path.display()))
+            .unwrap_err()
+            .without_file(),
+        ModelError::UnknownName { what: "chain", .. }
     ));
     assert!(matches!(
         load_model(&format!("{}#nonsense", path.display())),

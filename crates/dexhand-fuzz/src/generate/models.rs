@@ -313,3 +313,23 @@ pub fn dh_chain(text: &[u8], len: usize) -> Vec<u8> {
 pub fn mjcf_wrapper(inner: &str) -> Vec<u8> {
     format!("<mujoco>{inner}</mujoco>\n").into_bytes()
 }
+
+/// MJCF files `{prefix}0.xml` to `{prefix}{levels - 1}.xml`, each including the next `fanout`
+/// times, the last holding only `last`: a chain of includes (`fanout` 1) or a bomb (2).
+pub fn include_ladder(
+    prefix: &str,
+    levels: usize,
+    fanout: usize,
+    last: &str,
+) -> Vec<(String, Vec<u8>)> {
+    (0..levels)
+        .map(|l| {
+            let inner = if l + 1 < levels {
+                format!("<include file=\"{prefix}{}.xml\"/>", l + 1).repeat(fanout)
+            } else {
+                last.to_string()
+            };
+            (format!("{prefix}{l}.xml"), mjcf_wrapper(&inner))
+        })
+        .collect()
+}

@@ -47,20 +47,15 @@ pub fn scan(text: &[u8]) -> Vec<Element> {
     while let Some(lt) = find(i, b"<") {
         let rest = &text[lt..];
         let skip_to = |pat: &[u8]| find(lt, pat).map(|p| p + pat.len()).unwrap_or(text.len());
-        if rest.starts_with(b"<!--") {
-            i = skip_to(b"-->");
-            continue;
-        }
-        if rest.starts_with(b"<![CDATA[") {
-            i = skip_to(b"]]>");
-            continue;
-        }
-        if rest.starts_with(b"<?") {
-            i = skip_to(b"?>");
-            continue;
-        }
-        if rest.starts_with(b"<!") {
-            i = skip_to(b">");
+        // comments, CDATA, processing instructions and declarations, to their end
+        let skipped: [(&[u8], &[u8]); 4] = [
+            (b"<!--", b"-->"),
+            (b"<![CDATA[", b"]]>"),
+            (b"<?", b"?>"),
+            (b"<!", b">"),
+        ];
+        if let Some((_, close)) = skipped.iter().find(|(open, _)| rest.starts_with(open)) {
+            i = skip_to(close);
             continue;
         }
         if rest.starts_with(b"</") {

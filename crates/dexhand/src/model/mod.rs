@@ -32,7 +32,8 @@ use std::path::Path;
 ///   bodies.
 ///
 /// # Errors
-/// A [`ModelError`] naming the file and what is wrong with it.
+/// A [`ModelError`] naming the file and what is wrong with it; [`ModelError::BadSpec`] for a
+/// DH chain list that is empty or has an empty name.
 pub fn load_model(spec: &str) -> Result<HandModel, ModelError> {
     if let Some(model) = builtin::by_name(spec) {
         return model;
@@ -73,8 +74,7 @@ pub fn load_model(spec: &str) -> Result<HandModel, ModelError> {
                             what: "DH table (official, interpreted, printed)",
                             name: t.to_string(),
                         })?;
-                    let chains: Option<Vec<String>> =
-                        c.map(|c| c.split(',').map(|s| s.trim().to_string()).collect());
+                    let chains = c.map(|c| chain_list(c, spec)).transpose()?;
                     (table, chains)
                 }
             };
@@ -85,4 +85,24 @@ pub fn load_model(spec: &str) -> Result<HandModel, ModelError> {
             builtins: builtin::NAMES.join(", "),
         }),
     }
+}
+
+/// The `CHAINS` of a DH specification `FILE.toml#TABLE:CHAINS`: a comma list of non-empty
+/// names.
+///
+/// # Errors
+/// [`ModelError::BadSpec`] naming `spec` for an empty list or an empty name in it.
+fn chain_list(list: &str, spec: &str) -> Result<Vec<String>, ModelError> {
+    let bad = |reason: &str| ModelError::BadSpec {
+        spec: spec.to_string(),
+        reason: format!("{reason} (expected TABLE:CHAIN[,CHAIN...], e.g. official:FF,TH)"),
+    };
+    if list.trim().is_empty() {
+        return Err(bad("the chain list after ':' is empty"));
+    }
+    let chains: Vec<String> = list.split(',').map(|s| s.trim().to_string()).collect();
+    if chains.iter().any(String::is_empty) {
+        return Err(bad("the chain list has an empty name"));
+    }
+    Ok(chains)
 }

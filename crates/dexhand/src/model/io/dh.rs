@@ -284,13 +284,16 @@ pub const CHAIN_ORDER: [&str; 5] = ["FF", "MF", "RF", "LF", "TH"];
 /// [`ModelError::Malformed`] (naming the key), [`ModelError::InvalidCoupling`] for a
 /// `[coupling]` entry that is not a joint name or names a joint no chain has, and the errors
 /// of [`DhTable::build`].
+/// An error whose message names no file comes as [`ModelError::InFile`] naming `path`.
 pub fn load_dh_file(
     path: &Path,
     kind: DhTableKind,
     chains: Option<&[String]>,
 ) -> Result<HandModel, ModelError> {
     let text = read_model_file(path, 0)?;
-    parse_dh_str(&text, path, kind, chains)?.build()
+    parse_dh_str(&text, path, kind, chains)
+        .and_then(|table| table.build())
+        .map_err(|e| e.in_file(path))
 }
 
 /// Parses DH table text (see [`load_dh_file`]); `path` only names the source in errors.
@@ -445,6 +448,11 @@ fn official_rows(doc: &toml::Table, chain: &str, t: &toml::Table) -> Result<Vec<
         .get("rows")
         .and_then(|v| v.as_array())
         .ok_or_else(|| format!("[official.{chain}].rows missing"))?;
+    if rows.is_empty() {
+        return Err(format!(
+            "[official.{chain}].rows is empty (a chain needs a row)"
+        ));
+    }
     if joints.len() != rows.len() {
         return Err(format!(
             "[official.{chain}]: {} joints but {} rows",
@@ -496,6 +504,11 @@ fn thesis_rows(
         .get(key)
         .and_then(|v| v.as_array())
         .ok_or_else(|| format!("[thesis.{chain}].{key} missing"))?;
+    if rows.is_empty() {
+        return Err(format!(
+            "[thesis.{chain}].{key} is empty (a chain needs a row)"
+        ));
+    }
     let named = if interpreted {
         t.get("interpreted_joints").and_then(|v| v.as_array())
     } else {

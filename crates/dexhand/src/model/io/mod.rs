@@ -145,3 +145,50 @@ impl<'a> LineCounter<'a> {
         self.line_at(start)
     }
 }
+
+impl ModelError {
+    /// Whether the message names a file already (the error carries its path).
+    fn names_file(&self) -> bool {
+        matches!(
+            self,
+            Self::Io { .. }
+                | Self::Malformed { .. }
+                | Self::MissingAttribute { .. }
+                | Self::BadAttribute { .. }
+                | Self::UnknownFormat { .. }
+                | Self::LimitExceeded { .. }
+                | Self::MissingElement { .. }
+                | Self::InFile { .. }
+        )
+    }
+
+    /// This error with the file it comes from, when its message names no file (else it is
+    /// returned unchanged, so a file is named once): how the loaders name their input.
+    #[must_use]
+    pub fn in_file(self, path: &Path) -> Self {
+        self.located(path, None)
+    }
+
+    /// As [`ModelError::in_file`], with the line when known.
+    #[must_use]
+    pub(crate) fn located(self, path: &Path, line: Option<usize>) -> Self {
+        if self.names_file() {
+            self
+        } else {
+            Self::InFile {
+                path: path.to_path_buf(),
+                line,
+                error: Box::new(self),
+            }
+        }
+    }
+
+    /// The error without its file: the wrapped error of a [`ModelError::InFile`], else this
+    /// one (for matching on what is wrong).
+    pub fn without_file(&self) -> &Self {
+        match self {
+            Self::InFile { error, .. } => error,
+            other => other,
+        }
+    }
+}

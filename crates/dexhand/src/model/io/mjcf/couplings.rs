@@ -18,14 +18,14 @@ pub(super) fn read_couplings(
     for (i, j) in walker.joints.iter().enumerate() {
         by_name.entry(j.name.as_str()).or_insert(i);
     }
-    let index = |name: &str, what: &'static str| -> Result<usize, ModelError> {
-        by_name
-            .get(name)
-            .copied()
-            .ok_or_else(|| ModelError::UnknownName {
+    // the joint `name` that element `el` refers to
+    let index = |el: &Element, name: &str, what: &'static str| -> Result<usize, ModelError> {
+        by_name.get(name).copied().ok_or_else(|| {
+            el.locate(ModelError::UnknownName {
                 what,
                 name: name.to_string(),
             })
+        })
     };
     for section in root.children.iter().filter(|c| c.name == "tendon") {
         for fixed in section.children.iter().filter(|c| c.name == "fixed") {
@@ -34,7 +34,7 @@ pub(super) fn read_couplings(
                 let name = j.attr("joint").ok_or_else(|| j.missing("joint", ""))?;
                 let coef = j.attr("coef").ok_or_else(|| j.missing("coef", ""))?;
                 let coef = numbers::<1>(j, "coef", coef)?[0];
-                terms.push((index(name, "tendon joint")?, coef));
+                terms.push((index(j, name, "tendon joint")?, coef));
             }
             if let [(a, ca), (b, cb)] = terms[..] {
                 let is_child_of = |child: usize, parent: usize| {
@@ -61,7 +61,10 @@ pub(super) fn read_couplings(
             let Some(j2) = eq.attr("joint2") else {
                 continue;
             };
-            let (i1, i2) = (index(j1, "equality joint")?, index(j2, "equality joint")?);
+            let (i1, i2) = (
+                index(eq, j1, "equality joint")?,
+                index(eq, j2, "equality joint")?,
+            );
             let poly = match eq.attr("polycoef") {
                 Some(v) => numbers::<5>(eq, "polycoef", v)?,
                 None => [0.0, 1.0, 0.0, 0.0, 0.0],

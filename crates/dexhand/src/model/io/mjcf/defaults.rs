@@ -57,10 +57,10 @@ pub(super) fn read_defaults(
             pending.push((child, merged.clone()));
         }
         if classes.insert(name.clone(), merged).is_some() {
-            return Err(ModelError::DuplicateName {
+            return Err(el.locate(ModelError::DuplicateName {
                 what: "default class",
                 name,
-            });
+            }));
         }
     }
     Ok(())

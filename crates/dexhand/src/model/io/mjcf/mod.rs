@@ -162,16 +162,20 @@ impl MjcfOptions {
 /// [`ModelError::MissingAttribute`], [`ModelError::BadAttribute`] (bad numbers, counts or
 /// words), [`ModelError::UnsupportedJoint`], [`ModelError::UnknownName`] (a class, tendon
 /// joint or tip frame that does not exist), and the checks of [`HandBuilder::build`].
+/// An error whose message names no file comes as [`ModelError::InFile`] naming `path`.
 pub fn load_mjcf(path: &Path, options: &MjcfOptions) -> Result<HandModel, ModelError> {
     let text = read_model_file(path, 0)?;
-    parse_mjcf_str(&text, path, options)?.build()
+    parse_mjcf_str(&text, path, options)
+        .and_then(HandBuilder::build)
+        .map_err(|e| e.in_file(path))
 }
 
 /// Parses MJCF text into a builder; `path` names the source in errors and locates includes
 /// (relative to its directory).
 ///
 /// # Errors
-/// As [`load_mjcf`].
+/// As [`load_mjcf`], without the [`ModelError::InFile`] wrapper of the main file (an
+/// element's error with a line is wrapped with its file and line).
 pub fn parse_mjcf_str(
     text: &str,
     path: &Path,

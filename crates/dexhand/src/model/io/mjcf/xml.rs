@@ -48,6 +48,11 @@ impl Element {
         }
     }
 
+    /// `error`, which names no file, located at this element (its file and line).
+    pub(super) fn locate(&self, error: ModelError) -> ModelError {
+        error.located(&self.file, Some(self.line))
+    }
+
     pub(super) fn bad(
         &self,
         attribute: &'static str,

@@ -51,15 +51,18 @@ use std::path::{Path, PathBuf};
 /// joint without `<limit>`, [`ModelError::ValueOutOfBounds`] for an origin too far,
 /// [`ModelError::UnknownName`] for a tip link that does not exist, and the checks of
 /// [`HandBuilder::build`].
+/// An error whose message names no file comes as [`ModelError::InFile`] naming `path`.
 pub fn load_urdf(path: &Path, tips: Option<&[String]>) -> Result<HandModel, ModelError> {
     let text = read_model_file(path, 0)?;
-    parse_urdf_str(&text, path, tips)?.build()
+    parse_urdf_str(&text, path, tips)
+        .and_then(HandBuilder::build)
+        .map_err(|e| e.in_file(path))
 }
 
 /// Parses URDF text into a builder; `path` only names the source in errors.
 ///
 /// # Errors
-/// As [`load_urdf`].
+/// As [`load_urdf`], without the [`ModelError::InFile`] wrapper.
 pub fn parse_urdf_str(
     text: &str,
     path: &Path,
@@ -71,6 +74,9 @@ pub fn parse_urdf_str(
         path: PathBuf::from(path),
         message: e.to_string(),
     })?;
+    if robot.links.is_empty() {
+        return Err(ModelError::Empty("link"));
+    }
 
     let mut link_names: HashMap<&str, usize> = HashMap::with_capacity(robot.links.len());
     for (i, l) in robot.links.iter().enumerate() {
