@@ -61,6 +61,31 @@ fn number_tokens_skip_names() {
         b"FFJ3 = [1.5e-3, nan, .5] rh_ff2 x=\"0 0 1\""
     );
     assert_eq!(text::scale_numbers(b"a 2 3e4", 300), b"a 2e300 3e304");
+    // an exponent that is no i32 is left as it is
+    assert_eq!(
+        text::scale_numbers(b"1 2e99999999999 3", 2),
+        b"1e2 2e99999999999 3e2"
+    );
+    assert_eq!(
+        text::replace_numbers(b"[1, 2, 3, 4, 5]", 2, 1, "inf"),
+        b"[1, inf, 3, inf, 5]"
+    );
+}
+
+/// Editing every number of a large text is one pass over it, not one per number.
+#[test]
+fn editing_every_number_of_a_large_text_takes_linear_time() {
+    let t = "0.5 ".repeat(200_000).into_bytes();
+    let start = std::time::Instant::now();
+    let scaled = text::scale_numbers(&t, 3);
+    let replaced = text::replace_numbers(&t, 1, 0, "1e308");
+    assert_eq!(scaled.len(), t.len() + 2 * 200_000);
+    assert_eq!(replaced.len(), t.len() + 2 * 200_000);
+    assert!(
+        start.elapsed() < std::time::Duration::from_secs(2),
+        "{:?}",
+        start.elapsed()
+    );
 }
 
 #[test]

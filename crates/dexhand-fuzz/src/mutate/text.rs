@@ -145,32 +145,43 @@ pub fn replace_number(text: &[u8], pick: u32, value: &str) -> Vec<u8> {
 /// Replaces every `every`-th number, from the `offset`-th, by `value`.
 pub fn replace_numbers(text: &[u8], every: u32, offset: u32, value: &str) -> Vec<u8> {
     let every = every.max(1) as usize;
-    let mut out = text.to_vec();
     let nums = number_ranges(text);
-    // from the end, so the earlier ranges stay valid
-    for (k, r) in nums.iter().enumerate().rev() {
-        if k % every == offset as usize % every {
-            out = splice(&out, r.clone(), value.as_bytes());
-        }
-    }
-    out
+    let picked = nums
+        .into_iter()
+        .enumerate()
+        .filter(|(k, _)| k % every == offset as usize % every)
+        .map(|(_, r)| (r, value.as_bytes()));
+    splice_each(text, picked)
 }
 
 /// Multiplies every number by `10^exp` by appending an exponent (a token that already has one
 /// gets it summed).
 pub fn scale_numbers(text: &[u8], exp: i32) -> Vec<u8> {
-    let mut out = text.to_vec();
-    for r in number_ranges(text).into_iter().rev() {
+    let scaled = number_ranges(text).into_iter().filter_map(|r| {
         let tok = String::from_utf8_lossy(&text[r.clone()]).into_owned();
         let scaled = match tok.split_once(['e', 'E']) {
-            Some((m, e)) => match e.parse::<i32>() {
-                Ok(e) => format!("{m}e{}", e.saturating_add(exp)),
-                Err(_) => continue,
-            },
+            Some((m, e)) => format!("{m}e{}", e.parse::<i32>().ok()?.saturating_add(exp)),
             None => format!("{tok}e{exp}"),
         };
-        out = splice(&out, r, scaled.as_bytes());
+        Some((r, scaled.into_bytes()))
+    });
+    splice_each(text, scaled)
+}
+
+/// `text` with each range of `edits` (increasing, not overlapping) replaced by its bytes, in
+/// one pass (a [`splice`] per edit would copy the whole text once per edit).
+fn splice_each<B: AsRef<[u8]>>(
+    text: &[u8],
+    edits: impl IntoIterator<Item = (Range<usize>, B)>,
+) -> Vec<u8> {
+    let mut out = Vec::with_capacity(text.len());
+    let mut at = 0;
+    for (r, with) in edits {
+        out.extend_from_slice(&text[at..r.start]);
+        out.extend_from_slice(with.as_ref());
+        at = r.end;
     }
+    out.extend_from_slice(&text[at..]);
     out
 }
 
