@@ -56,6 +56,17 @@ fn load(format: Format, files: Vec<(String, Vec<u8>)>, origin: &str) -> Case {
     }
 }
 
+/// Loads `text` as the main file of `format`, with `suffix` (a selector, `#...`) after its
+/// path in the model specification.
+fn load_selected(format: Format, text: &str, suffix: &str, origin: &str) -> Case {
+    Case {
+        run: Run::Load {
+            suffix: suffix.into(),
+        },
+        ..load(format, main_file(format, text), origin)
+    }
+}
+
 fn main_file(format: Format, text: impl Into<Vec<u8>>) -> Vec<(String, Vec<u8>)> {
     vec![(Case::main_name(format), text.into())]
 }
@@ -394,14 +405,12 @@ pub fn generated() -> Vec<Regression> {
     ));
     // found by the fuzzer (the ones that need a selector or flags; the others are files of
     // corpus/regressions/)
-    let mut tip_far = load(
+    let tip_far = load_selected(
         Format::Mjcf,
-        main_file(Format::Mjcf, MJCF_ONE_JOINT),
+        MJCF_ONE_JOINT,
+        "#t1=b@1e308,0,0",
         "a fingertip offset of 1e308 m in the model selector",
     );
-    tip_far.run = Run::Load {
-        suffix: "#t1=b@1e308,0,0".into(),
-    };
     out.push(reg("mjcf_tip_offset_1e308", tip_far));
     let tiny = b"1e-77,2e-77,3e-77\n4e-77,5e-77,6e-77\n7e-77,8e-77,10e-77\n".to_vec();
     out.push(reg(
@@ -472,14 +481,12 @@ pub fn generated() -> Vec<Regression> {
 /// Model errors that named nothing of the input, or lied (the small ones with no check of
 /// their own are files of `corpus/regressions/`).
 fn model_messages() -> Vec<Regression> {
-    let mut no_chain = load(
+    let no_chain = load_selected(
         Format::Dh,
-        main_file(Format::Dh, DH_TWO_ROWS),
+        DH_TWO_ROWS,
+        "#official:",
         "an empty chain list in the model selector",
     );
-    no_chain.run = Run::Load {
-        suffix: "#official:".into(),
-    };
     let no_links = load(
         Format::Urdf,
         main_file(Format::Urdf, "<robot name=\"r\">\n</robot>\n"),

@@ -28,18 +28,21 @@ fn assert_names_once(e: &ModelError, path: &Path) {
     assert!(e.source().is_none(), "a cause both shown and exposed: {m}");
 }
 
-const URDF_HEAD: &str = r#"<robot name="r"><link name="a"/><link name="b"/>"#;
+/// The error of `load_urdf` for a file of the links `a` and `b` and the `joints`, and the
+/// file's path (its folder kept alive).
+fn urdf_error(joints: &str) -> (ModelError, PathBuf, tempfile::TempDir) {
+    let (dir, path) = file(
+        "hand.urdf",
+        &format!(r#"<robot name="r"><link name="a"/><link name="b"/>{joints}</robot>"#),
+    );
+    (load_urdf(&path, None).unwrap_err(), path, dir)
+}
 
 #[test]
 fn urdf_errors_of_the_builder_and_the_link_graph_name_the_file() {
     // no moving joint: the builder's error
-    let (_d, path) = file(
-        "fixed.urdf",
-        &format!(
-            r#"{URDF_HEAD}<joint name="f" type="fixed"><parent link="a"/><child link="b"/></joint></robot>"#
-        ),
-    );
-    let e = load_urdf(&path, None).unwrap_err();
+    let (e, path, _d) =
+        urdf_error(r#"<joint name="f" type="fixed"><parent link="a"/><child link="b"/></joint>"#);
     assert!(
         matches!(e.without_file(), ModelError::Empty("joint")),
         "{e}"
@@ -62,8 +65,7 @@ fn urdf_errors_of_the_builder_and_the_link_graph_name_the_file() {
         (joint("a", "b", "j") + &joint("b", "a", "k"), "cycle"),
     ];
     for (joints, words) in cases {
-        let (_d, path) = file("graph.urdf", &format!("{URDF_HEAD}{joints}</robot>"));
-        let e = load_urdf(&path, None).unwrap_err();
+        let (e, path, _d) = urdf_error(&joints);
         assert!(e.to_string().contains(words), "{words}: {e}");
         assert!(
             matches!(
@@ -88,13 +90,9 @@ fn a_urdf_without_links_says_so_and_not_that_it_found_no_root() {
 #[test]
 fn an_error_that_names_its_file_is_not_wrapped_again() {
     // a revolute joint without <limit>: the parser's error names the file and line
-    let (_d, path) = file(
-        "nolimit.urdf",
-        &format!(
-            r#"{URDF_HEAD}<joint name="j" type="revolute"><parent link="a"/><child link="b"/></joint></robot>"#
-        ),
+    let (e, path, _d) = urdf_error(
+        r#"<joint name="j" type="revolute"><parent link="a"/><child link="b"/></joint>"#,
     );
-    let e = load_urdf(&path, None).unwrap_err();
     assert!(matches!(e, ModelError::MissingElement { .. }), "{e}");
     assert_names_once(&e, &path);
     // malformed XML
