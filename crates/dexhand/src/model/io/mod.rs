@@ -21,6 +21,13 @@
 //! depth is bounded only by the file size. The length and coordinate bounds keep the forward
 //! kinematics of every accepted model finite: a chain of [`MAX_JOINTS`] joints reaches at most
 //! `MAX_JOINTS * 2 * MAX_LENGTH` = 2e8 m from its base.
+//!
+//! **Errors name their input once.** The file loaders (`load_urdf`, `load_mjcf`,
+//! `load_dh_file`) wrap every error whose message names no file (a duplicate or unknown name,
+//! a link graph that is not a tree, an empty model, the builder's checks) in
+//! [`ModelError::InFile`] with the file, and with the line where the MJCF element is known;
+//! an error that names its file already is passed on as it is.
+//! [`ModelError::without_file`] gives the error inside, to match on.
 
 pub mod dh;
 pub mod mjcf;
@@ -159,6 +166,7 @@ impl ModelError {
                 | Self::LimitExceeded { .. }
                 | Self::MissingElement { .. }
                 | Self::InFile { .. }
+                | Self::BadSpec { .. }
         )
     }
 
