@@ -674,8 +674,11 @@ fn overflowing_numbers_are_refused_by_every_loader() {
         .build()
         .unwrap_err();
     assert!(matches!(e, ModelError::ValueOutOfBounds { .. }), "{e}");
-    // what is accepted has finite kinematics: a long chain at the length bound
-    let m = urdf(&urdf_chain(2_000, 1e3)).unwrap();
+    // a long chain at the length bound reaches beyond the IK's target bound: refused
+    let e = urdf(&urdf_chain(2_000, 1e3)).unwrap_err();
+    assert!(matches!(e, ModelError::ValueOutOfBounds { .. }), "{e}");
+    // what is accepted has finite kinematics: a long chain just inside the reach bound
+    let m = urdf(&urdf_chain(2_000, 0.45)).unwrap();
     let mut data = HandData::new(&m);
     forward_kinematics(&m, &mut data, m.upper()).unwrap();
     assert!(data.tip_position(0).iter().all(|x| x.is_finite()));

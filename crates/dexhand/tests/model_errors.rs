@@ -230,3 +230,26 @@ fn dh_errors_of_merging_and_building_name_the_file() {
     let e = load_dh_file(&path, DhTableKind::Official, Some(&["XX".to_string()])).unwrap_err();
     assert_names_once(&e, &path);
 }
+
+/// A model whose fingertip can lie beyond the IK's target bound is refused: every tip
+/// position of an accepted model is a valid target.
+#[test]
+fn a_tip_that_can_reach_beyond_the_target_bound_is_refused() {
+    let text = DH.replace(
+        "[[45, 0, 0, 0], [25, 0, 0, 0]]",
+        "[[600000, 0, 0, 0], [500000, 0, 0, 0]]",
+    );
+    let (_d, path) = file("far.toml", &text);
+    let e = load_dh_file(&path, DhTableKind::Official, None).unwrap_err();
+    assert!(
+        matches!(e.without_file(), ModelError::ValueOutOfBounds { context, .. } if context.contains("fftip")),
+        "{e}"
+    );
+    assert_names_once(&e, &path);
+    let near = DH.replace(
+        "[[45, 0, 0, 0], [25, 0, 0, 0]]",
+        "[[400000, 0, 0, 0], [500000, 0, 0, 0]]",
+    );
+    let (_d, path) = file("near.toml", &near);
+    assert!(load_dh_file(&path, DhTableKind::Official, None).is_ok());
+}

@@ -23,6 +23,12 @@ pub const MAX_LENGTH: f64 = 1e3;
 /// Largest magnitude of a joint limit (rad or m) and of a mimic multiplier or offset.
 pub const MAX_COORDINATE: f64 = 1e3;
 
+/// Largest worst-case distance of a fingertip from the world origin, in m: the bound of an IK
+/// target's coordinates (`ik::Targets::MAX_COORDINATE`), so every tip position of an accepted
+/// model is a valid target. The worst case sums, along the tip's chain, the lengths of the
+/// base, joint and tip translations and the largest travel of each prismatic joint.
+pub const MAX_REACH: f64 = 1e3;
+
 /// Tolerance of the orthonormality of a placement's rotation, `max |R^T R - I|`.
 const ROTATION_TOLERANCE: f64 = 1e-6;
 
@@ -233,6 +239,17 @@ impl HandBuilder {
         }
 
         let (subtree_start, subtree_end) = preorder_ranges(&parents);
+        // worst-case distance of each joint's moving frame from the world origin (parents first)
+        let mut reach = Vec::with_capacity(n);
+        for (i, j) in self.joints.iter().enumerate() {
+            let from = parents[i].map_or(self.base.translation.vector.norm(), |p| reach[p]);
+            let travel = if j.revolute {
+                0.0
+            } else {
+                j.lower.abs().max(j.upper.abs())
+            };
+            reach.push(from + j.placement.translation.vector.norm() + travel);
+        }
 
         let mut tip_names = Vec::with_capacity(self.tips.len());
         let mut seen_tips = HashSet::with_capacity(self.tips.len());
@@ -259,6 +276,12 @@ impl HandBuilder {
                 ),
             };
             check_placement(&tip.offset, || format!("tip '{}' offset", tip.name))?;
+            let from = parent.map_or(self.base.translation.vector.norm(), |p| reach[p]);
+            check_bound(
+                from + tip.offset.translation.vector.norm(),
+                MAX_REACH,
+                || format!("tip '{}' worst-case distance from the origin (m)", tip.name),
+            )?;
             // the path to the root, ascending (parents precede children)
             let start = support.len();
             let mut a = parent;

@@ -16,11 +16,12 @@
 //! | fingertips x joints (the size of the stacked Jacobian, and of the support lists) | [`MAX_TIP_JOINT_PAIRS`] = 4,000,000 | [`ModelError::ModelTooLarge`] |
 //! | length of a placement's translation (joint, tip, base; URDF `origin`, MJCF `pos`, DH `a`, `d`) | [`MAX_LENGTH`] = 1e3 m | [`ModelError::ValueOutOfBounds`] |
 //! | joint limits, DH angles, mimic multipliers and offsets | [`MAX_COORDINATE`] = 1e3 (rad or m) | [`ModelError::ValueOutOfBounds`] |
+//! | worst-case distance of a fingertip from the origin (translation lengths and prismatic travel along its chain, summed) | [`MAX_REACH`] = 1e3 m | [`ModelError::ValueOutOfBounds`] |
 //!
 //! The MJCF element tree is built, walked and dropped without recursion, so its nesting
-//! depth is bounded only by the file size. The length and coordinate bounds keep the forward
-//! kinematics of every accepted model finite: a chain of [`MAX_JOINTS`] joints reaches at most
-//! `MAX_JOINTS * 2 * MAX_LENGTH` = 2e8 m from its base.
+//! depth is bounded only by the file size. The reach bound keeps the forward kinematics of
+//! every accepted model finite and every fingertip position a valid IK target (whose
+//! coordinates are bounded by the same 1e3 m).
 //!
 //! **Errors name their input once.** The file loaders (`load_urdf`, `load_mjcf`,
 //! `load_dh_file`) wrap every error whose message names no file (a duplicate or unknown name,
@@ -34,7 +35,7 @@ pub mod mjcf;
 pub mod urdf;
 
 pub use crate::model::builder::{
-    MAX_COORDINATE, MAX_JOINTS, MAX_LENGTH, MAX_TIPS, MAX_TIP_JOINT_PAIRS,
+    MAX_COORDINATE, MAX_JOINTS, MAX_LENGTH, MAX_REACH, MAX_TIPS, MAX_TIP_JOINT_PAIRS,
 };
 
 use crate::error::ModelError;
