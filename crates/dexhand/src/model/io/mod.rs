@@ -16,18 +16,26 @@
 //! | fingertips x joints (the size of the stacked Jacobian, and of the support lists) | [`MAX_TIP_JOINT_PAIRS`] = 4,000,000 | [`ModelError::ModelTooLarge`] |
 //! | length of a placement's translation (joint, tip, base; URDF `origin`, MJCF `pos`, DH `a`, `d`) | [`MAX_LENGTH`] = 1e3 m | [`ModelError::ValueOutOfBounds`] |
 //! | joint limits, DH angles, mimic multipliers and offsets | [`MAX_COORDINATE`] = 1e3 (rad or m) | [`ModelError::ValueOutOfBounds`] |
+//! | worst-case distance of a fingertip from the origin (translation lengths and prismatic travel along its chain, summed) | [`MAX_REACH`] = 1e3 m | [`ModelError::ValueOutOfBounds`] |
 //!
 //! The MJCF element tree is built, walked and dropped without recursion, so its nesting
-//! depth is bounded only by the file size. The length and coordinate bounds keep the forward
-//! kinematics of every accepted model finite: a chain of [`MAX_JOINTS`] joints reaches at most
-//! `MAX_JOINTS * 2 * MAX_LENGTH` = 2e8 m from its base.
+//! depth is bounded only by the file size. The reach bound keeps the forward kinematics of
+//! every accepted model finite and every fingertip position a valid IK target (whose
+//! coordinates are bounded by the same 1e3 m).
+//!
+//! **Errors name their input once.** The file loaders (`load_urdf`, `load_mjcf`,
+//! `load_dh_file`) wrap every error whose message names no file (a duplicate or unknown name,
+//! a link graph that is not a tree, an empty model, the builder's checks) in
+//! [`ModelError::InFile`] with the file, and with the line where the MJCF element is known;
+//! an error that names its file already is passed on as it is.
+//! [`ModelError::without_file`] gives the error inside, to match on.
 
 pub mod dh;
 pub mod mjcf;
 pub mod urdf;
 
 pub use crate::model::builder::{
-    MAX_COORDINATE, MAX_JOINTS, MAX_LENGTH, MAX_TIPS, MAX_TIP_JOINT_PAIRS,
+    MAX_COORDINATE, MAX_JOINTS, MAX_LENGTH, MAX_REACH, MAX_TIPS, MAX_TIP_JOINT_PAIRS,
 };
 
 use crate::error::ModelError;
@@ -143,5 +151,53 @@ impl<'a> LineCounter<'a> {
             .rposition(|b| *b == b'<')
             .unwrap_or(0);
         self.line_at(start)
+    }
+}
+
+impl ModelError {
+    /// Whether the message names a file already (the error carries its path).
+    fn names_file(&self) -> bool {
+        matches!(
+            self,
+            Self::Io { .. }
+                | Self::Malformed { .. }
+                | Self::MissingAttribute { .. }
+                | Self::BadAttribute { .. }
+                | Self::UnknownFormat { .. }
+                | Self::LimitExceeded { .. }
+                | Self::MissingElement { .. }
+                | Self::InFile { .. }
+                | Self::BadSpec { .. }
+        )
+    }
+
+    /// This error with the file it comes from, when its message names no file (else it is
+    /// returned unchanged, so a file is named once): how the loaders name their input.
+    #[must_use]
+    pub fn in_file(self, path: &Path) -> Self {
+        self.located(path, None)
+    }
+
+    /// As [`ModelError::in_file`], with the line when known.
+    #[must_use]
+    pub(crate) fn located(self, path: &Path, line: Option<usize>) -> Self {
+        if self.names_file() {
+            self
+        } else {
+            Self::InFile {
+                path: path.to_path_buf(),
+                line,
+                error: Box::new(self),
+            }
+        }
+    }
+
+    /// The error without its file: the wrapped error of a [`ModelError::InFile`], else this
+    /// one (for matching on what is wrong).
+    pub fn without_file(&self) -> &Self {
+        match self {
+            Self::InFile { error, .. } => error,
+            other => other,
+        }
     }
 }
