@@ -384,6 +384,20 @@ pub enum ModelError {
         /// What differs, with the chains and values.
         detail: String,
     },
+    /// A constraint of a model file that dexhand does not model (an MJCF `<equality>`
+    /// `<connect>` or `<weld>` loop closure, a non-linear joint equality): refused rather than
+    /// dropped, so no model loads with its loops open.
+    #[error("{path}:{line}: {constraint}: {reason}")]
+    UnsupportedConstraint {
+        /// File that holds the constraint.
+        path: PathBuf,
+        /// Line of the constraint element (1-based).
+        line: usize,
+        /// The constraint, e.g. `<equality><connect name="loop1">`.
+        constraint: String,
+        /// What dexhand cannot do with it.
+        reason: &'static str,
+    },
     /// An element of a model file lacks a child element dexhand needs (a URDF `<limit>`).
     #[error("{path}:{line}: {owner} has no <{element}>{note}")]
     MissingElement {
@@ -436,6 +450,28 @@ pub enum InputError {
         name: String,
         /// The model's tip names.
         known: String,
+    },
+    /// A short name that matches several joints or tips (after prefixes ending in `_`).
+    #[error("ambiguous {what} '{name}': it matches {candidates}")]
+    AmbiguousName {
+        /// "joint" or "fingertip".
+        what: &'static str,
+        /// The name given.
+        name: String,
+        /// The full names it matches, comma-separated.
+        candidates: String,
+    },
+    /// A mimicking joint given a value that its leader's value does not give.
+    #[error("joint '{follower}' = {value} breaks its mimic relation (its leader '{leader}' gives {expected})")]
+    MimicViolated {
+        /// The follower.
+        follower: String,
+        /// The value given.
+        value: f64,
+        /// The independent joint it follows.
+        leader: String,
+        /// `multiplier * q[leader] + offset`.
+        expected: f64,
     },
     /// A value given twice.
     #[error("'{0}' is given more than once")]

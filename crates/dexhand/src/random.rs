@@ -39,14 +39,23 @@ impl SplitMix64 {
     }
 
     /// A joint configuration uniform inside the limits of `model` (one draw per joint, in
-    /// joint order).
+    /// joint order): each independent joint uniform in its coupled range (its own limits
+    /// without mimics; one turn for an unbounded continuous joint), the followers derived
+    /// from their leaders, so every limit and mimic relation holds.
     pub fn configuration(&mut self, model: &HandModel) -> Vec<f64> {
-        model
-            .lower()
-            .iter()
-            .zip(model.upper())
-            .map(|(&lo, &hi)| self.uniform_in(lo, hi))
-            .collect()
+        let (lower, upper) = (model.coupled_lower(), model.coupled_upper());
+        let mut q: Vec<f64> = (0..model.dof())
+            .map(|j| {
+                let (lo, hi) = if lower[j].is_finite() && upper[j].is_finite() {
+                    (lower[j], upper[j])
+                } else {
+                    (model.lower()[j], model.upper()[j])
+                };
+                self.uniform_in(lo, hi)
+            })
+            .collect();
+        crate::kinematics::derive_followers(model, &mut q);
+        q
     }
 }
 

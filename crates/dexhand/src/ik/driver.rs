@@ -7,7 +7,10 @@ use super::{
 };
 use crate::data::HandData;
 use crate::error::InputError;
-use crate::kinematics::{check_configuration, compute_jacobians, forward_kinematics};
+use crate::kinematics::{
+    check_configuration, check_mimics, compute_jacobians, derive_followers, forward_kinematics,
+    wrap_continuous, MIMIC_TOLERANCE,
+};
 use crate::model::{Coupling, HandModel};
 use nalgebra::Unit;
 
@@ -213,9 +216,7 @@ impl IkSolve {
             }
         }
         let enforce = self.settings.limits == LimitHandling::Enforce;
-        if enforce {
-            crate::kinematics::clamp_to_limits(model, &mut self.q);
-        }
+        settle(model, &mut self.q, enforce);
         if self.settings.honour_couplings {
             project_couplings(model, &mut self.q);
         }
@@ -264,9 +265,7 @@ impl IkSolve {
                     let range = model.upper()[j] - model.lower()[j];
                     self.q[j] = self.best_q[j] + amplitude * range * (2.0 * kicker.uniform() - 1.0);
                 }
-                if enforce {
-                    crate::kinematics::clamp_to_limits(model, &mut self.q);
-                }
+                settle(model, &mut self.q, enforce);
                 if s.honour_couplings {
                     project_couplings(model, &mut self.q);
                 }
@@ -296,6 +295,7 @@ impl IkSolve {
             for j in 0..n {
                 self.q[j] += self.dq[j];
             }
+            settle(model, &mut self.q, false);
             if s.honour_couplings {
                 project_couplings(model, &mut self.q);
             }
@@ -331,7 +331,8 @@ impl IkSolve {
             .iter()
             .flatten()
             .fold(0.0f64, |a, b| a.max(*b));
-        let mut limits_ok = crate::kinematics::within_limits(model, &self.best_q, 1e-12);
+        let mut limits_ok = crate::kinematics::within_limits(model, &self.best_q, 1e-12)
+            && check_mimics(model, &self.best_q, MIMIC_TOLERANCE).is_ok();
         if s.honour_couplings {
             limits_ok &= couplings_ok(model, &self.best_q);
         }
@@ -382,6 +383,7 @@ impl IkSolve {
         for j in 0..q.len() {
             q[j] += self.dq[j];
         }
+        settle(model, q, false);
         if self.settings.honour_couplings {
             project_couplings(model, q);
         }
@@ -453,12 +455,21 @@ impl IkSolve {
         let s = self.settings;
         // task rows: weighted (and scaled) Jacobian rows and clamped, weighted errors
         self.task.fill(&self.data, targets, &s);
+        // the independent coordinates: leaders carry their followers' columns
+        self.task.fold_followers(model);
         let enforce = s.limits == LimitHandling::Enforce;
-        let (lower, upper) = (model.lower(), model.upper());
+        // coupled ranges: a leader stops where a follower would leave its range; an
+        // unbounded continuous joint never stops
+        let (lower, upper) = (model.coupled_lower(), model.coupled_upper());
         // the extended methods solve with joint-limit rows that pull joints inward, which the
         // task's gradient leaves out: they start every step with every joint in
         let extended = matches!(self.method, IkMethod::ExtendedSdls { .. });
         self.active.fill(true);
+        for j in 0..n {
+            if model.follow(j).is_some() {
+                self.active[j] = false;
+            }
+        }
         if enforce && !extended {
             self.exclude_binding_joints(lower, upper);
         }
@@ -511,6 +522,18 @@ impl IkSolve {
             }
         }
         Ok(total)
+    }
+}
+
+/// Makes `q` a configuration of the model's coordinates: clamped into the coupled ranges if
+/// `enforce` ([`crate::kinematics::clamp_to_limits`]), unbounded continuous joints wrapped,
+/// every follower derived from its leader, so each iterate keeps every mimic relation.
+fn settle(model: &HandModel, q: &mut [f64], enforce: bool) {
+    if enforce {
+        crate::kinematics::clamp_to_limits(model, q);
+    } else {
+        wrap_continuous(model, q);
+        derive_followers(model, q);
     }
 }
 

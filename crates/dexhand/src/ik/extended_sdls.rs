@@ -266,12 +266,13 @@ impl ExtendedSdlsSolver {
             let rotated = &self.ne * rot;
             self.ne.copy_from(&rotated);
         }
-        // grad and diagonal Hessian of psi, K_i as a weight
-        let (lower, upper) = (ctx.model.lower(), ctx.model.upper());
+        // grad and diagonal Hessian of psi, K_i as a weight (coupled ranges; none for an
+        // unbounded continuous joint)
+        let (lower, upper) = (ctx.model.coupled_lower(), ctx.model.coupled_upper());
         let p = self.jla.p;
         for i in 0..n {
             let range = upper[i] - lower[i];
-            if !ctx.active[i] || range <= 0.0 {
+            if !ctx.active[i] || !(range.is_finite() && range > 0.0) {
                 self.grad[i] = 0.0;
                 self.hess[i] = 0.0;
                 continue;

@@ -301,10 +301,7 @@ impl Targets {
 }
 
 fn tip(model: &HandModel, name: &str) -> Result<usize, InputError> {
-    model.tip_index(name).ok_or_else(|| InputError::UnknownTip {
-        name: name.to_string(),
-        known: model.tip_names().join(", "),
-    })
+    model.find_tip(name)
 }
 
 /// `N` comma-separated numbers of `text` (an entry of `item`).

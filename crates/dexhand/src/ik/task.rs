@@ -233,6 +233,13 @@ impl Task {
         }
     }
 
+    /// Folds the followers' columns into their leaders'
+    /// ([`crate::kinematics::fold_followers`]): the task in the independent coordinates.
+    /// Call after [`Task::fill`].
+    pub fn fold_followers(&mut self, model: &HandModel) {
+        crate::kinematics::fold_followers(model, &mut self.jacobian);
+    }
+
     /// Zeroes column `j` (a joint out of this step's solve).
     pub fn zero_column(&mut self, j: usize) {
         let m = self.jacobian.nrows();

@@ -61,6 +61,40 @@ pub fn compute_jacobians(model: &HandModel, data: &mut HandData) {
     }
 }
 
+/// Folds each follower's column into its independent joint's: `J[:, l] += m_f J[:, f]`,
+/// then `J[:, f] = 0`, for every follower `f` of `l` with composed multiplier `m_f`
+/// (docs/DESIGN.md section 11). Since `q_f = m_f q_l + c_f`, the folded column `l` is the
+/// derivative of the task along the independent coordinate `q_l` with every follower derived.
+/// `jacobian` is any matrix with one column per joint (the whole-hand Jacobians, a task
+/// Jacobian). Allocation-free; nothing to do without mimics.
+///
+/// # Panics
+/// If `jacobian` does not have `n` columns (a programming error).
+pub fn fold_followers(model: &HandModel, jacobian: &mut DMatrix<f64>) {
+    if !model.has_followers() {
+        return;
+    }
+    let (m, n) = jacobian.shape();
+    assert_eq!(n, model.dof(), "fold_followers: one column per joint");
+    let data = jacobian.as_mut_slice();
+    for &l in model.independent_joints() {
+        for &(f, multiplier) in model.followers(l) {
+            // the leader and follower columns, apart (f != l: a follower is not independent)
+            let (col_l, col_f) = if l < f {
+                let (a, b) = data.split_at_mut(f * m);
+                (&mut a[l * m..(l + 1) * m], &mut b[..m])
+            } else {
+                let (a, b) = data.split_at_mut(l * m);
+                (&mut b[..m], &mut a[f * m..(f + 1) * m])
+            };
+            for (x, y) in col_l.iter_mut().zip(col_f.iter_mut()) {
+                *x += multiplier * *y;
+                *y = 0.0;
+            }
+        }
+    }
+}
+
 /// Copies tip `t`'s 6-row Jacobian (rows 0-2 linear, 3-5 angular) into `out` (`6 x n`),
 /// expressed in `frame`. Call [`compute_jacobians`] first.
 ///

@@ -80,6 +80,7 @@ pub struct HandBuilder {
     joints: Vec<JointSpec>,
     tips: Vec<TipSpec>,
     couplings: Vec<CouplingSpec>,
+    continuous: Vec<String>,
 }
 
 impl HandBuilder {
@@ -130,6 +131,13 @@ impl HandBuilder {
         self
     }
 
+    /// Declares revolute joint `joint` continuous: unbounded, its `lower`/`upper` being the
+    /// one turn seeds and samples are drawn from (see [`HandModel::is_continuous`]).
+    pub fn continuous(mut self, joint: &str) -> Self {
+        self.continuous.push(joint.into());
+        self
+    }
+
     /// Names of the joints added so far.
     pub fn joint_names(&self) -> impl Iterator<Item = &str> {
         self.joints.iter().map(|j| j.name.as_str())
@@ -146,7 +154,7 @@ impl HandBuilder {
     /// [`ModelError`] for an empty model, duplicate or unknown names, a parent that does not
     /// precede its child, a zero or non-finite axis, placements that are not finite rigid
     /// motions or that translate by more than [`MAX_LENGTH`], invalid limits or limits beyond
-    /// [`MAX_COORDINATE`], an invalid coupling, or a model beyond [`MAX_JOINTS`], [`MAX_TIPS`]
+    /// [`MAX_COORDINATE`], an invalid coupling (see [`super::mimic`] for the mimic checks), or a model beyond [`MAX_JOINTS`], [`MAX_TIPS`]
     /// or [`MAX_TIP_JOINT_PAIRS`]. The work is linear in the number of joints and tips.
     pub fn build(self) -> Result<HandModel, ModelError> {
         if self.joints.is_empty() {
@@ -329,10 +337,23 @@ impl HandBuilder {
             couplings.push(coupling);
         }
 
+        let mut continuous = vec![false; n];
+        for name in &self.continuous {
+            let j = lookup(name)?;
+            if !kinds[j].is_revolute() {
+                return Err(ModelError::InvalidValue {
+                    context: format!("joint '{name}' is declared continuous but prismatic"),
+                    value: 0.0,
+                });
+            }
+            continuous[j] = true;
+        }
+        let joint_names: Vec<String> = self.joints.into_iter().map(|j| j.name).collect();
+        let mimic = super::mimic::compile(&joint_names, &couplings, &lower, &upper, &continuous)?;
         Ok(HandModel {
             name: self.name,
             base: self.base,
-            joint_names: self.joints.into_iter().map(|j| j.name).collect(),
+            joint_names,
             parents,
             placements,
             kinds,
@@ -346,6 +367,8 @@ impl HandBuilder {
             subtree_start,
             subtree_end,
             couplings,
+            continuous,
+            mimic,
         })
     }
 }

@@ -1,5 +1,7 @@
 //! The immutable, checked kinematic tree.
 
+use super::mimic::{Follow, MimicMap};
+use crate::error::InputError;
 use nalgebra::{IsometryMatrix3, Unit, Vector3};
 
 /// The motion of one joint about or along its axis, expressed in the joint's own frame.
@@ -43,7 +45,9 @@ pub enum Coupling {
         /// Index of J2 (the middle joint) it is tied to.
         middle: usize,
     },
-    /// `q[follower] = multiplier * q[leader] + offset` (a URDF `<mimic>` tag).
+    /// `q[follower] = multiplier * q[leader] + offset` (a URDF `<mimic>` tag, an MJCF
+    /// `<equality><joint>`): an equality the model keeps everywhere. The follower is no
+    /// coordinate of its own; see [`HandModel::follow`].
     Mimic {
         /// Index of the mimicking joint.
         follower: usize,
@@ -95,6 +99,10 @@ pub struct HandModel {
     /// `(n)`: one past the last preorder number in the joint's subtree.
     pub(crate) subtree_end: Vec<usize>,
     pub(crate) couplings: Vec<Coupling>,
+    /// `(n)`: the file declares the joint continuous (a revolute joint without limits).
+    pub(crate) continuous: Vec<bool>,
+    /// The mimic couplings compiled into independent coordinates and coupled ranges.
+    pub(crate) mimic: MimicMap,
 }
 
 impl HandModel {
@@ -182,32 +190,115 @@ impl HandModel {
         &self.couplings
     }
 
-    /// Index of a joint by name: exact match first, then a unique match of the name after a
-    /// prefix ending in `_` (so `FFJ3` finds `rh_FFJ3`).
-    pub fn joint_index(&self, name: &str) -> Option<usize> {
-        find_name(&self.joint_names, name)
+    /// Does the file declare joint `j` continuous (revolute, without limits)? Such a joint is
+    /// unbounded unless a mimicking joint bounds it: its [`HandModel::lower`] and
+    /// [`HandModel::upper`] are then one turn, `[-pi, pi]`, the range seeds and samples are
+    /// drawn from, its coupled range is infinite and the IK wraps it instead of clamping it.
+    pub fn is_continuous(&self, j: usize) -> bool {
+        self.continuous[j]
     }
 
-    /// Index of a tip by name, with the same prefix rule as [`HandModel::joint_index`].
+    /// How joint `j` follows an independent joint (`None`: `j` is independent). Chains of
+    /// mimics are composed, so the leader is never a follower itself.
+    pub fn follow(&self, j: usize) -> Option<Follow> {
+        self.mimic.follow[j]
+    }
+
+    /// The independent joints (the IK's coordinates), ascending: every joint that follows no
+    /// other.
+    pub fn independent_joints(&self) -> &[usize] {
+        &self.mimic.independent
+    }
+
+    /// The followers of independent joint `j` and their composed multipliers.
+    pub fn followers(&self, j: usize) -> &[(usize, f64)] {
+        let (s, l) = self.mimic.follower_ranges[j];
+        &self.mimic.followers[s..s + l]
+    }
+
+    /// Does the model have mimic couplings?
+    pub fn has_followers(&self) -> bool {
+        !self.mimic.followers.is_empty()
+    }
+
+    /// Coupled lower limits, `(n)`: for an independent joint its own limit raised to where
+    /// no follower leaves its range; for a follower its leader's coupled range mapped
+    /// forward; `-inf` for an unbounded continuous joint (docs/DESIGN.md section 11).
+    pub fn coupled_lower(&self) -> &[f64] {
+        &self.mimic.lower
+    }
+
+    /// Coupled upper limits, `(n)`; see [`HandModel::coupled_lower`].
+    pub fn coupled_upper(&self) -> &[f64] {
+        &self.mimic.upper
+    }
+
+    /// Index of a joint by name: exact match first, then a unique match of the name after a
+    /// prefix ending in `_` (so `FFJ3` finds `rh_FFJ3`). `None` for an unknown or ambiguous
+    /// name; [`HandModel::find_joint`] tells which.
+    pub fn joint_index(&self, name: &str) -> Option<usize> {
+        self.find_joint(name).ok()
+    }
+
+    /// Index of a tip by name, with the same rule as [`HandModel::joint_index`].
     pub fn tip_index(&self, name: &str) -> Option<usize> {
-        find_name(&self.tip_names, name)
+        self.find_tip(name).ok()
+    }
+
+    /// Index of a joint by name, as [`HandModel::joint_index`].
+    ///
+    /// # Errors
+    /// [`InputError::UnknownJoint`] (listing the joints), [`InputError::AmbiguousName`] for a
+    /// short name that several joints end in (listing them, e.g. `rh_FFJ3, lh_FFJ3`).
+    pub fn find_joint(&self, name: &str) -> Result<usize, InputError> {
+        find_name(&self.joint_names, name, "joint").map_err(|e| {
+            e.unwrap_or_else(|| InputError::UnknownJoint {
+                name: name.to_string(),
+                known: self.joint_names.join(", "),
+            })
+        })
+    }
+
+    /// Index of a tip by name, as [`HandModel::find_joint`].
+    ///
+    /// # Errors
+    /// [`InputError::UnknownTip`], [`InputError::AmbiguousName`].
+    pub fn find_tip(&self, name: &str) -> Result<usize, InputError> {
+        find_name(&self.tip_names, name, "fingertip").map_err(|e| {
+            e.unwrap_or_else(|| InputError::UnknownTip {
+                name: name.to_string(),
+                known: self.tip_names.join(", "),
+            })
+        })
     }
 }
 
-fn find_name(names: &[String], name: &str) -> Option<usize> {
+/// The exact name, else the one name ending in `_` + `name`; `Err(None)` when none matches,
+/// `Err(Some(ambiguous))` when several do.
+fn find_name(
+    names: &[String],
+    name: &str,
+    what: &'static str,
+) -> Result<usize, Option<InputError>> {
     if let Some(i) = names.iter().position(|n| n == name) {
-        return Some(i);
+        return Ok(i);
     }
-    let mut found = None;
-    for (i, n) in names.iter().enumerate() {
-        if let Some(stripped) = n.strip_suffix(name) {
-            if stripped.ends_with('_') {
-                if found.is_some() {
-                    return None;
-                }
-                found = Some(i);
-            }
+    let matches = |n: &String| {
+        n.strip_suffix(name)
+            .is_some_and(|stripped| stripped.ends_with('_'))
+    };
+    let mut found = names.iter().enumerate().filter(|(_, n)| matches(n));
+    match (found.next(), found.next()) {
+        (Some((i, _)), None) => Ok(i),
+        (None, _) => Err(None),
+        (Some((_, a)), Some((_, b))) => {
+            let mut candidates = vec![a.as_str(), b.as_str()];
+            candidates.extend(found.map(|(_, n)| n.as_str()));
+            Err(Some(InputError::AmbiguousName {
+                what,
+                name: name.to_string(),
+                candidates: candidates.join(", "),
+            }))
         }
     }
-    found
 }

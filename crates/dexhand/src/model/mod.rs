@@ -9,10 +9,12 @@ pub mod builder;
 pub mod builtin;
 mod hand_model;
 pub mod io;
+mod mimic;
 pub mod visual;
 
 pub use builder::{HandBuilder, JointSpec, TipSpec};
 pub use hand_model::{Coupling, HandModel, JointKind};
+pub use mimic::Follow;
 pub use visual::{load_visuals, VisualError, VisualModel, VisualOptions};
 
 use crate::error::ModelError;

@@ -26,8 +26,10 @@
 //!   [`crate::model::Coupling::Underactuated`] with the child as the distal joint; an
 //!   `<equality><joint joint1 joint2 polycoef="c0 c1 0 0 0">` is
 //!   [`crate::model::Coupling::Mimic`] `q1 = c1 q2 + c0`. Other tendons are transmissions,
-//!   not kinematic relations, and are not read; so are equalities with a nonlinear
-//!   polynomial or without `joint2`.
+//!   not kinematic relations, and are not read. Every other active equality (`connect`,
+//!   `weld`, a nonlinear polynomial, a joint held at a constant) is refused
+//!   ([`ModelError::UnsupportedConstraint`], naming it): a model never loads with a loop
+//!   closure dropped.
 //!
 //! Everything else (geoms, inertials, assets, actuators, sensors...) does not change the
 //! kinematics and is skipped.

@@ -3,8 +3,9 @@
 //! Revolute, continuous, prismatic and fixed joints are read; fixed joints are folded into
 //! the placements of what follows them, so the model has one coordinate per moving joint, in
 //! depth-first order of the link tree (children in file order). `<mimic>` tags become
-//! [`crate::model::Coupling::Mimic`]. A continuous joint has no limits in URDF; dexhand gives
-//! it `[-pi, pi]` (one turn), since every solver needs a finite range.
+//! [`crate::model::Coupling::Mimic`]. A continuous joint has no limits in URDF: it is
+//! unbounded ([`crate::model::HandModel::is_continuous`]; the IK wraps it), with `[-pi, pi]`
+//! (one turn) as the range seeds and samples come from.
 //!
 //! Fingertips are the links named by the caller, or by default every *leaf link* whose
 //! nearest moving ancestor joint has no moving descendant (the end of a finger): this picks
@@ -192,6 +193,9 @@ pub fn parse_urdf_str(
                             lower,
                             upper,
                         });
+                        if j.joint_type == T::Continuous {
+                            builder = builder.continuous(&j.name);
+                        }
                         joint_names.push(j.name.clone());
                         joint_parents.push(parent_joint);
                         (Some(joint_names.len() - 1), IsometryMatrix3::identity())
