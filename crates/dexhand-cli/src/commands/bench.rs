@@ -1,4 +1,6 @@
-//! `dexhand bench ik`: the speed of every IK method on the built-in hand, with fixed seeds.
+//! `dexhand bench ik`: the speed of every IK method on the built-in hand, with fixed seeds;
+//! `dexhand bench hands`: the default IK's success rate on reachable all-tip problems of any
+//! models.
 
 use super::ik::percentile;
 use anyhow::{bail, Context};
@@ -34,19 +36,49 @@ enum BenchWhat {
         #[arg(long)]
         json: bool,
     },
+    /// Success rate of one IK method with default settings on seeded reachable problems
+    /// (every tip targeted at FK of a random in-limit configuration of the independent
+    /// joints), solved from mid-range, per model: converged to the tolerance (0.1 mm) with
+    /// every limit and mimic relation kept.
+    Hands {
+        /// A model, as --model of the other commands; repeat for several.
+        #[arg(long = "model", value_name = "NAME|PATH", required = true)]
+        models: Vec<String>,
+        /// Problems per model, 1..=100000.
+        #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u64).range(1..=MAX_PROBLEMS))]
+        problems: u64,
+        /// Seed of the problems.
+        #[arg(long, default_value_t = 7)]
+        seed: u64,
+        /// IK method.
+        #[arg(long, default_value = "sdls")]
+        method: String,
+        /// Print JSON {"models": [{"model", "spec", "problems", "success_rate", ...}]}.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 /// The most problems per method: 100000 whole solves of every method take tens of minutes.
 const MAX_PROBLEMS: u64 = 100_000;
 
-/// Runs `dexhand bench ik`.
+/// Runs `dexhand bench ik` or `dexhand bench hands`.
 pub fn run(args: BenchArgs) -> anyhow::Result<()> {
-    let BenchWhat::Ik {
-        problems,
-        seed,
-        methods,
-        json,
-    } = args.what;
+    let (problems, seed, methods, json) = match args.what {
+        BenchWhat::Ik {
+            problems,
+            seed,
+            methods,
+            json,
+        } => (problems, seed, methods, json),
+        BenchWhat::Hands {
+            models,
+            problems,
+            seed,
+            method,
+            json,
+        } => return run_hands(&models, problems, seed, &method, json),
+    };
     let model = dexhand::model::builtin::shadow_hand();
     let names: Vec<String> = match methods {
         Some(m) => m.split(',').map(|s| s.trim().to_string()).collect(),
@@ -139,6 +171,77 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
                             "model": model.name()});
     if json {
         println!("{}", serde_json::to_string_pretty(&out)?);
+    }
+    Ok(())
+}
+
+/// `dexhand bench hands`: per model, the share of problems solved with limits and mimics
+/// kept, the iterations and the time per solve.
+fn run_hands(
+    specs: &[String],
+    problems: u64,
+    seed: u64,
+    method: &str,
+    json: bool,
+) -> anyhow::Result<()> {
+    let method: IkMethod = method
+        .parse()
+        .map_err(|e| anyhow::anyhow!("--method: {e}"))?;
+    let problems = usize::try_from(problems).context("--problems")?;
+    let mut rows = Vec::with_capacity(specs.len());
+    for spec in specs {
+        let model = super::ModelArg {
+            model: spec.clone(),
+        }
+        .load()?;
+        let mut ik = IkSolve::new(&model, method, IkSettings::default())?;
+        let (mut converged, mut kept, mut iterations) = (0usize, 0usize, 0usize);
+        let mut worst_mimic = 0.0f64;
+        let mut errors = Vec::with_capacity(problems);
+        let mut times = Vec::with_capacity(problems);
+        for p in ReachableProblems::new(&model, seed).take(problems) {
+            let t0 = Instant::now();
+            let r = ik.solve(&model, &p.targets, None)?;
+            times.push(t0.elapsed().as_secs_f64() * 1e6);
+            let ok = r.status == IkStatus::Converged;
+            converged += usize::from(ok);
+            kept += usize::from(ok && r.limits_ok);
+            iterations += r.iterations;
+            errors.push(r.max_error);
+            for j in 0..model.dof() {
+                if let Some(f) = model.follow(j) {
+                    worst_mimic = worst_mimic.max((r.q[j] - f.value(r.q[f.leader])).abs());
+                }
+            }
+        }
+        let n = problems as f64;
+        let rate = kept as f64 / n;
+        let mean_iterations = iterations as f64 / n;
+        let (median_us, p95_us) = (percentile(&mut times, 0.5), percentile(&mut times, 0.95));
+        let p99_error = percentile(&mut errors, 0.99);
+        if !json {
+            eprintln!(
+                "{:<16} {:>3} joints ({:>2} independent), {} tips: {:5.1} % converged with limits and mimics kept ({converged} converged), mean iterations {mean_iterations:6.1}, solve median {median_us:8.0} us p95 {p95_us:8.0} us, p99 error {:.3} mm, worst mimic error {worst_mimic:.1e} rad",
+                model.name(),
+                model.dof(),
+                model.independent_joints().len(),
+                model.n_tips(),
+                100.0 * rate,
+                p99_error * 1e3,
+            );
+        }
+        rows.push(json!({
+            "model": model.name(), "spec": spec, "problems": problems, "seed": seed,
+            "method": method.name(), "success_rate": rate, "converged": converged,
+            "mean_iterations": mean_iterations, "solve_median_us": median_us,
+            "solve_p95_us": p95_us, "p99_error_m": p99_error, "worst_mimic_error": worst_mimic,
+        }));
+    }
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&json!({ "models": rows }))?
+        );
     }
     Ok(())
 }

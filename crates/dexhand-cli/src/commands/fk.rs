@@ -11,9 +11,11 @@ use serde_json::json;
 pub struct FkArgs {
     #[command(flatten)]
     model: ModelArg,
-    /// Configuration: a comma list in model joint order, or NAME=VALUE pairs (rad; joints not
-    /// named are 0). Default (no --q): all zeros. A value outside its joint's limits is used
-    /// as given (FK of any finite q is defined), with a warning on stderr.
+    /// Configuration: a comma list in model joint order (every joint, or only the independent
+    /// ones), or NAME=VALUE pairs (rad; joints not named are 0). Mimic followers not given
+    /// are derived from their leaders; a follower given must agree with its leader. Default
+    /// (no --q): all independent joints 0. A value outside its joint's limits is used as
+    /// given (FK of any finite q is defined), with a warning on stderr.
     #[arg(long, allow_hyphen_values = true)]
     q: Option<String>,
     /// Print JSON: {"tips": [{"name", "position": [x, y, z], "orientation": [w, x, y, z]}],
@@ -29,7 +31,11 @@ pub fn run(args: FkArgs) -> anyhow::Result<()> {
     let model = args.model.load()?;
     let q = match &args.q {
         Some(text) => parse_configuration(&model, text).context("reading --q")?,
-        None => vec![0.0; model.dof()],
+        None => {
+            let mut q = vec![0.0; model.dof()];
+            dexhand::kinematics::derive_followers(&model, &mut q);
+            q
+        }
     };
     let warnings = limit_warnings(&model, &q);
     for w in &warnings {
@@ -89,6 +95,7 @@ pub fn run(args: FkArgs) -> anyhow::Result<()> {
 /// limits (rad, or m for a prismatic joint).
 pub fn limit_warnings(model: &HandModel, q: &[f64]) -> Vec<String> {
     (0..model.dof())
+        .filter(|&j| !model.is_continuous(j))
         .filter(|&j| !(model.lower()[j]..=model.upper()[j]).contains(&q[j]))
         .map(|j| {
             format!(

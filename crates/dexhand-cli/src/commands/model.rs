@@ -44,19 +44,26 @@ pub fn run(args: ModelArgs) -> anyhow::Result<()> {
                 "leader": m.joint_names()[leader],
                 "multiplier": multiplier,
                 "offset": offset,
+                "relation": format!("{} = {multiplier} * {} + {offset}", m.joint_names()[follower], m.joint_names()[leader]),
             }),
         })
         .collect();
     if json {
         let joints: Vec<_> = (0..m.dof())
             .map(|j| {
-                json!({
+                let mut joint = json!({
                     "name": m.joint_names()[j],
-                    "type": if m.kinds()[j].is_revolute() { "revolute" } else { "prismatic" },
+                    "type": joint_type(&m, j),
                     "lower": m.lower()[j],
                     "upper": m.upper()[j],
                     "parent": name(m.parent(j)),
-                })
+                });
+                // a range cut by mimic followers (infinite bounds, unbounded, are left out)
+                let (lo, hi) = (m.coupled_lower()[j], m.coupled_upper()[j]);
+                if lo.is_finite() && hi.is_finite() && (lo != m.lower()[j] || hi != m.upper()[j]) {
+                    joint["coupled_range"] = json!([lo, hi]);
+                }
+                joint
             })
             .collect();
         let tips: Vec<_> = (0..m.n_tips())
@@ -71,6 +78,8 @@ pub fn run(args: ModelArgs) -> anyhow::Result<()> {
         let out = json!({
             "name": m.name(),
             "dof": m.dof(),
+            "independent": m.independent_joints().iter().map(|&j| m.joint_names()[j].clone()).collect::<Vec<_>>(),
+            "followers": followers(&m),
             "joints": joints,
             "tips": tips,
             "couplings": couplings,
@@ -79,9 +88,10 @@ pub fn run(args: ModelArgs) -> anyhow::Result<()> {
         return Ok(());
     }
     println!(
-        "model {}: {} joints, {} fingertips",
+        "model {}: {} joints ({} independent), {} fingertips",
         m.name(),
         m.dof(),
+        m.independent_joints().len(),
         m.n_tips()
     );
     println!(
@@ -89,10 +99,10 @@ pub fn run(args: ModelArgs) -> anyhow::Result<()> {
         "#", "joint", "lower", "upper", "parent"
     );
     for j in 0..m.dof() {
-        let unit = if m.kinds()[j].is_revolute() {
-            "rad"
-        } else {
-            "m"
+        let unit = match joint_type(&m, j) {
+            "prismatic" => "m",
+            "continuous" => "rad, continuous",
+            _ => "rad",
         };
         println!(
             "{:<4} {:<10} {:>10.4} {:>10.4}  {:<10} {}",
@@ -123,4 +133,31 @@ pub fn run(args: ModelArgs) -> anyhow::Result<()> {
         }
     }
     Ok(())
+}
+
+/// `revolute`, `continuous` or `prismatic`.
+fn joint_type(m: &dexhand::HandModel, j: usize) -> &'static str {
+    if !m.kinds()[j].is_revolute() {
+        "prismatic"
+    } else if m.is_continuous(j) {
+        "continuous"
+    } else {
+        "revolute"
+    }
+}
+
+/// Each follower with its independent joint and the composed relation (chains resolved).
+fn followers(m: &dexhand::HandModel) -> Vec<serde_json::Value> {
+    (0..m.dof())
+        .filter_map(|j| {
+            m.follow(j).map(|f| {
+                json!({
+                    "name": m.joint_names()[j],
+                    "leader": m.joint_names()[f.leader],
+                    "multiplier": f.multiplier,
+                    "offset": f.offset,
+                })
+            })
+        })
+        .collect()
 }
