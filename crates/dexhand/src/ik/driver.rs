@@ -14,7 +14,8 @@ use crate::kinematics::{
 use crate::model::{Coupling, HandModel};
 use nalgebra::Unit;
 
-/// Perturbation of restart `k` (fraction of each joint's range): small first, then wider.
+/// Perturbation of restart `k` (fraction of each joint's range): small first, then wider;
+/// 1.0 draws the joint afresh over its range.
 const RESTART_AMPLITUDE: [f64; 4] = [0.15, 0.3, 0.5, 1.0];
 
 /// How a solve ended.
@@ -117,6 +118,8 @@ pub struct IkSolve {
     tip_orientation_err: Vec<f64>,
     task: Task,
     active: Vec<bool>,
+    /// `(n)`: the joints a restart moves (those of the tips not yet within tolerance).
+    restart_joints: Vec<bool>,
 }
 
 impl IkSolve {
@@ -143,6 +146,7 @@ impl IkSolve {
             tip_orientation_err: vec![0.0; model.n_tips()],
             task: Task::new(n),
             active: vec![true; n],
+            restart_joints: vec![true; n],
         })
     }
 
@@ -261,9 +265,21 @@ impl IkSolve {
                 restarts_left -= 1;
                 let amplitude = RESTART_AMPLITUDE
                     [(s.restarts - restarts_left - 1).min(RESTART_AMPLITUDE.len() - 1)];
+                self.mark_restart_joints(model, targets);
                 for j in 0..n {
-                    let range = model.upper()[j] - model.lower()[j];
-                    self.q[j] = self.best_q[j] + amplitude * range * (2.0 * kicker.uniform() - 1.0);
+                    let (lower, range) = (model.lower()[j], model.upper()[j] - model.lower()[j]);
+                    let u = kicker.uniform();
+                    if self.restart_joints[j] {
+                        // the widest restarts draw afresh: a whole-range kick, clamped,
+                        // would leave most joints on a limit
+                        self.q[j] = if amplitude >= 1.0 {
+                            lower + range * u
+                        } else {
+                            self.best_q[j] + amplitude * range * (2.0 * u - 1.0)
+                        };
+                    } else {
+                        self.q[j] = self.best_q[j];
+                    }
                 }
                 settle(model, &mut self.q, enforce);
                 if s.honour_couplings {
@@ -419,6 +435,29 @@ impl IkSolve {
                 .max(self.tip_orientation_err[t] * ratio);
         }
         (worst, merit)
+    }
+
+    /// Marks in `restart_joints` the joints that move a targeted tip outside its tolerance at
+    /// the current iterate (`tip_err`, `tip_orientation_err`): a restart moves only those, so
+    /// the fingers already on their targets stay there (every joint if no tip is marked).
+    fn mark_restart_joints(&mut self, model: &HandModel, targets: &Targets) {
+        let ratio = self.settings.tolerance / self.settings.orientation_tolerance;
+        self.restart_joints.fill(false);
+        let mut any = false;
+        for t in 0..model.n_tips() {
+            let off = targets.position(t).is_some()
+                && (self.tip_err[t] > self.settings.tolerance
+                    || self.tip_orientation_err[t] * ratio > self.settings.tolerance);
+            if off {
+                any = true;
+                for &j in model.support(t) {
+                    self.restart_joints[j] = true;
+                }
+            }
+        }
+        if !any {
+            self.restart_joints.fill(true);
+        }
     }
 
     /// Starts the step's active set: every joint on a limit whose component of the

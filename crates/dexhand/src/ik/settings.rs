@@ -57,12 +57,15 @@ pub struct IkSettings {
     pub stall_window: usize,
     /// See `stall_window`.
     pub stall_ratio: f64,
-    /// Restarts after a stall whose residual is at most `restart_below` (m): such a small
-    /// residual on a target the tips nearly reach is typically a local minimum made by the
-    /// joint limits, not unreachability. Each restart continues from the best iterate with
-    /// every joint moved by a deterministic pseudo-random fraction of its range (15 %, 30 %,
-    /// 50 %, then the whole range; clamped into the limits), so the same input gives the same output. A stall with a larger residual ends
-    /// the solve at once. Defaults 4 restarts, 20 mm.
+    /// Restarts after a stall whose residual is at most `restart_below` (m): a residual of
+    /// the size of a finger on a target the tips can reach is typically a local minimum made
+    /// by the joint limits (the LEAP Hand's thumb stalls 20-70 mm away), not unreachability.
+    /// Each restart continues from the best iterate with the joints of the tips still off
+    /// their targets moved by a deterministic pseudo-random fraction of their range (15 %,
+    /// 30 %, 50 %, then drawn afresh over the whole range; clamped into the limits), the
+    /// other joints kept, so the same input gives the same output. A stall with a larger
+    /// residual ends the solve at once. Defaults 8 restarts, 100 mm (docs/BENCHMARKS.md
+    /// section 16).
     pub restarts: usize,
     /// See `restarts`.
     pub restart_below: f64,
@@ -91,8 +94,8 @@ impl Default for IkSettings {
             honour_couplings: false,
             stall_window: 10,
             stall_ratio: 5e-3,
-            restarts: 4,
-            restart_below: 0.02,
+            restarts: 8,
+            restart_below: 0.1,
             record_trace: false,
             report_last_iterate: false,
         }
