@@ -119,6 +119,15 @@ class Hand:
     @property
     def upper(self) -> NDArray[np.float64]:
         """Upper joint limits, ``(dof,)``."""
+    @property
+    def independent_joints(self) -> List[str]:
+        """The joints that mimic no other (the IK's coordinates), in joint order."""
+    @property
+    def followers(self) -> Dict[str, Tuple[str, float, float]]:
+        """Mimic followers: name -> ``(leader, multiplier, offset)``, chains composed."""
+    @property
+    def continuous_joints(self) -> List[str]:
+        """Continuous joints (unbounded, wrapped by the IK), in joint order."""
     def fk(self, q: _Configuration) -> Dict[str, NDArray[np.float64]]:
         """Forward kinematics: tip name -> position ``(3,)``, m, in ``tip_names`` order.
         Raises ``ValueError`` for a bad ``q``."""
@@ -146,8 +155,8 @@ class Hand:
         limits: Literal["enforce", "ignore"] = "enforce",
         stall_window: int = 10,
         stall_ratio: float = 5e-3,
-        restarts: int = 4,
-        restart_below: float = 0.02,
+        restarts: int = 8,
+        restart_below: float = 0.1,
     ) -> IkResult:
         """Whole-hand IK from ``q0`` (default mid-range) onto ``targets``, every iterate
         inside the limits. Options as the CLI's ``dexhand ik`` (see ``IK_OPTIONS``).
@@ -171,8 +180,8 @@ class Hand:
         limits: Literal["enforce", "ignore"] = "enforce",
         stall_window: int = 10,
         stall_ratio: float = 5e-3,
-        restarts: int = 4,
-        restart_below: float = 0.02,
+        restarts: int = 8,
+        restart_below: float = 0.1,
     ) -> List[IkResult]:
         """``ik`` on every problem, in parallel on ``threads`` workers (default: all cores)
         with the GIL released; results in input order, equal to ``ik``'s. ``q0``: none, one

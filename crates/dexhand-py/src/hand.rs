@@ -257,6 +257,45 @@ impl Hand {
         array1(py, self.model.upper())
     }
 
+    /// The independent joints (every joint that mimics no other), in joint order: the
+    /// coordinates the IK solves in.
+    #[getter]
+    fn independent_joints(&self) -> Vec<String> {
+        let names = self.model.joint_names();
+        self.model
+            .independent_joints()
+            .iter()
+            .map(|&j| names[j].clone())
+            .collect()
+    }
+
+    /// The mimic followers: follower name -> `(leader, multiplier, offset)`, with
+    /// `q[follower] = multiplier * q[leader] + offset` and the leader independent (chains of
+    /// mimics composed).
+    #[getter]
+    fn followers<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let names = self.model.joint_names();
+        let out = PyDict::new(py);
+        for j in 0..self.model.dof() {
+            if let Some(f) = self.model.follow(j) {
+                let relation = (names[f.leader].clone(), f.multiplier, f.offset);
+                out.set_item(&names[j], relation)?;
+            }
+        }
+        Ok(out)
+    }
+
+    /// The continuous joints (revolute without limits: unbounded, wrapped by the IK), in
+    /// joint order.
+    #[getter]
+    fn continuous_joints(&self) -> Vec<String> {
+        let names = self.model.joint_names();
+        (0..self.model.dof())
+            .filter(|&j| self.model.is_continuous(j))
+            .map(|j| names[j].clone())
+            .collect()
+    }
+
     /// Forward kinematics: a dict tip name -> position (float64 array of shape `(3,)`, m,
     /// root frame), in `tip_names` order.
     ///

@@ -30,8 +30,8 @@ pub const OPTIONS: &[(&str, &str)] = &[
     ("limits", "'enforce' (default) or 'ignore' the joint limits"),
     ("stall_window", "iterations without progress that end a solve (default 10)"),
     ("stall_ratio", "relative progress that counts (default 5e-3)"),
-    ("restarts", "restarts after a stall near the target (default 4)"),
-    ("restart_below", "largest residual that earns a restart, m (default 0.02)"),
+    ("restarts", "restarts after a stall near the target (default 8)"),
+    ("restart_below", "largest residual that earns a restart, m (default 0.1)"),
 ];
 
 /// A validated IK request: method, driver settings and per-tip weights.

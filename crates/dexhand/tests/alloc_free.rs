@@ -167,3 +167,37 @@ fn a_closed_loop_tick_allocates_nothing() {
     assert!(cl.state.ik_last.max_error.is_finite());
     assert!(cl.state.time > 0.0);
 }
+
+#[test]
+fn ik_iterations_on_a_hand_with_mimic_joints_allocate_nothing() {
+    use dexhand::ik::problems::reachable_problems;
+    // two fingers of three z joints; each finger's last two joints mimic its first
+    let finger = |p: &str, x: f64| {
+        format!(
+            r#"<link name="{p}1"/><link name="{p}2"/><link name="{p}3"/><link name="{p}tip"/>
+            <joint name="{p}a" type="revolute"><parent link="base"/><child link="{p}1"/>
+              <origin xyz="{x} 0 0"/><axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+            <joint name="{p}b" type="revolute"><parent link="{p}1"/><child link="{p}2"/>
+              <origin xyz="0 0 0.05"/><axis xyz="0 1 0"/><limit lower="-1" upper="1.5" effort="1" velocity="1"/></joint>
+            <joint name="{p}c" type="revolute"><parent link="{p}2"/><child link="{p}3"/>
+              <origin xyz="0 0 0.04"/><axis xyz="0 1 0"/><limit lower="-1" upper="1.5" effort="1" velocity="1"/>
+              <mimic joint="{p}b" multiplier="0.8" offset="0"/></joint>
+            <joint name="{p}e" type="fixed"><parent link="{p}3"/><child link="{p}tip"/><origin xyz="0 0 0.03"/></joint>"#
+        )
+    };
+    let urdf = format!(
+        r#"<robot name="two"><link name="base"/>{}{}</robot>"#,
+        finger("f", 0.02),
+        finger("g", -0.02)
+    );
+    let model = dexhand::model::io::urdf::parse_urdf_str(&urdf, "two.urdf".as_ref(), None)
+        .unwrap()
+        .build()
+        .unwrap();
+    assert_eq!(model.independent_joints().len(), 4);
+    let targets: Vec<_> = reachable_problems(&model, 4, 3)
+        .into_iter()
+        .map(|p| p.targets)
+        .collect();
+    assert_ik_iterations_allocate_nothing(&model, &targets, "an IK iteration with mimics");
+}
