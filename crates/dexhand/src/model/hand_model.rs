@@ -66,7 +66,8 @@ pub enum Coupling {
 /// and one tip; `parent(i) < i`; unit axes; placements that are rigid motions translating by at
 /// most [`crate::model::builder::MAX_LENGTH`]; finite `lower <= upper` within
 /// [`crate::model::builder::MAX_COORDINATE`]; unique names; couplings between distinct,
-/// existing joints; storage linear in the joints and tips.
+/// existing joints; mimics without cycles, each joint following at most one, every leader
+/// with a non-empty coupled range; storage linear in the joints and tips.
 #[derive(Debug, Clone)]
 pub struct HandModel {
     pub(crate) name: String,
