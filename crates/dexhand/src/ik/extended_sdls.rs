@@ -272,7 +272,7 @@ impl ExtendedSdlsSolver {
         let p = self.jla.p;
         for i in 0..n {
             let range = upper[i] - lower[i];
-            if !ctx.active[i] || !(range.is_finite() && range > 0.0) {
+            if !(ctx.active[i] && range.is_finite() && range > 0.0) {
                 self.grad[i] = 0.0;
                 self.hess[i] = 0.0;
                 continue;
