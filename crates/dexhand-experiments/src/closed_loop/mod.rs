@@ -19,6 +19,7 @@
 //! (the CSV columns, each defined once), [`metrics`] and [`summary`] (`summary.json`),
 //! [`recording`] (the viewer's frames), [`scenario_settings`] (the settings, serde tables).
 
+pub mod ensemble;
 pub mod grasp;
 pub mod knob;
 pub mod metrics;
@@ -27,14 +28,17 @@ pub mod planner;
 mod posture;
 pub mod push;
 pub mod recording;
+pub mod scenario_planner;
 pub mod scenario_settings;
 pub mod summary;
 pub mod trace;
 
+pub use metrics::{FastestReference, ForceStats};
 pub use pacer::{PacingReport, TimingStats};
-pub use planner::{Planner, ScenarioPlanner};
+pub use planner::Planner;
+pub use scenario_planner::ScenarioPlanner;
 pub use scenario_settings::LoopScenarioSettings;
-pub use summary::{ForceStats, StageTiming, Summary};
+pub use summary::{StageTiming, Summary};
 
 use dexhand::control::Trace;
 use dexhand::model::HandModel;
@@ -165,7 +169,7 @@ pub fn run_loop_scenario_with_progress(
     let mut traces = LoopTraces::new(&cl, rows);
     let mut frames = FrameLog::with_capacity(rows);
     let mut plan = Plan::from_state(&cl.state);
-    let mut metrics = LoopMetrics::new(planner.evaluation(), &cl.state);
+    let mut metrics = LoopMetrics::new(planner.evaluation(), &cl.state, period);
     let progress_every = (n_ticks / 100).max(1);
     cl.timer.reset();
     let mut pacer = Pacer::new(settings.realtime, period, n_ticks);
@@ -195,7 +199,7 @@ pub fn run_loop_scenario_with_progress(
         cl: &cl,
         ticks: n_ticks,
         timing,
-        tracking: metrics.finish(model.tip_names()),
+        tracking: metrics.finish(model),
         knob: planner.knob_outcome(),
         force_window_start: metrics.force_window_start(),
     });

@@ -196,6 +196,10 @@ pub fn parse_urdf_str(
                         if j.joint_type == T::Continuous {
                             builder = builder.continuous(&j.name);
                         }
+                        // velocity 0 (and a continuous joint's absent <limit>) says nothing
+                        if j.limit.velocity != 0.0 {
+                            builder = builder.velocity_limit(&j.name, j.limit.velocity);
+                        }
                         joint_names.push(j.name.clone());
                         joint_parents.push(parent_joint);
                         (Some(joint_names.len() - 1), IsometryMatrix3::identity())
