@@ -128,13 +128,15 @@ def test_weights_change_which_tip_wins_on_a_conflict(hand: dexhand.Hand) -> None
     w = names.index("WRJ1")
     a[w], b[w] = hand.lower[w], hand.upper[w]
     targets = {"fftip": hand.fk(a)["fftip"], "lftip": hand.fk(b)["lftip"]}
-    plain = hand.ik(targets, method="dls")
+    # no restarts: they keep the iterate with the smallest unweighted error, not the weighted
+    # balance this test is about
+    plain = hand.ik(targets, method="dls", restarts=0)
     assert plain.status == "stalled"
     # unit weights are no weights
-    same = hand.ik(targets, method="dls", weights={"fftip": 1.0, "lftip": 1.0})
+    same = hand.ik(targets, method="dls", weights={"fftip": 1.0, "lftip": 1.0}, restarts=0)
     np.testing.assert_array_equal(same.q, plain.q)
-    ff = hand.ik(targets, method="dls", weights={"fftip": 3.0, "lftip": 1 / 3})
-    lf = hand.ik(targets, method="dls", weights={"fftip": 1 / 3, "lftip": 3.0})
+    ff = hand.ik(targets, method="dls", weights={"fftip": 3.0, "lftip": 1 / 3}, restarts=0)
+    lf = hand.ik(targets, method="dls", weights={"fftip": 1 / 3, "lftip": 3.0}, restarts=0)
     # the heavier tip ends closer to its target
     assert ff.tip_errors["fftip"] < lf.tip_errors["fftip"]
     assert lf.tip_errors["lftip"] < ff.tip_errors["lftip"]
