@@ -82,10 +82,7 @@ impl PoseTask {
 }
 
 fn pose_step(method: IkMethod, task: &PoseTask) -> (Vec<f64>, StepInfo) {
-    let mut solver = method.build().unwrap();
-    let mut dq = vec![0.0; 24];
-    let info = solver.step(&task.ctx(), &mut dq).unwrap();
-    (dq, info)
+    step_on(method, &task.ctx())
 }
 
 /// Kinds of the pose tasks: 23 rows (frame, direction, two positions, frame), 25 rows
@@ -99,30 +96,9 @@ fn pose_block_steps_equal_the_dense_svd_formulas() {
         let task = PoseTask::new(random_q(600 + seed), 700 + seed, kinds);
         let m = task.j().nrows();
         assert_eq!(m, [23, 25, 30][seed as usize % 3]);
-        let (s, u, v) = reference_svd(task.j());
         let e = DVector::from_column_slice(task.task.error());
         assert!(e.norm() > 1e-3, "the test needs errors");
-        let reference = reference_pinv(&s, &u, &v, &e, 1e-3);
-        let (dq, _) = pose_step(IkMethod::Pseudoinverse { truncation: 1e-3 }, &task);
-        assert_close(&dq, reference.as_slice(), 1e-7, "pinv with pose blocks");
-        let lambda = 0.01;
-        let reference = reference_dls(&s, &u, &v, &e, lambda);
-        let (dq, _) = pose_step(
-            IkMethod::Dls {
-                rule: DampingRule::Fixed { lambda },
-                iterations: 2,
-            },
-            &task,
-        );
-        assert_close(&dq, reference.as_slice(), 1e-10, "dls with pose blocks");
-        let reference = reference_transpose(task.j(), &e);
-        let (dq, _) = pose_step(IkMethod::Transpose, &task);
-        assert_close(
-            &dq,
-            reference.as_slice(),
-            1e-12,
-            "transpose with pose blocks",
-        );
+        assert_dense_formula_steps(&task.ctx(), 1e-7, " with pose blocks");
         // SDLS with blocks of 6 and 5 rows, and the exact reduced variant equal to it
         let (dq, _) = pose_step(IkMethod::Sdls, &task);
         let (reference, stats) = reference_sdls_blocks(
@@ -205,44 +181,17 @@ fn extended_rows_with_pose_blocks_equal_finite_differences() {
         let mut solver = ExtendedSdlsSolver::new(jla, ExtendedSvd::Full);
         let mut dq = vec![0.0; 24];
         solver.step(&task.ctx(), &mut dq).unwrap();
-        let je = solver.extended_system().0.clone();
-        let ne0 = solver.null_space().clone();
-        let k: Vec<f64> = (0..24)
-            .map(|i| jla.weight(q[i], model.lower()[i], model.upper()[i]))
-            .collect();
-        let grad = |q: &[f64]| -> DVector<f64> {
-            DVector::from_fn(24, |i, _| {
-                let range = model.upper()[i] - model.lower()[i];
-                let x = (q[i] - 0.5 * (model.lower()[i] + model.upper()[i])) / range;
-                k[i] * 2.0 * x / range
-            })
-        };
-        let g_aligned = |q: &[f64]| -> DVector<f64> {
+        let solve_at = |q: &[f64]| {
             let t = PoseTask::new(q.to_vec(), 900 + seed, kinds);
             let mut s = ExtendedSdlsSolver::new(jla, ExtendedSvd::Full);
-            let mut d = vec![0.0; 24];
-            s.step(&t.ctx(), &mut d).unwrap();
-            let ne = s.null_space().clone();
-            let svd = (ne.transpose() * &ne0).svd(true, true);
-            let r = svd.u.unwrap() * svd.v_t.unwrap();
-            (ne * r).transpose() * grad(q)
+            s.step(&t.ctx(), &mut [0.0; 24]).unwrap();
+            s
         };
         // a larger step than for positions: the null space is computed to ~1e-16 / sigma_min^2
         // and the direction tasks' sigma_min is ~1e-3
-        let h = 1e-5;
-        for j in [0usize, 1, 3, 5, 8, 12, 20, 23] {
-            let mut qp = q.clone();
-            qp[j] += h;
-            let mut qm = q.clone();
-            qm[j] -= h;
-            let fd = (g_aligned(&qp) - g_aligned(&qm)) / (2.0 * h);
-            let col: Vec<f64> = (m..24).map(|r| je[(r, j)]).collect();
-            let err = (DVector::from_vec(col.clone()) - &fd).norm();
-            assert!(
-                err < 1e-5 * (1.0 + fd.norm()),
-                "seed {seed}: J_add column {j}: {col:?} vs {fd:?}"
-            );
-        }
+        let joints = [0usize, 1, 3, 5, 8, 12, 20, 23];
+        let what = format!("seed {seed}, pose blocks");
+        assert_extended_rows_equal_differences(&q, m, 1e-5, &joints, &what, solve_at);
         // the step does not depend on the null-space basis
         let mut rng = Rng(seed + 1);
         let rot = DMatrix::from_fn(24 - m, 24 - m, |_, _| rng.uniform() - 0.5)

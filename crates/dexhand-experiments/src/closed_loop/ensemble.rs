@@ -1,7 +1,7 @@
 //! Ensembles: one scenario run N times under rounding-level perturbations, and the spread of
 //! its figures. A closed loop with contacts, stick-slip friction and backlash turns
 //! differences in the last bit into different trajectories, so one run's figure is one sample
-//! of a distribution; an ensemble shows the distribution (docs/DESIGN.md section 9).
+//! of a distribution; an ensemble shows the distribution (docs/DESIGN.md section 10).
 //!
 //! Run `i` multiplies the slow joint-error integrator's gain by `1 + i 1e-12` ([`PERTURBATION`]):
 //! run 0 is the default run, and every run changes the loop's arithmetic at the rounding level

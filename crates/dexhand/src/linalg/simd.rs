@@ -49,7 +49,9 @@ pub(crate) unsafe fn store_unchecked(x: &mut [f64], at: usize, v: __m256d) {
     unsafe { _mm256_storeu_pd(x.as_mut_ptr().add(at), v) }
 }
 
-/// The non-zero entries of `col` (at most 64) as a bit mask, four per compare.
+/// The non-zero entries of `col` (at most 64) as a bit mask, four per compare (NaN counts,
+/// `-0.0` does not); a partial last chunk is read as the four entries that end the column
+/// (when there are four), its bits shifted into place.
 ///
 /// # Safety
 /// As [`load`].
@@ -58,15 +60,50 @@ pub(crate) unsafe fn store_unchecked(x: &mut [f64], at: usize, v: __m256d) {
 pub(crate) unsafe fn nonzero_mask(col: &[f64]) -> u64 {
     debug_assert!(col.len() <= 64);
     let zero = _mm256_setzero_pd();
+    let n = col.len();
     let (mut mask, mut r) = (0u64, 0);
-    while r + LANES <= col.len() {
+    while r + LANES <= n {
         // SAFETY: AVX support is the caller's contract
         let nz = unsafe { _mm256_cmp_pd::<_CMP_NEQ_UQ>(load(col, r), zero) };
         mask |= (_mm256_movemask_pd(nz) as u64) << r;
         r += LANES;
     }
-    for (t, &x) in col.iter().enumerate().skip(r) {
-        mask |= u64::from(x != 0.0) << t;
+    if r < n && n >= LANES {
+        // the last four entries: rows n - 4..n, of which the top n - r are new
+        // SAFETY: AVX support is the caller's contract
+        let nz = unsafe { _mm256_cmp_pd::<_CMP_NEQ_UQ>(load(col, n - LANES), zero) };
+        mask |= ((_mm256_movemask_pd(nz) as u64) >> (LANES - (n - r))) << r;
+    } else {
+        for (t, &x) in col.iter().enumerate().skip(r) {
+            mask |= u64::from(x != 0.0) << t;
+        }
     }
     mask
+}
+
+#[cfg(test)]
+mod tests {
+    use super::nonzero_mask;
+
+    /// Whole and partial last chunks give the scalar test's bits: NaN counts, `-0.0` not.
+    #[test]
+    fn nonzero_mask_equals_the_scalar_test() {
+        if !crate::linalg::simd_available() {
+            return;
+        }
+        let values = [0.0, -0.0, 1.0, f64::NAN, -2.5, 1e-300];
+        for len in 0..=23 {
+            for shift in 0..values.len() {
+                let col: Vec<f64> = (0..len)
+                    .map(|i| values[(i * 7 + shift) % values.len()])
+                    .collect();
+                let want = col
+                    .iter()
+                    .enumerate()
+                    .fold(0u64, |m, (r, &x)| m | u64::from(x != 0.0) << r);
+                // SAFETY: AVX2 is available (checked above)
+                assert_eq!(unsafe { nonzero_mask(&col) }, want, "{col:?}");
+            }
+        }
+    }
 }

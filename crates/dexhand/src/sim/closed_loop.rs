@@ -214,7 +214,8 @@ impl ClosedLoop {
             dx_max: settings.ik_dx_max,
             tolerance: 1e-5,
             report_last_iterate: true,
-            ..IkSettings::default()
+            // the thesis's fixed clamps: the loop's reference moves as in the thesis
+            ..IkSettings::thesis()
         };
         let ik = IkSolve::new(&model, settings.ik_method, ik_settings)?;
         let mut q_ref = q0.to_vec();

@@ -7,7 +7,7 @@
 //! 2. [`ClosedLoop::ik_stage`]: `ik_iterations` iterations of the whole-hand IK, warm-started
 //!    from the joint references (or the measured joints, [`IkSeed`]); the step from the last
 //!    references is scaled so that no joint reference moves faster than the model's velocity
-//!    limit ([`speed_scale`], docs/DESIGN.md section 9); the result is projected onto the free
+//!    limit ([`speed_scale`], docs/DESIGN.md section 10); the result is projected onto the free
 //!    split of each pair (`J1 = J2`), which is what the motors hold in free motion (see
 //!    [`super::actuated_hand`]);
 //! 3. [`ClosedLoop::reference_stage`]: joint references -> motor references (`J0* = J1* +
