@@ -194,7 +194,7 @@ fn ik_on_the_chain_keeps_its_mimics_and_limits() {
     targets.set(&m, "tip", [p.x, p.y, p.z]).unwrap();
     let mut ik = IkSolve::new(&m, IkMethod::Sdls, IkSettings::default()).unwrap();
     let r = ik.solve(&m, &targets, None).unwrap();
-    assert!(r.limits_ok && r.status != IkStatus::Converged);
+    assert!(r.limits_ok && r.status != IkStatus::Converged, "{r:?}");
     assert!((r.q[0] - 0.85).abs() < 1e-9, "{:?}", r.q);
     assert!((r.q[2] - 1.0).abs() < 1e-9);
 }

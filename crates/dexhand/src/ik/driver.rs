@@ -571,6 +571,9 @@ impl IkSolve {
         let l = self.settings.orientation_scale;
         let r = region.radius;
         let before = self.huber(targets, r);
+        // the followers move with their leaders: the linear model reads the whole-tree
+        // Jacobian, so it needs their steps too
+        derive_follower_steps(model, &mut self.dq);
         let clamped = targets.targeted().any(|t| {
             self.tip_err[t] > clamps.dx_max
                 || self.tip_orientation_err[t] > clamps.orientation_clamp
@@ -581,7 +584,7 @@ impl IkSolve {
             let a = region.extension(&lin, largest, clamps.gamma_max);
             if a > 1.0 {
                 let enforce = self.settings.limits == LimitHandling::Enforce;
-                let (lower, upper) = (model.lower(), model.upper());
+                let (lower, upper) = (model.coupled_lower(), model.coupled_upper());
                 for j in 0..self.dq.len() {
                     let next = self.q[j] + a * self.dq[j];
                     self.dq[j] = if enforce {
@@ -590,6 +593,7 @@ impl IkSolve {
                         a * self.dq[j]
                     };
                 }
+                derive_follower_steps(model, &mut self.dq);
                 lin = linear_model(&self.data, targets, &self.dq, l, r);
             }
         }
@@ -683,6 +687,19 @@ impl IkSolve {
             }
         }
         Ok(total)
+    }
+}
+
+/// Sets each follower's step to its leader's times the composed multiplier, `dq_f = m_f dq_l`
+/// (the change `q_f = m_f q_l + c_f` makes). Allocation-free.
+fn derive_follower_steps(model: &HandModel, dq: &mut [f64]) {
+    if !model.has_followers() {
+        return;
+    }
+    for j in 0..dq.len() {
+        if let Some(f) = model.follow(j) {
+            dq[j] = f.multiplier * dq[f.leader];
+        }
     }
 }
 
