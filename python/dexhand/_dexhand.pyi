@@ -167,6 +167,15 @@ class Hand:
     def upper(self) -> NDArray[np.float64]:
         """Upper joint limits, ``(dof,)``."""
     @property
+    def independent_joints(self) -> List[str]:
+        """The joints that mimic no other (the IK's coordinates), in joint order."""
+    @property
+    def followers(self) -> Dict[str, Tuple[str, float, float]]:
+        """Mimic followers: name -> ``(leader, multiplier, offset)``, chains composed."""
+    @property
+    def continuous_joints(self) -> List[str]:
+        """Continuous joints (unbounded, wrapped by the IK), in joint order."""
+    @property
     def velocity_limits(self) -> NDArray[np.float64]:
         """Joint velocity limits, rad/s (m/s), ``(dof,)``: the file's, else 2 rad/s (0.1 m/s)."""
     @property

@@ -8,11 +8,15 @@ use super::{
 };
 use crate::data::HandData;
 use crate::error::InputError;
-use crate::kinematics::{check_configuration, compute_jacobians, forward_kinematics};
+use crate::kinematics::{
+    check_configuration, check_mimics, compute_jacobians, derive_followers, forward_kinematics,
+    wrap_continuous, MIMIC_TOLERANCE,
+};
 use crate::model::{Coupling, HandModel};
 use nalgebra::Unit;
 
-/// Perturbation of restart `k` (fraction of each joint's range): small first, then wider.
+/// Perturbation of restart `k` (fraction of each joint's range): small first, then wider;
+/// 1.0 draws the joint afresh over its range.
 const RESTART_AMPLITUDE: [f64; 4] = [0.15, 0.3, 0.5, 1.0];
 
 /// How a solve ended.
@@ -124,6 +128,8 @@ pub struct IkSolve {
     tip_orientation_err: Vec<f64>,
     task: Task,
     active: Vec<bool>,
+    /// `(n)`: the joints a restart moves (those of the tips not yet within tolerance).
+    restart_joints: Vec<bool>,
 }
 
 impl IkSolve {
@@ -153,6 +159,7 @@ impl IkSolve {
             tip_orientation_err: vec![0.0; model.n_tips()],
             task: Task::new(n),
             active: vec![true; n],
+            restart_joints: vec![true; n],
         })
     }
 
@@ -226,9 +233,7 @@ impl IkSolve {
             }
         }
         let enforce = self.settings.limits == LimitHandling::Enforce;
-        if enforce {
-            crate::kinematics::clamp_to_limits(model, &mut self.q);
-        }
+        settle(model, &mut self.q, enforce);
         if self.settings.honour_couplings {
             project_couplings(model, &mut self.q);
         }
@@ -295,20 +300,31 @@ impl IkSolve {
                     // from the start
                     self.q.copy_from_slice(&self.q_start);
                 } else {
-                    // a local minimum near the target: restart from the best iterate, moved
+                    // a local minimum near the target: restart from the best iterate, the
+                    // joints of the tips still off target moved
                     let amplitude = RESTART_AMPLITUDE
                         [(s.restarts - restarts_left - 1).min(RESTART_AMPLITUDE.len() - 1)];
+                    self.mark_restart_joints(model, targets);
                     for j in 0..n {
-                        let range = model.upper()[j] - model.lower()[j];
-                        self.q[j] =
-                            self.best_q[j] + amplitude * range * (2.0 * kicker.uniform() - 1.0);
+                        let (lower, range) =
+                            (model.lower()[j], model.upper()[j] - model.lower()[j]);
+                        let u = kicker.uniform();
+                        if self.restart_joints[j] {
+                            // the widest restarts draw afresh: a whole-range kick, clamped,
+                            // would leave most joints on a limit
+                            self.q[j] = if amplitude >= 1.0 {
+                                lower + range * u
+                            } else {
+                                self.best_q[j] + amplitude * range * (2.0 * u - 1.0)
+                            };
+                        } else {
+                            self.q[j] = self.best_q[j];
+                        }
                     }
-                    if enforce {
-                        crate::kinematics::clamp_to_limits(model, &mut self.q);
-                    }
-                    if s.honour_couplings {
-                        project_couplings(model, &mut self.q);
-                    }
+                }
+                settle(model, &mut self.q, enforce);
+                if s.honour_couplings {
+                    project_couplings(model, &mut self.q);
                 }
                 stall_reference = f64::INFINITY;
                 run_best = f64::INFINITY;
@@ -350,6 +366,7 @@ impl IkSolve {
             for j in 0..n {
                 self.q[j] += self.dq[j];
             }
+            settle(model, &mut self.q, false);
             if s.honour_couplings {
                 project_couplings(model, &mut self.q);
             }
@@ -385,7 +402,8 @@ impl IkSolve {
             .iter()
             .flatten()
             .fold(0.0f64, |a, b| a.max(*b));
-        let mut limits_ok = crate::kinematics::within_limits(model, &self.best_q, 1e-12);
+        let mut limits_ok = crate::kinematics::within_limits(model, &self.best_q, 1e-12)
+            && check_mimics(model, &self.best_q, MIMIC_TOLERANCE).is_ok();
         if s.honour_couplings {
             limits_ok &= couplings_ok(model, &self.best_q);
         }
@@ -437,6 +455,7 @@ impl IkSolve {
         for j in 0..q.len() {
             q[j] += self.dq[j];
         }
+        settle(model, q, false);
         if self.settings.honour_couplings {
             project_couplings(model, q);
         }
@@ -472,6 +491,29 @@ impl IkSolve {
                 .max(self.tip_orientation_err[t] * ratio);
         }
         (worst, merit)
+    }
+
+    /// Marks in `restart_joints` the joints that move a targeted tip outside its tolerance at
+    /// the current iterate (`tip_err`, `tip_orientation_err`): a restart moves only those, so
+    /// the fingers already on their targets stay there (every joint if no tip is marked).
+    fn mark_restart_joints(&mut self, model: &HandModel, targets: &Targets) {
+        let ratio = self.settings.tolerance / self.settings.orientation_tolerance;
+        self.restart_joints.fill(false);
+        let mut any = false;
+        for t in 0..model.n_tips() {
+            let off = targets.position(t).is_some()
+                && (self.tip_err[t] > self.settings.tolerance
+                    || self.tip_orientation_err[t] * ratio > self.settings.tolerance);
+            if off {
+                any = true;
+                for &j in model.support(t) {
+                    self.restart_joints[j] = true;
+                }
+            }
+        }
+        if !any {
+            self.restart_joints.fill(true);
+        }
     }
 
     /// Starts the step's active set: every joint on a limit whose component of the
@@ -529,6 +571,9 @@ impl IkSolve {
         let l = self.settings.orientation_scale;
         let r = region.radius;
         let before = self.huber(targets, r);
+        // the followers move with their leaders: the linear model reads the whole-tree
+        // Jacobian, so it needs their steps too
+        derive_follower_steps(model, &mut self.dq);
         let clamped = targets.targeted().any(|t| {
             self.tip_err[t] > clamps.dx_max
                 || self.tip_orientation_err[t] > clamps.orientation_clamp
@@ -539,7 +584,7 @@ impl IkSolve {
             let a = region.extension(&lin, largest, clamps.gamma_max);
             if a > 1.0 {
                 let enforce = self.settings.limits == LimitHandling::Enforce;
-                let (lower, upper) = (model.lower(), model.upper());
+                let (lower, upper) = (model.coupled_lower(), model.coupled_upper());
                 for j in 0..self.dq.len() {
                     let next = self.q[j] + a * self.dq[j];
                     self.dq[j] = if enforce {
@@ -548,6 +593,7 @@ impl IkSolve {
                         a * self.dq[j]
                     };
                 }
+                derive_follower_steps(model, &mut self.dq);
                 lin = linear_model(&self.data, targets, &self.dq, l, r);
             }
         }
@@ -574,12 +620,21 @@ impl IkSolve {
         let s = *s;
         // task rows: weighted (and scaled) Jacobian rows and clamped, weighted errors
         self.task.fill(&self.data, targets, &s);
+        // the independent coordinates: leaders carry their followers' columns
+        self.task.fold_followers(model);
         let enforce = s.limits == LimitHandling::Enforce;
-        let (lower, upper) = (model.lower(), model.upper());
+        // coupled ranges: a leader stops where a follower would leave its range; an
+        // unbounded continuous joint never stops
+        let (lower, upper) = (model.coupled_lower(), model.coupled_upper());
         // the extended methods solve with joint-limit rows that pull joints inward, which the
         // task's gradient leaves out: they start every step with every joint in
         let extended = matches!(self.method, IkMethod::ExtendedSdls { .. });
         self.active.fill(true);
+        for j in 0..n {
+            if model.follow(j).is_some() {
+                self.active[j] = false;
+            }
+        }
         if enforce && !extended {
             self.exclude_binding_joints(lower, upper);
         }
@@ -632,6 +687,31 @@ impl IkSolve {
             }
         }
         Ok(total)
+    }
+}
+
+/// Sets each follower's step to its leader's times the composed multiplier, `dq_f = m_f dq_l`
+/// (the change `q_f = m_f q_l + c_f` makes). Allocation-free.
+fn derive_follower_steps(model: &HandModel, dq: &mut [f64]) {
+    if !model.has_followers() {
+        return;
+    }
+    for j in 0..dq.len() {
+        if let Some(f) = model.follow(j) {
+            dq[j] = f.multiplier * dq[f.leader];
+        }
+    }
+}
+
+/// Makes `q` a configuration of the model's coordinates: clamped into the coupled ranges if
+/// `enforce` ([`crate::kinematics::clamp_to_limits`]), unbounded continuous joints wrapped,
+/// every follower derived from its leader, so each iterate keeps every mimic relation.
+fn settle(model: &HandModel, q: &mut [f64], enforce: bool) {
+    if enforce {
+        crate::kinematics::clamp_to_limits(model, q);
+    } else {
+        wrap_continuous(model, q);
+        derive_followers(model, q);
     }
 }
 
