@@ -31,7 +31,7 @@ pub fn check_configuration(model: &HandModel, q: &[f64]) -> Result<(), InputErro
 pub const MIMIC_TOLERANCE: f64 = 1e-9;
 
 /// Sets every follower from its independent joint: `q[f] = multiplier * q[leader] + offset`
-/// (chains composed, docs/DESIGN.md section 10). The followers' own entries are overwritten.
+/// (chains composed, docs/DESIGN.md section 11). The followers' own entries are overwritten.
 /// Allocation-free.
 pub fn derive_followers(model: &HandModel, q: &mut [f64]) {
     if !model.has_followers() {

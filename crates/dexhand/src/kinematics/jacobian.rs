@@ -63,7 +63,7 @@ pub fn compute_jacobians(model: &HandModel, data: &mut HandData) {
 
 /// Folds each follower's column into its independent joint's: `J[:, l] += m_f J[:, f]`,
 /// then `J[:, f] = 0`, for every follower `f` of `l` with composed multiplier `m_f`
-/// (docs/DESIGN.md section 10). Since `q_f = m_f q_l + c_f`, the folded column `l` is the
+/// (docs/DESIGN.md section 11). Since `q_f = m_f q_l + c_f`, the folded column `l` is the
 /// derivative of the task along the independent coordinate `q_l` with every follower derived.
 /// `jacobian` is any matrix with one column per joint (the whole-hand Jacobians, a task
 /// Jacobian). Allocation-free; nothing to do without mimics.

@@ -238,7 +238,7 @@ impl HandModel {
 
     /// Coupled lower limits, `(n)`: for an independent joint its own limit raised to where
     /// no follower leaves its range; for a follower its leader's coupled range mapped
-    /// forward; `-inf` for an unbounded continuous joint (docs/DESIGN.md section 10).
+    /// forward; `-inf` for an unbounded continuous joint (docs/DESIGN.md section 11).
     pub fn coupled_lower(&self) -> &[f64] {
         &self.mimic.lower
     }

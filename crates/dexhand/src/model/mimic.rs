@@ -1,4 +1,4 @@
-//! The mimic couplings compiled into independent coordinates (docs/DESIGN.md section 10).
+//! The mimic couplings compiled into independent coordinates (docs/DESIGN.md section 11).
 //!
 //! Every [`Coupling::Mimic`] `q[f] = m q[l] + c` makes `f` a follower. Chains (`f` follows
 //! `g`, which follows `l`) are composed, so each follower refers to one independent joint:
