@@ -26,7 +26,7 @@ fn budget(format: Format) {
         seconds: common::env_f64("DEXHAND_FUZZ_SECONDS", 30.0),
         max_cases: Some(common::env_f64("DEXHAND_FUZZ_CASES", 500.0) as u64),
         seed: common::env_f64("DEXHAND_FUZZ_SEED", 1.0) as u64,
-        limits: common::limits(10.0),
+        limits: common::limits(30.0),
         jobs: 1,
         big: 5_000,
         shrink_seconds: 0.0,

@@ -12,7 +12,9 @@ use std::sync::Mutex;
 #[test]
 fn regression_cases_fail_only_when_known() {
     let tools = common::tools();
-    let limits = common::limits(10.0);
+    // a case still running after 30 s is a hang: the largest case (a 100,000-joint URDF
+    // chain, about 4 s of CPU) gets room on a loaded shared machine
+    let limits = common::limits(30.0);
     let known = KnownFindings::bundled();
     let cases: Vec<Regression> = all();
     assert!(

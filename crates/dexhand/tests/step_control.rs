@@ -65,8 +65,10 @@ fn trace_hash(r: &IkReport) -> u64 {
 
 /// `(method, problem, status, iterations, trace hash, bits of max_error)` of solves with
 /// the default settings of the driver before the step control was added (which had the
-/// fixed clamps only), on `reachable_problems(&model, 4, 2024)` from mid-range.
-const THESIS_REFERENCE: [(&str, usize, &str, usize, u64, u64); 40] = [
+/// fixed clamps only), on `reachable_problems(&model, 4, 2024)` from mid-range: the solves
+/// that driver finished without a restart. (The restart policy is dexhand's, not the
+/// thesis's, and has changed since: docs/DESIGN.md section 2.)
+const THESIS_REFERENCE: [(&str, usize, &str, usize, u64, u64); 28] = [
     (
         "transpose",
         0,
@@ -74,14 +76,6 @@ const THESIS_REFERENCE: [(&str, usize, &str, usize, u64, u64); 40] = [
         500,
         0x3dc484652bfdb8f2,
         0x3f2051a26df04767,
-    ),
-    (
-        "transpose",
-        1,
-        "max_iterations",
-        500,
-        0x3d6b9fe422cc4eba,
-        0x3f52057a4cc4d867,
     ),
     (
         "transpose",
@@ -109,14 +103,6 @@ const THESIS_REFERENCE: [(&str, usize, &str, usize, u64, u64); 40] = [
     ),
     (
         "pinv",
-        1,
-        "converged",
-        102,
-        0xd777d80dba66cc1a,
-        0x3f13894583bb5a5d,
-    ),
-    (
-        "pinv",
         2,
         "converged",
         27,
@@ -138,14 +124,6 @@ const THESIS_REFERENCE: [(&str, usize, &str, usize, u64, u64); 40] = [
         29,
         0x8b4df859499d7eff,
         0x3f1a1a78ed6853c4,
-    ),
-    (
-        "dls",
-        1,
-        "converged",
-        77,
-        0x1f2cf284ebe2e9d7,
-        0x3f195727675b2dde,
     ),
     (
         "dls",
@@ -300,30 +278,6 @@ const THESIS_REFERENCE: [(&str, usize, &str, usize, u64, u64); 40] = [
         0x3f00f1284b9a95eb,
     ),
     (
-        "esdls",
-        1,
-        "stalled",
-        50,
-        0x0e66e5efefef60e4,
-        0x3f996af9079c022b,
-    ),
-    (
-        "esdls",
-        2,
-        "stalled",
-        182,
-        0xe9e94fb3edd4b965,
-        0x3f60dd6e853bcb05,
-    ),
-    (
-        "esdls",
-        3,
-        "stalled",
-        38,
-        0x44198a6fd14c63f1,
-        0x3fa63acb4b530ca5,
-    ),
-    (
         "esdls-estimate",
         0,
         "converged",
@@ -332,60 +286,12 @@ const THESIS_REFERENCE: [(&str, usize, &str, usize, u64, u64); 40] = [
         0x3f19bb338fbc1adc,
     ),
     (
-        "esdls-estimate",
-        1,
-        "stalled",
-        33,
-        0x5804477ab11f75d3,
-        0x3fa1de98394f900c,
-    ),
-    (
-        "esdls-estimate",
-        2,
-        "stalled",
-        231,
-        0x02e3452030c58e68,
-        0x3f563d70df69e42f,
-    ),
-    (
-        "esdls-estimate",
-        3,
-        "stalled",
-        190,
-        0x94f4340827e7da06,
-        0x3f697fa9bed3ffa9,
-    ),
-    (
         "reduced-esdls",
         0,
         "converged",
         29,
         0xf1af27082826d936,
         0x3f124893e9ecbdb8,
-    ),
-    (
-        "reduced-esdls",
-        1,
-        "converged",
-        213,
-        0xa439d94796aed745,
-        0x3f0ee798a70bfd75,
-    ),
-    (
-        "reduced-esdls",
-        2,
-        "stalled",
-        162,
-        0xdcd385ffa40503e1,
-        0x3f2d76d1e9c1660a,
-    ),
-    (
-        "reduced-esdls",
-        3,
-        "stalled",
-        200,
-        0x46bcfed9b3638df0,
-        0x3f485725b5ebd5ed,
     ),
 ];
 
@@ -477,8 +383,10 @@ fn fingerprint(r: &IkReport) -> (&'static str, usize, u64, u64) {
 fn thesis_control_reproduces_the_iterates_of_the_fixed_clamp_driver_bit_for_bit() {
     let model = shadow_hand();
     let set = reachable_problems(&model, 4, 2024);
+    // no restarts: the reference solves had none, and a restart would hide a difference
     let settings = IkSettings {
         record_trace: true,
+        restarts: 0,
         ..IkSettings::thesis()
     };
     for &(name, k, status, iterations, hash, max_error) in &THESIS_REFERENCE {
