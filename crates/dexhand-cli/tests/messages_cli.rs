@@ -562,10 +562,16 @@ fn an_absent_shared_folder_skips_or_fails_as_asked() {
 
 #[test]
 fn a_full_standard_output_is_an_error_not_a_crash() {
+    use std::os::unix::fs::FileTypeExt;
+    let device = std::fs::metadata("/dev/full").is_ok_and(|m| m.file_type().is_char_device());
     let Ok(full) = std::fs::OpenOptions::new().write(true).open("/dev/full") else {
         eprintln!("SKIP: no /dev/full on this machine");
         return;
     };
+    if !device {
+        eprintln!("SKIP: /dev/full is not the full device on this machine");
+        return;
+    }
     for args in [&["model", "info", "--json"][..], &["fk", "--q", "FFJ3=0.5"]] {
         let bin = assert_cmd::cargo::cargo_bin("dexhand");
         let out = std::process::Command::new(bin)
