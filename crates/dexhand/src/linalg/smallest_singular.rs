@@ -152,22 +152,11 @@ impl SmallestSingular {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn with_spectrum(m: usize, n: usize, s: &[f64]) -> DMatrix<f64> {
-        let mut rng = crate::random::SplitMix64::new(17);
-        let mut rnd = |r: usize, c: usize| DMatrix::from_fn(r, c, |_, _| rng.uniform_in(-0.5, 0.5));
-        let u = rnd(m, m).qr().q();
-        let v = rnd(n, n).qr().q();
-        let mut d = DMatrix::zeros(m, n);
-        for (i, x) in s.iter().enumerate() {
-            d[(i, i)] = *x;
-        }
-        u * d * v.transpose()
-    }
+    use crate::linalg::svd_estimate::tests::with_spectrum;
 
     #[test]
     fn both_algorithms_find_sigma_min_of_a_square_matrix() {
-        let a = with_spectrum(6, 6, &[2.0, 1.5, 1.0, 0.8, 0.5, 0.05]);
+        let a = with_spectrum(6, 6, &[2.0, 1.5, 1.0, 0.8, 0.5, 0.05], 17);
         for side in [GramSide::Output, GramSide::Input] {
             let mut e = SmallestSingular::new(6, 6, side);
             let one = e.estimate(&a, 0.0, 1, false).unwrap();
@@ -186,7 +175,7 @@ mod tests {
 
     #[test]
     fn input_side_of_a_wide_matrix_is_its_null_space() {
-        let a = with_spectrum(3, 5, &[1.0, 0.5, 0.2]);
+        let a = with_spectrum(3, 5, &[1.0, 0.5, 0.2], 17);
         let mut out = SmallestSingular::new(3, 5, GramSide::Output);
         assert!((out.estimate(&a, 0.0, 40, false).unwrap() - 0.2).abs() < 1e-8);
         let mut inp = SmallestSingular::new(3, 5, GramSide::Input);

@@ -257,11 +257,11 @@ fn normalize_or_unit(x: &mut [f64], i: usize) {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     /// A matrix with a known spectrum: `U diag(s) V^T` from seeded orthogonal factors.
-    fn with_spectrum(m: usize, n: usize, s: &[f64], seed: u64) -> DMatrix<f64> {
+    pub(crate) fn with_spectrum(m: usize, n: usize, s: &[f64], seed: u64) -> DMatrix<f64> {
         let mut rng = crate::random::SplitMix64::new(seed);
         let mut rnd = |r: usize, c: usize| DMatrix::from_fn(r, c, |_, _| rng.uniform_in(-0.5, 0.5));
         let u = rnd(m, m).qr().q();
