@@ -238,12 +238,7 @@ fn damping_rules_use_the_smallest_singular_value_with_pose_blocks() {
                 },
                 &task,
             );
-            let want = rule.lambda(dx, smin, s[0]);
-            let got = info.damping.unwrap();
-            assert!(
-                (got - want).abs() < 1e-6 * (1.0 + want),
-                "{rule:?}: {got} vs {want}"
-            );
+            assert_rule_damping(rule, &info, (dx, smin, s[0]));
             assert!((info.sigma_min.unwrap() - smin).abs() < 1e-6 * s[0]);
         }
     }

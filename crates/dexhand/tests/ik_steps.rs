@@ -53,12 +53,7 @@ fn damping_rules_use_the_smallest_singular_value() {
                 },
                 &task,
             );
-            let want = rule.lambda(dx, smin, s[0]);
-            let got = info.damping.unwrap();
-            assert!(
-                (got - want).abs() < 1e-6 * (1.0 + want),
-                "{rule:?}: {got} vs {want}"
-            );
+            assert_rule_damping(rule, &info, (dx, smin, s[0]));
             if rule.needs_sigma_min() {
                 assert!((info.sigma_min.unwrap() - smin).abs() < 1e-6 * s[0]);
                 // manipulability = product of singular values

@@ -305,3 +305,14 @@ pub fn assert_extended_rows_equal_differences(
         );
     }
 }
+
+/// The damping a DLS step reported equals its rule's `lambda(dx, sigma_min, sigma_max)` to
+/// 1e-6 relative.
+pub fn assert_rule_damping(rule: DampingRule, info: &StepInfo, (dx, smin, smax): (f64, f64, f64)) {
+    let want = rule.lambda(dx, smin, smax);
+    let got = info.damping.unwrap();
+    assert!(
+        (got - want).abs() < 1e-6 * (1.0 + want),
+        "{rule:?}: {got} vs {want}"
+    );
+}
