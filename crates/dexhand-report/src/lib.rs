@@ -10,10 +10,16 @@
 //!   in s/ms/us/ns ([`TimeUnit`], [`LinePlot::y_unit_seconds`]); see the `plot` module docs
 //!   for what every plot does on its own (integer ticks, label formats, legend placement,
 //!   NaN/inf gaps).
+//! * Joint trajectories of a hand, a panel per finger with each joint's limits
+//!   ([`joint_trajectories_plot`]).
 #![warn(missing_docs)]
 
+mod joints;
 mod plot;
 
+pub use joints::{
+    groups_by_name, joint_trajectories_figure, joint_trajectories_plot, JointGroup, CHUNK,
+};
 pub use plot::{Figure, LinePlot, Series, Ticks, TimeUnit};
 
 use std::fs;

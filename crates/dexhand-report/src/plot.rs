@@ -180,6 +180,9 @@ pub struct Figure {
     pub x_ticks: Ticks,
     /// Tick step of each panel's y axis, by panel index (missing entries: [`Ticks::Auto`]).
     pub y_ticks: Vec<Ticks>,
+    /// Per panel, per series, the colour index (cycled through the palette; missing entries:
+    /// the series' index), so that related series (a signal and its limits) share a colour.
+    pub series_colors: Vec<Vec<usize>>,
 }
 
 impl From<LinePlot> for Figure {
@@ -203,6 +206,7 @@ impl Figure {
             panel_height: 260,
             x_ticks: Ticks::Auto,
             y_ticks: Vec::new(),
+            series_colors: Vec::new(),
         }
     }
 
@@ -220,6 +224,17 @@ impl Figure {
             self.y_ticks.resize(panel + 1, Ticks::Auto);
         }
         self.y_ticks[panel] = ticks;
+        self
+    }
+
+    /// The same figure with the series of panel `panel` drawn in the colours `colors`
+    /// (colour indices by series; see [`Figure::series_colors`]).
+    #[must_use]
+    pub fn with_series_colors(mut self, panel: usize, colors: Vec<usize>) -> Self {
+        if self.series_colors.len() <= panel {
+            self.series_colors.resize(panel + 1, Vec::new());
+        }
+        self.series_colors[panel] = colors;
         self
     }
 
@@ -289,6 +304,10 @@ impl Figure {
         Ok((png, svg))
     }
 
+    fn colors(&self, panel: usize) -> &[usize] {
+        self.series_colors.get(panel).map_or(&[], Vec::as_slice)
+    }
+
     fn draw<DB: DrawingBackend>(
         &self,
         root: &DrawingArea<DB, plotters::coord::Shift>,
@@ -312,7 +331,10 @@ impl Figure {
             .panels
             .iter()
             .enumerate()
-            .map(|(k, p)| draw::Prepared::new(p, self.y_ticks.get(k).copied().unwrap_or_default()))
+            .map(|(k, p)| {
+                let ticks = self.y_ticks.get(k).copied().unwrap_or_default();
+                draw::Prepared::new(p, ticks, self.colors(k))
+            })
             .collect();
         let xs = || prepared.iter().flat_map(|p| p.points()).map(|(x, _)| x);
         let x_integer = self.x_ticks.integer(xs());
@@ -330,8 +352,15 @@ impl Figure {
             &inputs,
         );
         let areas = body.split_evenly((self.panels.len(), 1));
-        for (((p, d), l), a) in self.panels.iter().zip(&prepared).zip(&layouts).zip(&areas) {
-            draw::panel(a, p, d, l)?;
+        for (k, (((p, d), l), a)) in self
+            .panels
+            .iter()
+            .zip(&prepared)
+            .zip(&layouts)
+            .zip(&areas)
+            .enumerate()
+        {
+            draw::panel(a, p, d, l, self.colors(k))?;
         }
         Ok(())
     }

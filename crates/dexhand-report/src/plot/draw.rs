@@ -28,6 +28,11 @@ const COLORS: [RGBColor; 10] = [
     RGBColor(188, 189, 34),
 ];
 
+/// Series `k`'s colour: `colors[k]` (or `k`) cycled through [`COLORS`].
+pub(crate) fn color(colors: &[usize], k: usize) -> RGBColor {
+    COLORS[colors.get(k).copied().unwrap_or(k) % COLORS.len()]
+}
+
 /// The part of a panel's data that can be drawn.
 pub(crate) struct Prepared {
     /// Per series, the runs of consecutive drawable points (a non-drawable point ends a run).
@@ -43,8 +48,9 @@ pub(crate) struct Prepared {
 }
 
 impl Prepared {
-    /// Splits each series at its non-drawable points and notes how many were left out.
-    pub fn new(p: &LinePlot, y_ticks: Ticks) -> Self {
+    /// Splits each series at its non-drawable points and notes how many were left out;
+    /// `colors[k]` is series `k`'s colour index (missing: `k`).
+    pub fn new(p: &LinePlot, y_ticks: Ticks, colors: &[usize]) -> Self {
         let mut runs = Vec::with_capacity(p.series.len());
         let mut entries = Vec::new();
         for (k, s) in p.series.iter().enumerate() {
@@ -83,7 +89,7 @@ impl Prepared {
                 (false, false) => format!("{} ({})", s.name, notes.join(", ")),
             };
             if !text.is_empty() {
-                entries.push((text, COLORS[k % COLORS.len()], s.dashed));
+                entries.push((text, color(colors, k), s.dashed));
             }
             runs.push(series_runs);
         }
@@ -153,6 +159,7 @@ pub(crate) fn panel<DB: DrawingBackend>(
     p: &LinePlot,
     d: &Prepared,
     l: &PanelLayout,
+    colors: &[usize],
 ) -> DrawResult
 where
     DB::ErrorType: 'static,
@@ -169,7 +176,7 @@ where
         area.draw(&PathElement::new(vec![(r.x0, py), (r.x1, py)], grid))?;
     }
     for (k, (lines, s)) in l.lines.iter().zip(&p.series).enumerate() {
-        let color = COLORS[k % COLORS.len()];
+        let color = color(colors, k);
         let line_style = color.stroke_width(if s.dashed { 2 } else { 1 });
         for line in lines {
             match line.len() {
