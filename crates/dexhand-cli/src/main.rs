@@ -38,7 +38,8 @@ enum Command {
     /// (`dexhand run list`).
     Run(commands::run::RunArgs),
     /// Play a recorded run back in the browser: `dexhand view DIR` serves it on 127.0.0.1,
-    /// `dexhand view --export DIR` writes DIR/viewer.html.
+    /// `dexhand view --export DIR` writes DIR/viewer.html; `dexhand view RUN.jsonl
+    /// [--keypoints INPUT.jsonl]` plays a retargeted run with the human hand beside it.
     View(commands::view::ViewArgs),
 }
 

@@ -1,8 +1,9 @@
-//! `dexhand view --export DIR`: the page as one file, `DIR/viewer.html`.
+//! `dexhand view --export`: the page as one file, `DIR/viewer.html` for a run folder,
+//! `NAME.viewer.html` next to a retargeted run's `NAME.jsonl`.
 
 use crate::meshes::MeshTable;
 use crate::page::{render_page, PageKind};
-use crate::run_folder::ViewerData;
+use crate::source::ViewSource;
 use crate::visuals::ModelGeometry;
 use crate::ViewError;
 use std::path::{Path, PathBuf};
@@ -36,17 +37,29 @@ pub fn export_page(dir: &Path) -> Result<PathBuf, ViewError> {
 /// embedded (meshes are not decimated: the file carries them as they are, base64).
 ///
 /// # Errors
-/// What [`ViewerData::load_with`] finds, [`ViewError::Io`] for a mesh that cannot be read,
-/// or [`ViewError::Write`].
+/// As [`export_source`].
 pub fn export_page_with(
     dir: &Path,
     geometry: Option<&ModelGeometry>,
 ) -> Result<Exported, ViewError> {
-    let data = ViewerData::load_with(dir, geometry)?;
+    export_source(&ViewSource::Folder(dir.to_path_buf()), geometry)
+}
+
+/// Writes the page of `source` to [`ViewSource::export_path`] (atomically), as
+/// [`export_page_with`] does for a folder.
+///
+/// # Errors
+/// What [`ViewSource::load`] finds, [`ViewError::Io`] for a mesh that cannot be read, or
+/// [`ViewError::Write`].
+pub fn export_source(
+    source: &ViewSource,
+    geometry: Option<&ModelGeometry>,
+) -> Result<Exported, ViewError> {
+    let data = source.load(geometry)?;
     let empty = MeshTable::default();
     let table = geometry.map_or(&empty, |g| &g.meshes);
     let html = render_page(&data, PageKind::Exported(table))?;
-    let path = dir.join(EXPORT_FILE);
+    let path = source.export_path();
     dexhand_report::write_text(&path, &html).map_err(ViewError::Write)?;
     Ok(Exported {
         path,

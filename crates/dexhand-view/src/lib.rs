@@ -13,6 +13,12 @@
 //! it draws a stick figure. The server answers the mesh files the model names (and nothing
 //! else, [`meshes`]); the export embeds them.
 //!
+//! A retargeted run ([`RetargetSource`]: the JSON-lines output of `dexhand retarget`, the
+//! robot model it was solved for and, optionally, the human keypoints it was solved from)
+//! plays the same way: the robot hand on each frame's joint angles, the tips' targets, the
+//! human hand beside it ([`human`]), and the joint angles, tip errors and solve times as
+//! traces ([`retarget_run`]). [`ViewSource`] names either kind.
+//!
 //! The page is dexhand's own HTML, CSS and JavaScript (`assets/`) rendering with three.js,
 //! vendored as pinned files (`assets/vendor/three`, bundled by [`vendor`]); everything is
 //! embedded in the binary and the page loads nothing from the network (its content security
@@ -22,17 +28,23 @@
 pub mod csv;
 pub mod export;
 pub mod http;
+pub mod human;
 pub mod meshes;
 pub mod page;
+pub mod retarget_file;
+pub mod retarget_run;
 pub mod run_folder;
 pub mod server;
+pub mod source;
 pub mod vendor;
 pub mod visuals;
 
-pub use export::{export_page, export_page_with, Exported, EXPORT_FILE};
+pub use export::{export_page, export_page_with, export_source, Exported, EXPORT_FILE};
 pub use page::{render_page, PageKind};
+pub use retarget_run::RetargetSource;
 pub use run_folder::{ViewerData, TRACE_POINTS};
 pub use server::ViewServer;
+pub use source::ViewSource;
 pub use visuals::ModelGeometry;
 
 use std::path::PathBuf;
@@ -78,6 +90,39 @@ pub enum ViewError {
         line: usize,
         /// What is wrong.
         message: String,
+    },
+    /// A line of a retargeted run's file is malformed or does not fit the model.
+    #[error("{file}, line {line}: `{field}` {message}")]
+    Line {
+        /// The file.
+        file: PathBuf,
+        /// 1-based line.
+        line: usize,
+        /// The field (`q.FFJ3`, `tips[2].target`, `keypoints`).
+        field: String,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// A retargeted run's file has no frame to show.
+    #[error("{file} has no frames with joint angles")]
+    NoFrames {
+        /// The file.
+        file: PathBuf,
+    },
+    /// The keypoints file and the output file have different numbers of frames.
+    #[error(
+        "{keypoints} has {keypoint_frames} frames and {output} has {frames}; the keypoints \
+         must be the run's input (frames are matched by index)"
+    )]
+    FrameCount {
+        /// The keypoints file.
+        keypoints: PathBuf,
+        /// Its frames.
+        keypoint_frames: usize,
+        /// The output file.
+        output: PathBuf,
+        /// Its frames.
+        frames: usize,
     },
     /// A file of the run folder resolves (through a symbolic link) to a place outside it.
     #[error(
@@ -142,6 +187,16 @@ impl ViewError {
                 name(file)
             ),
             Self::Io { path, .. } => format!("{} cannot be read", name(path)),
+            Self::Line { file, line, .. } => {
+                format!("{} is malformed (line {line})", name(file))
+            }
+            Self::NoFrames { file } => format!("{} has no frames with joint angles", name(file)),
+            Self::FrameCount { keypoints, .. } => {
+                format!(
+                    "{} has another number of frames than the run",
+                    name(keypoints)
+                )
+            }
             _ => "the page could not be built".into(),
         }
     }

@@ -6,6 +6,7 @@
 //! (symbolic links followed) to a place inside the folder, else [`ViewError::Outside`].
 
 use crate::csv::parse_table;
+use crate::human::HumanHand;
 use crate::meshes::MeshInfo;
 use crate::visuals::{ModelGeometry, ModelVisuals};
 use crate::ViewError;
@@ -55,8 +56,13 @@ pub struct ViewerData {
     pub visuals: Vec<Option<ModelVisuals>>,
     /// The mesh files the visuals index.
     pub meshes: Vec<MeshInfo>,
-    /// What was left out of the visuals and why.
+    /// What was left out of the visuals and why (and, for a retargeted run, what the page
+    /// shows differently from the files).
     pub notes: Vec<String>,
+    /// A retargeted run's human hand, drawn beside the robot's ([`crate::human`]).
+    pub human: Option<HumanHand>,
+    /// A retargeted run's `status` per frame (empty for a run folder).
+    pub frame_status: Vec<String>,
 }
 
 /// `dir/name`, once links are resolved, if it is inside `dir` (canonical: `inside`).
@@ -164,6 +170,17 @@ impl ViewerData {
             .file_name()
             .map(|f| f.to_string_lossy().into_owned())
             .unwrap_or_else(|| dir.display().to_string());
+        Ok(Self::from_recording(folder, recording, traces, geometry))
+    }
+
+    /// The page's data for `recording` and its `traces` (by run), with the visuals of
+    /// `geometry` on its models; `folder` names where it came from.
+    pub(crate) fn from_recording(
+        folder: String,
+        recording: Recording,
+        traces: Vec<Vec<TraceData>>,
+        geometry: Option<&ModelGeometry>,
+    ) -> Self {
         let (visuals, meshes, notes) = match geometry {
             None => (vec![None; recording.models.len()], Vec::new(), Vec::new()),
             Some(g) => {
@@ -171,14 +188,16 @@ impl ViewerData {
                 (visuals, g.meshes.info().to_vec(), notes)
             }
         };
-        Ok(Self {
+        Self {
             folder,
             recording,
             traces,
             visuals,
             meshes,
             notes,
-        })
+            human: None,
+            frame_status: Vec::new(),
+        }
     }
 
     /// Per mesh of [`ViewerData::meshes`]: whether a visual uses it.

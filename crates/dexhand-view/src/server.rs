@@ -1,7 +1,7 @@
-//! `dexhand view DIR`: serves the page on 127.0.0.1 only.
+//! `dexhand view DIR` and `dexhand view FILE.jsonl`: serves the page on 127.0.0.1 only.
 //!
-//! Routes: `GET /` (or `/index.html`) answers the page, rebuilt from the folder on each
-//! request (so a reload shows a re-run); `GET /mesh/N` answers mesh file `N` of the model
+//! Routes: `GET /` (or `/index.html`) answers the page, rebuilt from the folder or the
+//! retargeted run's files ([`ViewSource`]) on each request (so a reload shows a re-run); `GET /mesh/N` answers mesh file `N` of the model
 //! file's mesh table ([`crate::meshes`]), and nothing else is readable: there is no path in
 //! the URL to resolve. Everything else is 404; requests whose `Host` is not this loopback
 //! address are refused (403), so a web page elsewhere cannot read the run through a DNS name
@@ -13,16 +13,16 @@
 
 use crate::http::{serve, Body, HttpRequest, HttpResponse};
 use crate::page::{render_page, PageKind, SERVED_POLICY};
-use crate::run_folder::ViewerData;
+use crate::source::ViewSource;
 use crate::visuals::ModelGeometry;
 use crate::ViewError;
 use std::net::{Ipv4Addr, SocketAddr, TcpListener};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-/// A bound viewer server for one run folder.
+/// A bound viewer server for one run folder or retargeted run.
 pub struct ViewServer {
     listener: TcpListener,
-    dir: PathBuf,
+    source: ViewSource,
     addr: SocketAddr,
     geometry: Option<ModelGeometry>,
     notes: Vec<String>,
@@ -44,14 +44,26 @@ impl ViewServer {
     /// As [`ViewServer::bind`], with the visuals of a model file on the page.
     ///
     /// # Errors
-    /// What [`ViewerData::load_with`] finds; [`ViewError::PortInUse`] when the port is
-    /// taken; [`ViewError::Bind`] for other socket errors.
+    /// As [`ViewServer::bind_source`].
     pub fn bind_with(
         dir: &Path,
         port: u16,
         geometry: Option<ModelGeometry>,
     ) -> Result<Self, ViewError> {
-        let notes = ViewerData::load_with(dir, geometry.as_ref())?.notes;
+        Self::bind_source(ViewSource::Folder(dir.to_path_buf()), port, geometry)
+    }
+
+    /// Checks that `source` loads, then binds `127.0.0.1:port` (`port` 0: a free port).
+    ///
+    /// # Errors
+    /// What [`ViewSource::load`] finds; [`ViewError::PortInUse`] when the port is taken;
+    /// [`ViewError::Bind`] for other socket errors.
+    pub fn bind_source(
+        source: ViewSource,
+        port: u16,
+        geometry: Option<ModelGeometry>,
+    ) -> Result<Self, ViewError> {
+        let notes = source.load(geometry.as_ref())?.notes;
         let listener = TcpListener::bind((Ipv4Addr::LOCALHOST, port)).map_err(|source| {
             if source.kind() == std::io::ErrorKind::AddrInUse {
                 ViewError::PortInUse { port }
@@ -64,7 +76,7 @@ impl ViewServer {
             .map_err(|source| ViewError::Bind { port, source })?;
         Ok(Self {
             listener,
-            dir: dir.to_path_buf(),
+            source,
             addr,
             geometry,
             notes,
@@ -112,7 +124,9 @@ impl ViewServer {
     }
 
     fn page(&self) -> HttpResponse {
-        match ViewerData::load_with(&self.dir, self.geometry.as_ref())
+        match self
+            .source
+            .load(self.geometry.as_ref())
             .and_then(|d| render_page(&d, PageKind::Served))
         {
             Ok(html) => HttpResponse {

@@ -3,16 +3,19 @@
 //! bodies without file content, requests answered in parallel) and the exported page
 //! (self-contained: nothing to fetch; the meshes inside).
 
+mod support;
+
 use base64::Engine;
 use dexhand::model::builtin::shadow_hand;
 use dexhand::record::{RecordedRun, Recording, FILE_NAME};
 use dexhand_view::{
     export_page, export_page_with, ModelGeometry, ViewError, ViewServer, ViewerData, EXPORT_FILE,
 };
-use std::io::{Read, Write};
+use std::io::Write;
 use std::net::{TcpListener, TcpStream};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
+use support::{get, outside_scripts};
 
 /// A small run folder: the Shadow Hand, 30 frames, a trace file.
 fn write_run(dir: &Path, label: &str) {
@@ -33,30 +36,6 @@ fn write_run(dir: &Path, label: &str) {
     std::fs::create_dir_all(dir).unwrap();
     std::fs::write(dir.join(FILE_NAME), rec.to_json().unwrap()).unwrap();
     std::fs::write(dir.join("trace.csv"), csv).unwrap();
-}
-
-/// One HTTP/1.0 GET (no chunked reply) with a `Host` header; returns (status, body).
-fn get(port: u16, path: &str, host: &str) -> (u16, String) {
-    let mut s = TcpStream::connect(("127.0.0.1", port)).unwrap();
-    s.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
-    write!(
-        s,
-        "GET {path} HTTP/1.0\r\nHost: {host}\r\nConnection: close\r\n\r\n"
-    )
-    .unwrap();
-    let mut reply = String::new();
-    s.read_to_string(&mut reply).unwrap();
-    let status = reply
-        .split_whitespace()
-        .nth(1)
-        .and_then(|c| c.parse().ok())
-        .unwrap();
-    let body = reply
-        .split_once("\r\n\r\n")
-        .map(|x| x.1)
-        .unwrap_or("")
-        .to_string();
-    (status, body)
 }
 
 #[test]
@@ -208,21 +187,6 @@ fn exported_page_is_self_contained() {
     assert!(html.contains(&data.to_script_json().unwrap()));
     assert_eq!(data.traces[0][0].time.len(), 30);
     assert_eq!(data.traces[0][0].signals[0].name, "signal");
-}
-
-/// The page without the content of its `<script>` elements.
-fn outside_scripts(html: &str) -> String {
-    let mut out = String::new();
-    let mut rest = html;
-    while let Some(start) = rest.find("<script") {
-        out.push_str(&rest[..start]);
-        match rest[start..].find("</script>") {
-            Some(end) => rest = &rest[start + end + "</script>".len()..],
-            None => return out,
-        }
-    }
-    out.push_str(rest);
-    out
 }
 
 /// A one-joint hand as a URDF in `root/model/hand.urdf`: a base mesh (`meshes/base.stl`), a

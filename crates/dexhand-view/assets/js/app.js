@@ -1,6 +1,7 @@
 "use strict";
 // The application: reads the embedded data (the run folder's recording and traces, and the
-// model file's visuals, see dexhand-view's run_folder.rs), loads the meshes, wires the
+// model file's visuals, see dexhand-view's run_folder.rs; for a retargeted run also the
+// human hand and each frame's status, retarget_run.rs), loads the meshes, wires the
 // controls, draws the scene and the plot, and exposes `window.dexhandViewer` for tests and
 // the browser console.
 
@@ -10,6 +11,9 @@
   const rec = data.recording;
   const models = rec.models.map(prepareModel);
   const visuals = data.visuals || [];
+  // a retargeted run: the human keypoints per frame (placed beside the robot hand) and bones
+  const human = data.human || null;
+  const frameStatus = data.frame_status || [];
   const meshes = new MeshLibrary(data.meshes, embedded);
   const $ = (id) => document.getElementById(id);
   const sceneCanvas = $("scene");
@@ -90,6 +94,10 @@
         pts.push(...fk.jointOrigins, ...fk.tipPositions);
       }
       pts.push(m.base.p);
+      if (human) {
+        const n = human.frames.length;
+        for (let s = 0; s < Math.min(n, 24); s++) pts.push(...human.frames[Math.round((s * (n - 1)) / Math.max(1, Math.min(n, 24) - 1))]);
+      }
       // the parts on moving frames (fingers the run does not move, too), at the first frame
       const v = visuals[r.model];
       const fk = forwardKinematics(m, r.q[0]);
@@ -161,6 +169,7 @@
     if (!hand || (!force && state.shownModel === r.model)) return;
     state.shownModel = r.model;
     hand.setModel(model(), r.model === null ? null : visuals[r.model], meshes);
+    hand.setHuman(human ? human.bones : null, human && human.frames.length ? human.frames[0].length : 0);
   }
 
   function drawView() {
@@ -180,6 +189,7 @@
       object: r.object,
       objectPosition: r.object_position && r.object_position.length ? r.object_position[i] : null,
       objectAngle: r.object_angle && r.object_angle.length ? r.object_angle[i] : 0,
+      human: human ? human.frames[i] : null,
     };
     state.sceneStats = sceneStats(camera, width, height, scene, hand ? hand.parts.length : 0);
     if (hand) {
@@ -228,7 +238,9 @@
     const r = run();
     const t = r.time[state.frame];
     const unit = r.time_unit === "s" ? `t = ${t.toFixed(3)} s` : `${r.time_unit} ${formatNumber(t)}`;
-    return `${unit}  (frame ${state.frame + 1} / ${r.time.length})`;
+    const status = frameStatus[state.frame];
+    const note = status && status !== "converged" ? `, ${status}` : "";
+    return `${unit}  (frame ${state.frame + 1} / ${r.time.length}${note})`;
   }
 
   function render() {
@@ -304,6 +316,7 @@
       if (r.targets && r.targets.length) parts.push(sw(COLORS.target, "targets"));
       if (fmax > 0) parts.push(sw(COLORS.force, `contact force (30 mm = ${formatNumber(fmax)} N)`));
       if (r.object) parts.push(sw(r.object.kind === "knob" ? COLORS.knob : COLORS.object, r.object.kind));
+      if (human) parts.push(sw(COLORS.human, `human keypoints (beside, \u00D7${formatNumber(human.placement.scale)})`));
     } else {
       parts.push("traces only");
     }
@@ -424,6 +437,9 @@
     time: () => run().time[state.frame],
     // joint origins and fingertip positions (world frame, m) the page computes for frame i
     geometry,
+    // the human keypoints drawn for frame i (robot base frame, m), null without them
+    human: (i) => (human ? human.frames[i] : null),
+    frameStatus: (i) => frameStatus[i] || null,
     signals: () => (data.traces[state.run] || []).flatMap((f) => f.signals.map((s) => s.name)),
     signal: () => (state.signal ? state.signal.name : null),
     selectSignal(name) {

@@ -2,8 +2,9 @@
 // The 3D scene in three.js: the hand's visual parts (meshes and primitives of the model
 // file, placed on the recorded frames: X_joint(q) * offset), the stick figure (links as
 // cylinders, joints and fingertips as balls; drawn when there are no parts, or with
-// transparent and wireframe parts), fingertip targets, contact-force arrows, and the object
-// (a translucent sphere, or a knob whose stripe turns with its angle).
+// transparent and wireframe parts), fingertip targets, contact-force arrows, the object
+// (a translucent sphere, or a knob whose stripe turns with its angle), and for a retargeted
+// run the human hand's keypoints and bones beside the robot hand.
 
 const COLORS = {
   background: "#fbfbfc",
@@ -17,6 +18,8 @@ const COLORS = {
   knobMark: "#5a4312",
   base: "#8a94a3",
   part: "#a7b0bc",
+  human: "#7c3aed",
+  humanBone: "#b79cf2",
 };
 
 // A pose {R (row-major), p} as a three.js matrix.
@@ -101,7 +104,7 @@ class HandScene {
     this.camera.add(head);
     this.camera.add(head.target);
     this.groups = {};
-    for (const name of ["parts", "skeleton", "targets", "arrows", "object"]) {
+    for (const name of ["parts", "skeleton", "targets", "arrows", "object", "human"]) {
       this.groups[name] = new THREE.Group();
       this.scene.add(this.groups[name]);
     }
@@ -178,6 +181,33 @@ class HandScene {
     this.setDisplay(this.display);
   }
 
+  // The human hand's balls (one per keypoint) and bones (`bones`: keypoint index pairs);
+  // none when `bones` is null.
+  setHuman(bones, count) {
+    this.clear("human");
+    this.human = null;
+    if (!bones) return;
+    const ball = () => new THREE.Mesh(this.unitSphere, this.materials.human);
+    const bone = () => new THREE.Mesh(this.unitCylinder, this.materials.humanBone);
+    this.human = {
+      bones,
+      balls: Array.from({ length: count }, ball),
+      sticks: bones.map(bone),
+    };
+    this.groups.human.add(...this.human.balls, ...this.human.sticks);
+  }
+
+  updateHuman(points, radius) {
+    if (!this.human) return;
+    this.groups.human.visible = !!points;
+    if (!points) return;
+    this.human.balls.forEach((m, k) => {
+      m.position.set(points[k][0], points[k][1], points[k][2]);
+      m.scale.setScalar(radius);
+    });
+    this.human.bones.forEach(([a, b], k) => placeBetween(this.human.sticks[k], points[a], points[b], radius * 0.45));
+  }
+
   removeTips() {
     for (const m of (this.sticks && this.sticks.tips) || []) this.scene.remove(m);
   }
@@ -230,6 +260,7 @@ class HandScene {
     this.updateTargets(s);
     this.updateArrows(s);
     this.updateObject(s);
+    this.updateHuman(s.human, s.linkRadius);
   }
 
   updateTargets(s) {
@@ -302,10 +333,14 @@ class HandScene {
 }
 
 // What a frame shows, in screen coordinates (for the tests and the console): fingertips,
-// targets, arrows, the object, visual parts.
+// targets, arrows, the object, visual parts, the human keypoints in view.
 function sceneStats(orbit, width, height, s, parts) {
   const project = makeProjector(orbit, width, height);
-  const stats = { tips: [], targets: 0, arrows: 0, object: s.object ? s.object.kind : null, parts };
+  const stats = { tips: [], targets: 0, arrows: 0, object: s.object ? s.object.kind : null, parts, human: [] };
+  for (const k of s.human || []) {
+    const p = project(k);
+    if (p && p.x >= 0 && p.x <= width && p.y >= 0 && p.y <= height) stats.human.push({ x: p.x, y: p.y });
+  }
   if (s.fk) {
     s.model.desc.tips.forEach((t, k) => {
       const p = project(s.fk.tipPositions[k]);
