@@ -1,9 +1,12 @@
 //! `dexhand view`'s bad input (a folder that is not a run, a port in use, a model file that
 //! cannot be read), the model file's meshes in an export (`--model`, `--package-path`,
 //! `--no-meshes`), and the recordings that `scenario run`, `control run` and `demo` write
-//! for it.
+//! for it; a retargeted run's export (`dexhand view FILE.jsonl --keypoints INPUT.jsonl`)
+//! and its bad files.
 
 mod common;
+#[path = "../../dexhand-view/tests/support/mod.rs"]
+mod view_support;
 
 use common::{dexhand, run_into};
 use dexhand::record::Recording;
@@ -242,4 +245,69 @@ fn view_export_embeds_the_model_files_meshes_found_through_the_package_path() {
     assert!(o.contains("0 mesh files embedded"), "{o}");
     let small = std::fs::metadata(dir.join("viewer.html")).unwrap().len();
     assert!(small < 3_000_000, "{small} bytes");
+}
+
+#[test]
+fn view_of_a_retargeted_run_exports_next_to_the_file_and_bad_files_fail_clearly() {
+    let tmp = tempfile::tempdir().unwrap();
+    let run = view_support::write_retarget_run(tmp.path(), 15);
+    let (output, keypoints) = (
+        run.output.to_str().unwrap(),
+        run.keypoints.to_str().unwrap(),
+    );
+    for model in [&[][..], &["--model", "shadow"][..]] {
+        let out = dexhand()
+            .args(["view", "--export", output, "--keypoints", keypoints])
+            .args(model)
+            .output()
+            .unwrap();
+        let stdout = String::from_utf8(out.stdout).unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let page = tmp.path().join("run.viewer.html");
+        assert!(
+            stdout.contains(&format!("wrote {}", page.display())),
+            "{stdout}"
+        );
+        let html = std::fs::read_to_string(&page).unwrap();
+        assert!(html.contains("\"human\":{\"frames\""));
+        assert!(html.contains("\"name\":\"shadow-e3m5-right\""));
+        std::fs::remove_file(page).unwrap();
+    }
+    // a joint the model lacks: the file, the line and the field
+    let mut lines = run.lines.clone();
+    lines[1]["q"]["XXJ9"] = serde_json::json!(0.0);
+    view_support::write_lines(&run.output, &lines);
+    let e = stderr_of(&["view", "--export", "--keypoints", keypoints], &run.output);
+    assert!(
+        e.contains(output) && e.contains("line 2") && e.contains("`q.XXJ9`"),
+        "{e}"
+    );
+    assert!(!e.contains("panicked"), "{e}");
+    // the model it was not solved for: its joints are not the file's
+    view_support::write_lines(&run.output, &run.lines);
+    let e = stderr_of(&["view", "--export", "--model", "thesis-ff"], &run.output);
+    assert!(
+        e.contains("line 1") && e.contains("not a joint of the model"),
+        "{e}"
+    );
+    // keypoints of another run length
+    let short: String = std::fs::read_to_string(&run.keypoints)
+        .unwrap()
+        .lines()
+        .take(10)
+        .map(|l| format!("{l}\n"))
+        .collect();
+    std::fs::write(&run.keypoints, short).unwrap();
+    let e = stderr_of(&["view", "--export", "--keypoints", keypoints], &run.output);
+    assert!(e.contains("has 10 frames") && e.contains("has 15"), "{e}");
+    // keypoints belong to a retargeted run, not to a run folder
+    let e = stderr_of(&["view", "--export", "--keypoints", keypoints], tmp.path());
+    assert!(
+        e.contains("--keypoints") && e.contains("is a run folder"),
+        "{e}"
+    );
 }

@@ -6,7 +6,7 @@
 //! Groups come from the joint names when every name is a finger prefix, `J` and a number
 //! after an optional `PREFIX_` (the Shadow Hand's `FFJ3`, `rh_THJ5`); otherwise joints are
 //! taken in order, [`CHUNK`] per panel (Allegro's and LEAP's 16 joints are 4 fingers of 4,
-//! in order). [`joint_trajectories_figure`] takes explicit groups.
+//! in order). [`JointTrajectories::figure`] takes explicit groups.
 
 use crate::{Figure, LinePlot, ReportError, Series};
 use std::path::{Path, PathBuf};
@@ -84,109 +84,113 @@ pub fn groups_by_name(names: &[String]) -> Vec<JointGroup> {
     }
 }
 
-/// Checks that the inputs agree in size and the groups name existing joints.
-fn check(
-    times: &[f64],
-    names: &[String],
-    q: &[Vec<f64>],
-    lower: &[f64],
-    upper: &[f64],
-    groups: &[JointGroup],
-) -> Result<(), ReportError> {
-    let bad = |what: String| Err(ReportError::Table(what));
-    if q.len() != times.len() {
-        return bad(format!("{} rows of q for {} times", q.len(), times.len()));
-    }
-    if let Some((i, row)) = q.iter().enumerate().find(|(_, r)| r.len() != names.len()) {
-        return bad(format!(
-            "row {i} of q has {} values for {} joints",
-            row.len(),
-            names.len()
-        ));
-    }
-    if lower.len() != names.len() || upper.len() != names.len() {
-        return bad(format!(
-            "{} lower and {} upper limits for {} joints",
-            lower.len(),
-            upper.len(),
-            names.len()
-        ));
-    }
-    if let Some(g) = groups
-        .iter()
-        .find(|g| g.joints.iter().any(|&j| j >= names.len()))
-    {
-        return bad(format!(
-            "group `{}` names a joint index beyond the {} joints",
-            g.title,
-            names.len()
-        ));
-    }
-    Ok(())
+/// A hand's joint angles over time with the joints' names and limits: `q[frame][joint]`
+/// against `times[frame]` (s; rad, a prismatic joint's m drawn as they are; a non-finite value
+/// is a gap, e.g. a skipped frame), `names`, `lower` and `upper` by joint.
+#[derive(Debug, Clone, Copy)]
+pub struct JointTrajectories<'a> {
+    /// `(frames)` s.
+    pub times: &'a [f64],
+    /// `(joints)` names.
+    pub names: &'a [String],
+    /// `(frames x joints)` rad.
+    pub q: &'a [Vec<f64>],
+    /// `(joints)` lower limits (non-finite: not drawn).
+    pub lower: &'a [f64],
+    /// `(joints)` upper limits (non-finite: not drawn).
+    pub upper: &'a [f64],
 }
 
-/// The figure: per group a panel with one solid line per joint (`q[frame][joint]` against
-/// `times`; a non-finite value is a gap, e.g. a skipped frame) and its finite `lower` and
-/// `upper` limits as dashed lines of the same colour (not in the legend). Units: `times` in
-/// s, `q` in rad (a prismatic joint's m are drawn as they are).
-///
-/// # Errors
-/// [`ReportError::Table`] when the sizes disagree or a group names a joint that is not there.
-pub fn joint_trajectories_figure(
-    times: &[f64],
-    names: &[String],
-    q: &[Vec<f64>],
-    lower: &[f64],
-    upper: &[f64],
-    groups: &[JointGroup],
-) -> Result<Figure, ReportError> {
-    check(times, names, q, lower, upper, groups)?;
-    let span = match (times.first(), times.last()) {
-        (Some(&a), Some(&b)) => vec![a, b],
-        _ => Vec::new(),
-    };
-    let mut panels = Vec::with_capacity(groups.len());
-    let mut colors = Vec::with_capacity(groups.len());
-    for g in groups {
-        let mut series: Vec<Series> = g
-            .joints
-            .iter()
-            .map(|&j| {
-                let y = q.iter().map(|row| row[j]).collect();
-                Series::new(names[j].clone(), times.to_vec(), y)
-            })
-            .collect();
-        let mut panel_colors: Vec<usize> = (0..g.joints.len()).collect();
-        for (k, &j) in g.joints.iter().enumerate() {
-            for limit in [lower[j], upper[j]] {
-                if limit.is_finite() && !span.is_empty() {
-                    series.push(Series::new("", span.clone(), vec![limit; span.len()]).dashed());
-                    panel_colors.push(k);
+impl JointTrajectories<'_> {
+    /// Checks that the sizes agree and the groups name existing joints.
+    fn check(&self, groups: &[JointGroup]) -> Result<(), ReportError> {
+        let bad = |what: String| Err(ReportError::Table(what));
+        let n = self.names.len();
+        if self.q.len() != self.times.len() {
+            return bad(format!(
+                "{} rows of q for {} times",
+                self.q.len(),
+                self.times.len()
+            ));
+        }
+        if let Some((i, row)) = self.q.iter().enumerate().find(|(_, r)| r.len() != n) {
+            return bad(format!(
+                "row {i} of q has {} values for {n} joints",
+                row.len()
+            ));
+        }
+        if self.lower.len() != n || self.upper.len() != n {
+            return bad(format!(
+                "{} lower and {} upper limits for {n} joints",
+                self.lower.len(),
+                self.upper.len()
+            ));
+        }
+        if let Some(g) = groups.iter().find(|g| g.joints.iter().any(|&j| j >= n)) {
+            return bad(format!(
+                "group `{}` names a joint index beyond the {n} joints",
+                g.title
+            ));
+        }
+        Ok(())
+    }
+
+    /// The figure: per group a panel with one solid line per joint and its finite limits as
+    /// dashed lines of the same colour (not in the legend); 900 px wide, 230 px per panel.
+    ///
+    /// # Errors
+    /// [`ReportError::Table`] when the sizes disagree or a group names a joint that is not
+    /// there.
+    pub fn figure(&self, groups: &[JointGroup]) -> Result<Figure, ReportError> {
+        self.check(groups)?;
+        let span = match (self.times.first(), self.times.last()) {
+            (Some(&a), Some(&b)) => vec![a, b],
+            _ => Vec::new(),
+        };
+        let mut panels = Vec::with_capacity(groups.len());
+        let mut colors = Vec::with_capacity(groups.len());
+        for g in groups {
+            let mut series: Vec<Series> = g
+                .joints
+                .iter()
+                .map(|&j| {
+                    let y = self.q.iter().map(|row| row[j]).collect();
+                    Series::new(self.names[j].clone(), self.times.to_vec(), y)
+                })
+                .collect();
+            let mut panel_colors: Vec<usize> = (0..g.joints.len()).collect();
+            for (k, &j) in g.joints.iter().enumerate() {
+                for limit in [self.lower[j], self.upper[j]] {
+                    if limit.is_finite() && !span.is_empty() {
+                        let line = vec![limit; span.len()];
+                        series.push(Series::new("", span.clone(), line).dashed());
+                        panel_colors.push(k);
+                    }
                 }
             }
+            panels.push(LinePlot {
+                title: g.title.clone(),
+                x_label: "t (s)".into(),
+                y_label: "q (rad)".into(),
+                series,
+            });
+            colors.push(panel_colors);
         }
-        panels.push(LinePlot {
-            title: g.title.clone(),
-            x_label: "t (s)".into(),
-            y_label: "q (rad)".into(),
-            series,
-        });
-        colors.push(panel_colors);
+        let mut figure = Figure::new("joint trajectories (dashed: joint limits)", panels);
+        figure.panel_height = 230;
+        for (k, c) in colors.into_iter().enumerate() {
+            figure = figure.with_series_colors(k, c);
+        }
+        Ok(figure)
     }
-    let mut figure = Figure::new("joint trajectories (dashed: joint limits)", panels);
-    figure.panel_height = 230;
-    for (k, c) in colors.into_iter().enumerate() {
-        figure = figure.with_series_colors(k, c);
-    }
-    Ok(figure)
 }
 
-/// Writes `stem.png` and `stem.svg` (atomically) of [`joint_trajectories_figure`] with the
-/// groups of [`groups_by_name`]: 900 px wide, 230 px per panel and 40 px of title. Returns
-/// both paths.
+/// Writes `stem.png` and `stem.svg` (atomically) of the joint trajectories
+/// ([`JointTrajectories::figure`]) with the groups of [`groups_by_name`]: 900 px wide,
+/// 230 px per panel and 40 px of title. Returns both paths.
 ///
 /// # Errors
-/// As [`joint_trajectories_figure`], and the writers' errors.
+/// As [`JointTrajectories::figure`], and the writers' errors.
 pub fn joint_trajectories_plot(
     stem: &Path,
     times: &[f64],
@@ -195,8 +199,16 @@ pub fn joint_trajectories_plot(
     lower: &[f64],
     upper: &[f64],
 ) -> Result<(PathBuf, PathBuf), ReportError> {
-    let groups = groups_by_name(names);
-    joint_trajectories_figure(times, names, q, lower, upper, &groups)?.write_png_svg(stem)
+    let trajectories = JointTrajectories {
+        times,
+        names,
+        q,
+        lower,
+        upper,
+    };
+    trajectories
+        .figure(&groups_by_name(names))?
+        .write_png_svg(stem)
 }
 
 #[cfg(test)]
@@ -230,16 +242,31 @@ mod tests {
         let q = vec![vec![0.0, 1.0]; 3];
         let t = [0.0, 0.1, 0.2];
         let lim = [0.0, 0.0];
-        assert!(joint_trajectories_figure(&t, &n, &q, &lim, &lim, &groups_by_name(&n)).is_ok());
-        let e = joint_trajectories_figure(&t[..2], &n, &q, &lim, &lim, &[]).unwrap_err();
+        let good = JointTrajectories {
+            times: &t,
+            names: &n,
+            q: &q,
+            lower: &lim,
+            upper: &lim,
+        };
+        assert!(good.figure(&groups_by_name(&n)).is_ok());
+        let e = JointTrajectories {
+            times: &t[..2],
+            ..good
+        };
+        let e = e.figure(&[]).unwrap_err();
         assert!(e.to_string().contains("3 rows of q for 2 times"), "{e}");
-        let e = joint_trajectories_figure(&t, &n, &q, &lim[..1], &lim, &[]).unwrap_err();
+        let e = JointTrajectories {
+            lower: &lim[..1],
+            ..good
+        };
+        let e = e.figure(&[]).unwrap_err();
         assert!(e.to_string().contains("1 lower"), "{e}");
         let g = [JointGroup {
             title: "x".into(),
             joints: vec![2],
         }];
-        let e = joint_trajectories_figure(&t, &n, &q, &lim, &lim, &g).unwrap_err();
+        let e = good.figure(&g).unwrap_err();
         assert!(e.to_string().contains("group `x`"), "{e}");
     }
 }

@@ -17,9 +17,7 @@
 mod joints;
 mod plot;
 
-pub use joints::{
-    groups_by_name, joint_trajectories_figure, joint_trajectories_plot, JointGroup, CHUNK,
-};
+pub use joints::{groups_by_name, joint_trajectories_plot, JointGroup, JointTrajectories, CHUNK};
 pub use plot::{Figure, LinePlot, Series, Ticks, TimeUnit};
 
 use std::fs;

@@ -137,6 +137,14 @@
         view = V3.orthogonal(V3.normalize(up));
       }
     }
+    if (human && m) {
+      // a retargeted run: face the robot's palm, the human hand beside it across the view
+      // (the placement's y column is the robot's direction towards its thumb)
+      const R = human.placement.rotation;
+      const towardsThumb = [R[0][1], R[1][1], R[2][1]];
+      camera.frame(centre, radius, up, V3.cross(up, towardsThumb), 0);
+      return;
+    }
     camera.frame(centre, radius, up, view);
   }
 

@@ -20,7 +20,8 @@ class OrbitCamera {
   }
 
   // Frames a bounding sphere; `up` points up on screen, the first view looks along `view`.
-  frame(center, radius, up, view) {
+  // `yaw` (rad, default 0.6) turns the eye from straight opposite `view` towards up x view.
+  frame(center, radius, up, view, yaw = 0.6) {
     this.up = V3.normalize(up);
     let v = V3.sub(view, V3.scale(this.up, V3.dot(view, this.up)));
     if (V3.norm(v) < 1e-9) v = V3.orthogonal(this.up);
@@ -28,7 +29,7 @@ class OrbitCamera {
     this.a = V3.normalize(V3.scale(v, -1));
     this.b = V3.cross(this.up, this.a);
     this.target = center.slice();
-    this.yaw = 0.6;
+    this.yaw = yaw;
     this.pitch = 0.35;
     this.distance = Math.max(radius, 1e-3) / Math.sin(this.fov / 2) * 1.15;
     this.home = { target: this.target.slice(), yaw: this.yaw, pitch: this.pitch, distance: this.distance };
