@@ -7,7 +7,8 @@
 //!
 //! Joint and tip names are matched to the model's as [`HandModel::find_joint`] does (`FFJ3`
 //! finds `rh_FFJ3`). Every joint needs a value on every frame that is not skipped, except a
-//! mimic follower, which is derived from its leader. A skipped frame (no `q`) shows the
+//! mimic follower, which is derived from the independent joint it follows
+//! ([`HandModel::follow`]). A skipped frame (no `q`) shows the
 //! hand of the frame before it (of the first solved frame, at the start) and leaves a gap in
 //! the traces.
 

@@ -5,6 +5,7 @@
 
 mod support;
 
+use dexhand::record::{decimation_indices, MAX_FRAMES};
 use dexhand_view::human::HumanPlacement;
 use dexhand_view::page::EXPORTED_POLICY;
 use dexhand_view::retarget_file::read_keypoints;
@@ -84,6 +85,29 @@ fn a_retargeted_run_loads_with_its_joint_angles_targets_and_keypoints() {
     // without keypoints: no human hand
     let data = ViewerData::load_retarget(&source(&run, false), None).unwrap();
     assert!(data.human.is_none());
+}
+
+#[test]
+fn a_long_run_is_thinned_alike_in_the_hand_the_keypoints_and_the_statuses() {
+    let tmp = tempfile::tempdir().unwrap();
+    let run = write_retarget_run(tmp.path(), MAX_FRAMES + 150);
+    let data = ViewerData::load_retarget(&source(&run, true), None).unwrap();
+    let r = &data.recording.runs[0];
+    let keep = decimation_indices(MAX_FRAMES + 150, MAX_FRAMES);
+    assert_eq!(r.frames(), MAX_FRAMES);
+    assert_eq!(r.recorded_frames, MAX_FRAMES + 150);
+    let human = data.human.as_ref().unwrap();
+    assert_eq!(human.frames.len(), MAX_FRAMES);
+    assert_eq!(data.frame_status.len(), MAX_FRAMES);
+    for k in [1, 777, MAX_FRAMES - 1] {
+        let i = keep[k];
+        assert_eq!(r.q[k], run.q[i], "frame {k} is input frame {i}");
+        let want = human.placement.apply(&run.points[i][8]);
+        let d = (0..3)
+            .map(|a| (want[a] - human.frames[k][8][a]).abs())
+            .fold(0.0, f64::max);
+        assert!(d <= 5e-6, "keypoints of frame {k} are input frame {i}'s");
+    }
 }
 
 #[test]
@@ -261,5 +285,45 @@ fn the_server_answers_the_retargeted_page_and_nothing_else() {
     assert!(
         !body.contains("XXJ9"),
         "no file content in the body: {body}"
+    );
+}
+
+#[test]
+fn mimic_followers_left_out_of_q_follow_their_leader() {
+    let tmp = tempfile::tempdir().unwrap();
+    let urdf = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../dexhand/tests/data/mimic_finger.urdf"
+    );
+    let model = dexhand::model::load_model(urdf).unwrap();
+    let output = tmp.path().join("finger.jsonl");
+    let lines = [
+        json!({"t": 0.0, "q": {"spin": 0.2, "j1": 0.4}, "status": "converged"}),
+        json!({"t": 0.1, "q": {"spin": 0.2, "j1": 0.4, "j2": 0.25}}),
+    ];
+    write_lines(&output, &lines);
+    let source = RetargetSource {
+        output: output.clone(),
+        keypoints: None,
+        model,
+    };
+    let data = ViewerData::load_retarget(&source, None).unwrap();
+    let q = &data.recording.runs[0].q;
+    // j2 = 0.5 j1 + 0.1, j3 = 2 j2 - 0.05
+    let want = [0.2, 0.4, 0.3, 0.55];
+    for (a, b) in q[0].iter().zip(want) {
+        assert!((a - b).abs() < 1e-12, "{:?}", q[0]);
+    }
+    assert_eq!(q[1][2], 0.25, "a follower given is drawn as given");
+    // a follower left out follows the independent joint its chain starts at (j3 = j1 + 0.15)
+    assert!((q[1][3] - 0.55).abs() < 1e-12, "{:?}", q[1]);
+    // the leader left out: an error naming it
+    write_lines(&output, &[json!({"t": 0.0, "q": {"spin": 0.2}})]);
+    let e = ViewerData::load_retarget(&source, None)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("line 1") && e.contains("no value for the joint `j1`"),
+        "{e}"
     );
 }
