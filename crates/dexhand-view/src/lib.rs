@@ -92,13 +92,13 @@ pub enum ViewError {
         message: String,
     },
     /// A line of a retargeted run's file is malformed or does not fit the model.
-    #[error("{file}, line {line}: `{field}` {message}")]
+    #[error("{file}, line {line}: {}", field_message(.field, .message))]
     Line {
         /// The file.
         file: PathBuf,
         /// 1-based line.
         line: usize,
-        /// The field (`q.FFJ3`, `tips[2].target`, `keypoints`).
+        /// The field (`q.FFJ3`, `tips[2].target`, `keypoints`; empty: the whole line).
         field: String,
         /// What is wrong with it.
         message: String,
@@ -208,6 +208,15 @@ impl ViewError {
             Self::Outside { .. } => 403,
             _ => 500,
         }
+    }
+}
+
+/// "`field` message", or the message alone for the whole line.
+fn field_message(field: &str, message: &str) -> String {
+    if field.is_empty() {
+        message.to_string()
+    } else {
+        format!("`{field}` {message}")
     }
 }
 

@@ -92,8 +92,14 @@ fn objects(file: &Path) -> Result<Vec<NumberedObject>, ViewError> {
         }
         match serde_json::from_str::<Value>(line) {
             Ok(Value::Object(m)) => out.push((i + 1, m)),
-            Ok(_) => return Err(bad(file, i + 1, "the line", "is not a JSON object")),
-            Err(e) => return Err(bad(file, i + 1, "the line", format!("is not JSON ({e})"))),
+            Ok(_) => return Err(bad(file, i + 1, "", "the line is not a JSON object")),
+            Err(e) => {
+                // serde's "at line 1 column C" is about this one line: keep the column
+                let text = e.to_string();
+                let what = text.split(" at line ").next().unwrap_or(&text);
+                let message = format!("the line is not JSON ({what} at column {})", e.column());
+                return Err(bad(file, i + 1, "", message));
+            }
         }
     }
     if out.is_empty() {

@@ -136,7 +136,7 @@ fn tip_frames(source: &RetargetSource, lines: &[OutputLine]) -> Result<TipFrames
                 line: l.line,
                 field: format!("tips[{k}].name"),
                 message: format!(
-                    "`{}` is not a fingertip of the model `{}` (its fingertips: {})",
+                    "is `{}`, not a fingertip of the model `{}` (its fingertips: {})",
                     tip.name,
                     model.name(),
                     model.tip_names().join(", ")

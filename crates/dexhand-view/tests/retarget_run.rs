@@ -192,7 +192,7 @@ fn bad_lines_are_errors_naming_the_file_line_and_field() {
     );
     check(
         &|l| l[4]["tips"][1]["name"] = json!("pinkytip"),
-        &["line 5", "`tips[1].name`", "`pinkytip` is not a fingertip"],
+        &["line 5", "`tips[1].name` is `pinkytip`, not a fingertip"],
     );
     check(
         &|l| l[3]["tips"][0]["target"] = json!([0.1, 0.2]),
@@ -202,7 +202,8 @@ fn bad_lines_are_errors_naming_the_file_line_and_field() {
     // a line that is not JSON (line 2, after a blank line 1 that is ignored)
     std::fs::write(&good.output, "\n{\"t\": 0, \"q\": {\n").unwrap();
     let e = load_error(&good);
-    assert!(e.contains("line 2") && e.contains("is not JSON"), "{e}");
+    assert!(e.contains("line 2: the line is not JSON"), "{e}");
+    assert!(e.contains("at column") && !e.contains("line 1"), "{e}");
     assert!(!e.contains("panicked"));
     // an empty file
     std::fs::write(&good.output, "\n").unwrap();
