@@ -404,6 +404,11 @@ fn viewer_plays_a_retargeted_run_with_the_human_hand_beside_the_robot() {
             "{what}: robot fftip moved {robot_moved:.1} px"
         );
         assert!(b.scene_pixels().cells_changed(&first) >= 10, "{what}");
+        // a joint's trace is plotted with its two limits
+        let picked = b.js("const v = window.dexhandViewer; v.selectSignal('FFJ3');
+             return v.plotStats();");
+        assert_eq!(picked["limits"], json!(2), "{what}: {picked}");
+        assert_eq!(picked["points"], json!(60), "{what}: {picked}");
     };
     b.goto(&url);
     check("served");

@@ -229,7 +229,11 @@
     if (!f) return null;
     const s = f.signals.find((x) => x.name === state.signal.name);
     if (!s) return null;
-    return { name: `${s.name}  (${f.file})`, time: f.time, values: s.values, unit: f.time_column };
+    // a joint's angle: the run's model gives its limits
+    const m = model();
+    const joint = m ? m.desc.joints.find((j) => j.name === s.name) : null;
+    const limits = joint ? [joint.lower, joint.upper] : null;
+    return { name: `${s.name}  (${f.file})`, time: f.time, values: s.values, unit: f.time_column, limits };
   }
 
   function drawTrace() {

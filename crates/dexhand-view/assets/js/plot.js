@@ -1,6 +1,7 @@
 "use strict";
 // The trace plot: one signal against its time column, axes with round ticks, gaps where a
-// value is missing (null), and a cursor at the current time.
+// value is missing (null), a cursor at the current time, and for a joint's angle the joint's
+// limits as dashed lines.
 
 // Round tick positions covering [lo, hi] (about `count` of them).
 function niceTicks(lo, hi, count) {
@@ -35,12 +36,12 @@ function valueAt(time, values, t) {
   return values[lo];
 }
 
-// Draws `series` = {name, time, values, unit} with a cursor at `cursor`; returns
-// {points, cursorX, value}.
+// Draws `series` = {name, time, values, unit, limits ([lower, upper] or null)} with a cursor
+// at `cursor`; returns {points, cursorX, value, limits (the limit lines drawn)}.
 function drawPlot(ctx, width, height, series, cursor) {
   ctx.fillStyle = "#ffffff";
   ctx.fillRect(0, 0, width, height);
-  const stats = { points: 0, cursorX: null, value: null };
+  const stats = { points: 0, cursorX: null, value: null, limits: 0 };
   if (!series) {
     ctx.fillStyle = "#6a7280";
     ctx.font = "13px system-ui, sans-serif";
@@ -60,6 +61,8 @@ function drawPlot(ctx, width, height, series, cursor) {
   for (const v of y) {
     if (v !== null && Number.isFinite(v)) { y0 = Math.min(y0, v); y1 = Math.max(y1, v); }
   }
+  const limits = (series.limits || []).filter((v) => v !== null && Number.isFinite(v));
+  for (const v of limits) { y0 = Math.min(y0, v); y1 = Math.max(y1, v); }
   if (!Number.isFinite(y0)) { y0 = -1; y1 = 1; }
   if (y1 - y0 < 1e-12 * Math.max(1, Math.abs(y0))) {
     const pad = Math.abs(y0) > 0 ? Math.abs(y0) * 0.1 : 1;
@@ -98,11 +101,19 @@ function drawPlot(ctx, width, height, series, cursor) {
   ctx.fillStyle = "#6a7280";
   ctx.fillText(series.unit, m.left + w, m.top + h + 18);
 
-  // the signal, broken where a value is missing
+  // the signal, broken where a value is missing, over the limits
   ctx.save();
   ctx.beginPath();
   ctx.rect(m.left, m.top, w, h);
   ctx.clip();
+  ctx.strokeStyle = "#8a94a3";
+  ctx.lineWidth = 1.2;
+  ctx.setLineDash([6, 4]);
+  for (const v of limits) {
+    ctx.beginPath(); ctx.moveTo(m.left, Y(v)); ctx.lineTo(m.left + w, Y(v)); ctx.stroke();
+    stats.limits++;
+  }
+  ctx.setLineDash([]);
   ctx.strokeStyle = "#2563eb";
   ctx.lineWidth = 1.6;
   ctx.beginPath();
