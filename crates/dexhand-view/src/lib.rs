@@ -104,10 +104,12 @@ pub enum ViewError {
         message: String,
     },
     /// A retargeted run's file has no frame to show.
-    #[error("{file} has no frames with joint angles")]
+    #[error("{file} has {reason}")]
     NoFrames {
         /// The file.
         file: PathBuf,
+        /// Why: no lines, or no frame with joint angles.
+        reason: &'static str,
     },
     /// The keypoints file and the output file have different numbers of frames.
     #[error(
@@ -190,7 +192,7 @@ impl ViewError {
             Self::Line { file, line, .. } => {
                 format!("{} is malformed (line {line})", name(file))
             }
-            Self::NoFrames { file } => format!("{} has no frames with joint angles", name(file)),
+            Self::NoFrames { file, reason } => format!("{} has {reason}", name(file)),
             Self::FrameCount { keypoints, .. } => {
                 format!(
                     "{} has another number of frames than the run",

@@ -105,6 +105,7 @@ fn objects(file: &Path) -> Result<Vec<NumberedObject>, ViewError> {
     if out.is_empty() {
         return Err(ViewError::NoFrames {
             file: file.to_path_buf(),
+            reason: "no lines",
         });
     }
     Ok(out)

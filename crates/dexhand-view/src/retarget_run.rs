@@ -218,6 +218,7 @@ impl ViewerData {
         let Some(first) = rows.iter().flatten().next().cloned() else {
             return Err(ViewError::NoFrames {
                 file: source.output.clone(),
+                reason: "no frame with joint angles (every frame is skipped)",
             });
         };
         let name = file_name(&source.output);

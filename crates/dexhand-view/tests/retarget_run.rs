@@ -145,6 +145,7 @@ fn a_skipped_frame_holds_the_hand_and_leaves_a_gap_in_the_traces() {
     write_lines(&run.output, &all);
     let e = ViewerData::load_retarget(&source(&run, false), None).unwrap_err();
     assert!(matches!(e, ViewError::NoFrames { .. }), "{e}");
+    assert!(e.to_string().contains("every frame is skipped"), "{e}");
 }
 
 #[test]
@@ -208,7 +209,7 @@ fn bad_lines_are_errors_naming_the_file_line_and_field() {
     // an empty file
     std::fs::write(&good.output, "\n").unwrap();
     let e = load_error(&good);
-    assert!(e.contains("has no frames"), "{e}");
+    assert!(e.contains("run.jsonl has no lines"), "{e}");
 
     // the keypoints file: another number of frames, a frame with 20 points
     write_lines(&good.output, &good.lines);
