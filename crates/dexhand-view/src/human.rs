@@ -73,8 +73,9 @@ pub struct HumanPlacement {
 /// The human hand as the page draws it.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct HumanHand {
-    /// `(frames x 21)` keypoints, m, robot base frame (placed, rounded to [`DECIMALS`]).
-    pub frames: Vec<Vec<[f64; 3]>>,
+    /// `(frames x 21)` keypoints, m, robot base frame (placed, rounded to [`DECIMALS`]);
+    /// `None` for a frame whose input line was bad (and skipped by the retargeter).
+    pub frames: Vec<Option<Vec<[f64; 3]>>>,
     /// The bones, keypoint index pairs.
     pub bones: Vec<[usize; 2]>,
     /// How they were placed.
@@ -192,7 +193,7 @@ impl HumanPlacement {
 
 impl HumanHand {
     /// The keypoints of `frames` placed by `placement`.
-    pub fn new(frames: &[KeypointLine], placement: HumanPlacement) -> Self {
+    pub fn new(frames: &[Option<KeypointLine>], placement: HumanPlacement) -> Self {
         // dividing by an exact power of ten gives the double nearest the decimal (short JSON)
         let grid = 10f64.powi(DECIMALS);
         let round = |x: f64| (x * grid).round() / grid;
@@ -200,10 +201,12 @@ impl HumanHand {
             frames: frames
                 .iter()
                 .map(|f| {
-                    f.points
-                        .iter()
-                        .map(|k| placement.apply(k).map(round))
-                        .collect()
+                    f.as_ref().map(|f| {
+                        f.points
+                            .iter()
+                            .map(|k| placement.apply(k).map(round))
+                            .collect()
+                    })
                 })
                 .collect(),
             bones: BONES.to_vec(),
@@ -271,15 +274,13 @@ mod tests {
         clamp_to_limits(&model, &mut q);
         forward_kinematics(&model, &mut data, &q).unwrap();
         let robot_min_x = (0..5).map(|t| data.tip_position(t).x).fold(0.0, f64::min);
-        let placed = HumanHand::new(std::slice::from_ref(&hand), p);
-        let human_max_x = placed.frames[0]
-            .iter()
-            .map(|k| k[0])
-            .fold(f64::MIN, f64::max);
+        let placed = HumanHand::new(&[Some(hand)], p);
+        let frame = placed.frames[0].as_ref().unwrap();
+        let human_max_x = frame.iter().map(|k| k[0]).fold(f64::MIN, f64::max);
         assert!(human_max_x < robot_min_x, "{human_max_x} < {robot_min_x}");
         // the human middle fingertip is as far from its wrist as the robot's longest finger
-        let w = Vector3::from(placed.frames[0][0]);
-        let tip = Vector3::from(placed.frames[0][12]);
+        let w = Vector3::from(frame[0]);
+        let tip = Vector3::from(frame[12]);
         assert!((tip - w).norm() > 0.1);
         assert_eq!(placed.bones.len(), 21);
     }

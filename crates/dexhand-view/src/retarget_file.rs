@@ -4,9 +4,13 @@
 //!
 //! - Output line: `{"t": s, "q": {JOINT: rad, ...}, "tips": [{"name", "position": [x, y, z],
 //!   "target": [x, y, z]}, ...], "time_us": us, "status": "converged" | ...}`, optionally
-//!   `"keypoint_of_tip": {TIP: index}`. A frame with `"status": "skipped"` may have no `q`
-//!   (the retargeter left a bad input frame out).
-//! - Input line: `{"t": s, "keypoints": [[x, y, z] x 21]}` (MediaPipe order, m).
+//!   `"keypoint_of_tip": {TIP: index}`. A frame with `"status": "skipped"` (the retargeter
+//!   left a bad input frame out) may have no `q`, and its `t` may be missing or out of order:
+//!   it is shown at the time of the frame before it (of the first solved frame, at the
+//!   start).
+//! - Input line: `{"t": s, "keypoints": [[x, y, z] x 21]}` (MediaPipe order, m). Each line is
+//!   read on its own ([`read_keypoints`]): a bad one is an error only where the output did not
+//!   skip that frame.
 //!
 //! Blank lines are ignored; other fields are ignored.
 
@@ -76,10 +80,13 @@ fn bad(
     }
 }
 
-/// A non-blank line as a JSON object, with its 1-based line number.
-type NumberedObject = (usize, Map<String, Value>);
+/// A non-blank line as a JSON object (or why it is not one), with its 1-based line number.
+type NumberedObject = (usize, Result<Map<String, Value>, ViewError>);
 
-/// The non-blank lines of `file` as JSON objects.
+/// The non-blank lines of `file`, each as a JSON object or the error saying why not.
+///
+/// # Errors
+/// [`ViewError::Io`], or [`ViewError::NoFrames`] for a file without lines.
 fn objects(file: &Path) -> Result<Vec<NumberedObject>, ViewError> {
     let text = std::fs::read_to_string(file).map_err(|source| ViewError::Io {
         path: file.to_path_buf(),
@@ -90,17 +97,18 @@ fn objects(file: &Path) -> Result<Vec<NumberedObject>, ViewError> {
         if line.trim().is_empty() {
             continue;
         }
-        match serde_json::from_str::<Value>(line) {
-            Ok(Value::Object(m)) => out.push((i + 1, m)),
-            Ok(_) => return Err(bad(file, i + 1, "", "the line is not a JSON object")),
+        let object = match serde_json::from_str::<Value>(line) {
+            Ok(Value::Object(m)) => Ok(m),
+            Ok(_) => Err(bad(file, i + 1, "", "the line is not a JSON object")),
             Err(e) => {
                 // serde's "at line 1 column C" is about this one line: keep the column
                 let text = e.to_string();
                 let what = text.split(" at line ").next().unwrap_or(&text);
                 let message = format!("the line is not JSON ({what} at column {})", e.column());
-                return Err(bad(file, i + 1, "", message));
+                Err(bad(file, i + 1, "", message))
             }
-        }
+        };
+        out.push((i + 1, object));
     }
     if out.is_empty() {
         return Err(ViewError::NoFrames {
@@ -156,11 +164,19 @@ fn time(
 pub fn read_output(file: &Path) -> Result<Vec<OutputLine>, ViewError> {
     let mut out: Vec<OutputLine> = Vec::new();
     for (line, m) in objects(file)? {
-        let t = time(file, line, &m, out.last().map(|f| f.t))?;
+        let m = m?;
         let status = match m.get("status") {
             None | Some(Value::Null) => String::new(),
             Some(Value::String(s)) => s.clone(),
             Some(_) => return Err(bad(file, line, "status", "is not a string")),
+        };
+        // a skipped frame's time may be what made it bad: it takes the previous frame's
+        // (leading skipped frames take the first solved frame's, set below)
+        let previous = out.iter().rev().map(|f| f.t).find(|t| !t.is_nan());
+        let t = if status == SKIPPED {
+            previous.unwrap_or(f64::NAN)
+        } else {
+            time(file, line, &m, previous)?
         };
         let q = match m.get("q") {
             None | Some(Value::Null) if status == SKIPPED => None,
@@ -220,6 +236,15 @@ pub fn read_output(file: &Path) -> Result<Vec<OutputLine>, ViewError> {
                 .collect::<Result<Vec<_>, _>>()?,
             Some(_) => return Err(bad(file, line, "keypoint_of_tip", "is not an object")),
         };
+        if let Some(first) = out
+            .iter()
+            .position(|f| f.t.is_nan())
+            .filter(|_| !t.is_nan())
+        {
+            for f in &mut out[first..] {
+                f.t = t;
+            }
+        }
         out.push(OutputLine {
             line,
             t,
@@ -253,41 +278,56 @@ fn tip_line(file: &Path, line: usize, k: usize, tip: &Value) -> Result<TipLine, 
     })
 }
 
-/// Reads a keypoints file.
+/// Reads a keypoints file: per non-blank line, its keypoints or why they cannot be read (a
+/// line that is not a JSON object, a missing, non-finite or decreasing `t`, `keypoints` that
+/// are not 21 points of three finite numbers); `t` is checked against the previous good line.
 ///
 /// # Errors
-/// [`ViewError::Io`], [`ViewError::NoFrames`], [`ViewError::Line`] for a line that is not a
-/// JSON object, a bad `t` (as in [`read_output`]) or `keypoints` that are not 21 points of
-/// three finite numbers.
-pub fn read_keypoints(file: &Path) -> Result<Vec<KeypointLine>, ViewError> {
-    let mut out: Vec<KeypointLine> = Vec::new();
+/// [`ViewError::Io`], [`ViewError::NoFrames`] for a file without lines.
+pub fn read_keypoints(file: &Path) -> Result<Vec<Result<KeypointLine, ViewError>>, ViewError> {
+    let mut out = Vec::new();
+    let mut previous = None;
     for (line, m) in objects(file)? {
-        let t = time(file, line, &m, out.last().map(|f| f.t))?;
-        let list = match m.get("keypoints") {
-            None => return Err(bad(file, line, "keypoints", "is missing")),
-            Some(Value::Array(list)) => list,
-            Some(_) => return Err(bad(file, line, "keypoints", "is not an array")),
-        };
-        if list.len() != KEYPOINTS {
-            return Err(bad(
-                file,
-                line,
-                "keypoints",
-                format!("has {} points, not {KEYPOINTS}", list.len()),
-            ));
+        let frame = m.and_then(|m| keypoint_line(file, line, &m, previous));
+        if let Ok(f) = &frame {
+            previous = Some(f.t);
         }
-        let mut points = [[0.0; 3]; KEYPOINTS];
-        for (k, v) in list.iter().enumerate() {
-            points[k] = point(v).ok_or_else(|| {
-                bad(
-                    file,
-                    line,
-                    format!("keypoints[{k}]"),
-                    "is not [x, y, z] of finite numbers",
-                )
-            })?;
-        }
-        out.push(KeypointLine { line, t, points });
+        out.push(frame);
     }
     Ok(out)
+}
+
+/// One line of a keypoints file.
+fn keypoint_line(
+    file: &Path,
+    line: usize,
+    m: &Map<String, Value>,
+    previous: Option<f64>,
+) -> Result<KeypointLine, ViewError> {
+    let t = time(file, line, m, previous)?;
+    let list = match m.get("keypoints") {
+        None => return Err(bad(file, line, "keypoints", "is missing")),
+        Some(Value::Array(list)) => list,
+        Some(_) => return Err(bad(file, line, "keypoints", "is not an array")),
+    };
+    if list.len() != KEYPOINTS {
+        return Err(bad(
+            file,
+            line,
+            "keypoints",
+            format!("has {} points, not {KEYPOINTS}", list.len()),
+        ));
+    }
+    let mut points = [[0.0; 3]; KEYPOINTS];
+    for (k, v) in list.iter().enumerate() {
+        points[k] = point(v).ok_or_else(|| {
+            bad(
+                file,
+                line,
+                format!("keypoints[{k}]"),
+                "is not [x, y, z] of finite numbers",
+            )
+        })?;
+    }
+    Ok(KeypointLine { line, t, points })
 }

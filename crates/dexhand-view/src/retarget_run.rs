@@ -9,11 +9,11 @@
 //! finds `rh_FFJ3`). Every joint needs a value on every frame that is not skipped, except a
 //! mimic follower, which is derived from the independent joint it follows
 //! ([`HandModel::follow`]). A skipped frame (no `q`) shows the
-//! hand of the frame before it (of the first solved frame, at the start) and leaves a gap in
-//! the traces.
+//! hand of the frame before it (of the first solved frame, at the start), leaves a gap in
+//! the traces, and may have a bad keypoints line (no human hand is drawn on it).
 
 use crate::human::{HumanHand, HumanPlacement};
-use crate::retarget_file::{read_keypoints, read_output, OutputLine, SKIPPED};
+use crate::retarget_file::{read_keypoints, read_output, KeypointLine, OutputLine, SKIPPED};
 use crate::run_folder::{Signal, TraceData, ViewerData, TRACE_POINTS};
 use crate::visuals::ModelGeometry;
 use crate::ViewError;
@@ -243,19 +243,29 @@ impl ViewerData {
         let human = match &source.keypoints {
             None => None,
             Some(path) => {
-                let frames = read_keypoints(path)?;
-                if frames.len() != lines.len() {
+                let read = read_keypoints(path)?;
+                if read.len() != lines.len() {
                     return Err(ViewError::FrameCount {
                         keypoints: path.clone(),
-                        keypoint_frames: frames.len(),
+                        keypoint_frames: read.len(),
                         output: source.output.clone(),
                         frames: lines.len(),
                     });
                 }
+                // a bad input line is an error unless the retargeter skipped its frame
+                let mut frames = Vec::with_capacity(read.len());
+                for (k, l) in read.into_iter().zip(&lines) {
+                    match k {
+                        Ok(k) => frames.push(Some(k)),
+                        Err(_) if l.q.is_none() => frames.push(None),
+                        Err(e) => return Err(e),
+                    }
+                }
+                let good: Vec<KeypointLine> = frames.iter().flatten().cloned().collect();
                 let apart = frames
                     .iter()
                     .zip(&lines)
-                    .filter(|(k, l)| (k.t - l.t).abs() > 1e-6)
+                    .filter(|(k, l)| k.as_ref().is_some_and(|k| (k.t - l.t).abs() > 1e-6))
                     .count();
                 if apart > 0 {
                     notes.push(format!(
@@ -264,7 +274,7 @@ impl ViewerData {
                         file_name(path)
                     ));
                 }
-                let placement = HumanPlacement::beside(model, &frames);
+                let placement = HumanPlacement::beside(model, &good);
                 Some(HumanHand::new(&frames, placement))
             }
         };

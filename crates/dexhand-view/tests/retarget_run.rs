@@ -6,7 +6,7 @@
 mod support;
 
 use dexhand::record::{decimation_indices, MAX_FRAMES};
-use dexhand_view::human::HumanPlacement;
+use dexhand_view::human::{HumanHand, HumanPlacement};
 use dexhand_view::page::EXPORTED_POLICY;
 use dexhand_view::retarget_file::read_keypoints;
 use dexhand_view::{export_source, RetargetSource, ViewError, ViewServer, ViewSource, ViewerData};
@@ -19,6 +19,11 @@ fn source(run: &RetargetRun, keypoints: bool) -> RetargetSource {
         keypoints: keypoints.then(|| run.keypoints.clone()),
         model: run.model.clone(),
     }
+}
+
+/// The human keypoints drawn on frame `i`.
+fn placed(human: &HumanHand, i: usize) -> &[[f64; 3]] {
+    human.frames[i].as_deref().expect("keypoints on the frame")
 }
 
 fn load_error(run: &RetargetRun) -> String {
@@ -45,20 +50,24 @@ fn a_retargeted_run_loads_with_its_joint_angles_targets_and_keypoints() {
     // the human hand: 21 points a frame, placed by the stated similarity (to 10 um)
     let human = data.human.as_ref().expect("keypoints given");
     assert_eq!(human.frames.len(), 40);
-    assert!(human.frames.iter().all(|f| f.len() == 21));
+    assert!(human.frames.iter().all(|f| f.as_ref().unwrap().len() == 21));
     assert_eq!(human.bones.len(), 21);
-    let frames = read_keypoints(&run.keypoints).unwrap();
+    let frames: Vec<_> = read_keypoints(&run.keypoints)
+        .unwrap()
+        .into_iter()
+        .map(Result::unwrap)
+        .collect();
     let placement = HumanPlacement::beside(&run.model, &frames);
     assert_eq!(human.placement, placement);
     for (i, k) in [(0, 0), (20, 12), (39, 4)] {
         let want = placement.apply(&run.points[i][k]);
-        let got = human.frames[i][k];
+        let got = placed(human, i)[k];
         let d = (0..3).map(|a| (want[a] - got[a]).abs()).fold(0.0, f64::max);
         assert!(d <= 5e-6, "frame {i}, keypoint {k}: {d} m off");
     }
     // the closing human hand moves its drawn fingertips
     let tip_path = (0..3)
-        .map(|a| human.frames[39][8][a] - human.frames[0][8][a])
+        .map(|a| placed(human, 39)[8][a] - placed(human, 0)[8][a])
         .map(|d| d * d)
         .sum::<f64>();
     assert!(tip_path.sqrt() > 0.02);
@@ -104,7 +113,7 @@ fn a_long_run_is_thinned_alike_in_the_hand_the_keypoints_and_the_statuses() {
         assert_eq!(r.q[k], run.q[i], "frame {k} is input frame {i}");
         let want = human.placement.apply(&run.points[i][8]);
         let d = (0..3)
-            .map(|a| (want[a] - human.frames[k][8][a]).abs())
+            .map(|a| (want[a] - placed(human, k)[8][a]).abs())
             .fold(0.0, f64::max);
         assert!(d <= 5e-6, "keypoints of frame {k} are input frame {i}'s");
     }
@@ -114,17 +123,24 @@ fn a_long_run_is_thinned_alike_in_the_hand_the_keypoints_and_the_statuses() {
 fn a_skipped_frame_holds_the_hand_and_leaves_a_gap_in_the_traces() {
     let tmp = tempfile::tempdir().unwrap();
     let mut run = write_retarget_run(tmp.path(), 12);
-    let t = run.lines[5]["t"].clone();
-    run.lines[5] = json!({"t": t, "tips": [], "status": "skipped"});
-    // the first frame skipped too: it shows the first solved frame
-    let t0 = run.lines[0]["t"].clone();
-    run.lines[0] = json!({"t": t0, "status": "skipped"});
+    // frame 5 skipped for a time that goes back, its input line unreadable
+    run.lines[5] = json!({"t": 0.0, "tips": [], "status": "skipped"});
+    let text = std::fs::read_to_string(&run.keypoints).unwrap();
+    let mut kp: Vec<&str> = text.lines().collect();
+    kp[5] = "{\"t\": NaN, \"keypoints\": []}";
+    std::fs::write(&run.keypoints, kp.join("\n")).unwrap();
+    // the first frame skipped too, without a time: it shows the first solved frame
+    run.lines[0] = json!({"status": "skipped"});
     write_lines(&run.output, &run.lines);
     let data = ViewerData::load_retarget(&source(&run, true), None).unwrap();
     let r = &data.recording.runs[0];
     assert_eq!(r.frames(), 12);
     assert_eq!(r.q[5], run.q[4], "frame 5 holds frame 4's hand");
     assert_eq!(r.q[0], run.q[1], "frame 0 shows the first solved hand");
+    assert_eq!(r.time[5], r.time[4], "at the time of the frame before");
+    assert_eq!(r.time[0], r.time[1]);
+    let human = data.human.as_ref().unwrap();
+    assert!(human.frames[5].is_none() && human.frames[4].is_some());
     assert_eq!(r.targets[5], vec![None; 5]);
     assert_eq!(data.frame_status[5], "skipped");
     let ffj3 = &data.traces[0][0]
@@ -224,19 +240,26 @@ fn bad_lines_are_errors_naming_the_file_line_and_field() {
             && e.contains("has 6"),
         "{e}"
     );
-    let short = json!({"t": 0.0, "keypoints": vec![[0.0, 0.0, 0.0]; 20]}).to_string();
-    std::fs::write(&good.keypoints, format!("{short}\n")).unwrap();
-    let e = load_error(&good);
+    // a bad keypoints line of a frame the retargeter solved (line 2)
+    let with_line_2 = |bad: String| {
+        let mut kp: Vec<String> = text.lines().map(str::to_string).collect();
+        kp[1] = bad;
+        std::fs::write(&good.keypoints, kp.join("\n")).unwrap();
+        load_error(&good)
+    };
+    let t = 1.0 / 30.0;
+    let e = with_line_2(json!({"t": t, "keypoints": vec![[0.0, 0.0, 0.0]; 20]}).to_string());
     assert!(
-        e.contains("line 1") && e.contains("`keypoints` has 20 points, not 21"),
+        e.contains("line 2") && e.contains("`keypoints` has 20 points, not 21"),
         "{e}"
     );
-    let nan = json!({"t": 0.0, "keypoints": vec![[0.0, 0.0, 0.0]; 21]})
+    let nan = json!({"t": t, "keypoints": vec![[0.0, 0.0, 0.0]; 21]})
         .to_string()
         .replacen("0.0]", "\"x\"]", 1);
-    std::fs::write(&good.keypoints, format!("{nan}\n")).unwrap();
-    let e = load_error(&good);
-    assert!(e.contains("`keypoints[0]`"), "{e}");
+    let e = with_line_2(nan);
+    assert!(e.contains("line 2") && e.contains("`keypoints[0]`"), "{e}");
+    let e = with_line_2("{\"t\": NaN}".into());
+    assert!(e.contains("line 2: the line is not JSON"), "{e}");
 }
 
 #[test]

@@ -96,7 +96,7 @@
       pts.push(m.base.p);
       if (human) {
         const n = human.frames.length;
-        for (let s = 0; s < Math.min(n, 24); s++) pts.push(...human.frames[Math.round((s * (n - 1)) / Math.max(1, Math.min(n, 24) - 1))]);
+        for (let s = 0; s < Math.min(n, 24); s++) pts.push(...(human.frames[Math.round((s * (n - 1)) / Math.max(1, Math.min(n, 24) - 1))] || []));
       }
       // the parts on moving frames (fingers the run does not move, too), at the first frame
       const v = visuals[r.model];
@@ -177,7 +177,7 @@
     if (!hand || (!force && state.shownModel === r.model)) return;
     state.shownModel = r.model;
     hand.setModel(model(), r.model === null ? null : visuals[r.model], meshes);
-    hand.setHuman(human ? human.bones : null, human && human.frames.length ? human.frames[0].length : 0);
+    hand.setHuman(human ? human.bones : null, human ? Math.max(0, ...human.bones.flat()) + 1 : 0);
   }
 
   function drawView() {
