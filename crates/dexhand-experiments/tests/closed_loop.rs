@@ -156,7 +156,7 @@ fn j0_split_free_motion_and_blocked_distal() {
     let k0 = vec![0.0; hand.len()];
     // free motion: the split relaxes to J1 = J2 = J0 / 2
     for _ in 0..100 {
-        hand.update_splits(&zero, &k0);
+        hand.update_splits(&zero, &k0, &k0, 4e-5);
     }
     hand.joint_angles(&mut q);
     assert!(
@@ -171,7 +171,7 @@ fn j0_split_free_motion_and_blocked_distal() {
     let mut k = vec![0.0; hand.len()];
     k[m] = 0.5;
     for _ in 0..200 {
-        hand.update_splits(&load, &k);
+        hand.update_splits(&load, &k, &k0, 4e-5);
     }
     hand.joint_angles(&mut q);
     assert!(q[ff1] < q[ff2] - 1e-3, "{} {}", q[ff1], q[ff2]);
@@ -180,7 +180,7 @@ fn j0_split_free_motion_and_blocked_distal() {
     let mut load = vec![0.0; model.dof()];
     load[ff2] = 0.02;
     for _ in 0..200 {
-        hand.update_splits(&load, &k);
+        hand.update_splits(&load, &k, &k0, 4e-5);
     }
     hand.joint_angles(&mut q);
     assert!(q[ff1] <= q[ff2] + 1e-12);

@@ -37,6 +37,7 @@ fn exact_zoh_matches_rk4_while_sliding_against_friction() {
         speed: 2.0,
         angle: 0.5,
         joint_angle: 0.47,
+        free_joint_speed: 0.0,
         backlash: BacklashState::Engaged(Side::Positive),
         stuck: false,
     };

@@ -73,6 +73,7 @@ fn engaged_moving(w: f64) -> ActuatorState {
         speed: w,
         angle: 0.5,
         joint_angle: 0.5 - w.signum() * 0.03,
+        free_joint_speed: 0.0,
         backlash: BacklashState::Engaged(if w > 0.0 {
             Side::Positive
         } else {

@@ -35,6 +35,9 @@ impl JointSettings {
             backlash: Backlash {
                 half_width: self.backlash,
             },
+            // chapter 4's joint side is massless by design (its identification lumps the
+            // link in the reflected inertia; docs/DESIGN.md section 12)
+            joint_side: None,
         }
     }
 

@@ -20,6 +20,20 @@
 //! [`crate::actuation::backlash::resolve_mode`]: a sign change of `w` inside a sliding step
 //! means the joint stopped (Karnopp), and a gap that reaches `+-b` inside a free step
 //! engages the other side. While stuck, `w = 0` and only the current evolves (exact too).
+//!
+//! **The joint side** ([`JointSide`], docs/DESIGN.md section 12). Without it (chapter 4) the
+//! joint side of the backlash is massless: a free joint moves quasi-statically until the load
+//! meets the friction or the gearbox. With the links' inertia `Jj` about the joint axis, a
+//! free joint keeps the speed it left the gearbox with and is integrated semi-implicitly
+//! under the external load, the friction (Karnopp) and its limits as inelastic stops:
+//!
+//! ```text
+//! (Jj + c h + k h^2) w_j+ = (Jj + c h) w_j - h (T_ext + dir F),   th_j+ = th_j + h w_j+
+//! ```
+//!
+//! (`k`, `c` the load's stiffness and damping, implicit so the step is stable for any
+//! contact); while engaged the two sides move together with `J + Jj`, and a gap that closes
+//! is an inelastic impact that keeps the momentum `J w + Jj w_j`.
 
 use super::backlash::{resolve_mode, Backlash, BacklashState, Side, TransmissionMode};
 use super::gearbox::Gearbox;
@@ -42,6 +56,35 @@ pub struct ActuatorParams {
     pub friction: SheathFriction,
     /// Backlash play.
     pub backlash: Backlash,
+    /// The joint side of the backlash: `None` (default) is the massless joint of chapter 4.
+    pub joint_side: Option<JointSide>,
+}
+
+/// The joint side of the backlash with the links' inertia (docs/DESIGN.md section 12).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct JointSide {
+    /// Inertia of the links about the joint axis, kg m². Range (0, 1].
+    pub inertia: f64,
+    /// Lower stop of the joint-side angle, rad (the joint limit).
+    pub lower: f64,
+    /// Upper stop of the joint-side angle, rad (>= `lower`).
+    pub upper: f64,
+}
+
+impl JointSide {
+    /// Checks the inertia and that the stops are ordered.
+    pub fn validate(&self) -> Result<(), ActuatorError> {
+        check_range(
+            "joint inertia",
+            self.inertia,
+            Range::open_low(0.0, 1.0).unit("kg m^2"),
+        )?;
+        if self.lower.is_nan() || self.upper.is_nan() || self.lower > self.upper {
+            let lower = "a lower stop at or below the upper stop";
+            return Err(OutOfRange::condition("joint lower stop", self.lower, lower).into());
+        }
+        Ok(())
+    }
 }
 
 impl ActuatorParams {
@@ -50,7 +93,11 @@ impl ActuatorParams {
         self.motor.validate()?;
         self.gearbox.validate()?;
         self.friction.validate()?;
-        self.backlash.validate()
+        self.backlash.validate()?;
+        match &self.joint_side {
+            Some(j) => j.validate(),
+            None => Ok(()),
+        }
     }
 
     /// Load-side inertia `J = Jm N^2 eta + JG`, kg m².
@@ -102,6 +149,9 @@ pub struct ActuatorState {
     pub angle: f64,
     /// Joint angle (joint side of the backlash), rad.
     pub joint_angle: f64,
+    /// Joint speed while the gearbox is free in the play, rad/s (always 0 for the massless
+    /// joint side, which rests or jumps quasi-statically).
+    pub free_joint_speed: f64,
     /// Backlash state.
     pub backlash: BacklashState,
     /// Stuck by friction (then `speed == 0`).
@@ -116,6 +166,7 @@ impl ActuatorState {
             speed: 0.0,
             angle: theta,
             joint_angle: theta,
+            free_joint_speed: 0.0,
             backlash: BacklashState::Free,
             stuck: false,
         }
@@ -129,10 +180,10 @@ impl ActuatorState {
         }
     }
 
-    /// Joint speed, rad/s (0 while free: the joint rests while the gearbox crosses the play).
+    /// Joint speed, rad/s (while free, [`Self::free_joint_speed`]).
     pub fn joint_speed(&self) -> f64 {
         match self.backlash {
-            BacklashState::Free => 0.0,
+            BacklashState::Free => self.free_joint_speed,
             BacklashState::Engaged(_) => self.speed,
         }
     }
@@ -143,6 +194,7 @@ impl ActuatorState {
             && self.speed.is_finite()
             && self.angle.is_finite()
             && self.joint_angle.is_finite()
+            && self.free_joint_speed.is_finite()
     }
 }
 
@@ -160,10 +212,40 @@ pub struct StepMode {
 pub struct Actuator {
     params: ActuatorParams,
     dt: f64,
+    /// ZOH of the gearbox alone (free in the play).
     phi: Matrix3<f64>,
     gamma: Matrix3x2<f64>,
+    /// ZOH of the gearbox with the joint side riding on it (engaged): `J + Jj`.
+    phi_engaged: Matrix3<f64>,
+    gamma_engaged: Matrix3x2<f64>,
     stuck_decay: f64,
     n_eta_kt: f64,
+}
+
+/// Exact ZOH `(Phi, Gamma)` of `x = (i, w, th)`, `v = (u, T_l)` with the inertia `j` over `dt`.
+fn discretise(
+    params: &ActuatorParams,
+    j: f64,
+    dt: f64,
+) -> Result<(Matrix3<f64>, Matrix3x2<f64>), ActuatorError> {
+    let m = &params.motor;
+    let (ra, la) = (m.resistance, m.inductance);
+    let mut aug = SMatrix::<f64, 5, 5>::zeros();
+    aug[(0, 0)] = -ra / la;
+    aug[(0, 1)] = -m.speed_constant * params.gearbox.ratio / la;
+    aug[(1, 0)] = params.n_eta() * m.torque_constant / j;
+    aug[(2, 1)] = 1.0;
+    aug[(0, 3)] = 1.0 / la;
+    aug[(1, 4)] = -1.0 / j;
+    let e = (aug * dt).exp();
+    let phi = e.fixed_view::<3, 3>(0, 0).into_owned();
+    let gamma = e.fixed_view::<3, 2>(0, 3).into_owned();
+    if phi.iter().chain(gamma.iter()).any(|x| !x.is_finite()) {
+        return Err(
+            OutOfRange::condition("dt", dt, "a step whose discretisation is finite").into(),
+        );
+    }
+    Ok((phi, gamma))
 }
 
 impl Actuator {
@@ -172,32 +254,21 @@ impl Actuator {
     pub fn new(params: ActuatorParams, dt: f64) -> Result<Self, ActuatorError> {
         params.validate()?;
         check_range("dt", dt, Range::closed(1e-8, 1e-2).unit("s"))?;
-        let m = &params.motor;
-        let g = &params.gearbox;
         let j = params.inertia();
-        let (ra, la) = (m.resistance, m.inductance);
-        // continuous-time A, B of x = (i, w, th), v = (u, T_l)
-        let mut aug = SMatrix::<f64, 5, 5>::zeros();
-        aug[(0, 0)] = -ra / la;
-        aug[(0, 1)] = -m.speed_constant * g.ratio / la;
-        aug[(1, 0)] = params.n_eta() * m.torque_constant / j;
-        aug[(2, 1)] = 1.0;
-        aug[(0, 3)] = 1.0 / la;
-        aug[(1, 4)] = -1.0 / j;
-        let e = (aug * dt).exp();
-        let phi = e.fixed_view::<3, 3>(0, 0).into_owned();
-        let gamma = e.fixed_view::<3, 2>(0, 3).into_owned();
-        if phi.iter().chain(gamma.iter()).any(|x| !x.is_finite()) {
-            return Err(
-                OutOfRange::condition("dt", dt, "a step whose discretisation is finite").into(),
-            );
-        }
+        let (phi, gamma) = discretise(&params, j, dt)?;
+        let (phi_engaged, gamma_engaged) = match &params.joint_side {
+            Some(side) => discretise(&params, j + side.inertia, dt)?,
+            None => (phi, gamma),
+        };
+        let m = &params.motor;
         Ok(Self {
             params,
             dt,
             phi,
             gamma,
-            stuck_decay: (-dt * ra / la).exp(),
+            phi_engaged,
+            gamma_engaged,
+            stuck_decay: (-dt * m.resistance / m.inductance).exp(),
             n_eta_kt: params.n_eta() * m.torque_constant,
         })
     }
@@ -222,8 +293,11 @@ impl Actuator {
     /// load `load` evaluated at time `t` (s, start of the step). Allocation-free.
     pub fn step(&self, s: &mut ActuatorState, u: f64, load: &ExternalLoad, t: f64) -> StepMode {
         let b = self.params.backlash.half_width;
-        // a free joint pushed harder than friction moves until it rests or meets the gearbox
-        if s.backlash == BacklashState::Free {
+        let joint_side = self.params.joint_side;
+        let was_free = s.backlash == BacklashState::Free;
+        // a massless free joint pushed harder than friction moves until it rests or meets
+        // the gearbox
+        if was_free && joint_side.is_none() {
             self.relax_joint(s, load, t);
         }
         let t_ext = load.torque(t, s.joint_angle, s.joint_speed());
@@ -244,6 +318,10 @@ impl Actuator {
         );
         let load_torque = match mode {
             TransmissionMode::Free => {
+                if !was_free {
+                    // the joint leaves the gearbox with its speed (0 if massless)
+                    s.free_joint_speed = if joint_side.is_some() { s.speed } else { 0.0 };
+                }
                 s.backlash = BacklashState::Free;
                 s.stuck = false;
                 0.0
@@ -264,8 +342,13 @@ impl Actuator {
             s.current = s.current * self.stuck_decay
                 + (1.0 - self.stuck_decay) * u / self.params.motor.resistance;
         } else {
+            let (phi, gamma) = if s.backlash == BacklashState::Free {
+                (&self.phi, &self.gamma)
+            } else {
+                (&self.phi_engaged, &self.gamma_engaged)
+            };
             let x = Vector3::new(s.current, s.speed, s.angle);
-            let x = self.phi * x + self.gamma * Vector2::new(u, load_torque);
+            let x = phi * x + gamma * Vector2::new(u, load_torque);
             s.current = x[0];
             s.speed = x[1];
             s.angle = x[2];
@@ -279,28 +362,96 @@ impl Actuator {
             }
             _ => {}
         }
+        if let (Some(side), BacklashState::Free) = (joint_side, s.backlash) {
+            self.integrate_free_joint(s, &side, load, t, (f_pos, f_neg));
+        }
         match s.backlash {
             BacklashState::Engaged(side) => s.joint_angle = s.angle - side.sign() * b,
             BacklashState::Free => {
                 let gap = s.angle - s.joint_angle;
                 if gap >= b {
-                    s.backlash = BacklashState::Engaged(Side::Positive);
-                    s.joint_angle = s.angle - b;
+                    self.engage(s, Side::Positive);
                 } else if gap <= -b {
-                    s.backlash = BacklashState::Engaged(Side::Negative);
-                    s.joint_angle = s.angle + b;
+                    self.engage(s, Side::Negative);
                 }
             }
         }
         if s.backlash == BacklashState::Free && b == 0.0 {
             // no play: engage on the side of motion at once
-            s.backlash = BacklashState::Engaged(if s.speed < 0.0 {
-                Side::Negative
-            } else {
-                Side::Positive
-            });
+            self.engage(
+                s,
+                if s.speed < 0.0 {
+                    Side::Negative
+                } else {
+                    Side::Positive
+                },
+            );
         }
         StepMode { mode, load_torque }
+    }
+
+    /// The gap closed on `side`: the joint sits at the edge of the play and, with the links'
+    /// inertia, the two sides leave the impact with the common speed
+    /// `(J w + Jj w_j) / (J + Jj)` (inelastic, momentum kept).
+    fn engage(&self, s: &mut ActuatorState, side: Side) {
+        s.backlash = BacklashState::Engaged(side);
+        s.joint_angle = s.angle - side.sign() * self.params.backlash.half_width;
+        if let Some(joint) = &self.params.joint_side {
+            let j = self.params.inertia();
+            s.speed = (j * s.speed + joint.inertia * s.free_joint_speed) / (j + joint.inertia);
+            s.stuck = false;
+        }
+        s.free_joint_speed = 0.0;
+    }
+
+    /// One semi-implicit step of the free joint side (module doc): the load's stiffness and
+    /// damping implicit, Coulomb friction `(f_pos, f_neg)` with sticking, the stops inelastic.
+    fn integrate_free_joint(
+        &self,
+        s: &mut ActuatorState,
+        joint: &JointSide,
+        load: &ExternalLoad,
+        t: f64,
+        (f_pos, f_neg): (f64, f64),
+    ) {
+        let h = self.dt;
+        let (th, w) = (s.joint_angle, s.free_joint_speed);
+        let tau = load.torque(t, th, w);
+        // local stiffness and damping of the load (finite differences; 0 for a held torque)
+        let dth = 1e-7;
+        let k = ((load.torque(t, th + dth, w) - tau) / dth).max(0.0);
+        let dw = 1e-4;
+        let c = ((load.torque(t, th, w + dw) - tau) / dw).max(0.0);
+        let jj = joint.inertia;
+        let lhs = jj + c * h + k * h * h;
+        let free = |f: f64| ((jj + c * h) * w - h * (tau + f)) / lhs;
+        let w_new = if w != 0.0 {
+            let dir = w.signum();
+            let v = free(if dir > 0.0 { f_pos } else { -f_neg });
+            // friction stops the joint, it never reverses it
+            if v * dir < 0.0 {
+                0.0
+            } else {
+                v
+            }
+        } else if -tau > f_pos {
+            free(f_pos).max(0.0)
+        } else if -tau < -f_neg {
+            free(-f_neg).min(0.0)
+        } else {
+            0.0
+        };
+        let mut th_new = th + h * w_new;
+        let mut w_new = w_new;
+        if th_new <= joint.lower {
+            th_new = joint.lower;
+            w_new = w_new.max(0.0);
+        } else if th_new >= joint.upper {
+            th_new = joint.upper;
+            w_new = w_new.min(0.0);
+        }
+        s.joint_angle = th_new;
+        s.free_joint_speed = w_new;
     }
 
     /// Quasi-static motion of the massless free joint: if the external load overcomes the

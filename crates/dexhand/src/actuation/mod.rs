@@ -21,7 +21,7 @@ pub mod motor;
 pub mod pwm;
 pub mod sheath_friction;
 
-pub use actuator::{Actuator, ActuatorParams, ActuatorState, StepMode};
+pub use actuator::{Actuator, ActuatorParams, ActuatorState, JointSide, StepMode};
 pub use backlash::{Backlash, BacklashState, Side, TransmissionMode};
 pub use gearbox::Gearbox;
 pub use joint_load::{joint_torques_from_force, ExternalLoad, LinearisedLoad, TrapezoidLoad, Wall};

@@ -40,6 +40,44 @@ pub const SHADOW_UNDERACTUATED: [(&str, &str); 4] = [
 /// for every other joint.
 pub const SHADOW_FAST_JOINTS: [&str; 4] = ["THJ5", "THJ4", "THJ3", "THJ1"];
 
+/// Inertia of the links about each motor's coordinate at the straight hand (all joints 0),
+/// kg m², from the official URDF's `<inertial>` (`sr_hand_c6m2_right.urdf`): every link
+/// distal to the joint, `sum m |v_c|^2 + w^T I w` per unit joint speed; a pair's coordinate
+/// `J0 = J1 + J2` moves each of its joints by half (the free split). The joint side of the
+/// closed loop's backlash (docs/DESIGN.md section 12).
+pub const SHADOW_JOINT_SIDE_INERTIA: [(&str, f64); 20] = [
+    ("WRJ2", 1.1702e-2),
+    ("WRJ1", 6.3419e-3),
+    ("FFJ4", 1.7536e-4),
+    ("FFJ3", 1.7464e-4),
+    ("FFJ0", 1.0939e-5),
+    ("MFJ4", 1.7536e-4),
+    ("MFJ3", 1.7464e-4),
+    ("MFJ0", 1.0939e-5),
+    ("RFJ4", 1.7536e-4),
+    ("RFJ3", 1.7464e-4),
+    ("RFJ0", 1.0939e-5),
+    ("LFJ5", 2.9767e-4),
+    ("LFJ4", 1.7536e-4),
+    ("LFJ3", 1.7464e-4),
+    ("LFJ0", 1.0939e-5),
+    ("THJ5", 5.8000e-6),
+    ("THJ4", 2.2361e-4),
+    ("THJ3", 5.0449e-5),
+    ("THJ2", 4.9349e-5),
+    ("THJ1", 5.8812e-6),
+];
+
+/// Inertia of each distal pair along its split direction `(dJ1, dJ2) = (+1, -1)` at the
+/// straight finger, kg m², from the same `<inertial>` data as [`SHADOW_JOINT_SIDE_INERTIA`]:
+/// what resists the pair's split when a contact loads one of its joints more than the other.
+pub const SHADOW_SPLIT_INERTIA: [(&str, f64); 4] = [
+    ("FFJ0", 1.3381e-5),
+    ("MFJ0", 1.3381e-5),
+    ("RFJ0", 1.3381e-5),
+    ("LFJ0", 1.3381e-5),
+];
+
 fn shadow_velocities() -> Vec<(String, f64)> {
     SHADOW_JOINTS
         .iter()

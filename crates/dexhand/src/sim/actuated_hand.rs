@@ -36,9 +36,10 @@
 
 use super::SimError;
 use crate::actuation::{
-    Actuator, ActuatorParams, ActuatorState, ExternalLoad, LinearisedLoad, TrapezoidLoad,
+    Actuator, ActuatorParams, ActuatorState, ExternalLoad, JointSide, LinearisedLoad, TrapezoidLoad,
 };
 use crate::error::{check_range, OutOfRange, Range};
+use crate::model::builtin::{SHADOW_JOINT_SIDE_INERTIA, SHADOW_SPLIT_INERTIA};
 use crate::model::{Coupling, HandModel};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -244,6 +245,41 @@ impl HandActuation {
         Self::from_toml_str(&text, path)
     }
 
+    /// The same parameters with each motor's joint side given the links' inertia about its
+    /// coordinate ([`crate::model::builtin::SHADOW_JOINT_SIDE_INERTIA`]) and the joint limits
+    /// of `model` as its stops (a pair's `J0` between the sums of its joints' limits);
+    /// docs/DESIGN.md section 12.
+    pub fn with_link_inertia(&self, model: &HandModel) -> Result<Self, SimError> {
+        let limits = |name: &str| {
+            model
+                .joint_index(name)
+                .map(|j| (model.lower()[j], model.upper()[j]))
+                .ok_or_else(|| SimError::MissingJoint(name.to_string()))
+        };
+        let mut out = self.clone();
+        for ((p, name), (_, inertia)) in out
+            .motors
+            .iter_mut()
+            .zip(MOTOR_NAMES)
+            .zip(SHADOW_JOINT_SIDE_INERTIA)
+        {
+            let (lower, upper) = match name.strip_suffix("J0") {
+                Some(prefix) => {
+                    let (lo1, hi1) = limits(&format!("{prefix}J1"))?;
+                    let (lo2, hi2) = limits(&format!("{prefix}J2"))?;
+                    (lo1 + lo2, hi1 + hi2)
+                }
+                None => limits(name)?,
+            };
+            p.joint_side = Some(JointSide {
+                inertia,
+                lower,
+                upper,
+            });
+        }
+        Ok(out)
+    }
+
     /// Checks every motor and the coupling.
     pub fn validate(&self) -> Result<(), SimError> {
         if self.motors.len() != MOTOR_NAMES.len() {
@@ -305,6 +341,11 @@ pub struct ActuatedHand {
     split: Vec<f64>,
     /// `(20)`: `dJ1/dJ0` of the current split regime (for the load and speed split).
     split_ratio: Vec<f64>,
+    /// `(20)` rad/s: `dJ1/dt` at fixed `J0` of each dynamic split (0 when quasi-static).
+    split_speed: Vec<f64>,
+    /// `(20)` kg m²: inertia along the split direction `(dJ1, dJ2) = (+1, -1)`, 0 for the
+    /// quasi-static split of a massless pair.
+    split_inertia: Vec<f64>,
     coupling: CouplingParams,
     lower: Vec<f64>,
     upper: Vec<f64>,
@@ -366,12 +407,28 @@ impl ActuatedHand {
             })
             .collect::<Result<Vec<_>, _>>()?;
         let n = MOTOR_NAMES.len();
+        // a pair with the links' inertia on its joint side splits dynamically too
+        let split_inertia = MOTOR_NAMES
+            .iter()
+            .zip(&params.motors)
+            .map(|(name, p)| {
+                let pair = name.strip_suffix("J0")?;
+                p.joint_side?;
+                SHADOW_SPLIT_INERTIA
+                    .iter()
+                    .find(|(n, _)| n.strip_suffix("J0") == Some(pair))
+                    .map(|(_, i)| *i)
+            })
+            .map(|i| i.unwrap_or(0.0))
+            .collect();
         Ok(Self {
             motors,
             states: vec![ActuatorState::at_rest(0.0); n],
             actuators,
             split: vec![0.0; n],
             split_ratio: vec![0.5; n],
+            split_speed: vec![0.0; n],
+            split_inertia,
             coupling: params.coupling,
             lower: model.lower().to_vec(),
             upper: model.upper().to_vec(),
@@ -408,6 +465,7 @@ impl ActuatedHand {
             };
             self.states[m] = ActuatorState::at_rest(theta);
             self.split_ratio[m] = 0.5;
+            self.split_speed[m] = 0.0;
         }
     }
 
@@ -461,17 +519,27 @@ impl ActuatedHand {
                 Drive::Single { joint } => qdot[joint] = w,
                 Drive::Coupled { distal, middle } => {
                     let s = self.split_ratio[m];
-                    qdot[distal] = s * w;
-                    qdot[middle] = (1.0 - s) * w;
+                    let v = self.split_speed[m];
+                    qdot[distal] = s * w + v;
+                    qdot[middle] = (1.0 - s) * w - v;
                 }
             }
         }
     }
 
-    /// One Newton step of every pair's split (see the module doc) for the joint load torques
-    /// `tau_load` (`(24)` N m, opposing flexion) and, per motor, the contact stiffness along
-    /// the split direction `split_stiffness` (`(20)` N m/rad; 0 without contact).
-    pub fn update_splits(&mut self, tau_load: &[f64], split_stiffness: &[f64]) {
+    /// Advances every pair's split over one contact update of `h` s (see the module doc) for
+    /// the joint load torques `tau_load` (`(24)` N m, opposing flexion) and, per motor, the
+    /// contact stiffness and damping along the split direction (`split_stiffness`, `(20)`
+    /// N m/rad, and `split_damping`, `(20)` N m s/rad; 0 without contact): one Newton step of
+    /// the quasi-static split, or with the links' inertia one semi-implicit step of the split's
+    /// dynamics ([`Self::split_inertia`], docs/DESIGN.md section 12).
+    pub fn update_splits(
+        &mut self,
+        tau_load: &[f64],
+        split_stiffness: &[f64],
+        split_damping: &[f64],
+        h: f64,
+    ) {
         let kr = self.coupling.return_stiffness;
         let max_step = self.coupling.max_split_step;
         for m in 0..self.motors.len() {
@@ -483,29 +551,57 @@ impl ActuatedHand {
             let q1 = kr * j1 + tau_load[distal];
             let q2 = kr * (j0 - j1) + tau_load[middle];
             let slope = 2.0 * kr + split_stiffness[m].max(0.0);
-            let step = (-(q1 - q2) / slope).clamp(-max_step, max_step);
             let lo = self.lower[distal].max(j0 - self.upper[middle]);
             let hi = self.upper[distal]
                 .min(j0 - self.lower[middle])
                 .min(0.5 * j0);
-            let (j1_new, ratio) = if lo > hi {
+            if lo > hi {
                 // the pair is outside its range (J0 beyond [0, hi1 + hi2]): keep J1 = J2
-                (0.5 * j0, 0.5)
-            } else {
-                let v = (j1 + step).clamp(lo, hi);
-                let ratio = if v >= hi && hi == 0.5 * j0 {
-                    0.5
-                } else if v <= lo && lo == self.lower[distal] {
-                    0.0
-                } else if v <= lo {
-                    1.0
+                self.split[m] = 0.5 * j0;
+                self.split_ratio[m] = 0.5;
+                self.split_speed[m] = 0.0;
+                continue;
+            }
+            let inertia = self.split_inertia[m];
+            let on_boundary = hi == 0.5 * j0;
+            let (v, speed) = if inertia > 0.0 {
+                if on_boundary && j1 >= hi && q1 - q2 <= 0.0 {
+                    // held on J1 = J2: the loads press the distal joint against the coupling
+                    (hi, 0.0)
                 } else {
-                    0.5
-                };
-                (v, ratio)
+                    let c = split_damping[m].max(0.0);
+                    let w = self.split_speed[m];
+                    let w =
+                        ((inertia + c * h) * w - h * (q1 - q2)) / (inertia + c * h + slope * h * h);
+                    (j1 + h * w, w)
+                }
+            } else {
+                let step = (-(q1 - q2) / slope).clamp(-max_step, max_step);
+                (j1 + step, 0.0)
             };
-            self.split[m] = j1_new;
+            // the bounds are inelastic stops
+            let (v, speed) = if v >= hi {
+                (hi, 0.0)
+            } else if v <= lo {
+                (lo, 0.0)
+            } else {
+                (v, speed)
+            };
+            let ratio = if v >= hi && on_boundary {
+                0.5
+            } else if v <= lo && lo == self.lower[distal] {
+                0.0
+            } else if v <= lo {
+                1.0
+            } else if inertia > 0.0 {
+                // the dynamic split holds J1; the motor moves J2
+                0.0
+            } else {
+                0.5
+            };
+            self.split[m] = v;
             self.split_ratio[m] = ratio;
+            self.split_speed[m] = speed;
         }
     }
 

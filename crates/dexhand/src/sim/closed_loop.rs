@@ -15,7 +15,7 @@
 
 use super::actuated_hand::{ActuatedHand, Drive};
 use super::fingertip_contact::TipContact;
-use super::loop_settings::LoopSettings;
+use super::loop_settings::{JointSideModel, LoopSettings};
 use super::object::{Object, ObjectSpec};
 use super::stage_timer::StageTimer;
 use super::SimError;
@@ -168,6 +168,8 @@ pub(super) struct LoopWorkspace {
     pub(super) cascades: Vec<Cascade>,
     /// `(20)` N m/rad: contact stiffness along each pair's split direction (`contact_stage`).
     pub(super) split_stiffness: Vec<f64>,
+    /// `(20)` N m s/rad: contact damping along each pair's split direction.
+    pub(super) split_damping: Vec<f64>,
     /// `(n)`: one fingertip's `d^T J_p` row (`reference_stage`, `contact_stage`).
     pub(super) joint_row: Vec<f64>,
     /// `(20)`: the same row in motor space.
@@ -201,7 +203,11 @@ impl ClosedLoop {
         crate::kinematics::check_configuration(&model, q0)?;
         let n = model.dof();
         let nt = model.n_tips();
-        let mut actuated = ActuatedHand::new(&model, &settings.actuation, settings.plant_dt)?;
+        let actuation = match settings.joint_side {
+            JointSideModel::Massless => settings.actuation.clone(),
+            JointSideModel::LinkInertia => settings.actuation.with_link_inertia(&model)?,
+        };
+        let mut actuated = ActuatedHand::new(&model, &actuation, settings.plant_dt)?;
         let spec = settings.cascade_spec();
         let cascades = settings
             .actuation
@@ -272,6 +278,7 @@ impl ClosedLoop {
                 ik_report: IkReport::empty(),
                 cascades,
                 split_stiffness: vec![0.0; m],
+                split_damping: vec![0.0; m],
                 joint_row: vec![0.0; n],
                 motor_row: vec![0.0; m],
             },

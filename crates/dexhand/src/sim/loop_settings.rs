@@ -57,6 +57,18 @@ pub enum PositionFeedback {
     Gearbox,
 }
 
+/// The joint side of each motor's backlash in the loop (docs/DESIGN.md section 12).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum JointSideModel {
+    /// Massless, as in chapter 4: a joint its tendon no longer holds moves quasi-statically
+    /// to where the load meets the friction (under a contact, across the whole play at once).
+    Massless,
+    /// The links' inertia about the motor's coordinate (the official URDF's `<inertial>`),
+    /// integrated under the contact load, the friction and the joint limits (default).
+    LinkInertia,
+}
+
 /// Settings of the closed loop.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -92,6 +104,8 @@ pub struct LoopSettings {
     pub position: PositionSmcParams,
     /// The angle the position loop feeds back. Default [`PositionFeedback::Gearbox`].
     pub position_feedback: PositionFeedback,
+    /// The joint side of the backlash. Default [`JointSideModel::LinkInertia`].
+    pub joint_side: JointSideModel,
     /// Current SMC of every motor (Eq. 4.42-4.44).
     #[serde(with = "remote::CurrentSmc")]
     pub current: CurrentSmcParams,
@@ -133,6 +147,7 @@ impl Default for LoopSettings {
             contact_every: 2,
             position: PositionSmcParams::default(),
             position_feedback: PositionFeedback::Gearbox,
+            joint_side: JointSideModel::LinkInertia,
             joint_correction_gain: 20.0,
             current: CurrentSmcParams::default(),
             hybrid: HybridMode::Force(ForcePidParams {
@@ -229,7 +244,7 @@ impl LoopSettings {
 /// Serde forms of the parameter types of other modules that [`LoopSettings`] holds: the same
 /// fields, as tables (serde's remote derive checks them against the real types).
 mod remote {
-    use crate::actuation::{ActuatorParams, Backlash, DcMotor, Gearbox, SheathFriction};
+    use crate::actuation::{ActuatorParams, Backlash, DcMotor, Gearbox, JointSide, SheathFriction};
     use crate::control::{
         CurrentSmcParams, ForcePidParams, PositionSmcParams, SwitchLaw, TorquePiParams,
     };
@@ -323,6 +338,9 @@ mod remote {
         friction: SheathFriction,
         #[serde(with = "Play")]
         backlash: Backlash,
+        /// Set by the loop from the model ([`super::JointSideModel`]), not from a file.
+        #[serde(skip)]
+        joint_side: Option<JointSide>,
     }
 
     /// One motor's parameters, for the list of [`Actuation`].

@@ -278,8 +278,10 @@ impl ClosedLoop {
         );
         joint_load_torques(&s.data, &s.contacts, &mut s.joint_load);
         let k = model.settings.contact.stiffness;
+        let d = model.settings.contact.damping;
         for (m, spec) in s.actuated.motors.iter().enumerate() {
             w.split_stiffness[m] = 0.0;
+            w.split_damping[m] = 0.0;
             if let (Drive::Coupled { distal, middle }, Some(t)) = (spec.drive, spec.tip) {
                 let c = &s.contacts[t];
                 if c.active {
@@ -290,10 +292,12 @@ impl ClosedLoop {
                                 - s.data.jacobian_position[(3 * t + r, middle)]);
                     }
                     w.split_stiffness[m] = k * a * a;
+                    w.split_damping[m] = d * a * a;
                 }
             }
         }
-        s.actuated.update_splits(&s.joint_load, &w.split_stiffness);
+        s.actuated
+            .update_splits(&s.joint_load, &w.split_stiffness, &w.split_damping, h);
         s.actuated.motor_loads(&s.joint_load, &mut s.motor_load);
         // the contacts' stiffness in motor space, for the load's linearisation
         s.motor_load_stiffness.fill(0.0);
