@@ -110,14 +110,20 @@ impl ActuatorParams {
         self.gearbox.ratio * self.gearbox.efficiency
     }
 
-    /// Coefficient `b1 = N eta Kt / J` of Eq. 4.37 (with the gear ratio), rad/(s² A).
-    pub fn b1(&self) -> f64 {
-        self.n_eta() * self.motor.torque_constant / self.inertia()
+    /// Inertia the drive moves while engaged, `J + Jj` (`J` for the massless joint side), kg m².
+    pub fn engaged_inertia(&self) -> f64 {
+        self.inertia() + self.joint_side.map_or(0.0, |j| j.inertia)
     }
 
-    /// Coefficient `b2 = 1/J` of Eq. 4.37, 1/(kg m²).
+    /// Coefficient `b1 = N eta Kt / J` of Eq. 4.37 (with the gear ratio; `J` the engaged
+    /// inertia), rad/(s² A): the controllers' nominal model.
+    pub fn b1(&self) -> f64 {
+        self.n_eta() * self.motor.torque_constant / self.engaged_inertia()
+    }
+
+    /// Coefficient `b2 = 1/J` of Eq. 4.37 (`J` the engaged inertia), 1/(kg m²).
     pub fn b2(&self) -> f64 {
-        1.0 / self.inertia()
+        1.0 / self.engaged_inertia()
     }
 
     /// Current that produces a load-side torque `tau`: `tau / (N eta Kt)`, A.
@@ -257,7 +263,7 @@ impl Actuator {
         let j = params.inertia();
         let (phi, gamma) = discretise(&params, j, dt)?;
         let (phi_engaged, gamma_engaged) = match &params.joint_side {
-            Some(side) => discretise(&params, j + side.inertia, dt)?,
+            Some(_) => discretise(&params, params.engaged_inertia(), dt)?,
             None => (phi, gamma),
         };
         let m = &params.motor;
@@ -363,7 +369,7 @@ impl Actuator {
             _ => {}
         }
         if let (Some(side), BacklashState::Free) = (joint_side, s.backlash) {
-            self.integrate_free_joint(s, &side, load, t, (f_pos, f_neg));
+            self.integrate_free_joint(s, &side, load, t, (0.0, 0.0));
         }
         match s.backlash {
             BacklashState::Engaged(side) => s.joint_angle = s.angle - side.sign() * b,

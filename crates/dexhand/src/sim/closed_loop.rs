@@ -71,6 +71,8 @@ pub struct LoopState {
     pub tip_targets: Vec<Vector3<f64>>,
     /// `(n_tips)` N: normal-force references `F*`, set by `set_targets`.
     pub force_ref: Vec<f64>,
+    /// `(n_tips)` N: the force references of the last IK tick (the hybrid task's feed-forward).
+    pub force_ref_last: Vec<f64>,
     /// N, world frame: external push on the object (a sphere), set by the scenario; applied by
     /// `contact_stage`.
     pub push: Vector3<f64>,
@@ -163,6 +165,8 @@ pub(super) struct LoopWorkspace {
     pub(super) ik_targets: Targets,
     /// The IK stage's report, reused every tick (allocation-free solves).
     pub(super) ik_report: IkReport,
+    /// FK of the IK's seed, for the hybrid task's tangential targets (`ik_stage`).
+    pub(super) seed_data: HandData,
     /// `(20)` per-motor cascades (their integrators and samplers), stepped by
     /// `controller_step`.
     pub(super) cascades: Vec<Cascade>,
@@ -209,8 +213,8 @@ impl ClosedLoop {
         };
         let mut actuated = ActuatedHand::new(&model, &actuation, settings.plant_dt)?;
         let spec = settings.cascade_spec();
-        let cascades = settings
-            .actuation
+        // the controllers' nominal model is the plant's, joint side included
+        let cascades = actuation
             .motors
             .iter()
             .map(|p| Cascade::new(&spec, p, settings.plant_dt))
@@ -248,6 +252,7 @@ impl ClosedLoop {
                 fine_steps: 0,
                 tip_targets,
                 force_ref: vec![0.0; nt],
+                force_ref_last: vec![0.0; nt],
                 push: Vector3::zeros(),
                 q: q_ref.clone(),
                 qdot: vec![0.0; n],
@@ -276,6 +281,7 @@ impl ClosedLoop {
                 ik,
                 ik_targets,
                 ik_report: IkReport::empty(),
+                seed_data: HandData::new(&model),
                 cascades,
                 split_stiffness: vec![0.0; m],
                 split_damping: vec![0.0; m],

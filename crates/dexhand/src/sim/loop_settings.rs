@@ -93,6 +93,11 @@ pub struct LoopSettings {
     /// velocity limit ([`crate::model::HandModel::velocity_limits`]). Default true; false
     /// lets the IK's steps through as they are (up to `gamma_max` per iteration).
     pub limit_reference_speed: bool,
+    /// The hybrid task: a tip in force control (`F* > 0`) is tracked by position only in its
+    /// contact's tangent plane, the force loop owning the normal
+    /// ([`super::stages::tangential_target`], docs/DESIGN.md section 12). Default true; false
+    /// tracks the whole target (position and force then act along the same normal).
+    pub hybrid_selection: bool,
     /// Actuator/controller (fine) step, s. Default 2e-5. Range [1e-6, 1e-3]; the IK period must
     /// be an integer multiple of it.
     pub plant_dt: f64,
@@ -143,6 +148,7 @@ impl Default for LoopSettings {
             ik_seed: IkSeed::Reference,
             ik_dx_max: 3.5e-3,
             limit_reference_speed: true,
+            hybrid_selection: true,
             plant_dt: 2e-5,
             contact_every: 2,
             position: PositionSmcParams::default(),

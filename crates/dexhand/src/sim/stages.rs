@@ -5,7 +5,8 @@
 //! 1. [`ClosedLoop::set_targets`] (the *targets* stage, fed by a scenario planner):
 //!    fingertip-centre targets and normal-force references `F*` (N) per tip;
 //! 2. [`ClosedLoop::ik_stage`]: `ik_iterations` iterations of the whole-hand IK, warm-started
-//!    from the joint references (or the measured joints, [`IkSeed`]); the step from the last
+//!    from the joint references (or the measured joints, [`IkSeed`]), a tip in force control
+//!    tracked in its contact's tangent plane only ([`tangential_target`]); the step from the last
 //!    references is scaled so that no joint reference moves faster than the model's velocity
 //!    limit ([`speed_scale`], docs/DESIGN.md section 10); the result is projected onto the free
 //!    split of each pair (`J1 = J2`), which is what the motors hold in free motion (see
@@ -75,6 +76,21 @@ pub fn speed_scale(from: &[f64], to: &[f64], velocity: &[f64], period: f64) -> f
     scale
 }
 
+/// The hybrid task's position target for a tip in force control (docs/DESIGN.md section 12):
+/// the planner's target `p*` in the contact's tangent plane, and along the unit normal `n`
+/// the fingertip centre at which the contact spring holds the force reference,
+/// `c = s + n (r - F*/k)` (`s` the surface point nearest the measured tip, `r` the tip
+/// radius): `p* - n n^T (p* - c)`. Position is then tracked in the tangent plane only; along
+/// the normal the reference carries the force reference through the contact's compliance,
+/// and the force loop corrects around it.
+pub fn tangential_target(
+    target: &Vector3<f64>,
+    normal_point: &Vector3<f64>,
+    normal: &Vector3<f64>,
+) -> Vector3<f64> {
+    target - normal * normal.dot(&(target - normal_point))
+}
+
 impl ClosedLoop {
     /// **Targets stage**: fingertip-centre targets (`(n_tips)` m) and normal-force
     /// references (`(n_tips)` N, >= 0), into `state.tip_targets` and
@@ -111,6 +127,25 @@ impl ClosedLoop {
             IkSeed::Reference => &s.q_ref,
             IkSeed::Measured => &s.q,
         };
+        if model.settings.hybrid_selection && s.force_ref.iter().any(|&f| f > 0.0) {
+            forward_kinematics(&model.hand, &mut w.seed_data, seed)?;
+            let k = model.settings.contact.stiffness;
+            for t in 0..model.hand.n_tips() {
+                let f = s.force_ref[t];
+                if f <= 0.0 {
+                    continue;
+                }
+                let Some(surface) = s.object.surface(&s.data.tip_position(t)) else {
+                    continue;
+                };
+                // the seed's tip, pressed further in by this tick's change of F*/k
+                let held =
+                    w.seed_data.tip_position(t) - surface.normal * ((f - s.force_ref_last[t]) / k);
+                let p = tangential_target(&s.tip_targets[t], &held, &surface.normal);
+                w.ik_targets
+                    .set(&model.hand, &model.hand.tip_names()[t], [p.x, p.y, p.z])?;
+            }
+        }
         w.ik.solve_into(&model.hand, &w.ik_targets, Some(seed), &mut w.ik_report)?;
         let scale = if model.settings.limit_reference_speed {
             speed_scale(
@@ -126,6 +161,7 @@ impl ClosedLoop {
             *r += scale * (q - *r);
         }
         s.actuated.project_free_split(&mut s.q_ref);
+        s.force_ref_last.copy_from_slice(&s.force_ref);
         s.ik_last = IkTick {
             iterations: w.ik_report.iterations,
             max_error: w.ik_report.max_error,
