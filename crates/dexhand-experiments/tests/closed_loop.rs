@@ -49,42 +49,47 @@ fn median_of_five(mut v: Vec<f64>) -> f64 {
 fn grasp_reaches_and_holds_the_sphere() {
     // The hold is one sample of a sensitive system: the loop's arithmetic changed at the
     // rounding level (here: the slow joint-error gain times 1 + i 1e-12) gives other
-    // contact transients, and rounding-level changes of the IK's arithmetic give other
-    // approach postures, whose holds differ (`dexhand run NAME --ensemble N`; the
-    // ensembles are in docs/BENCHMARKS.md section 11). So the band is
-    // stated on five such runs: in every run the mean |F - F*| over the hold (from 1.4 s)
-    // below 0.35 N, every grasping tip's mean force within 0.6 N of the 1 N reference (a
-    // tip at rest can stay anywhere inside the sheath-friction band, +-0.07 N m, about
-    // +-0.7 N at a 0.1 m lever, until the integral crosses it) and no error beyond 6 N; the
-    // median over the runs of the largest error below 4 N.
-    let mut largest = Vec::new();
+    // contact transients (`dexhand run NAME --ensemble N`; the ensembles are in
+    // docs/BENCHMARKS.md section 11). So the band is stated on five such runs: in every run,
+    // over the hold (from 1.4 s), no contact lost, the mean |F - F*| below 0.13 N, no error
+    // beyond 0.8 N, every grasping tip's mean force within 0.3 N of the 1 N reference.
     for (i, s) in perturbed_runs(LoopScenario::GraspSphere).iter().enumerate() {
         for f in &s.force {
-            assert!((f.mean_n - 1.0).abs() < 0.6, "run {i}: {:?}", s.force);
+            assert!((f.mean_n - 1.0).abs() < 0.3, "run {i}: {:?}", s.force);
+            assert_eq!(f.contact_losses, 0, "run {i}: {:?}", s.force);
         }
         let mean = s.force_mean_abs_error_n.unwrap();
-        assert!(mean < 0.35, "run {i}: mean |F - F*| {mean} N");
+        assert!(mean < 0.13, "run {i}: mean |F - F*| {mean} N");
         let max = s.force_max_abs_error_n.unwrap();
-        assert!(max < 6.0, "run {i}: largest |F - F*| {max} N");
-        largest.push(max);
+        assert!(max < 0.8, "run {i}: largest |F - F*| {max} N");
         assert!(s.max_coupling_violation_rad <= 1e-12);
     }
-    let median = median_of_five(largest.clone());
-    assert!(
-        median < 4.0,
-        "median largest |F - F*| {median} N ({largest:?})"
-    );
+}
+
+#[test]
+fn the_pushed_sphere_stays_held() {
+    // five runs perturbed as in the grasp test: every tip keeps its contact through the push
+    // (at most one loss) with a mean |F - F*| below 0.35 N, and the mean over the tips below
+    // 0.2 N
+    for (i, s) in perturbed_runs(LoopScenario::SpherePush).iter().enumerate() {
+        for f in &s.force {
+            assert!(f.contact_losses <= 1, "run {i}: {:?}", s.force);
+            assert!(f.mean_abs_error_n < 0.35, "run {i}: {:?}", s.force);
+        }
+        let mean = s.force_mean_abs_error_n.unwrap();
+        assert!(mean < 0.2, "run {i}: mean |F - F*| {mean} N");
+    }
 }
 
 #[test]
 fn knob_turns_by_the_asked_angle_with_regrasps() {
     // stated band, over five runs perturbed as in the grasp test (ensembles: docs/BENCHMARKS.md
-    // section 11): every run within 0.15 rad (8.6 deg) of the asked angle, the median within
-    // 0.1 rad (5.7 deg), each with a re-grasp
+    // section 11): every run within 0.1 rad (5.7 deg) of the asked angle, the median within
+    // 0.08 rad (4.6 deg), each with a re-grasp
     let mut errors = Vec::new();
     for (i, s) in perturbed_runs(LoopScenario::KnobTurn).iter().enumerate() {
         let err = s.knob_angle_error_rad.unwrap();
-        assert!(err.abs() < 0.15, "run {i}: knob error {err} rad");
+        assert!(err.abs() < 0.1, "run {i}: knob error {err} rad");
         assert!(
             s.knob_strokes.unwrap() >= 2,
             "run {i}: a re-grasp was needed"
@@ -93,7 +98,7 @@ fn knob_turns_by_the_asked_angle_with_regrasps() {
         errors.push(err.abs());
     }
     let median = median_of_five(errors);
-    assert!(median < 0.1, "median knob error {median} rad");
+    assert!(median < 0.08, "median knob error {median} rad");
 }
 
 fn sphere_data(center: Vector3<f64>) -> (dexhand::HandModel, HandData, Object, ContactParams) {

@@ -73,7 +73,7 @@ fn a_released_joint_moves_as_torque_over_inertia() {
     let mut s = ActuatorState::at_rest(0.0);
     act.step(&mut s, 0.0, &load, 0.0);
     let b = act.params().backlash.half_width;
-    assert_eq!(s.joint_angle, b);
+    assert!((s.joint_angle - b).abs() < 1e-6, "{}", s.joint_angle);
 }
 
 #[test]

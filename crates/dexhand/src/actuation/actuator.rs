@@ -25,10 +25,11 @@
 //! joint side of the backlash is massless: a free joint moves quasi-statically until the load
 //! meets the friction or the gearbox. With the links' inertia `Jj` about the joint axis, a
 //! free joint keeps the speed it left the gearbox with and is integrated semi-implicitly
-//! under the external load, the friction (Karnopp) and its limits as inelastic stops:
+//! under the external load (the slack tendon carries no friction), its limits as inelastic
+//! stops:
 //!
 //! ```text
-//! (Jj + c h + k h^2) w_j+ = (Jj + c h) w_j - h (T_ext + dir F),   th_j+ = th_j + h w_j+
+//! (Jj + c h + k h^2) w_j+ = (Jj + c h) w_j - h T_ext,   th_j+ = th_j + h w_j+
 //! ```
 //!
 //! (`k`, `c` the load's stiffness and damping, implicit so the step is stable for any
@@ -369,7 +370,7 @@ impl Actuator {
             _ => {}
         }
         if let (Some(side), BacklashState::Free) = (joint_side, s.backlash) {
-            self.integrate_free_joint(s, &side, load, t, (0.0, 0.0));
+            self.integrate_free_joint(s, &side, load, t);
         }
         match s.backlash {
             BacklashState::Engaged(side) => s.joint_angle = s.angle - side.sign() * b,
@@ -411,14 +412,14 @@ impl Actuator {
     }
 
     /// One semi-implicit step of the free joint side (module doc): the load's stiffness and
-    /// damping implicit, Coulomb friction `(f_pos, f_neg)` with sticking, the stops inelastic.
+    /// damping implicit, the stops inelastic. The slack tendon carries no sheath friction
+    /// (the thesis's friction is the tendon's, Table 4.1, and acts through a taut tendon).
     fn integrate_free_joint(
         &self,
         s: &mut ActuatorState,
         joint: &JointSide,
         load: &ExternalLoad,
         t: f64,
-        (f_pos, f_neg): (f64, f64),
     ) {
         let h = self.dt;
         let (th, w) = (s.joint_angle, s.free_joint_speed);
@@ -429,26 +430,8 @@ impl Actuator {
         let dw = 1e-4;
         let c = ((load.torque(t, th, w + dw) - tau) / dw).max(0.0);
         let jj = joint.inertia;
-        let lhs = jj + c * h + k * h * h;
-        let free = |f: f64| ((jj + c * h) * w - h * (tau + f)) / lhs;
-        let w_new = if w != 0.0 {
-            let dir = w.signum();
-            let v = free(if dir > 0.0 { f_pos } else { -f_neg });
-            // friction stops the joint, it never reverses it
-            if v * dir < 0.0 {
-                0.0
-            } else {
-                v
-            }
-        } else if -tau > f_pos {
-            free(f_pos).max(0.0)
-        } else if -tau < -f_neg {
-            free(-f_neg).min(0.0)
-        } else {
-            0.0
-        };
+        let mut w_new = ((jj + c * h) * w - h * tau) / (jj + c * h + k * h * h);
         let mut th_new = th + h * w_new;
-        let mut w_new = w_new;
         if th_new <= joint.lower {
             th_new = joint.lower;
             w_new = w_new.max(0.0);

@@ -9,9 +9,10 @@
 //! drives the joint forward; at `d = -b` the extensor drives it back (`alpha = 0`), and the
 //! load is `T_l = Fc(th_joint, dir) + T_object` (Eq. 4.10).
 //!
-//! The joint side is massless (its inertia is lumped in `J`), so a tendon can only pull: the
-//! transmitted torque must keep the sign of the engaged side, otherwise the gearbox leaves
-//! the contact and the joint stays where friction holds it. Static friction equals kinetic
+//! A tendon can only pull: the transmitted torque must keep the sign of the engaged side,
+//! otherwise the gearbox leaves the contact and the joint stays where friction holds it (the
+//! massless joint side of chapter 4, its inertia lumped in `J`) or moves on with its own
+//! inertia ([`super::JointSide`], docs/DESIGN.md section 12). Static friction equals kinetic
 //! friction (sec. 4.1.3); at rest the joint sticks while the net drive is inside the friction
 //! band (Karnopp). The play half-width is not given in the thesis: 0.03 rad by default.
 

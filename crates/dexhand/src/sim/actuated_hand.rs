@@ -8,12 +8,13 @@
 //! J2 (middle) through one tendon over equal pulleys: its angle is `J0 = J1 + J2`.
 //!
 //! # How the pair splits (decision)
-//! The tendon applies the same torque `T` to J1 and J2 (equal moment arms), and the pair is
-//! treated as massless against the motor's reflected inertia, so it is in quasi-static
-//! equilibrium. Each joint has a weak return spring `k_r` ([`CouplingParams`]) and carries
-//! the contact load `tau_i` (joint torque opposing flexion, from `tau = -J^T F`). With
-//! `Q_i = k_r q_i + tau_i`, the split minimises the pair's energy under `J1 + J2 = J0` and
-//! the mechanism's `J1 <= J2` (plus the joint limits):
+//! The tendon applies the same torque `T` to J1 and J2 (equal moment arms), and the massless
+//! pair (chapter-4 actuators) is in quasi-static equilibrium; with the links' inertia on the
+//! joint side the split is integrated instead ([`ActuatedHand::update_splits`],
+//! docs/DESIGN.md section 12). Each joint has a weak return spring `k_r`
+//! ([`CouplingParams`]) and carries the contact load `tau_i` (joint torque opposing flexion,
+//! from `tau = -J^T F`). With `Q_i = k_r q_i + tau_i`, the split minimises the pair's
+//! energy under `J1 + J2 = J0` and the mechanism's `J1 <= J2` (plus the joint limits):
 //! - **free motion** (`tau = 0`): `Q1 = Q2` gives `J1 = J2 = J0 / 2`: the distal joint
 //!   follows the middle one exactly, on the boundary `J1 = J2` of the coupling;
 //! - **distal link blocked** (a fingertip contact loads J1): `Q1 = Q2` moves the split to
@@ -509,9 +510,9 @@ impl ActuatedHand {
         }
     }
 
-    /// Joint speeds (`(24)` rad/s) from the motors: the engaged joint speed of each actuator
-    /// (0 while its gearbox crosses the play: the massless joint side rests), split by
-    /// `dJ1/dJ0` for the pairs. Quasi-static jumps of a free joint side carry no speed.
+    /// Joint speeds (`(24)` rad/s) from the motors: each actuator's joint-side speed (a
+    /// massless free joint side rests; its quasi-static jumps carry no speed), split by
+    /// `dJ1/dJ0` for the pairs plus the speed of a dynamic split.
     pub fn joint_speeds(&self, qdot: &mut [f64]) {
         for (m, spec) in self.motors.iter().enumerate() {
             let w = self.states[m].joint_speed();

@@ -95,8 +95,10 @@ pub struct LoopSettings {
     pub limit_reference_speed: bool,
     /// The hybrid task: a tip in force control (`F* > 0`) is tracked by position only in its
     /// contact's tangent plane, the force loop owning the normal
-    /// ([`super::stages::tangential_target`], docs/DESIGN.md section 12). Default true; false
-    /// tracks the whole target (position and force then act along the same normal).
+    /// ([`super::stages::tangential_target`], docs/DESIGN.md section 12). Default false: the
+    /// planner's target then carries the force reference along the normal as a feed-forward
+    /// (`F*/k` inside the surface) that the force loop corrects, which holds the grasp and the
+    /// push better than the selection (docs/BENCHMARKS.md section 11).
     pub hybrid_selection: bool,
     /// Actuator/controller (fine) step, s. Default 2e-5. Range [1e-6, 1e-3]; the IK period must
     /// be an integer multiple of it.
@@ -148,7 +150,7 @@ impl Default for LoopSettings {
             ik_seed: IkSeed::Reference,
             ik_dx_max: 3.5e-3,
             limit_reference_speed: true,
-            hybrid_selection: true,
+            hybrid_selection: false,
             plant_dt: 2e-5,
             contact_every: 2,
             position: PositionSmcParams::default(),

@@ -39,11 +39,13 @@
 //! **Contacts (decision).** Contacts are updated every second fine step (25 kHz,
 //! `contact_every` = 2), and between two updates each motor's load is linearised about the
 //! joint-side angle where it was evaluated, with the contacts' stiffness seen by that motor
-//! (`sum_t k a_{t,m}^2`, [`crate::actuation::LinearisedLoad`]). Both matter because the joint
-//! side of the backlash is massless: under a load held constant, a joint that the tendon no
-//! longer holds jumps across the whole play (+-0.03 rad, 3 mm at a fingertip) in one step,
-//! and a wrist joint doing so moves every fingertip at once; held loads over several fine
-//! steps make the grasp force spike. The contact stage (FK + Jacobians of the hand)
+//! (`sum_t k a_{t,m}^2`, [`crate::actuation::LinearisedLoad`]). Both matter most for a
+//! massless joint side of the backlash ([`super::JointSideModel::Massless`]): under a load
+//! held constant, a joint that the tendon no longer holds jumps across the whole play
+//! (+-0.03 rad, 3 mm at a fingertip) in one step, and a wrist joint doing so moves every
+//! fingertip at once; held loads over several fine steps make the grasp force spike. With
+//! the links' inertia (default, docs/DESIGN.md section 12) the linearised load is what the
+//! free joint side is integrated against. The contact stage (FK + Jacobians of the hand)
 //! dominates the loop's cost: every second step halves it against every step, with the same
 //! force band (docs/BENCHMARKS.md sections 10-11).
 //!
@@ -77,18 +79,17 @@ pub fn speed_scale(from: &[f64], to: &[f64], velocity: &[f64], period: f64) -> f
 }
 
 /// The hybrid task's position target for a tip in force control (docs/DESIGN.md section 12):
-/// the planner's target `p*` in the contact's tangent plane, and along the unit normal `n`
-/// the fingertip centre at which the contact spring holds the force reference,
-/// `c = s + n (r - F*/k)` (`s` the surface point nearest the measured tip, `r` the tip
-/// radius): `p* - n n^T (p* - c)`. Position is then tracked in the tangent plane only; along
-/// the normal the reference carries the force reference through the contact's compliance,
-/// and the force loop corrects around it.
+/// the selection `S = I - n n^T` on the position error, `p* - n n^T (p* - p)`, for the
+/// planner's target `p*`, the unit contact normal `n` and the point `p` whose normal
+/// coordinate the reference keeps (the IK seed's fingertip, moved in by the change of the
+/// force reference's feed-forward `F*/k`). Position is then tracked in the tangent plane
+/// only; along the normal the force loop moves the tip.
 pub fn tangential_target(
     target: &Vector3<f64>,
-    normal_point: &Vector3<f64>,
+    held: &Vector3<f64>,
     normal: &Vector3<f64>,
 ) -> Vector3<f64> {
-    target - normal * normal.dot(&(target - normal_point))
+    target - normal * normal.dot(&(target - held))
 }
 
 impl ClosedLoop {

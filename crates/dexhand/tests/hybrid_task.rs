@@ -1,0 +1,80 @@
+//! The closed loop's hybrid task: a tip in force control is tracked by position only in its
+//! contact's tangent plane.
+
+use dexhand::data::HandData;
+use dexhand::kinematics::forward_kinematics;
+use dexhand::model::builtin::shadow_hand;
+use dexhand::sim::stages::tangential_target;
+use dexhand::sim::{ClosedLoop, LoopSettings, ObjectSpec, Sphere};
+use nalgebra::Vector3;
+
+#[test]
+fn the_selection_removes_only_the_normal_component() {
+    let n = Vector3::new(0.0, 0.6, 0.8);
+    let held = Vector3::new(0.01, 0.02, 0.03);
+    let target = held + 0.004 * n + Vector3::new(0.002, 0.0, 0.0);
+    let p = tangential_target(&target, &held, &n);
+    assert!((p - held).dot(&n).abs() < 1e-15);
+    assert!((p - held - Vector3::new(0.002, 0.0, 0.0)).norm() < 1e-15);
+    // a target already on the held plane is kept
+    let t2 = held + Vector3::new(0.0, 0.8, -0.6) * 0.003;
+    assert!((tangential_target(&t2, &held, &n) - t2).norm() < 1e-15);
+}
+
+/// The fingertip reference's displacement after `ticks` IK stages towards a target 3 mm into
+/// a sphere touching the first finger and 2 mm along its surface, holding 1 N: (along the
+/// normal, along the tangent), m.
+fn reference_motion(hybrid_selection: bool) -> (f64, f64) {
+    let model = shadow_hand();
+    let mut q0 = vec![0.0; model.dof()];
+    for (name, v) in [("FFJ3", 0.6), ("FFJ2", 0.4), ("FFJ1", 0.4)] {
+        q0[model.joint_index(name).unwrap()] = v;
+    }
+    let mut data = HandData::new(&model);
+    forward_kinematics(&model, &mut data, &q0).unwrap();
+    let tip = 0;
+    let p0 = data.tip_position(tip);
+    // the sphere's surface normal at the tip: along the finger's palmar side
+    let normal = Vector3::new(0.0, 1.0, 0.0);
+    let tangent = Vector3::new(1.0, 0.0, 0.0);
+    let radius = 0.03;
+    let sphere = Sphere {
+        center: (p0 - normal * radius).into(),
+        radius,
+        mount: None,
+    };
+    let settings = LoopSettings {
+        hybrid_selection,
+        ..LoopSettings::default()
+    };
+    let mut lp = ClosedLoop::new(model.clone(), settings, ObjectSpec::Sphere(sphere), &q0).unwrap();
+    let nt = model.n_tips();
+    let mut targets: Vec<Vector3<f64>> = (0..nt).map(|t| data.tip_position(t)).collect();
+    let mut forces = vec![0.0; nt];
+    forces[tip] = 1.0;
+    // one tick at the current tip: the force reference's feed-forward step is taken
+    lp.set_targets(&targets, &forces).unwrap();
+    lp.ik_stage().unwrap();
+    forward_kinematics(&model, &mut data, &lp.state.q_ref).unwrap();
+    let start = data.tip_position(tip);
+    targets[tip] = p0 - 0.003 * normal + 0.002 * tangent;
+    for _ in 0..200 {
+        lp.set_targets(&targets, &forces).unwrap();
+        lp.ik_stage().unwrap();
+    }
+    forward_kinematics(&model, &mut data, &lp.state.q_ref).unwrap();
+    let d = data.tip_position(tip) - start;
+    (d.dot(&normal), d.dot(&tangent))
+}
+
+#[test]
+fn a_tip_in_force_control_keeps_its_reference_along_the_normal() {
+    // each tick's linear IK step and the free-split projection leave a drift along the
+    // normal, a tenth of the tangential motion
+    let (normal, tangent) = reference_motion(true);
+    assert!(normal.abs() < 5e-4, "moved {normal} m along the normal");
+    assert!(tangent > 1e-3, "moved only {tangent} m along the tangent");
+    // without the selection the position task pushes the reference into the object
+    let (normal, _) = reference_motion(false);
+    assert!(normal < -1e-3, "moved {normal} m along the normal");
+}
