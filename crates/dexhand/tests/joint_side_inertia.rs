@@ -31,7 +31,8 @@ fn motion_inertia(robot: &urdf_rs::Robot, u: &[(String, f64)]) -> f64 {
         .expect("a root link");
     // (link, rotation, origin, twists of its ancestors' moving joints: (axis, point, speed))
     type Twist = (Vector3<f64>, Vector3<f64>, f64);
-    let mut stack: Vec<(&str, Rotation3<f64>, Vector3<f64>, Vec<Twist>)> = vec![(
+    type Visit<'a> = (&'a str, Rotation3<f64>, Vector3<f64>, Vec<Twist>);
+    let mut stack: Vec<Visit> = vec![(
         root.name.as_str(),
         Rotation3::identity(),
         Vector3::zeros(),
