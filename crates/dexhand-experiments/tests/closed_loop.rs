@@ -192,6 +192,50 @@ fn j0_split_free_motion_and_blocked_distal() {
 }
 
 #[test]
+fn a_pair_with_the_links_inertia_splits_in_finite_time() {
+    use dexhand::model::builtin::SHADOW_SPLIT_INERTIA;
+    let model = shadow_hand();
+    let ff1 = model.joint_index("FFJ1").unwrap();
+    let ff2 = model.joint_index("FFJ2").unwrap();
+    let m = dexhand::sim::MOTOR_NAMES
+        .iter()
+        .position(|n| *n == "FFJ0")
+        .unwrap();
+    let mut q = vec![0.0; model.dof()];
+    q[ff1] = 0.4;
+    q[ff2] = 0.4;
+    // a load opening the distal joint only: J1 leaves the J1 = J2 boundary
+    let mut load = vec![0.0; model.dof()];
+    let tau = 0.01;
+    load[ff1] = tau;
+    let zero = vec![0.0; 20];
+    let h = 4e-5;
+    let split_after = |params: &HandActuation, updates: usize| {
+        let mut hand = ActuatedHand::new(&model, params, 2e-5).unwrap();
+        hand.reset(&q);
+        for _ in 0..updates {
+            hand.update_splits(&load, &zero, &zero, h);
+        }
+        hand.split(m).unwrap()
+    };
+    // quasi-static (massless), the split jumps by its largest step in one update
+    let massless = HandActuation::default();
+    assert!((split_after(&massless, 1) - 0.35).abs() < 1e-12);
+    // with the inertia it accelerates as tau / I
+    let inertial = massless.with_link_inertia(&model).unwrap();
+    assert!(0.4 - split_after(&inertial, 1) < 1e-5);
+    let n = 100;
+    let inertia = SHADOW_SPLIT_INERTIA[0].1;
+    let t = n as f64 * h;
+    let expected = 0.5 * tau / inertia * t * t;
+    let moved = 0.4 - split_after(&inertial, n);
+    assert!(
+        (moved - expected).abs() < 0.05 * expected,
+        "{moved} vs {expected} rad"
+    );
+}
+
+#[test]
 fn long_run_stays_finite_and_keeps_j1_le_j2() {
     let model = shadow_hand();
     let s = LoopScenarioSettings {

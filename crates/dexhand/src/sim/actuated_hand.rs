@@ -258,12 +258,11 @@ impl HandActuation {
                 .ok_or_else(|| SimError::MissingJoint(name.to_string()))
         };
         let mut out = self.clone();
-        for ((p, name), (_, inertia)) in out
-            .motors
-            .iter_mut()
-            .zip(MOTOR_NAMES)
-            .zip(SHADOW_JOINT_SIDE_INERTIA)
-        {
+        for (p, name) in out.motors.iter_mut().zip(MOTOR_NAMES) {
+            let Some(&(_, inertia)) = SHADOW_JOINT_SIDE_INERTIA.iter().find(|(n, _)| *n == name)
+            else {
+                continue;
+            };
             let (lower, upper) = match name.strip_suffix("J0") {
                 Some(prefix) => {
                     let (lo1, hi1) = limits(&format!("{prefix}J1"))?;
@@ -533,7 +532,7 @@ impl ActuatedHand {
     /// contact stiffness and damping along the split direction (`split_stiffness`, `(20)`
     /// N m/rad, and `split_damping`, `(20)` N m s/rad; 0 without contact): one Newton step of
     /// the quasi-static split, or with the links' inertia one semi-implicit step of the split's
-    /// dynamics ([`Self::split_inertia`], docs/DESIGN.md section 12).
+    /// dynamics (the pair's inertia along the split, docs/DESIGN.md section 12).
     pub fn update_splits(
         &mut self,
         tau_load: &[f64],
