@@ -1,7 +1,7 @@
 //! Where the viewer draws the human hand of a retargeted run: the 21 keypoints (human wrist
 //! frame: origin at the wrist, `x` the palm normal, `y` from the little finger to the thumb,
 //! `z` from the wrist to the fingers) mapped into the robot's base frame by one similarity
-//! fixed for the run, `p = origin + scale R k` (docs/DESIGN.md, "Seeing a retargeted run"):
+//! fixed for the run, `p = origin + scale R k` (docs/DESIGN.md section 14):
 //!
 //! - `R` turns the human axes onto the robot hand's own, read from the model at its open
 //!   pose (`q = 0` clamped into the limits): `z` onto `u`, the direction from the robot's

@@ -5,7 +5,8 @@
 //! 1. [`ClosedLoop::set_targets`] (the *targets* stage, fed by a scenario planner):
 //!    fingertip-centre targets and normal-force references `F*` (N) per tip;
 //! 2. [`ClosedLoop::ik_stage`]: `ik_iterations` iterations of the whole-hand IK, warm-started
-//!    from the joint references (or the measured joints, [`IkSeed`]); the step from the last
+//!    from the joint references (or the measured joints, [`IkSeed`]), a tip in force control
+//!    tracked in its contact's tangent plane only ([`tangential_target`]); the step from the last
 //!    references is scaled so that no joint reference moves faster than the model's velocity
 //!    limit ([`speed_scale`], docs/DESIGN.md section 10); the result is projected onto the free
 //!    split of each pair (`J1 = J2`), which is what the motors hold in free motion (see
@@ -38,11 +39,13 @@
 //! **Contacts (decision).** Contacts are updated every second fine step (25 kHz,
 //! `contact_every` = 2), and between two updates each motor's load is linearised about the
 //! joint-side angle where it was evaluated, with the contacts' stiffness seen by that motor
-//! (`sum_t k a_{t,m}^2`, [`crate::actuation::LinearisedLoad`]). Both matter because the joint
-//! side of the backlash is massless: under a load held constant, a joint that the tendon no
-//! longer holds jumps across the whole play (+-0.03 rad, 3 mm at a fingertip) in one step,
-//! and a wrist joint doing so moves every fingertip at once; held loads over several fine
-//! steps make the grasp force spike. The contact stage (FK + Jacobians of the hand)
+//! (`sum_t k a_{t,m}^2`, [`crate::actuation::LinearisedLoad`]). Both matter most for a
+//! massless joint side of the backlash ([`super::JointSideModel::Massless`]): under a load
+//! held constant, a joint that the tendon no longer holds jumps across the whole play
+//! (+-0.03 rad, 3 mm at a fingertip) in one step, and a wrist joint doing so moves every
+//! fingertip at once; held loads over several fine steps make the grasp force spike. With
+//! the links' inertia (default, docs/DESIGN.md section 12) the linearised load is what the
+//! free joint side is integrated against. The contact stage (FK + Jacobians of the hand)
 //! dominates the loop's cost: every second step halves it against every step, with the same
 //! force band (docs/BENCHMARKS.md sections 10-11).
 //!
@@ -73,6 +76,20 @@ pub fn speed_scale(from: &[f64], to: &[f64], velocity: &[f64], period: f64) -> f
         }
     }
     scale
+}
+
+/// The hybrid task's position target for a tip in force control (docs/DESIGN.md section 12):
+/// the selection `S = I - n n^T` on the position error, `p* - n n^T (p* - p)`, for the
+/// planner's target `p*`, the unit contact normal `n` and the point `p` whose normal
+/// coordinate the reference keeps (the IK seed's fingertip, moved in by the change of the
+/// force reference's feed-forward `F*/k`). Position is then tracked in the tangent plane
+/// only; along the normal the force loop moves the tip.
+pub fn tangential_target(
+    target: &Vector3<f64>,
+    held: &Vector3<f64>,
+    normal: &Vector3<f64>,
+) -> Vector3<f64> {
+    target - normal * normal.dot(&(target - held))
 }
 
 impl ClosedLoop {
@@ -111,6 +128,25 @@ impl ClosedLoop {
             IkSeed::Reference => &s.q_ref,
             IkSeed::Measured => &s.q,
         };
+        if model.settings.hybrid_selection && s.force_ref.iter().any(|&f| f > 0.0) {
+            forward_kinematics(&model.hand, &mut w.seed_data, seed)?;
+            let k = model.settings.contact.stiffness;
+            for t in 0..model.hand.n_tips() {
+                let f = s.force_ref[t];
+                if f <= 0.0 {
+                    continue;
+                }
+                let Some(surface) = s.object.surface(&s.data.tip_position(t)) else {
+                    continue;
+                };
+                // the seed's tip, pressed further in by this tick's change of F*/k
+                let held =
+                    w.seed_data.tip_position(t) - surface.normal * ((f - s.force_ref_last[t]) / k);
+                let p = tangential_target(&s.tip_targets[t], &held, &surface.normal);
+                w.ik_targets
+                    .set(&model.hand, &model.hand.tip_names()[t], [p.x, p.y, p.z])?;
+            }
+        }
         w.ik.solve_into(&model.hand, &w.ik_targets, Some(seed), &mut w.ik_report)?;
         let scale = if model.settings.limit_reference_speed {
             speed_scale(
@@ -126,6 +162,7 @@ impl ClosedLoop {
             *r += scale * (q - *r);
         }
         s.actuated.project_free_split(&mut s.q_ref);
+        s.force_ref_last.copy_from_slice(&s.force_ref);
         s.ik_last = IkTick {
             iterations: w.ik_report.iterations,
             max_error: w.ik_report.max_error,
@@ -278,8 +315,10 @@ impl ClosedLoop {
         );
         joint_load_torques(&s.data, &s.contacts, &mut s.joint_load);
         let k = model.settings.contact.stiffness;
+        let d = model.settings.contact.damping;
         for (m, spec) in s.actuated.motors.iter().enumerate() {
             w.split_stiffness[m] = 0.0;
+            w.split_damping[m] = 0.0;
             if let (Drive::Coupled { distal, middle }, Some(t)) = (spec.drive, spec.tip) {
                 let c = &s.contacts[t];
                 if c.active {
@@ -290,10 +329,12 @@ impl ClosedLoop {
                                 - s.data.jacobian_position[(3 * t + r, middle)]);
                     }
                     w.split_stiffness[m] = k * a * a;
+                    w.split_damping[m] = d * a * a;
                 }
             }
         }
-        s.actuated.update_splits(&s.joint_load, &w.split_stiffness);
+        s.actuated
+            .update_splits(&s.joint_load, &w.split_stiffness, &w.split_damping, h);
         s.actuated.motor_loads(&s.joint_load, &mut s.motor_load);
         // the contacts' stiffness in motor space, for the load's linearisation
         s.motor_load_stiffness.fill(0.0);
