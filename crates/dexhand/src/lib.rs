@@ -15,9 +15,11 @@ pub mod model;
 pub mod prelude;
 pub mod random;
 pub mod record;
+pub mod retarget;
 pub mod sim;
 
 pub use data::HandData;
 pub use error::{InputError, ModelError};
 pub use ik::{IkError, IkMethod, IkReport, IkSettings, IkSolve, IkStatus, Targets};
 pub use model::{HandBuilder, HandModel};
+pub use retarget::{RetargetMap, RetargetMode, RetargetSettings, Retargeter};

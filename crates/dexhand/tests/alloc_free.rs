@@ -201,3 +201,31 @@ fn ik_iterations_on_a_hand_with_mimic_joints_allocate_nothing() {
         .collect();
     assert_ik_iterations_allocate_nothing(&model, &targets, "an IK iteration with mimics");
 }
+
+/// The retargeter's per-frame step (gate, targets, box, IK, FK) allocates nothing after the
+/// first frame, in every mode.
+#[test]
+fn a_retargeting_step_allocates_nothing() {
+    use dexhand::retarget::{builtin_map, HumanHand, RetargetMode, RetargetSettings, Retargeter};
+    let model = shadow_hand();
+    let map = builtin_map(&model).unwrap();
+    let frames = HumanHand::new().open_fist_pinch(30.0, 0.5);
+    for mode in [
+        RetargetMode::Vector,
+        RetargetMode::Position,
+        RetargetMode::Pinch,
+    ] {
+        let mut r = Retargeter::new(&model, &map, mode, RetargetSettings::default()).unwrap();
+        r.step(frames[0].t, &frames[0].keypoints).unwrap();
+        r.step(frames[1].t, &frames[1].keypoints).unwrap();
+        let before = allocations();
+        for f in &frames[2..] {
+            r.step(f.t, &f.keypoints).unwrap();
+        }
+        assert_eq!(
+            allocations() - before,
+            0,
+            "a {mode} retargeting step allocated"
+        );
+    }
+}
