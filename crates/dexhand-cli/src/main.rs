@@ -37,6 +37,9 @@ enum Command {
     /// Closed-loop whole-hand scenarios: IK + 20 tendon-driven actuators + contacts
     /// (`dexhand run list`).
     Run(commands::run::RunArgs),
+    /// Human hand keypoints (JSON lines, 21 MediaPipe landmarks) to robot joint motion by
+    /// whole-hand IK; `--input -` / `--out -` stream line by line.
+    Retarget(commands::retarget::RetargetArgs),
     /// Play a recorded run back in the browser: `dexhand view DIR` serves it on 127.0.0.1,
     /// `dexhand view --export DIR` writes DIR/viewer.html.
     View(commands::view::ViewArgs),
@@ -229,6 +232,7 @@ fn main() -> std::process::ExitCode {
         Command::Scenario(a) => commands::scenario::run(a),
         Command::Demo(a) => commands::demo::run(a),
         Command::Run(args) => commands::run::run(args),
+        Command::Retarget(a) => commands::retarget::run(a),
         Command::View(args) => commands::view::run(args),
     });
     match result {

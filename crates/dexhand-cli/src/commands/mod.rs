@@ -8,6 +8,7 @@ pub mod ik;
 pub mod model;
 pub mod problems;
 pub mod record;
+pub mod retarget;
 pub mod run;
 pub mod scenario;
 pub mod svd;

@@ -30,7 +30,9 @@ pub const MAX_JUMP: f64 = 0.3;
 pub struct RetargetSettings {
     /// The IK method. Default `sdls`.
     pub method: IkMethod,
-    /// IK iterations per frame (warm-started from the previous frame). Default 8.
+    /// IK iterations per frame (warm-started from the previous frame). Default 4: frames
+    /// 33 ms apart move the targets a few millimetres, and more iterations change the mean
+    /// errors on the shipped recording by under 0.1 mm (docs/BENCHMARKS.md).
     pub iterations: usize,
     /// IK iterations of the first frame (from the open hand). Default 200.
     pub first_iterations: usize,
@@ -56,7 +58,7 @@ impl Default for RetargetSettings {
     fn default() -> Self {
         Self {
             method: IkMethod::Sdls,
-            iterations: 8,
+            iterations: 4,
             first_iterations: 200,
             glitch_speed: 1.2,
             max_jump: MAX_JUMP,

@@ -1,0 +1,299 @@
+//! `dexhand retarget`: human hand keypoints (JSON lines) to robot joint motion (JSON lines),
+//! from a file or streamed line by line for teleoperation pipes.
+
+use super::ModelArg;
+use anyhow::{bail, Context};
+use dexhand::retarget::{
+    builtin_map, parse_frame, BadFrame, FrameError, RetargetMap, RetargetMode, RetargetSettings,
+    RetargetStep, Retargeter, RunSummary,
+};
+use dexhand::IkMethod;
+use serde_json::{json, Map, Value};
+use std::io::{BufRead, IsTerminal, Read, Write};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// The longest input line accepted (bytes): a frame is about 1.5 kB.
+const MAX_LINE_BYTES: usize = 1 << 16;
+
+/// Frames between two progress lines on a terminal's stderr.
+const PROGRESS_EVERY: usize = 1000;
+
+/// Arguments of `dexhand retarget`.
+#[derive(clap::Args, Debug)]
+#[command(
+    after_help = "Input: one JSON object a line, {\"t\": s, \"keypoints\": [[x, y, z] x 21]} \
+(MediaPipe order, metres, the wrist frame: x the palm normal, y from the little finger towards \
+the thumb, z from the wrist towards the fingers). Output: one line per input line, {\"t\", \"q\": \
+{joint: value}, \"tips\": [{\"name\", \"position\", \"target\"}], \"time_us\", \"status\", \
+\"iterations\", \"held\"} (position mode also \"keypoint_of_tip\"); with --skip-bad a bad line gives \
+{\"line\", \"status\": \"skipped\", \"error\"}. Exit status: 0 on success, 1 for a bad frame (without \
+--skip-bad) or another error, 2 for a usage error."
+)]
+pub struct RetargetArgs {
+    #[command(flatten)]
+    pub model: ModelArg,
+    /// Keypoint frames (JSON lines); `-` reads standard input line by line.
+    #[arg(long, allow_hyphen_values = true)]
+    pub input: String,
+    /// Joint frames (JSON lines), written atomically at the end; `-` writes standard output,
+    /// one line per input line, flushed.
+    #[arg(long, allow_hyphen_values = true)]
+    pub out: String,
+    /// vector (origin-to-tip vectors, scaled), position (each tip follows its keypoint
+    /// through one similarity transform), pinch (vectors, human pinches closed on the robot).
+    #[arg(long, default_value = "vector")]
+    pub mode: String,
+    /// A TOML retargeting map (default: the built-in map recognised from the model's tip
+    /// and joint names: Shadow Hand, Allegro, LEAP, Shadow-style five-finger hands).
+    #[arg(long, value_name = "FILE.toml")]
+    pub map: Option<PathBuf>,
+    /// IK method (as `dexhand ik --method`).
+    #[arg(long, default_value = "sdls")]
+    pub method: String,
+    /// IK iterations per frame (warm-started from the previous frame), 1..=10000.
+    #[arg(long, default_value_t = RetargetSettings::default().iterations as u64,
+          value_parser = clap::value_parser!(u64).range(1..=10_000))]
+    pub iterations: u64,
+    /// Ignore the model's joint velocity limits (the 0.3 rad bound per frame still holds).
+    #[arg(long)]
+    pub no_velocity_limits: bool,
+    /// Print a summary as JSON: on standard output, or on standard error when the frames go
+    /// to standard output; `--json FILE` writes it to FILE.
+    #[arg(long, value_name = "FILE", num_args = 0..=1, default_missing_value = "")]
+    pub json: Option<String>,
+    /// Keep going past a bad line: write {"line", "status": "skipped", "error"} for it.
+    #[arg(long)]
+    pub skip_bad: bool,
+}
+
+/// Where the frames go.
+enum Sink {
+    /// Standard output, a line at a time.
+    Stdout(std::io::Stdout),
+    /// A file, written atomically at the end.
+    File(PathBuf, String),
+}
+
+impl Sink {
+    fn line(&mut self, value: &Value) -> anyhow::Result<()> {
+        match self {
+            Self::Stdout(out) => {
+                let mut out = out.lock();
+                writeln!(out, "{value}")
+                    .and_then(|()| out.flush())
+                    .context("writing standard output")
+            }
+            Self::File(_, text) => {
+                text.push_str(&value.to_string());
+                text.push('\n');
+                Ok(())
+            }
+        }
+    }
+
+    fn finish(self) -> anyhow::Result<()> {
+        match self {
+            Self::Stdout(_) => Ok(()),
+            Self::File(path, text) => dexhand_report::write_text(&path, &text)
+                .with_context(|| format!("writing {}", path.display())),
+        }
+    }
+}
+
+pub fn run(args: RetargetArgs) -> anyhow::Result<()> {
+    let model = args.model.load()?;
+    let mode: RetargetMode = args.mode.parse().context("--mode")?;
+    let method = IkMethod::from_name(&args.method).with_context(|| {
+        format!(
+            "--method: unknown method '{}' (methods: {})",
+            args.method,
+            IkMethod::NAMES.join(", ")
+        )
+    })?;
+    let map = match &args.map {
+        Some(path) => {
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("reading map {}", path.display()))?;
+            RetargetMap::from_toml(&text, &path.display().to_string())?
+        }
+        None => builtin_map(&model)?,
+    };
+    let settings = RetargetSettings {
+        method,
+        iterations: args.iterations as usize,
+        velocity_limits: !args.no_velocity_limits,
+        ..RetargetSettings::default()
+    };
+    let mut retargeter = Retargeter::new(&model, &map, mode, settings)?;
+    let input_name = if args.input == "-" {
+        "standard input".to_string()
+    } else {
+        args.input.clone()
+    };
+    let mut reader: Box<dyn BufRead> = if args.input == "-" {
+        Box::new(std::io::stdin().lock())
+    } else {
+        let file =
+            std::fs::File::open(&args.input).with_context(|| format!("reading {}", args.input))?;
+        Box::new(std::io::BufReader::new(file))
+    };
+    let mut sink = if args.out == "-" {
+        Sink::Stdout(std::io::stdout())
+    } else {
+        Sink::File(PathBuf::from(&args.out), String::new())
+    };
+    let keypoint_of_tip: Option<Value> = (mode == RetargetMode::Position).then(|| {
+        let map = retargeter.map();
+        Value::Object(
+            map.tip
+                .iter()
+                .zip(&map.keypoint)
+                .map(|(&t, &k)| (model.tip_names()[t].clone(), json!(k)))
+                .collect(),
+        )
+    });
+    let progress = args.input != "-" && std::io::stderr().is_terminal();
+    let mut summary = RunSummary::new();
+    let mut line = String::new();
+    let mut number = 0usize;
+    loop {
+        number += 1;
+        let frame = match read_line(&mut reader, &mut line)
+            .with_context(|| format!("reading {input_name}"))?
+        {
+            LineRead::End => break,
+            LineRead::TooLong => Err(FrameError::Json {
+                message: format!("the line is longer than {MAX_LINE_BYTES} bytes"),
+            }),
+            LineRead::Line => parse_frame(line.trim_end()),
+        };
+        let step = frame.and_then(|f| {
+            let start = Instant::now();
+            retargeter.step(f.t, &f.keypoints)?;
+            Ok(start.elapsed().as_secs_f64() * 1e6)
+        });
+        match step {
+            Ok(time_us) => {
+                let step = retargeter.last();
+                summary.add(&retargeter, step, time_us);
+                sink.line(&frame_line(
+                    &model,
+                    &retargeter,
+                    step,
+                    time_us,
+                    keypoint_of_tip.as_ref(),
+                ))?;
+            }
+            Err(error) => {
+                let bad = BadFrame {
+                    frame: number,
+                    error,
+                };
+                if !args.skip_bad {
+                    bail!("{input_name} line {}: {}", bad.frame, bad.error);
+                }
+                summary.add_bad_frame();
+                sink.line(
+                    &json!({"line": number, "status": "skipped", "error": bad.error.to_string()}),
+                )?;
+            }
+        }
+        if progress && number % PROGRESS_EVERY == 0 {
+            eprint!("\r{number} frames");
+        }
+    }
+    if progress && number > PROGRESS_EVERY {
+        eprintln!();
+    }
+    sink.finish()?;
+    if let Some(target) = &args.json {
+        let figures = summary.finish();
+        let report = json!({
+            "model": model.name(),
+            "mode": mode.name(),
+            "method": method.name(),
+            "scale": retargeter.scale(),
+            "translation": retargeter.translation().as_slice(),
+            "figures": figures,
+        });
+        let text = serde_json::to_string_pretty(&report)?;
+        match (target.as_str(), args.out.as_str()) {
+            ("", "-") => eprintln!("{text}"),
+            ("", _) => println!("{text}"),
+            (path, _) => dexhand_report::write_text(Path::new(path), &format!("{text}\n"))
+                .with_context(|| format!("writing {path}"))?,
+        }
+    }
+    Ok(())
+}
+
+/// How a read ended.
+enum LineRead {
+    /// A line is in the buffer.
+    Line,
+    /// The line was longer than [`MAX_LINE_BYTES`] (and has been read past).
+    TooLong,
+    /// End of input.
+    End,
+}
+
+/// Reads one line into `line` (cleared first), at most [`MAX_LINE_BYTES`] of it kept.
+fn read_line(mut reader: &mut dyn BufRead, line: &mut String) -> std::io::Result<LineRead> {
+    line.clear();
+    let n = (&mut reader)
+        .take(MAX_LINE_BYTES as u64 + 1)
+        .read_line(line)?;
+    if n == 0 {
+        return Ok(LineRead::End);
+    }
+    if line.len() > MAX_LINE_BYTES && !line.ends_with('\n') {
+        // skip the rest of the long line
+        let mut rest = Vec::new();
+        reader.read_until(b'\n', &mut rest)?;
+        return Ok(LineRead::TooLong);
+    }
+    Ok(LineRead::Line)
+}
+
+/// One output line.
+fn frame_line(
+    model: &dexhand::HandModel,
+    retargeter: &Retargeter,
+    step: &RetargetStep,
+    time_us: f64,
+    keypoint_of_tip: Option<&Value>,
+) -> Value {
+    let q: Map<String, Value> = model
+        .joint_names()
+        .iter()
+        .zip(&step.q)
+        .map(|(name, v)| (name.clone(), json!(v)))
+        .collect();
+    let tips: Vec<Value> = retargeter
+        .map()
+        .tip
+        .iter()
+        .enumerate()
+        .map(|(i, &t)| {
+            json!({
+                "name": model.tip_names()[t],
+                "position": step.tips[i].as_slice(),
+                "target": step.targets[i].as_slice(),
+            })
+        })
+        .collect();
+    let mut line = json!({
+        "t": step.t,
+        "q": q,
+        "tips": tips,
+        "time_us": time_us,
+        "status": step.status.as_str(),
+        "iterations": step.iterations,
+        "held": step.held,
+    });
+    if let Some(k) = keypoint_of_tip {
+        line["keypoint_of_tip"] = k.clone();
+    }
+    line
+}
