@@ -7,6 +7,8 @@ control for dexterous robot hands, with a Rust core.
   whole-hand inverse kinematics onto positions, poses or directions (``ik``, and ``ik_batch``
   in parallel with the GIL released).
 - :class:`IkResult`: the outcome of one solve.
+- :class:`Retargeter`: human hand keypoints (21 MediaPipe landmarks a frame) to joint motion
+  (``step`` a frame, ``run`` a whole ``(frames, 21, 3)`` array).
 - :func:`svd_estimate`: the thesis's Algorithm 3 (smallest singular triples).
 - :mod:`dexhand.control`: the chapter-4 tendon-driven joint-control scenarios.
 
@@ -21,6 +23,7 @@ from ._dexhand import (
     DexhandError,
     Hand,
     IkResult,
+    Retargeter,
     __version__,
     default_threads,
     svd_estimate,
@@ -33,6 +36,7 @@ __all__ = [
     "DexhandError",
     "Hand",
     "IkResult",
+    "Retargeter",
     "__version__",
     "control",
     "default_threads",

@@ -236,6 +236,46 @@ class Hand:
     def problems(self, count: int, seed: int = 1) -> List[Dict[str, NDArray[np.float64]]]:
         """``count`` seeded reachable problems (``dexhand problems --count --seed``)."""
 
+class Retargeter:
+    """Human hand keypoints (21 MediaPipe landmarks a frame, m, the data's wrist frame: x the
+    palm normal, y from the little finger towards the thumb, z towards the fingers) to joint
+    configurations of ``hand`` by whole-hand IK, warm-started frame to frame. ``mode``:
+    ``vector``, ``position`` or ``pinch``; ``map``: a TOML map file, or ``None`` for the
+    built-in map recognised from the model; ``fps``: the frame rate ``step`` assumes without
+    ``t``. Every output keeps the joint limits exactly, the velocity limits at the frame rate
+    and a 0.3 rad bound per frame. Raises ``ValueError`` for a bad map entry or frame (naming
+    it)."""
+
+    def __init__(
+        self,
+        hand: Hand,
+        mode: Literal["vector", "position", "pinch"] = "vector",
+        map: Optional[Union[str, os.PathLike]] = None,
+        fps: float = 30.0,
+    ) -> None: ...
+    def step(self, keypoints: ArrayLike, t: Optional[float] = None) -> NDArray[np.float64]:
+        """One ``(21, 3)`` frame at time ``t`` (s; default one frame after the previous) ->
+        the configuration ``(dof,)``; keeps the state for the next frame."""
+    def run(
+        self, keypoints: ArrayLike, times: Optional[Sequence[float]] = None, fps: Optional[float] = None
+    ) -> NDArray[np.float64]:
+        """A whole ``(frames, 21, 3)`` array from a fresh state -> ``(frames, dof)``."""
+    @property
+    def mode(self) -> str: ...
+    @property
+    def scale(self) -> Optional[float]:
+        """Robot length per human length, once known."""
+    @property
+    def frames(self) -> int:
+        """Frames retargeted by ``step`` so far."""
+    @property
+    def tip_names(self) -> List[str]:
+        """The mapped tips, in the rows' order of ``tips()`` and ``targets()``."""
+    def tips(self) -> NDArray[np.float64]:
+        """The last ``step``'s mapped tip positions, ``(tips, 3)``, m."""
+    def targets(self) -> NDArray[np.float64]:
+        """The last ``step``'s tip targets, ``(tips, 3)``, m."""
+
 def svd_estimate(
     matrix: ArrayLike, k: int = 3, count: Optional[int] = None
 ) -> Tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:

@@ -65,6 +65,11 @@ impl Hand {
         Self { model }
     }
 
+    /// The model.
+    pub(crate) fn model(&self) -> &HandModel {
+        &self.model
+    }
+
     /// Path argument: str or os.PathLike.
     fn path(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<PathBuf> {
         obj.extract::<PathBuf>().map_err(|_| {

@@ -5,7 +5,8 @@
 //! One concern per file: [`hand`] (the `Hand` class: models, FK, Jacobians, IK and batches),
 //! [`ik_options`] (method and keyword options, as the CLI maps its flags), [`ik_result`]
 //! (`IkResult`), [`svd`] (`svd_estimate`), [`control`] (the chapter-4 scenarios),
-//! [`targets`] (fingertip targets: positions, poses, directions, weights), [`convert`]
+//! [`targets`] (fingertip targets: positions, poses, directions, weights), [`retarget`]
+//! (`Retargeter`: human hand keypoints to joint motion), [`convert`]
 //! (Python <-> Rust values) and [`errors`] (`ValueError` / `DexhandError`, and
 //! the panic guard every entry point runs in).
 #![warn(missing_docs)]
@@ -16,6 +17,7 @@ pub mod errors;
 pub mod hand;
 pub mod ik_options;
 pub mod ik_result;
+pub mod retarget;
 pub mod svd;
 pub mod targets;
 
@@ -56,6 +58,7 @@ fn _dexhand(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("DexhandError", m.py().get_type::<errors::DexhandError>())?;
     m.add_class::<hand::Hand>()?;
     m.add_class::<ik_result::IkResult>()?;
+    m.add_class::<retarget::PyRetargeter>()?;
     m.add(
         "IK_OPTIONS",
         ik_options::OPTIONS
