@@ -3,7 +3,7 @@
 //! five-finger hand that names its tips as the Shadow Hand does (the Schunk SVH).
 //!
 //! The scales are dex-retargeting's (Shadow 1.2, Allegro and LEAP 1.6), so the two compare
-//! on the same vectors; the rotation is read off each model's open hand
+//! on the same vectors (calibrated as position mode's for tips that are not fingertip frames); the rotation is read off each model's open hand
 //! ([`super::ResolvedMap::resolve`]).
 
 use super::map::{OriginSpec, PinchSettings, RetargetMap, TipMap};
@@ -53,6 +53,10 @@ pub fn builtin_map(model: &HandModel) -> Result<RetargetMap, RetargetError> {
     if let Some(tips) = shadow_style_tips(model) {
         // the Shadow Hand: the palm (WRJ1's frame) is the origin, the wrist is held
         let wrist = ["WRJ1", "WRJ2"].map(|j| model.joint_index(j));
+        // dex-retargeting's scale is for fingertip frames; the Menagerie's tips are the
+        // distal bodies' origins (at the last joint), so its scale is calibrated
+        let at_fingertips = tips.iter().all(|t| t.tip.ends_with("tip"));
+        let scale = at_fingertips.then_some(1.2);
         if let [Some(j1), Some(j2)] = wrist {
             let locked = [j1, j2]
                 .into_iter()
@@ -62,7 +66,7 @@ pub fn builtin_map(model: &HandModel) -> Result<RetargetMap, RetargetError> {
                 joint: Some(model.joint_names()[j1].clone()),
                 offset: [0.0; 3],
             };
-            return Ok(map(tips, origin, Some(1.2), locked));
+            return Ok(map(tips, origin, scale, locked));
         }
         return Ok(map(tips, OriginSpec::default(), None, BTreeMap::new()));
     }
