@@ -243,8 +243,8 @@ class Retargeter:
     ``vector``, ``position`` or ``pinch``; ``map``: a TOML map file, or ``None`` for the
     built-in map recognised from the model; ``fps``: the frame rate ``step`` assumes without
     ``t``. Every output keeps the joint limits exactly, the velocity limits at the frame rate
-    and a 0.3 rad bound per frame. Raises ``ValueError`` for a bad map entry or frame (naming
-    it)."""
+    and a 0.3 rad bound per frame. Raises ``ValueError`` for a bad map entry (naming it) or a bad
+    frame (naming its index and field)."""
 
     def __init__(
         self,

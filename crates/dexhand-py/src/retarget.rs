@@ -154,7 +154,8 @@ impl PyRetargeter {
         guard(|| {
             let array = keypoint_array(keypoints, 2, "keypoints")?;
             let k = frame_keypoints(&array, None);
-            let frame = self.inner.frames() + 1;
+            // numbered as an array index, as `run` numbers them
+            let frame = self.inner.frames();
             // default: frame n at n / fps (as `run` times it), or one frame after a later
             // `t` given before
             let t = t.unwrap_or_else(|| {

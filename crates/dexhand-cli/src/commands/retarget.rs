@@ -36,8 +36,8 @@ pub struct RetargetArgs {
     /// Keypoint frames (JSON lines); `-` reads standard input line by line.
     #[arg(long, allow_hyphen_values = true)]
     pub input: String,
-    /// Joint frames (JSON lines), written atomically at the end; `-` writes standard output,
-    /// one line per input line, flushed.
+    /// Joint frames (JSON lines), written atomically at the end (kept in memory until then,
+    /// about 1.5 kB a frame); `-` writes standard output, one line per input line, flushed.
     #[arg(long, allow_hyphen_values = true)]
     pub out: String,
     /// vector (origin-to-tip vectors, scaled), position (each tip follows its keypoint

@@ -70,11 +70,12 @@ fn short(value: f64) -> String {
     }
 }
 
-/// A bad frame and its number (1-based: the line of a JSON-lines file).
+/// A bad frame and its number as its caller counts frames: the 1-based line of a JSON-lines
+/// file (the CLI), the 0-based index into an array (Python).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("frame {frame}: {error}")]
 pub struct BadFrame {
-    /// 1-based frame (line) number.
+    /// The frame's number (a line, or an index).
     pub frame: usize,
     /// What is wrong.
     pub error: FrameError,

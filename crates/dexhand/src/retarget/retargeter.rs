@@ -1,6 +1,6 @@
 //! The retargeter: per frame, gate the keypoints, place the targets, and solve the whole-hand
 //! IK from the previous frame's `q` inside the frame's reachable box (docs/DESIGN.md section
-//! "Retargeting").
+//! 12).
 //!
 //! The box of joint `j` is its range intersected with `q_prev[j] +- min(v_j dt, MAX_JUMP)`
 //! (`v_j` the model's velocity limit, `dt` the frame's time step; a leader's bound is also
