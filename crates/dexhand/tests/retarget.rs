@@ -348,3 +348,50 @@ fn bad_frames_are_typed_errors_and_leave_the_retargeter_as_it_was() {
     assert_eq!((r.frames(), &r.last().q), (1, &q));
     r.step(frames[1].t, &frames[1].keypoints).unwrap();
 }
+
+/// Pinch mode closes a near pinch on the robot: with the human thumb and index tips 35 mm
+/// apart (between `close_below` and `open_above`), the robot's thumb-index targets and tips
+/// end closer than vector mode's, by about the pinch weight `w = (50 - 35) / 30`.
+#[test]
+fn pinch_mode_pulls_a_near_pinch_together_on_the_robot() {
+    let model = load_model("shadow").unwrap();
+    let map = builtin_map(&model).unwrap();
+    let hand = HumanHand::new();
+    let mut k = hand.keypoints(&hand.pinch());
+    let apart = (k[4] - k[8]).normalize();
+    k[4] = k[8] + 0.035 * apart;
+    let frames: Vec<HandFrame> = (0..45)
+        .map(|i| HandFrame {
+            t: i as f64 / 30.0,
+            keypoints: k,
+        })
+        .collect();
+    let distance = |mode| {
+        let mut r = Retargeter::new(&model, &map, mode, RetargetSettings::default()).unwrap();
+        for f in &frames {
+            r.step(f.t, &f.keypoints).unwrap();
+        }
+        let th = r.map().thumb.unwrap();
+        let ff = r.map().keypoint.iter().position(|&k| k == 8).unwrap();
+        let s = r.last();
+        (
+            (s.targets[th] - s.targets[ff]).norm(),
+            (s.tips[th] - s.tips[ff]).norm(),
+        )
+    };
+    let (vector_targets, vector_tips) = distance(RetargetMode::Vector);
+    let (pinch_targets, pinch_tips) = distance(RetargetMode::Pinch);
+    assert!(
+        (vector_targets - 1.2 * 0.035).abs() < 1e-9,
+        "{vector_targets}"
+    );
+    // w = 0.5 pulls the pair half way to the 10 mm gap (the thumb by the mean of its pairs)
+    assert!(
+        pinch_targets < 0.8 * vector_targets,
+        "{pinch_targets} vs {vector_targets}"
+    );
+    assert!(
+        pinch_tips < vector_tips - 0.005,
+        "pinch {pinch_tips} vs vector {vector_tips}"
+    );
+}
