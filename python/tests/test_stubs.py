@@ -84,7 +84,12 @@ def test_classes_have_the_stubbed_members_and_parameters() -> None:
         if not isinstance(node, ast.ClassDef) or name == "DexhandError":
             continue
         cls = getattr(_dexhand, name)
-        stubbed = {n.name: n for n in node.body if isinstance(n, ast.FunctionDef)}
+        # a constructor (`__init__`) is stubbed for type checkers; dir() has no public twin
+        stubbed = {
+            n.name: n
+            for n in node.body
+            if isinstance(n, ast.FunctionDef) and not n.name.startswith("_")
+        }
         runtime = {n for n in public(dir(cls)) if not n.startswith("_")}
         assert set(stubbed) == runtime, name
         for member, fn in stubbed.items():
