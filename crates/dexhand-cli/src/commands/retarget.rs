@@ -8,7 +8,9 @@ use dexhand::retarget::{
     RetargetStep, Retargeter, RunSummary,
 };
 use dexhand::IkMethod;
-use serde_json::{json, Map, Value};
+use serde::ser::{SerializeMap, Serializer};
+use serde::Serialize;
+use serde_json::{json, Value};
 use std::io::{BufRead, IsTerminal, Read, Write};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -76,7 +78,8 @@ enum Sink {
 }
 
 impl Sink {
-    fn line(&mut self, value: &Value) -> anyhow::Result<()> {
+    fn line(&mut self, value: &impl Serialize) -> anyhow::Result<()> {
+        let value = serde_json::to_string(value)?;
         match self {
             Self::Stdout(out) => {
                 let mut out = out.lock();
@@ -85,7 +88,7 @@ impl Sink {
                     .context("writing standard output")
             }
             Self::File(_, text) => {
-                text.push_str(&value.to_string());
+                text.push_str(&value);
                 text.push('\n');
                 Ok(())
             }
@@ -256,44 +259,74 @@ fn read_line(mut reader: &mut dyn BufRead, line: &mut String) -> std::io::Result
     Ok(LineRead::Line)
 }
 
-/// One output line.
-fn frame_line(
-    model: &dexhand::HandModel,
-    retargeter: &Retargeter,
-    step: &RetargetStep,
+/// Joint values as a JSON object in the model's joint order.
+struct Joints<'a> {
+    names: &'a [String],
+    values: &'a [f64],
+}
+
+impl Serialize for Joints<'_> {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let mut map = serializer.serialize_map(Some(self.names.len()))?;
+        for (name, value) in self.names.iter().zip(self.values) {
+            map.serialize_entry(name, value)?;
+        }
+        map.end()
+    }
+}
+
+/// One mapped tip of an output line.
+#[derive(Serialize)]
+struct TipLine<'a> {
+    name: &'a str,
+    position: &'a [f64],
+    target: &'a [f64],
+}
+
+/// One output line, its fields in this order.
+#[derive(Serialize)]
+struct FrameLine<'a> {
+    t: f64,
+    q: Joints<'a>,
+    tips: Vec<TipLine<'a>>,
     time_us: f64,
-    keypoint_of_tip: Option<&Value>,
-) -> Value {
-    let q: Map<String, Value> = model
-        .joint_names()
-        .iter()
-        .zip(&step.q)
-        .map(|(name, v)| (name.clone(), json!(v)))
-        .collect();
-    let tips: Vec<Value> = retargeter
+    status: &'static str,
+    iterations: usize,
+    held: usize,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    keypoint_of_tip: Option<&'a Value>,
+}
+
+/// One output line.
+fn frame_line<'a>(
+    model: &'a dexhand::HandModel,
+    retargeter: &'a Retargeter,
+    step: &'a RetargetStep,
+    time_us: f64,
+    keypoint_of_tip: Option<&'a Value>,
+) -> FrameLine<'a> {
+    let tips = retargeter
         .map()
         .tip
         .iter()
         .enumerate()
-        .map(|(i, &t)| {
-            json!({
-                "name": model.tip_names()[t],
-                "position": step.tips[i].as_slice(),
-                "target": step.targets[i].as_slice(),
-            })
+        .map(|(i, &t)| TipLine {
+            name: &model.tip_names()[t],
+            position: step.tips[i].as_slice(),
+            target: step.targets[i].as_slice(),
         })
         .collect();
-    let mut line = json!({
-        "t": step.t,
-        "q": q,
-        "tips": tips,
-        "time_us": time_us,
-        "status": step.status.as_str(),
-        "iterations": step.iterations,
-        "held": step.held,
-    });
-    if let Some(k) = keypoint_of_tip {
-        line["keypoint_of_tip"] = k.clone();
+    FrameLine {
+        t: step.t,
+        q: Joints {
+            names: model.joint_names(),
+            values: &step.q,
+        },
+        tips,
+        time_us,
+        status: step.status.as_str(),
+        iterations: step.iterations,
+        held: step.held,
+        keypoint_of_tip,
     }
-    line
 }
