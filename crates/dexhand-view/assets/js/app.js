@@ -1,6 +1,7 @@
 "use strict";
 // The application: reads the embedded data (the run folder's recording and traces, and the
-// model file's visuals, see dexhand-view's run_folder.rs), loads the meshes, wires the
+// model file's visuals, see dexhand-view's run_folder.rs; for a retargeted run also the
+// human hand and each frame's status, retarget_run.rs), loads the meshes, wires the
 // controls, draws the scene and the plot, and exposes `window.dexhandViewer` for tests and
 // the browser console.
 
@@ -10,6 +11,9 @@
   const rec = data.recording;
   const models = rec.models.map(prepareModel);
   const visuals = data.visuals || [];
+  // a retargeted run: the human keypoints per frame (placed beside the robot hand) and bones
+  const human = data.human || null;
+  const frameStatus = data.frame_status || [];
   const meshes = new MeshLibrary(data.meshes, embedded);
   const $ = (id) => document.getElementById(id);
   const sceneCanvas = $("scene");
@@ -90,6 +94,10 @@
         pts.push(...fk.jointOrigins, ...fk.tipPositions);
       }
       pts.push(m.base.p);
+      if (human) {
+        const n = human.frames.length;
+        for (let s = 0; s < Math.min(n, 24); s++) pts.push(...(human.frames[Math.round((s * (n - 1)) / Math.max(1, Math.min(n, 24) - 1))] || []));
+      }
       // the parts on moving frames (fingers the run does not move, too), at the first frame
       const v = visuals[r.model];
       const fk = forwardKinematics(m, r.q[0]);
@@ -129,6 +137,14 @@
         view = V3.orthogonal(V3.normalize(up));
       }
     }
+    if (human && m) {
+      // a retargeted run: face the robot's palm, the human hand beside it across the view
+      // (the placement's y column is the robot's direction towards its thumb)
+      const R = human.placement.rotation;
+      const towardsThumb = [R[0][1], R[1][1], R[2][1]];
+      camera.frame(centre, radius, up, V3.cross(up, towardsThumb), 0);
+      return;
+    }
     camera.frame(centre, radius, up, view);
   }
 
@@ -161,6 +177,7 @@
     if (!hand || (!force && state.shownModel === r.model)) return;
     state.shownModel = r.model;
     hand.setModel(model(), r.model === null ? null : visuals[r.model], meshes);
+    hand.setHuman(human ? human.bones : null, human ? Math.max(0, ...human.bones.flat()) + 1 : 0);
   }
 
   function drawView() {
@@ -180,6 +197,7 @@
       object: r.object,
       objectPosition: r.object_position && r.object_position.length ? r.object_position[i] : null,
       objectAngle: r.object_angle && r.object_angle.length ? r.object_angle[i] : 0,
+      human: human ? human.frames[i] : null,
     };
     state.sceneStats = sceneStats(camera, width, height, scene, hand ? hand.parts.length : 0);
     if (hand) {
@@ -211,7 +229,11 @@
     if (!f) return null;
     const s = f.signals.find((x) => x.name === state.signal.name);
     if (!s) return null;
-    return { name: `${s.name}  (${f.file})`, time: f.time, values: s.values, unit: f.time_column };
+    // a joint's angle: the run's model gives its limits
+    const m = model();
+    const joint = m ? m.desc.joints.find((j) => j.name === s.name) : null;
+    const limits = joint ? [joint.lower, joint.upper] : null;
+    return { name: `${s.name}  (${f.file})`, time: f.time, values: s.values, unit: f.time_column, limits };
   }
 
   function drawTrace() {
@@ -228,7 +250,9 @@
     const r = run();
     const t = r.time[state.frame];
     const unit = r.time_unit === "s" ? `t = ${t.toFixed(3)} s` : `${r.time_unit} ${formatNumber(t)}`;
-    return `${unit}  (frame ${state.frame + 1} / ${r.time.length})`;
+    const status = frameStatus[state.frame];
+    const note = status && status !== "converged" ? `, ${status}` : "";
+    return `${unit}  (frame ${state.frame + 1} / ${r.time.length}${note})`;
   }
 
   function render() {
@@ -304,6 +328,7 @@
       if (r.targets && r.targets.length) parts.push(sw(COLORS.target, "targets"));
       if (fmax > 0) parts.push(sw(COLORS.force, `contact force (30 mm = ${formatNumber(fmax)} N)`));
       if (r.object) parts.push(sw(r.object.kind === "knob" ? COLORS.knob : COLORS.object, r.object.kind));
+      if (human) parts.push(sw(COLORS.human, `human keypoints (beside, \u00D7${formatNumber(human.placement.scale)})`));
     } else {
       parts.push("traces only");
     }
@@ -424,6 +449,9 @@
     time: () => run().time[state.frame],
     // joint origins and fingertip positions (world frame, m) the page computes for frame i
     geometry,
+    // the human keypoints drawn for frame i (robot base frame, m), null without them
+    human: (i) => (human ? human.frames[i] : null),
+    frameStatus: (i) => frameStatus[i] || null,
     signals: () => (data.traces[state.run] || []).flatMap((f) => f.signals.map((s) => s.name)),
     signal: () => (state.signal ? state.signal.name : null),
     selectSignal(name) {
