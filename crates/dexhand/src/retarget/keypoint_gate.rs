@@ -1,5 +1,5 @@
 //! The glitch gate: a keypoint that moves faster than a human hand does is held for one
-//! frame (docs/DESIGN.md section 12).
+//! frame (docs/DESIGN.md section 13).
 //!
 //! A detector glitch is a keypoint that jumps away for a frame and back. The gate compares
 //! each keypoint with its last accepted position: a move of at most `speed * dt` is accepted

@@ -1,7 +1,7 @@
 //! The retargeting map: which human keypoint each robot fingertip follows, where the human
 //! wrist sits on the robot, the rotation from the data's wrist frame into the model's base
 //! frame, the scales and the held joints; its TOML form and its resolution against a model
-//! (docs/DESIGN.md section 12).
+//! (docs/DESIGN.md section 13).
 
 use super::RetargetError;
 use crate::data::HandData;

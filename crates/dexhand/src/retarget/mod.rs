@@ -1,5 +1,5 @@
 //! Retargeting: human hand keypoints (21 MediaPipe landmarks per frame, metres, the wrist
-//! frame) to robot joint motion by whole-hand IK (docs/DESIGN.md section 12).
+//! frame) to robot joint motion by whole-hand IK (docs/DESIGN.md section 13).
 //!
 //! - [`RetargetMap`] says which human keypoint each robot fingertip follows, where the human
 //!   wrist sits on the robot, the rotation from the data's wrist frame into the model's base

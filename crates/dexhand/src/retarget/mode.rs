@@ -1,5 +1,5 @@
 //! The retargeting modes: how a frame's keypoints become fingertip targets in the model's
-//! base frame (docs/DESIGN.md section 12).
+//! base frame (docs/DESIGN.md section 13).
 //!
 //! With `R` the map's rotation (data -> base), `o` its origin, `k_i` keypoint `i`:
 //! - `position`: `p_t = o + s R k_t`, one similarity transform for the whole run (the
