@@ -26,6 +26,11 @@ use super::{lanes, LANES};
 /// Sweep cap (bisection alone reaches full precision well within it).
 const MAX_SWEEPS: usize = 200;
 
+/// A root is finished after a model step shorter than this times its offset: the step
+/// converges at least quadratically, so the next one would change it at rounding level
+/// only, and the evaluation that would confirm it is saved.
+const CONVERGED_STEP: f64 = 1.0 / (1u64 << 26) as f64;
+
 /// Workspace and result of the secular roots (arrays padded to whole [`LANES`]-chunks; the
 /// padding lanes get a far pole of zero weight, are computed and never read).
 #[derive(Debug, Clone)]
@@ -258,12 +263,10 @@ impl SecularRoots {
             let qb = -(c * (pp + qq) + b1 + b2);
             let qc = c * pp * qq + b1 * qq + b2 * pp;
             let next = tau + quadratic_root_between(c, qb, qc, pp, qq);
-            self.tau[i] = if next > lo && next < hi {
-                next
-            } else {
-                0.5 * (lo + hi)
-            };
-            if hi - lo <= 4.0 * f64::EPSILON * lo.abs().max(hi.abs()) {
+            let model = next > lo && next < hi;
+            self.tau[i] = if model { next } else { 0.5 * (lo + hi) };
+            let converging = model && (next - tau).abs() <= CONVERGED_STEP * next.abs();
+            if converging || hi - lo <= 4.0 * f64::EPSILON * lo.abs().max(hi.abs()) {
                 self.done[i] = 1.0;
             }
         }
@@ -385,6 +388,7 @@ mod avx2 {
         let nan = _mm256_set1_pd(f64::NAN);
         let tol = _mm256_set1_pd(8.0 * (k as f64) * f64::EPSILON);
         let collapse = _mm256_set1_pd(4.0 * f64::EPSILON);
+        let converged_step = _mm256_set1_pd(super::CONVERGED_STEP);
         let abs = |x: __m256d| _mm256_andnot_pd(sign, x);
         for at in (0..kp).step_by(LANES) {
             unsafe {
@@ -465,6 +469,12 @@ mod avx2 {
                 let width = _mm256_sub_pd(hi, lo);
                 let scale = _mm256_mul_pd(collapse, _mm256_max_pd(abs(lo), abs(hi)));
                 let collapsed = _mm256_and_pd(active, _mm256_cmp_pd::<_CMP_LE_OQ>(width, scale));
+                let small = _mm256_cmp_pd::<_CMP_LE_OQ>(
+                    abs(_mm256_sub_pd(next, tau)),
+                    _mm256_mul_pd(converged_step, abs(next)),
+                );
+                let collapsed =
+                    _mm256_or_pd(collapsed, _mm256_and_pd(_mm256_and_pd(active, ok), small));
                 let finished = _mm256_or_pd(_mm256_or_pd(done, conv), collapsed);
                 store_unchecked(&mut s.done, at, _mm256_and_pd(finished, one));
             }
