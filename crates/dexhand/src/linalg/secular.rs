@@ -60,7 +60,7 @@ impl SecularRoots {
         let mp = m.div_ceil(LANES) * LANES;
         let v = || vec![0.0; mp];
         Self {
-            dk: v(),
+            dk: vec![0.0; mp + LANES],
             zz: v(),
             origin: vec![0; mp],
             org: v(),
@@ -86,8 +86,18 @@ impl SecularRoots {
         let kp = k.div_ceil(LANES) * LANES;
         let dmax = self.dk[..k].iter().fold(0.0f64, |a, x| a.max(x.abs()));
         let far = 2.0 * (dmax + znorm2) + 1.0;
-        self.dk[k..kp].fill(far);
+        // the padding, and one chunk beyond it for the kernels' loads of `dk[i + 1]`
+        self.dk[k..kp + LANES].fill(far);
         self.zz[k..kp].fill(0.0);
+        #[cfg(target_arch = "x86_64")]
+        if simd {
+            // SAFETY: `simd` is only passed when the CPU supports AVX2
+            unsafe { avx2::midpoints(self, k, znorm2) };
+            self.sums(k, simd);
+            // SAFETY: as above
+            unsafe { avx2::origins(self, k, znorm2) };
+            return self.iterate(k, simd, (7 * k * k) as u64);
+        }
         // sweep 0: each root's interval midpoint, in coordinates at its left pole
         for i in 0..kp {
             self.org[i] = self.dk[i];
@@ -99,7 +109,7 @@ impl SecularRoots {
         }
         self.done[..kp].fill(0.0);
         self.sums(k, simd);
-        let mut flops = (7 * k * k) as u64;
+        let flops = (7 * k * k) as u64;
         // every array below holds at least kp entries (the padded length); the selects are
         // branch-free, as the side of each root is as good as random
         assert!([
@@ -143,6 +153,13 @@ impl SecularRoots {
             }
             self.done[i] = if i >= k { 1.0 } else { 0.0 };
         }
+        self.iterate(k, simd, flops)
+    }
+
+    /// The sweeps from the first step on (after the midpoints' sums and the origins):
+    /// returns `(flops, sweeps)` with `flops` those of the first sums.
+    #[inline(always)]
+    fn iterate(&mut self, k: usize, simd: bool, mut flops: u64) -> (u64, usize) {
         self.step(k, simd);
         flops += (30 * k) as u64;
         let mut sweeps = 1;
@@ -308,6 +325,89 @@ mod avx2 {
     unsafe fn indices(at: usize) -> __m256d {
         let a = at as f64;
         _mm256_set_pd(a + 3.0, a + 2.0, a + 1.0, a)
+    }
+
+    /// The first iterates of [`SecularRoots::solve`]: each root's interval midpoint in
+    /// coordinates at its left pole (the portable loop's arithmetic, a chunk at a time).
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn midpoints(s: &mut SecularRoots, k: usize, znorm2: f64) {
+        let kp = k.div_ceil(LANES) * LANES;
+        assert!(
+            s.dk.len() >= kp + LANES && [&s.org, &s.tau, &s.done].iter().all(|a| a.len() >= kp)
+        );
+        let (half, tail) = (_mm256_set1_pd(0.5), _mm256_set1_pd(0.5 * znorm2));
+        let inner_end = _mm256_set1_pd((k as f64) - 1.0);
+        for at in (0..kp).step_by(LANES) {
+            // SAFETY (the block): AVX2 is the caller's contract; the indices are below the
+            // lengths asserted above
+            unsafe {
+                let d0 = load_unchecked(&s.dk, at);
+                let d1 = load_unchecked(&s.dk, at + 1);
+                // i + 1 < k
+                let inner = _mm256_cmp_pd::<_CMP_LT_OQ>(indices(at), inner_end);
+                let mid = _mm256_mul_pd(half, _mm256_sub_pd(d1, d0));
+                store_unchecked(&mut s.org, at, d0);
+                store_unchecked(&mut s.tau, at, _mm256_blendv_pd(tail, mid, inner));
+                store_unchecked(&mut s.done, at, _mm256_setzero_pd());
+            }
+        }
+    }
+
+    /// The origins, brackets and first offsets of [`SecularRoots::solve`] from the sums at
+    /// the midpoints (the portable loop's arithmetic and selects, a chunk at a time).
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn origins(s: &mut SecularRoots, k: usize, znorm2: f64) {
+        let kp = k.div_ceil(LANES) * LANES;
+        assert!(s.dk.len() >= kp + LANES && s.origin.len() >= kp);
+        assert!(
+            [&s.psi, &s.phi, &s.tau, &s.org, &s.lo_pole, &s.hi_pole, &s.lo, &s.hi, &s.done]
+                .iter()
+                .all(|a| a.len() >= kp)
+        );
+        let one = _mm256_set1_pd(1.0);
+        let zero = _mm256_setzero_pd();
+        let last_pole = _mm256_set1_pd(4.0 * znorm2 + 1.0);
+        let last_hi = _mm256_set1_pd(znorm2 * (1.0 + 16.0 * f64::EPSILON));
+        let (last_from, padding_from) =
+            (_mm256_set1_pd((k as f64) - 1.0), _mm256_set1_pd(k as f64));
+        for at in (0..kp).step_by(LANES) {
+            // SAFETY (the block): AVX2 is the caller's contract; the indices are below the
+            // lengths asserted above
+            unsafe {
+                let idx = indices(at);
+                // i + 1 >= k
+                let last = _mm256_cmp_pd::<_CMP_GE_OQ>(idx, last_from);
+                let half = load_unchecked(&s.tau, at);
+                let f = _mm256_add_pd(
+                    _mm256_add_pd(one, load_unchecked(&s.psi, at)),
+                    load_unchecked(&s.phi, at),
+                );
+                // !last & !(f > 0)
+                let right = _mm256_andnot_pd(last, _mm256_cmp_pd::<_CMP_NGT_UQ>(f, zero));
+                let bits = _mm256_movemask_pd(right);
+                for l in 0..LANES {
+                    *s.origin.get_unchecked_mut(at + l) = at + l + ((bits >> l) & 1) as usize;
+                }
+                let d0 = load_unchecked(&s.dk, at);
+                let next = load_unchecked(&s.dk, at + 1);
+                let org = _mm256_blendv_pd(d0, next, right);
+                let lo_pole = _mm256_sub_pd(d0, org);
+                let hi_pole = _mm256_sub_pd(next, org);
+                store_unchecked(&mut s.org, at, org);
+                store_unchecked(&mut s.lo_pole, at, lo_pole);
+                store_unchecked(
+                    &mut s.hi_pole,
+                    at,
+                    _mm256_blendv_pd(hi_pole, last_pole, last),
+                );
+                store_unchecked(&mut s.lo, at, _mm256_blendv_pd(lo_pole, zero, last));
+                store_unchecked(&mut s.hi, at, _mm256_blendv_pd(hi_pole, last_hi, last));
+                let tau = _mm256_blendv_pd(_mm256_add_pd(lo_pole, half), half, last);
+                store_unchecked(&mut s.tau, at, tau);
+                let padding = _mm256_cmp_pd::<_CMP_GE_OQ>(idx, padding_from);
+                store_unchecked(&mut s.done, at, _mm256_and_pd(padding, one));
+            }
+        }
     }
 
     /// [`SecularRoots::sums`].
