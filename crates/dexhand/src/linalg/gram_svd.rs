@@ -228,8 +228,19 @@ impl GramSvd {
         };
         let smax = values[0].max(0.0).sqrt();
         let cutoff = 1e-7 * smax;
-        for (s, l) in self.sigma.iter_mut().zip(values) {
-            *s = l.max(0.0).sqrt();
+        #[cfg(target_arch = "x86_64")]
+        let done = self.simd && {
+            // SAFETY: `simd` is only set when the CPU supports AVX2
+            unsafe { avx2::sigma_and_scale(values, cutoff, &mut self.sigma, &mut self.scale) };
+            true
+        };
+        #[cfg(not(target_arch = "x86_64"))]
+        let done = false;
+        if !done {
+            for (s, l) in self.sigma.iter_mut().zip(values) {
+                *s = l.max(0.0).sqrt();
+            }
+            set_scale(&self.sigma, cutoff, &mut self.scale);
         }
         // the row layout reads the tree's eigenvectors where `u` is not asked for
         let source = if tree && !fill_v {
@@ -238,13 +249,13 @@ impl GramSvd {
             self.u.as_mut_slice().copy_from_slice(vectors.as_slice());
             FarSource::U
         };
-        flops += self.far_side_wide(j, cutoff, fill_v, source, tree);
+        flops += self.far_side_wide(j, fill_v, source, tree);
         self.flops = flops;
     }
 }
 
 impl GramSvd {
-    /// `V = J^T U diag(1/sigma)` (zero columns for `sigma_i <= cutoff`) in the wide case, as
+    /// `V = J^T U diag(scale)` (`scale` set: zero columns below the cutoff) in the wide case, as
     /// `V^T[:, c] = sum_r J[r, c] (U diag(1/sigma))^T[:, r]` over the non-zero entries of
     /// each column of `J` (a finger's joint moves one 3-row block only): per four-lane chunk
     /// of the padded row, one accumulator over the column's non-zero rows, then (when
@@ -252,7 +263,6 @@ impl GramSvd {
     fn far_side_wide(
         &mut self,
         j: &DMatrix<f64>,
-        cutoff: f64,
         fill_v: bool,
         source: FarSource,
         tree: bool,
@@ -264,12 +274,6 @@ impl GramSvd {
             FarSource::Tree => self.tree.vectors.as_slice(),
             FarSource::U => self.u.as_slice(),
         };
-        for (i, sc) in self.scale.iter_mut().enumerate() {
-            *sc = match self.sigma.get(i) {
-                Some(&s) if s > cutoff && s > 0.0 => 1.0 / s,
-                _ => 0.0,
-            };
-        }
         #[cfg(target_arch = "x86_64")]
         let transposed = if self.simd {
             // SAFETY: `simd` is only set when the CPU supports AVX2
@@ -321,6 +325,17 @@ impl GramSvd {
             }
         }
         flops
+    }
+}
+
+/// `scale_i = 1 / sigma_i` for `sigma_i > cutoff` (and positive), zero for the others and
+/// the padding.
+fn set_scale(sigma: &[f64], cutoff: f64, scale: &mut [f64]) {
+    for (i, sc) in scale.iter_mut().enumerate() {
+        *sc = match sigma.get(i) {
+            Some(&s) if s > cutoff && s > 0.0 => 1.0 / s,
+            _ => 0.0,
+        };
     }
 }
 
@@ -413,6 +428,47 @@ mod avx2 {
                 7 => far_side_chunks::<7>(us, js, m, masks, vt),
                 _ => far_side_chunks::<8>(us, js, m, masks, vt),
             }
+        }
+    }
+
+    /// `sigma = sqrt(max(values, 0))` and [`super::set_scale`]'s `scale` (the same
+    /// operations, four at a time).
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn sigma_and_scale(
+        values: &[f64],
+        cutoff: f64,
+        sigma: &mut [f64],
+        scale: &mut [f64],
+    ) {
+        let k = sigma.len();
+        assert!(values.len() >= k && scale.len() >= k && scale.len() % LANES == 0);
+        let (zero, one) = (_mm256_setzero_pd(), _mm256_set1_pd(1.0));
+        let cut = _mm256_set1_pd(cutoff);
+        for at in (0..scale.len()).step_by(LANES) {
+            let mut v = [0.0; LANES];
+            let n = k.saturating_sub(at).min(LANES);
+            v[..n].copy_from_slice(&values[at..at + n]);
+            // SAFETY (the block): AVX2 is the caller's contract; `v` and the chunk of
+            // `scale` hold four values
+            unsafe {
+                let s4 = _mm256_sqrt_pd(_mm256_max_pd(_mm256_loadu_pd(v.as_ptr()), zero));
+                let keep = _mm256_and_pd(
+                    _mm256_cmp_pd::<_CMP_GT_OQ>(s4, cut),
+                    _mm256_cmp_pd::<_CMP_GT_OQ>(s4, zero),
+                );
+                let real = n as i32;
+                let lanes = _mm256_castsi256_pd(_mm256_cmpgt_epi64(
+                    _mm256_set1_epi64x(i64::from(real)),
+                    _mm256_set_epi64x(3, 2, 1, 0),
+                ));
+                let sc = _mm256_and_pd(_mm256_and_pd(keep, lanes), _mm256_div_pd(one, s4));
+                store(scale, at, sc);
+                _mm256_storeu_pd(v.as_mut_ptr(), s4);
+            }
+            sigma[at..at + n].copy_from_slice(&v[..n]);
         }
     }
 

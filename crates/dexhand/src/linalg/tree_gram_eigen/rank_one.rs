@@ -223,12 +223,28 @@ mod avx2 {
                 }
                 store_unchecked(&mut t.zhat, at, z4);
             }
-            for jx in 0..k {
-                let z = t.zs[t.kept[jx]];
-                t.zhat[jx] = t.zhat[jx].max(0.0).sqrt().copysign(z);
+            // zhat = sqrt(max(zhat^2, 0)) with the sign of z, four at a time (the weights'
+            // signs gathered); zero weights in the padding lanes: their y is zero, so the
+            // norms need no mask
+            let magnitude = _mm256_castsi256_pd(_mm256_set1_epi64x(i64::MAX));
+            for at in (0..kp).step_by(LANES) {
+                let mut z = [0.0; LANES];
+                for (l, x) in z.iter_mut().enumerate() {
+                    if at + l < k {
+                        *x = t.zs[t.kept[at + l]];
+                    }
+                }
+                let z2 = _mm256_max_pd(load_unchecked(&t.zhat, at), _mm256_setzero_pd());
+                let r = _mm256_or_pd(
+                    _mm256_and_pd(magnitude, _mm256_sqrt_pd(z2)),
+                    _mm256_andnot_pd(magnitude, _mm256_loadu_pd(z.as_ptr())),
+                );
+                // the padding lanes: zero (their z is zero, but -0.0 or NaN must not pass)
+                let a = at as f64;
+                let idx = _mm256_set_pd(a + 3.0, a + 2.0, a + 1.0, a);
+                let real = _mm256_cmp_pd::<_CMP_LT_OQ>(idx, _mm256_set1_pd(k as f64));
+                store_unchecked(&mut t.zhat, at, _mm256_and_pd(real, r));
             }
-            // zero weights in the padding lanes: their y is zero, so the norms need no mask
-            t.zhat[k..kp].fill(0.0);
             // two eigenvectors at a time: each column chunk of E is loaded once for both
             let e = t.e.as_ptr();
             let mut i = 0;
