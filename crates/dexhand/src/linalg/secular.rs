@@ -11,9 +11,11 @@
 //! `phi`, poles right of it) is replaced by `A + B / (pole - x)` matching its value and slope
 //! at the iterate, and the model's root in the interval is taken (a quadratic); a bracket
 //! updated from the sign of `f` and bisection safeguard it. The first step is taken from the
-//! midpoint evaluation itself. On the hand's Jacobians an inner root is done after 4-5
-//! evaluations of `f` (the midpoint's included), the last one after 5-7 (docs/BENCHMARKS.md
-//! section 7; the other starts and stopping tests measured are in its section 15).
+//! midpoint evaluation itself. A root is finished when `f` is zero to rounding, or after a
+//! model step shorter than `2^-26` of its offset (the step converges at least quadratically,
+//! so the evaluation that would confirm it changes nothing). On the hand's Jacobians an
+//! update takes about 5.9 sweeps (docs/BENCHMARKS.md, the step control's section; the other
+//! starts and stopping tests measured are in its section 15).
 //!
 //! All roots iterate together: the sums over the poles are laid out with the roots in
 //! [`LANES`]-chunks (one chunk of roots outermost, the poles innermost, four accumulators),
@@ -226,7 +228,8 @@ impl SecularRoots {
     /// converged if `|f| <= 8 k eps (1 + |psi| + |phi|)` (the rounding of `f`'s evaluation);
     /// else the bracket shrinks to the iterate on the side of `f`'s sign, and the new
     /// iterate is the rational model's root if it is inside the bracket, the bracket's
-    /// midpoint otherwise. A root whose bracket has collapsed to rounding is finished too.
+    /// midpoint otherwise. A root whose bracket has collapsed to rounding, or whose model
+    /// step was below [`CONVERGED_STEP`] of its offset, is finished too.
     #[inline(always)]
     fn step(&mut self, k: usize, simd: bool) {
         #[cfg(target_arch = "x86_64")]

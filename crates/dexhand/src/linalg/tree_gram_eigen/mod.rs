@@ -24,7 +24,7 @@
 //! The work is `O(m^2)` per secular solve and one `m x k x k` product per update, against the
 //! `O(m^3)` tridiagonalization and ~200 rotations of the dense QR iteration
 //! ([`super::SymmetricEigen`]): on the hand's Jacobians at random configurations about 0.64 x
-//! the dense time, the secular solves taking 6-7 sweeps per update (`docs/BENCHMARKS.md`
+//! the dense time, the secular solves taking about 6 sweeps per update (`docs/BENCHMARKS.md`
 //! section 7). When the structure does not apply (one block, more than [`MAX_SHARED`] shared
 //! columns, or more than 64 blocks), [`TreeGramEigen::compute`] says so and the caller falls
 //! back to the dense decomposition.
