@@ -640,4 +640,42 @@ mod tests {
             }
         }
     }
+
+    /// The AVX2 kernels (the first sweep's midpoints and origins included) give the portable
+    /// code's roots bit for bit, in the same number of sweeps, over pole counts that leave
+    /// 0-3 padding lanes and spectra that send roots to either origin.
+    #[test]
+    fn avx2_kernels_give_the_portable_bits() {
+        if !crate::linalg::simd_available() {
+            return;
+        }
+        let mut rng = crate::random::SplitMix64::new(29);
+        for k in 1..=17 {
+            for scale in [1e-6, 1.0, 1e4] {
+                let mut d = 0.0;
+                let (mut dk, mut zz) = (vec![0.0; k], vec![0.0; k]);
+                for i in 0..k {
+                    d += (rng.uniform() + 1e-3) * scale;
+                    dk[i] = d;
+                    let z = (rng.uniform() + 0.01) * scale.sqrt();
+                    zz[i] = z * z;
+                }
+                let znorm2: f64 = zz.iter().sum();
+                let mut runs = Vec::new();
+                for simd in [false, true] {
+                    let mut s = SecularRoots::new(k);
+                    s.dk[..k].copy_from_slice(&dk);
+                    s.zz[..k].copy_from_slice(&zz);
+                    let (_, sweeps) = s.solve(k, znorm2, simd);
+                    runs.push((
+                        s.org[..k].to_vec(),
+                        s.tau[..k].to_vec(),
+                        s.origin[..k].to_vec(),
+                        sweeps,
+                    ));
+                }
+                assert_eq!(runs[0], runs[1], "k = {k}, scale {scale}");
+            }
+        }
+    }
 }
