@@ -11,9 +11,11 @@
 //! `phi`, poles right of it) is replaced by `A + B / (pole - x)` matching its value and slope
 //! at the iterate, and the model's root in the interval is taken (a quadratic); a bracket
 //! updated from the sign of `f` and bisection safeguard it. The first step is taken from the
-//! midpoint evaluation itself. On the hand's Jacobians an inner root is done after 4-5
-//! evaluations of `f` (the midpoint's included), the last one after 5-7 (docs/BENCHMARKS.md
-//! section 7; the other starts and stopping tests measured are in its section 15).
+//! midpoint evaluation itself. A root is finished when `f` is zero to rounding, or after a
+//! model step shorter than `2^-26` of its offset (the step converges at least quadratically,
+//! so the evaluation that would confirm it changes nothing). On the hand's Jacobians an
+//! update takes about 5.9 sweeps (docs/BENCHMARKS.md, the step control's section; the other
+//! starts and stopping tests measured are in its section 15).
 //!
 //! All roots iterate together: the sums over the poles are laid out with the roots in
 //! [`LANES`]-chunks (one chunk of roots outermost, the poles innermost, four accumulators),
@@ -25,6 +27,11 @@ use super::{lanes, LANES};
 
 /// Sweep cap (bisection alone reaches full precision well within it).
 const MAX_SWEEPS: usize = 200;
+
+/// A root is finished after a model step shorter than this times its offset: the step
+/// converges at least quadratically, so the next one would change it at rounding level
+/// only, and the evaluation that would confirm it is saved.
+const CONVERGED_STEP: f64 = 1.0 / (1u64 << 26) as f64;
 
 /// Workspace and result of the secular roots (arrays padded to whole [`LANES`]-chunks; the
 /// padding lanes get a far pole of zero weight, are computed and never read).
@@ -55,7 +62,7 @@ impl SecularRoots {
         let mp = m.div_ceil(LANES) * LANES;
         let v = || vec![0.0; mp];
         Self {
-            dk: v(),
+            dk: vec![0.0; mp + LANES],
             zz: v(),
             origin: vec![0; mp],
             org: v(),
@@ -81,8 +88,18 @@ impl SecularRoots {
         let kp = k.div_ceil(LANES) * LANES;
         let dmax = self.dk[..k].iter().fold(0.0f64, |a, x| a.max(x.abs()));
         let far = 2.0 * (dmax + znorm2) + 1.0;
-        self.dk[k..kp].fill(far);
+        // the padding, and one chunk beyond it for the kernels' loads of `dk[i + 1]`
+        self.dk[k..kp + LANES].fill(far);
         self.zz[k..kp].fill(0.0);
+        #[cfg(target_arch = "x86_64")]
+        if simd {
+            // SAFETY: `simd` is only passed when the CPU supports AVX2
+            unsafe { avx2::midpoints(self, k, znorm2) };
+            self.sums(k, simd);
+            // SAFETY: as above
+            unsafe { avx2::origins(self, k, znorm2) };
+            return self.iterate(k, simd, (7 * k * k) as u64);
+        }
         // sweep 0: each root's interval midpoint, in coordinates at its left pole
         for i in 0..kp {
             self.org[i] = self.dk[i];
@@ -94,7 +111,7 @@ impl SecularRoots {
         }
         self.done[..kp].fill(0.0);
         self.sums(k, simd);
-        let mut flops = (7 * k * k) as u64;
+        let flops = (7 * k * k) as u64;
         // every array below holds at least kp entries (the padded length); the selects are
         // branch-free, as the side of each root is as good as random
         assert!([
@@ -138,6 +155,13 @@ impl SecularRoots {
             }
             self.done[i] = if i >= k { 1.0 } else { 0.0 };
         }
+        self.iterate(k, simd, flops)
+    }
+
+    /// The sweeps from the first step on (after the midpoints' sums and the origins):
+    /// returns `(flops, sweeps)` with `flops` those of the first sums.
+    #[inline(always)]
+    fn iterate(&mut self, k: usize, simd: bool, mut flops: u64) -> (u64, usize) {
         self.step(k, simd);
         flops += (30 * k) as u64;
         let mut sweeps = 1;
@@ -204,7 +228,8 @@ impl SecularRoots {
     /// converged if `|f| <= 8 k eps (1 + |psi| + |phi|)` (the rounding of `f`'s evaluation);
     /// else the bracket shrinks to the iterate on the side of `f`'s sign, and the new
     /// iterate is the rational model's root if it is inside the bracket, the bracket's
-    /// midpoint otherwise. A root whose bracket has collapsed to rounding is finished too.
+    /// midpoint otherwise. A root whose bracket has collapsed to rounding, or whose model
+    /// step was below [`CONVERGED_STEP`] of its offset, is finished too.
     #[inline(always)]
     fn step(&mut self, k: usize, simd: bool) {
         #[cfg(target_arch = "x86_64")]
@@ -258,12 +283,10 @@ impl SecularRoots {
             let qb = -(c * (pp + qq) + b1 + b2);
             let qc = c * pp * qq + b1 * qq + b2 * pp;
             let next = tau + quadratic_root_between(c, qb, qc, pp, qq);
-            self.tau[i] = if next > lo && next < hi {
-                next
-            } else {
-                0.5 * (lo + hi)
-            };
-            if hi - lo <= 4.0 * f64::EPSILON * lo.abs().max(hi.abs()) {
+            let model = next > lo && next < hi;
+            self.tau[i] = if model { next } else { 0.5 * (lo + hi) };
+            let converging = model && (next - tau).abs() <= CONVERGED_STEP * next.abs();
+            if converging || hi - lo <= 4.0 * f64::EPSILON * lo.abs().max(hi.abs()) {
                 self.done[i] = 1.0;
             }
         }
@@ -305,6 +328,89 @@ mod avx2 {
     unsafe fn indices(at: usize) -> __m256d {
         let a = at as f64;
         _mm256_set_pd(a + 3.0, a + 2.0, a + 1.0, a)
+    }
+
+    /// The first iterates of [`SecularRoots::solve`]: each root's interval midpoint in
+    /// coordinates at its left pole (the portable loop's arithmetic, a chunk at a time).
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn midpoints(s: &mut SecularRoots, k: usize, znorm2: f64) {
+        let kp = k.div_ceil(LANES) * LANES;
+        assert!(
+            s.dk.len() >= kp + LANES && [&s.org, &s.tau, &s.done].iter().all(|a| a.len() >= kp)
+        );
+        let (half, tail) = (_mm256_set1_pd(0.5), _mm256_set1_pd(0.5 * znorm2));
+        let inner_end = _mm256_set1_pd((k as f64) - 1.0);
+        for at in (0..kp).step_by(LANES) {
+            // SAFETY (the block): AVX2 is the caller's contract; the indices are below the
+            // lengths asserted above
+            unsafe {
+                let d0 = load_unchecked(&s.dk, at);
+                let d1 = load_unchecked(&s.dk, at + 1);
+                // i + 1 < k
+                let inner = _mm256_cmp_pd::<_CMP_LT_OQ>(indices(at), inner_end);
+                let mid = _mm256_mul_pd(half, _mm256_sub_pd(d1, d0));
+                store_unchecked(&mut s.org, at, d0);
+                store_unchecked(&mut s.tau, at, _mm256_blendv_pd(tail, mid, inner));
+                store_unchecked(&mut s.done, at, _mm256_setzero_pd());
+            }
+        }
+    }
+
+    /// The origins, brackets and first offsets of [`SecularRoots::solve`] from the sums at
+    /// the midpoints (the portable loop's arithmetic and selects, a chunk at a time).
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn origins(s: &mut SecularRoots, k: usize, znorm2: f64) {
+        let kp = k.div_ceil(LANES) * LANES;
+        assert!(s.dk.len() >= kp + LANES && s.origin.len() >= kp);
+        assert!(
+            [&s.psi, &s.phi, &s.tau, &s.org, &s.lo_pole, &s.hi_pole, &s.lo, &s.hi, &s.done]
+                .iter()
+                .all(|a| a.len() >= kp)
+        );
+        let one = _mm256_set1_pd(1.0);
+        let zero = _mm256_setzero_pd();
+        let last_pole = _mm256_set1_pd(4.0 * znorm2 + 1.0);
+        let last_hi = _mm256_set1_pd(znorm2 * (1.0 + 16.0 * f64::EPSILON));
+        let (last_from, padding_from) =
+            (_mm256_set1_pd((k as f64) - 1.0), _mm256_set1_pd(k as f64));
+        for at in (0..kp).step_by(LANES) {
+            // SAFETY (the block): AVX2 is the caller's contract; the indices are below the
+            // lengths asserted above
+            unsafe {
+                let idx = indices(at);
+                // i + 1 >= k
+                let last = _mm256_cmp_pd::<_CMP_GE_OQ>(idx, last_from);
+                let half = load_unchecked(&s.tau, at);
+                let f = _mm256_add_pd(
+                    _mm256_add_pd(one, load_unchecked(&s.psi, at)),
+                    load_unchecked(&s.phi, at),
+                );
+                // !last & !(f > 0)
+                let right = _mm256_andnot_pd(last, _mm256_cmp_pd::<_CMP_NGT_UQ>(f, zero));
+                let bits = _mm256_movemask_pd(right);
+                for l in 0..LANES {
+                    *s.origin.get_unchecked_mut(at + l) = at + l + ((bits >> l) & 1) as usize;
+                }
+                let d0 = load_unchecked(&s.dk, at);
+                let next = load_unchecked(&s.dk, at + 1);
+                let org = _mm256_blendv_pd(d0, next, right);
+                let lo_pole = _mm256_sub_pd(d0, org);
+                let hi_pole = _mm256_sub_pd(next, org);
+                store_unchecked(&mut s.org, at, org);
+                store_unchecked(&mut s.lo_pole, at, lo_pole);
+                store_unchecked(
+                    &mut s.hi_pole,
+                    at,
+                    _mm256_blendv_pd(hi_pole, last_pole, last),
+                );
+                store_unchecked(&mut s.lo, at, _mm256_blendv_pd(lo_pole, zero, last));
+                store_unchecked(&mut s.hi, at, _mm256_blendv_pd(hi_pole, last_hi, last));
+                let tau = _mm256_blendv_pd(_mm256_add_pd(lo_pole, half), half, last);
+                store_unchecked(&mut s.tau, at, tau);
+                let padding = _mm256_cmp_pd::<_CMP_GE_OQ>(idx, padding_from);
+                store_unchecked(&mut s.done, at, _mm256_and_pd(padding, one));
+            }
+        }
     }
 
     /// [`SecularRoots::sums`].
@@ -385,6 +491,7 @@ mod avx2 {
         let nan = _mm256_set1_pd(f64::NAN);
         let tol = _mm256_set1_pd(8.0 * (k as f64) * f64::EPSILON);
         let collapse = _mm256_set1_pd(4.0 * f64::EPSILON);
+        let converged_step = _mm256_set1_pd(super::CONVERGED_STEP);
         let abs = |x: __m256d| _mm256_andnot_pd(sign, x);
         for at in (0..kp).step_by(LANES) {
             unsafe {
@@ -465,6 +572,12 @@ mod avx2 {
                 let width = _mm256_sub_pd(hi, lo);
                 let scale = _mm256_mul_pd(collapse, _mm256_max_pd(abs(lo), abs(hi)));
                 let collapsed = _mm256_and_pd(active, _mm256_cmp_pd::<_CMP_LE_OQ>(width, scale));
+                let small = _mm256_cmp_pd::<_CMP_LE_OQ>(
+                    abs(_mm256_sub_pd(next, tau)),
+                    _mm256_mul_pd(converged_step, abs(next)),
+                );
+                let collapsed =
+                    _mm256_or_pd(collapsed, _mm256_and_pd(_mm256_and_pd(active, ok), small));
                 let finished = _mm256_or_pd(_mm256_or_pd(done, conv), collapsed);
                 store_unchecked(&mut s.done, at, _mm256_and_pd(finished, one));
             }
@@ -524,6 +637,44 @@ mod tests {
                     }
                     assert!(f.abs() <= 1e-12 * size, "k = {k}, root {i}: f = {f:e}");
                 }
+            }
+        }
+    }
+
+    /// The AVX2 kernels (the first sweep's midpoints and origins included) give the portable
+    /// code's roots bit for bit, in the same number of sweeps, over pole counts that leave
+    /// 0-3 padding lanes and spectra that send roots to either origin.
+    #[test]
+    fn avx2_kernels_give_the_portable_bits() {
+        if !crate::linalg::simd_available() {
+            return;
+        }
+        let mut rng = crate::random::SplitMix64::new(29);
+        for k in 1..=17 {
+            for scale in [1e-6, 1.0, 1e4] {
+                let mut d = 0.0;
+                let (mut dk, mut zz) = (vec![0.0; k], vec![0.0; k]);
+                for i in 0..k {
+                    d += (rng.uniform() + 1e-3) * scale;
+                    dk[i] = d;
+                    let z = (rng.uniform() + 0.01) * scale.sqrt();
+                    zz[i] = z * z;
+                }
+                let znorm2: f64 = zz.iter().sum();
+                let mut runs = Vec::new();
+                for simd in [false, true] {
+                    let mut s = SecularRoots::new(k);
+                    s.dk[..k].copy_from_slice(&dk);
+                    s.zz[..k].copy_from_slice(&zz);
+                    let (_, sweeps) = s.solve(k, znorm2, simd);
+                    runs.push((
+                        s.org[..k].to_vec(),
+                        s.tau[..k].to_vec(),
+                        s.origin[..k].to_vec(),
+                        sweeps,
+                    ));
+                }
+                assert_eq!(runs[0], runs[1], "k = {k}, scale {scale}");
             }
         }
     }
