@@ -71,4 +71,16 @@ fn demo_writes_a_report() {
     assert_eq!(summary["scenario"], "grasp-sphere-closed");
     assert!(summary["ticks"].as_u64().unwrap() >= 1000);
     assert!(closed.join("fingertips.csv").exists() && closed.join("motors.csv").exists());
+    // a human hand retargeted onto the built-in hand: one joint frame per keypoint frame,
+    // within the limits, and the report says so
+    assert!(report.contains("# Retargeting: a human hand onto the built-in hand"));
+    let retarget = common::read_json(&dir.path().join("retarget/summary.json"));
+    let frames = retarget["figures"]["frames"].as_u64().unwrap();
+    let lines = std::fs::read_to_string(dir.path().join("retarget/shadow-vector.jsonl")).unwrap();
+    assert!(
+        frames > 100 && lines.lines().count() as u64 == frames,
+        "{frames}"
+    );
+    assert_eq!(retarget["figures"]["limit_violations"], 0);
+    assert_eq!(retarget["figures"]["jumps_over_0_3_rad"], 0);
 }

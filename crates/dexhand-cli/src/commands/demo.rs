@@ -1,7 +1,8 @@
 //! `dexhand demo`: a short, representative run on the built-in hand (the whole hand in one
 //! loop: the closed-loop sphere grasp; a knob turn; one hybrid force-control run of chapter 4;
-//! the sphere grasp of chapter 3 with the thesis's methods), with a generated report that says
-//! first what works and then which of the thesis's results are negative.
+//! the sphere grasp of chapter 3 with the thesis's methods; a human hand retargeted onto the
+//! hand), with a generated report that says first what works and then which of the thesis's
+//! results are negative.
 
 use super::{budget, control_overrides, run_chapter3};
 use anyhow::{Context, Result};
@@ -78,7 +79,10 @@ pub fn run(args: DemoArgs) -> Result<()> {
     for m in &result.metrics {
         println!("  {:<36} {:>12} {}", m.name, metric_value(m.value), m.unit);
     }
-    let overview = Overview::of(&closed, &outputs, &result);
+    // retargeting: a human hand's keypoints onto the built-in hand
+    let retarget = super::demo_retarget::run(&args.out.join("retarget"))?;
+    let mut overview = Overview::of(&closed, &outputs, &result);
+    overview.works.push(retarget.works_line());
     print!("{}", overview.text());
     let mut report = String::from("# dexhand demo\n\n");
     report.push_str(&overview.markdown());
@@ -87,6 +91,7 @@ pub fn run(args: DemoArgs) -> Result<()> {
         &format!("run/{}", kind.name()),
     ));
     report.push_str(&joint_section(scenario, &result));
+    report.push_str(&retarget.markdown(&args.out));
     report.push('\n');
     report.push_str(&report_markdown(&outputs, None, &budget));
     report.push_str("\nThe full set: `dexhand scenario run all` (chapter 3 and chapter 4, with the thesis's claims beside the measurements); the closed loop: `dexhand run list`. Watch any run with `dexhand view DIR`.\n");

@@ -3,6 +3,7 @@
 pub mod bench;
 pub mod control;
 pub mod demo;
+mod demo_retarget;
 pub mod fk;
 pub mod ik;
 pub mod model;
