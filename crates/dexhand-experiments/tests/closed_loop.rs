@@ -84,12 +84,16 @@ fn the_pushed_sphere_stays_held() {
 #[test]
 fn knob_turns_by_the_asked_angle_with_regrasps() {
     // stated band, over five runs perturbed as in the grasp test (ensembles: docs/BENCHMARKS.md
-    // section 11): every run within 0.1 rad (5.7 deg) of the asked angle, the median within
-    // 0.08 rad (4.6 deg), each with a re-grasp
+    // section 11, 0.0..+2.2 deg over 10 runs): the released knob never short of the asked
+    // angle by more than 0.0175 rad (1 deg), never past it by more than 0.045 rad (2.6 deg),
+    // the median within 0.025 rad (1.4 deg), each with a re-grasp
     let mut errors = Vec::new();
     for (i, s) in perturbed_runs(LoopScenario::KnobTurn).iter().enumerate() {
         let err = s.knob_angle_error_rad.unwrap();
-        assert!(err.abs() < 0.1, "run {i}: knob error {err} rad");
+        assert!(
+            (-0.0175..0.045).contains(&err),
+            "run {i}: knob error {err} rad"
+        );
         assert!(
             s.knob_strokes.unwrap() >= 2,
             "run {i}: a re-grasp was needed"
@@ -98,7 +102,7 @@ fn knob_turns_by_the_asked_angle_with_regrasps() {
         errors.push(err.abs());
     }
     let median = median_of_five(errors);
-    assert!(median < 0.08, "median knob error {median} rad");
+    assert!(median < 0.025, "median knob error {median} rad");
 }
 
 fn sphere_data(center: Vector3<f64>) -> (dexhand::HandModel, HandData, Object, ContactParams) {

@@ -1,6 +1,7 @@
 //! `knob-turn-closed`: FF and MF stroke the rim of a knob on a fixed axle (a wheel whose axis
 //! is parallel to the flexion axes) to turn it by `knob_angle`: touch, press, stroke while
-//! pressing, release, return, re-grasp, until the knob's measured angle reaches the goal.
+//! pressing, release, return, re-grasp, until the knob's measured angle, once released, is
+//! at the goal (a short one gets a correction stroke aimed past it by the last release loss).
 //!
 //! The knob is placed under the fingertip pads of a flexed posture of the model (FK), so the
 //! contact points are reachable by construction.
@@ -44,6 +45,13 @@ pub struct KnobTurn {
     sweep: f64,
     /// Knob angle when the current stroke began, rad.
     knob_at_stroke: f64,
+    /// Knob angle when the current stroke ended, rad.
+    knob_at_stroke_end: f64,
+    /// Knob angle lost between a stroke's end and the fingers' lift-off, rad, measured on
+    /// the last stroke (0 before the first): the tips overrun the end, then relax back while
+    /// the load ramps down and drag the knob with them. A stroke aims at
+    /// `goal + release_loss`.
+    release_loss: f64,
     /// Sweep rate of a stroke, rad/s.
     rate: f64,
     /// Normal force per tip while pressing and stroking, N.
@@ -59,7 +67,7 @@ pub struct KnobTurn {
     radius_now: f64,
     /// Strokes begun.
     strokes: usize,
-    /// Time the goal angle was reached, s.
+    /// Time the released knob was found at the goal, s.
     done_at: Option<f64>,
 }
 
@@ -85,6 +93,9 @@ const KNOB_SWEEP: f64 = 30.0 * std::f64::consts::PI / 180.0;
 const UNLOAD: f64 = 0.12;
 /// Lift off the rim to the clearance, s.
 const LIFT: f64 = 0.12;
+/// The knob's released angle counts as the goal within this, rad; short of it a correction
+/// stroke follows (the strokes only turn the knob forward, so an overshoot ends the task).
+const GOAL_TOLERANCE: f64 = 0.25 * std::f64::consts::PI / 180.0;
 
 impl KnobTurn {
     /// The knob under the FF and MF pads of a flexed posture of `model`, the task of
@@ -164,6 +175,8 @@ impl KnobTurn {
             stroke: s.stroke_angle,
             sweep: KNOB_SWEEP,
             knob_at_stroke: 0.0,
+            knob_at_stroke_end: 0.0,
+            release_loss: 0.0,
             rate: s.stroke_rate,
             force: s.grasp_force,
             phase: KnobPhase::Approach,
@@ -231,10 +244,9 @@ impl KnobTurn {
             }
             KnobPhase::Press => {
                 f = self.force * smooth(tau / PRESS);
-                if knob_angle >= self.goal {
+                if knob_angle >= self.goal + self.release_loss {
                     // pressing alone (fingers landing with a tangential speed) finished it
-                    self.done_at = Some(t);
-                    self.phi = self.measured_sweep(state).min(self.phi);
+                    self.end_stroke(state);
                     self.enter(KnobPhase::Unload, t);
                 } else if tau >= PRESS {
                     self.enter(KnobPhase::Stroke, t);
@@ -245,17 +257,11 @@ impl KnobTurn {
             KnobPhase::Stroke => {
                 f = self.force;
                 self.phi = (self.phi0 + self.rate * tau).min(phi_start + self.sweep);
-                if knob_angle >= self.goal
+                if knob_angle >= self.goal + self.release_loss
                     || knob_angle >= self.knob_at_stroke + self.stroke
                     || self.phi >= phi_start + self.sweep
                 {
-                    if knob_angle >= self.goal {
-                        self.done_at = Some(t);
-                    }
-                    // stop where the fingers are: the tips lag their targets under the
-                    // contact friction, and holding the commanded sweep would let them
-                    // catch up and keep turning the knob while unloading
-                    self.phi = self.measured_sweep(state).min(self.phi);
+                    self.end_stroke(state);
                     self.enter(KnobPhase::Unload, t);
                 }
             }
@@ -268,7 +274,10 @@ impl KnobTurn {
             KnobPhase::Lift => {
                 self.radius_now = self.rho + (pre - self.rho) * smooth(tau / LIFT);
                 if tau >= LIFT {
-                    let next = if self.done_at.is_some() {
+                    // closed on the released angle: the fingers are off, the knob at rest
+                    self.release_loss = (self.knob_at_stroke_end - knob_angle).max(0.0);
+                    let next = if knob_angle >= self.goal - GOAL_TOLERANCE {
+                        self.done_at = Some(t);
                         KnobPhase::Done
                     } else {
                         KnobPhase::Return
@@ -289,6 +298,14 @@ impl KnobTurn {
             targets[tip] = self.point(k, self.phi, self.radius_now);
         }
         self.write_forces(forces, f);
+    }
+
+    /// Ends a stroke where the fingers are: the tips lag their targets under the contact
+    /// friction, and holding the commanded sweep would let them catch up and keep turning
+    /// the knob while unloading.
+    fn end_stroke(&mut self, state: &LoopState) {
+        self.knob_at_stroke_end = state.object.angle;
+        self.phi = self.measured_sweep(state).min(self.phi);
     }
 
     fn write_forces(&self, forces: &mut [f64], f: f64) {
