@@ -21,11 +21,15 @@ use std::path::Path;
 /// of an ensemble (the slow joint-error gain times `1 + i 1e-12`, [`ensemble::perturbed`]).
 /// Each run's joint references stay within the velocity limits.
 fn perturbed_runs(scenario: LoopScenario) -> Vec<Summary> {
+    perturbed_runs_of(scenario, &LoopScenarioSettings::default())
+}
+
+/// [`perturbed_runs`] from `settings`.
+fn perturbed_runs_of(scenario: LoopScenario, settings: &LoopScenarioSettings) -> Vec<Summary> {
     let model = shadow_hand();
-    let settings = LoopScenarioSettings::default();
     (0..5)
         .map(|i| {
-            let s = run_loop_scenario(&model, scenario, &ensemble::perturbed(&settings, i))
+            let s = run_loop_scenario(&model, scenario, &ensemble::perturbed(settings, i))
                 .unwrap()
                 .summary;
             let fastest = &s.fastest_reference;
@@ -63,6 +67,29 @@ fn grasp_reaches_and_holds_the_sphere() {
         let max = s.force_max_abs_error_n.unwrap();
         assert!(max < 0.8, "run {i}: largest |F - F*| {max} N");
         assert!(s.max_coupling_violation_rad <= 1e-12);
+    }
+}
+
+#[test]
+fn correcting_the_unheld_joints_holds_the_thumb() {
+    // With the joint-error integrator on the part of each motor its contact does not hold,
+    // THJ2 (near-zero lever on the thumb's force) no longer crosses its backlash in the hold
+    // (docs/BENCHMARKS.md section 11; 10 runs: mean 0.088-0.098 N, largest 0.34-0.38 N,
+    // against 0.11-0.12 N and 0.74-0.75 N without): in five runs no contact lost, the mean
+    // |F - F*| below 0.10 N and none beyond 0.45 N.
+    let mut settings = LoopScenarioSettings::default();
+    settings.loop_settings.correct_unheld_joints = true;
+    for (i, s) in perturbed_runs_of(LoopScenario::GraspSphere, &settings)
+        .iter()
+        .enumerate()
+    {
+        for f in &s.force {
+            assert_eq!(f.contact_losses, 0, "run {i}: {:?}", s.force);
+        }
+        let mean = s.force_mean_abs_error_n.unwrap();
+        assert!(mean < 0.10, "run {i}: mean |F - F*| {mean} N");
+        let max = s.force_max_abs_error_n.unwrap();
+        assert!(max < 0.45, "run {i}: largest |F - F*| {max} N");
     }
 }
 

@@ -178,6 +178,9 @@ pub(super) struct LoopWorkspace {
     pub(super) joint_row: Vec<f64>,
     /// `(20)`: the same row in motor space.
     pub(super) motor_row: Vec<f64>,
+    /// `(n_motors)`: each motor's share `r_m^2 / |r|^2` of its tip's inward motor row (0 for a
+    /// motor whose tip is not at the object), for the joint-error integrator.
+    pub(super) motor_force_share: Vec<f64>,
 }
 
 /// The whole hand in one loop: the model, the state and the workspace, and the stages that
@@ -287,6 +290,7 @@ impl ClosedLoop {
                 split_damping: vec![0.0; m],
                 joint_row: vec![0.0; n],
                 motor_row: vec![0.0; m],
+                motor_force_share: vec![0.0; m],
             },
             model: LoopModel {
                 hand: model,

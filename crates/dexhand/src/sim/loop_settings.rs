@@ -122,6 +122,12 @@ pub struct LoopSettings {
     /// error). It removes the backlash offset and the friction dead band of the gearbox-fed
     /// SMC. Default 20 (50 ms). Range [0, 1e3]; 0 disables it.
     pub joint_correction_gain: f64,
+    /// Under load, the joint-error integrator acts on the part of each motor its tip's contact
+    /// does not hold, `1 - r_m^2 / |r|^2` of the tip's inward motor row `r` (a joint with no
+    /// lever on the normal force otherwise floats in its backlash; docs/DESIGN.md section 12).
+    /// Default false: it holds the grasp's thumb but costs the push contacts
+    /// (docs/BENCHMARKS.md section 11).
+    pub correct_unheld_joints: bool,
     /// Outer loop. Default force PID with the Fig. 4.41 gains except the integral gain, 12
     /// deg/(N s) instead of 1.5: here the loop samples at 1 kHz, not over the thesis's 20 ms
     /// link, and with 1.5 the integral takes seconds to cross the sheath-friction band
@@ -157,6 +163,7 @@ impl Default for LoopSettings {
             position_feedback: PositionFeedback::Gearbox,
             joint_side: JointSideModel::LinkInertia,
             joint_correction_gain: 20.0,
+            correct_unheld_joints: false,
             current: CurrentSmcParams::default(),
             hybrid: HybridMode::Force(ForcePidParams {
                 ki: 12.0,

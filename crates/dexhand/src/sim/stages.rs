@@ -178,24 +178,9 @@ impl ClosedLoop {
         let start = Instant::now();
         let (model, s, w) = (&self.model, &mut self.state, &mut self.work);
         s.actuated.motor_references(&s.q_ref, &mut s.motor_ref);
-        // slow joint-error integrator (backlash and friction dead band), frozen under load
-        let k_c = model.settings.joint_correction_gain / model.settings.ik_rate;
-        if k_c > 0.0 {
-            for m in 0..s.actuated.len() {
-                let loaded = match s.actuated.motors[m].tip {
-                    Some(t) => s.contacts[t].active || s.force_ref[t] > 0.0,
-                    None => false,
-                };
-                if !loaded {
-                    let joint = s.actuated.states[m].joint_angle;
-                    let e = s.motor_ref[m] - joint;
-                    s.motor_correction[m] = (s.motor_correction[m] + k_c * e).clamp(-0.1, 0.1);
-                }
-                s.motor_ref[m] += s.motor_correction[m];
-            }
-        }
         s.motor_torque_ref.fill(0.0);
         s.motor_force_weight.fill(0.0);
+        w.motor_force_share.fill(0.0);
         let n = model.hand.dof();
         let lever = model.settings.force_lever;
         for t in 0..model.hand.n_tips() {
@@ -225,11 +210,32 @@ impl ClosedLoop {
                         s.motor_torque_ref[m] += w.motor_row[m] * s.force_ref[t];
                         if norm2 > 1e-12 {
                             s.motor_force_weight[m] = lever * w.motor_row[m] / norm2;
+                            w.motor_force_share[m] = w.motor_row[m] * w.motor_row[m] / norm2;
                         }
                     }
                     None => s.motor_torque_ref[m] += w.motor_row[m] * s.force_ref[t],
                     _ => {}
                 }
+            }
+        }
+        // slow joint-error integrator (backlash and friction dead band): frozen under load, or
+        // with `correct_unheld_joints` acting on the part of a motor the contact does not hold
+        let k_c = model.settings.joint_correction_gain / model.settings.ik_rate;
+        if k_c > 0.0 {
+            for m in 0..s.actuated.len() {
+                let loaded = match s.actuated.motors[m].tip {
+                    Some(t) => s.contacts[t].active || s.force_ref[t] > 0.0,
+                    None => false,
+                };
+                let free = match (loaded, model.settings.correct_unheld_joints) {
+                    (false, _) => 1.0,
+                    (true, true) => 1.0 - w.motor_force_share[m],
+                    (true, false) => 0.0,
+                };
+                let joint = s.actuated.states[m].joint_angle;
+                let e = s.motor_ref[m] - joint;
+                s.motor_correction[m] = (s.motor_correction[m] + k_c * free * e).clamp(-0.1, 0.1);
+                s.motor_ref[m] += s.motor_correction[m];
             }
         }
         self.timer.record(Stage::Reference, start);
