@@ -21,11 +21,15 @@ use std::path::Path;
 /// of an ensemble (the slow joint-error gain times `1 + i 1e-12`, [`ensemble::perturbed`]).
 /// Each run's joint references stay within the velocity limits.
 fn perturbed_runs(scenario: LoopScenario) -> Vec<Summary> {
+    perturbed_runs_of(scenario, &LoopScenarioSettings::default())
+}
+
+/// [`perturbed_runs`] from `settings`.
+fn perturbed_runs_of(scenario: LoopScenario, settings: &LoopScenarioSettings) -> Vec<Summary> {
     let model = shadow_hand();
-    let settings = LoopScenarioSettings::default();
     (0..5)
         .map(|i| {
-            let s = run_loop_scenario(&model, scenario, &ensemble::perturbed(&settings, i))
+            let s = run_loop_scenario(&model, scenario, &ensemble::perturbed(settings, i))
                 .unwrap()
                 .summary;
             let fastest = &s.fastest_reference;
@@ -67,6 +71,29 @@ fn grasp_reaches_and_holds_the_sphere() {
 }
 
 #[test]
+fn correcting_the_unheld_joints_holds_the_thumb() {
+    // With the joint-error integrator on the part of each motor its contact does not hold,
+    // THJ2 (near-zero lever on the thumb's force) no longer crosses its backlash in the hold
+    // (docs/BENCHMARKS.md section 11; 10 runs: mean 0.088-0.098 N, largest 0.34-0.38 N,
+    // against 0.11-0.12 N and 0.74-0.75 N without): in five runs no contact lost, the mean
+    // |F - F*| below 0.10 N and none beyond 0.45 N.
+    let mut settings = LoopScenarioSettings::default();
+    settings.loop_settings.correct_unheld_joints = true;
+    for (i, s) in perturbed_runs_of(LoopScenario::GraspSphere, &settings)
+        .iter()
+        .enumerate()
+    {
+        for f in &s.force {
+            assert_eq!(f.contact_losses, 0, "run {i}: {:?}", s.force);
+        }
+        let mean = s.force_mean_abs_error_n.unwrap();
+        assert!(mean < 0.10, "run {i}: mean |F - F*| {mean} N");
+        let max = s.force_max_abs_error_n.unwrap();
+        assert!(max < 0.45, "run {i}: largest |F - F*| {max} N");
+    }
+}
+
+#[test]
 fn the_pushed_sphere_stays_held() {
     // five runs perturbed as in the grasp test: every tip keeps its contact through the push
     // (at most one loss) with a mean |F - F*| below 0.35 N, and the mean over the tips below
@@ -84,12 +111,16 @@ fn the_pushed_sphere_stays_held() {
 #[test]
 fn knob_turns_by_the_asked_angle_with_regrasps() {
     // stated band, over five runs perturbed as in the grasp test (ensembles: docs/BENCHMARKS.md
-    // section 11): every run within 0.1 rad (5.7 deg) of the asked angle, the median within
-    // 0.08 rad (4.6 deg), each with a re-grasp
+    // section 11, 0.0..+2.2 deg over 10 runs): the released knob never short of the asked
+    // angle by more than 0.0175 rad (1 deg), never past it by more than 0.045 rad (2.6 deg),
+    // the median within 0.025 rad (1.4 deg), each with a re-grasp
     let mut errors = Vec::new();
     for (i, s) in perturbed_runs(LoopScenario::KnobTurn).iter().enumerate() {
         let err = s.knob_angle_error_rad.unwrap();
-        assert!(err.abs() < 0.1, "run {i}: knob error {err} rad");
+        assert!(
+            (-0.0175..0.045).contains(&err),
+            "run {i}: knob error {err} rad"
+        );
         assert!(
             s.knob_strokes.unwrap() >= 2,
             "run {i}: a re-grasp was needed"
@@ -98,7 +129,7 @@ fn knob_turns_by_the_asked_angle_with_regrasps() {
         errors.push(err.abs());
     }
     let median = median_of_five(errors);
-    assert!(median < 0.08, "median knob error {median} rad");
+    assert!(median < 0.025, "median knob error {median} rad");
 }
 
 fn sphere_data(center: Vector3<f64>) -> (dexhand::HandModel, HandData, Object, ContactParams) {
