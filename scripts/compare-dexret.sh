@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Compares `dexhand retarget` with dex-retargeting 0.5.0 on the same frames and machine: the
 # shipped 621 MediaPipe frames played forward and back (1000 frames, 30 fps), Allegro and
-# Shadow (dex-urdf), vector and position modes, one thread each. Prints each side's figures
+# Shadow (dex-urdf), vector and position modes, one thread each; dexhand causal and offline.
+# Prints each side's figures
 # and the ratios of the median times per frame.
 #
 # Environment:
@@ -44,11 +45,15 @@ OMP_NUM_THREADS=1 "$python" "$dexret_dir/bench_dexret.py" --traj "$work/traj.npy
 for case in allegro_vector allegro_position shadow_vector shadow_position; do
     hand="${case%_*}"
     mode="${case#*_}"
-    "$dexhand" retarget --model "$shared/models/dex-urdf/${hand}_hand/${hand}_hand_right.urdf" \
-        --input "$work/traj.jsonl" --out "$work/$case.jsonl" --mode "$mode" --json "$work/$case.json"
-    "$dexhand" retarget --model "$shared/models/dex-urdf/${hand}_hand/${hand}_hand_right.urdf" \
-        --input "$work/traj.jsonl" --out "$work/$case.free.jsonl" --mode "$mode" --no-velocity-limits \
-        --json "$work/$case.free.json"
+    model="$shared/models/dex-urdf/${hand}_hand/${hand}_hand_right.urdf"
+    # causal (frame by frame, as a stream), offline (look-ahead; time = total / frames) and
+    # causal without the velocity limits
+    "$dexhand" retarget --model "$model" --input "$work/traj.jsonl" --out "$work/$case.jsonl" \
+        --mode "$mode" --causal --json "$work/$case.json"
+    "$dexhand" retarget --model "$model" --input "$work/traj.jsonl" --out "$work/$case.offline.jsonl" \
+        --mode "$mode" --json "$work/$case.offline.json"
+    "$dexhand" retarget --model "$model" --input "$work/traj.jsonl" --out "$work/$case.free.jsonl" \
+        --mode "$mode" --causal --no-velocity-limits --json "$work/$case.free.json"
 done
 
 "$python" - "$work" <<'PY'
@@ -59,28 +64,33 @@ for line in open(f"{work}/dexret.jsonl"):
     d = json.loads(line)
     peer[d["case"]] = d["runs"]
 print("| case | dex-retargeting median / mean ms | dexhand median / p95 / mean us | ratio of medians | "
-      "dex-retargeting error (optimiser / filtered output) | dexhand error (velocity limits / none) | limit violations > 1e-6 rad "
-      "(dex-retargeting / dexhand) | jumps > 0.3 rad (dex-retargeting raw / dexhand) | "
+      "dex-retargeting error (optimiser / filtered output) | dexhand error (causal / offline / causal without velocity limits) | "
+      "dexhand offline us per frame (total / frames), ratio to the peer's median | limit violations > 1e-6 rad "
+      "(dex-retargeting / dexhand causal + offline) | jumps > 0.3 rad (dex-retargeting raw / dexhand causal + offline) | "
       "largest speed / limit (dex-retargeting output / dexhand), rad/s |")
-print("|---|---|---|---|---|---|---|---|---|")
+print("|---|---|---|---|---|---|---|---|---|---|")
 for case, runs in peer.items():
     ours = json.load(open(f"{work}/{case}.json"))["figures"]
     free = json.load(open(f"{work}/{case}.free.json"))["figures"]
+    off = json.load(open(f"{work}/{case}.offline.json"))["figures"]
     med = min(r["time_ms_median"] for r in runs)
     mean = min(r["time_ms_mean"] for r in runs)
     r = runs[0]
     if case.endswith("position"):
         theirs = f"tip {r['tip_err_mm_mean']:.1f} / {r['out_tip_err_mm_mean']:.1f} mm"
-        mine = f"tip {ours['tip_error_mm']['mean']:.1f} / {free['tip_error_mm']['mean']:.1f} mm"
+        mine = (f"tip {ours['tip_error_mm']['mean']:.1f} / {off['tip_error_mm']['mean']:.1f} / "
+                f"{free['tip_error_mm']['mean']:.1f} mm")
     else:
         theirs = (f"{r['ang_err_deg_mean']:.2f} / {r['out_ang_err_deg_mean']:.2f} deg, "
                   f"length {r['len_err_mm_mean']:.1f} / {r['out_len_err_mm_mean']:.1f} mm")
-        mine = (f"{ours['vector_angle_error_deg']['mean']:.2f} / {free['vector_angle_error_deg']['mean']:.2f} deg, "
-                f"length {ours['vector_length_error_mm']['mean']:.1f} / {free['vector_length_error_mm']['mean']:.1f} mm")
+        mine = (f"{ours['vector_angle_error_deg']['mean']:.2f} / {off['vector_angle_error_deg']['mean']:.2f} / "
+                f"{free['vector_angle_error_deg']['mean']:.2f} deg, length {ours['vector_length_error_mm']['mean']:.1f} / "
+                f"{off['vector_length_error_mm']['mean']:.1f} / {free['vector_length_error_mm']['mean']:.1f} mm")
     t = ours["time_us"]
     print(f"| {case} | {med:.2f} / {mean:.2f} | {t['median']:.1f} / {t['p95']:.1f} / {t['mean']:.1f} | "
           f"{t['median'] / 1e3 / med:.4f} | {theirs} | {mine} | "
-          f"{r['limit_viol_gt_1e-6']} / {ours['limit_violations']} | "
-          f"{r['raw_jumps_gt_0.3']} / {ours['jumps_over_0_3_rad']} | "
+          f"{off['time_us']['mean']:.1f}, {off['time_us']['mean'] / 1e3 / med:.4f} | "
+          f"{r['limit_viol_gt_1e-6']} / {ours['limit_violations']} + {off['limit_violations']} | "
+          f"{r['raw_jumps_gt_0.3']} / {ours['jumps_over_0_3_rad']} + {off['jumps_over_0_3_rad']} | "
           f"{r['speed_max']:.1f} / {ours['largest_speed']['speed']:.2f} of {ours['largest_speed']['limit']:.2f} |")
 PY

@@ -257,9 +257,16 @@ class Retargeter:
         """One ``(21, 3)`` frame at time ``t`` (s; default one frame after the previous) ->
         the configuration ``(dof,)``; keeps the state for the next frame."""
     def run(
-        self, keypoints: ArrayLike, times: Optional[Sequence[float]] = None, fps: Optional[float] = None
+        self,
+        keypoints: ArrayLike,
+        times: Optional[Sequence[float]] = None,
+        fps: Optional[float] = None,
+        offline: bool = True,
     ) -> NDArray[np.float64]:
-        """A whole ``(frames, 21, 3)`` array from a fresh state -> ``(frames, dof)``."""
+        """A whole ``(frames, 21, 3)`` array from a fresh state -> ``(frames, dof)``.
+
+        ``offline=True`` looks ahead inside the velocity limits (and fits position mode's
+        transform on the whole run); ``offline=False`` tracks causally, as ``step`` does."""
     @property
     def mode(self) -> str: ...
     @property

@@ -48,7 +48,7 @@ def test_step_run_and_the_cli_agree_and_keep_every_bound(cli, tmp_path):
     hand = dexhand.Hand.shadow()
     kp = trajectory()
     r = dexhand.Retargeter(hand, mode="vector")
-    q_run = r.run(kp)
+    q_run = r.run(kp, offline=False)
     assert q_run.shape == (len(kp), hand.dof)
     q_step = np.stack([r.step(k) for k in kp])
     np.testing.assert_array_equal(q_step, q_run)
@@ -60,9 +60,17 @@ def test_step_run_and_the_cli_agree_and_keep_every_bound(cli, tmp_path):
     # the CLI on the same frames
     path = tmp_path / "in.jsonl"
     path.write_text("".join(json.dumps({"t": i / 30.0, "keypoints": k.tolist()}) + "\n" for i, k in enumerate(kp)))
-    rows = cli.jsonl("retarget", "--model", "shadow", "--input", str(path), "--out", "-")
+    rows = cli.jsonl("retarget", "--model", "shadow", "--input", str(path), "--out", "-", "--causal")
     q_cli = np.array([[row["q"][name] for name in hand.joint_names] for row in rows])
     np.testing.assert_allclose(q_cli, q_run, rtol=0, atol=1e-12)
+    # offline (the default of both): the same bounds, and the CLI agrees
+    q_offline = r.run(kp)
+    assert np.all(q_offline >= hand.lower) and np.all(q_offline <= hand.upper)
+    step = np.abs(np.diff(q_offline, axis=0))
+    assert np.all(step <= np.minimum(hand.velocity_limits / 30.0, 0.3) * (1 + 1e-12))
+    rows = cli.jsonl("retarget", "--model", "shadow", "--input", str(path), "--out", "-")
+    q_cli = np.array([[row["q"][name] for name in hand.joint_names] for row in rows])
+    np.testing.assert_allclose(q_cli, q_offline, rtol=0, atol=1e-12)
 
 
 def test_position_mode_fits_its_scale_and_times_may_be_given():

@@ -5,7 +5,8 @@ use crate::convert::type_name;
 use crate::errors::{guard, value_error};
 use crate::hand::Hand;
 use dexhand::retarget::{
-    builtin_map, BadFrame, RetargetMap, RetargetMode, RetargetSettings, Retargeter, KEYPOINTS,
+    builtin_map, retarget_offline, BadFrame, HandFrame, OfflineSettings, RetargetMap, RetargetMode,
+    RetargetSettings, Retargeter, KEYPOINTS,
 };
 use dexhand::HandModel;
 use nalgebra::Vector3;
@@ -176,15 +177,18 @@ impl PyRetargeter {
     }
 
     /// Retargets a whole `(frames, 21, 3)` array from a fresh state (this object's own state
-    /// is left as it is), at `fps` or at the `times` given (s, increasing). Returns the
+    /// is left as it is), at `fps` or at the `times` given (s, increasing). Offline (the
+    /// default) looks ahead inside the velocity limits and fits position mode's transform on
+    /// the whole run; `offline=False` tracks causally as `step` does. Returns the
     /// configurations, shape `(frames, dof)`.
-    #[pyo3(signature = (keypoints, times=None, fps=None))]
+    #[pyo3(signature = (keypoints, times=None, fps=None, offline=true))]
     fn run<'py>(
         &self,
         py: Python<'py>,
         keypoints: &Bound<'py, PyAny>,
         times: Option<Vec<f64>>,
         fps: Option<f64>,
+        offline: bool,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         guard(|| {
             let array = keypoint_array(keypoints, 3, "keypoints")?;
@@ -208,9 +212,35 @@ impl PyRetargeter {
                     )));
                 }
             }
-            let mut r = self.fresh()?;
             let n = self.model.dof();
             let mut out = Vec::with_capacity(frames * n);
+            if offline {
+                let input: Vec<HandFrame> = (0..frames)
+                    .map(|f| HandFrame {
+                        t: times.as_ref().map_or(f as f64 / fps, |t| t[f]),
+                        keypoints: frame_keypoints(&array, Some(f)),
+                    })
+                    .collect();
+                let run = retarget_offline(
+                    &self.model,
+                    &self.map,
+                    self.mode,
+                    RetargetSettings::default(),
+                    OfflineSettings::default(),
+                    &input,
+                )
+                .map_err(|e| value_error(e.to_string()))?;
+                if let Some(bad) = run.rejected.first() {
+                    return Err(value_error(bad.to_string()));
+                }
+                for step in &run.steps {
+                    out.extend_from_slice(&step.q);
+                }
+                let a = Array2::from_shape_vec((frames, n), out)
+                    .map_err(|e| value_error(e.to_string()))?;
+                return Ok(a.into_pyarray(py));
+            }
+            let mut r = self.fresh()?;
             for f in 0..frames {
                 let k = frame_keypoints(&array, Some(f));
                 let t = times.as_ref().map_or(f as f64 / fps, |t| t[f]);

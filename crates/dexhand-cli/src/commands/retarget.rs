@@ -4,8 +4,8 @@
 use super::ModelArg;
 use anyhow::{bail, Context};
 use dexhand::retarget::{
-    builtin_map, parse_frame, BadFrame, FrameError, RetargetMap, RetargetMode, RetargetSettings,
-    RetargetStep, Retargeter, RunSummary,
+    builtin_map, parse_frame, retarget_offline, BadFrame, FrameError, HandFrame, OfflineSettings,
+    RetargetMap, RetargetMode, RetargetSettings, RetargetStep, Retargeter, RunSummary,
 };
 use dexhand::IkMethod;
 use serde::ser::{SerializeMap, Serializer};
@@ -64,6 +64,12 @@ pub struct RetargetArgs {
     /// to standard output; `--json FILE` writes it to FILE.
     #[arg(long, value_name = "FILE", num_args = 0..=1, default_missing_value = "")]
     pub json: Option<String>,
+    /// Track causally, frame by frame, also for a file input (standard input always is):
+    /// without it a file is retargeted offline, with look-ahead inside the velocity limits
+    /// (and position mode's transform fitted on the whole run); its time per frame is then
+    /// the whole run's time over the frames.
+    #[arg(long)]
+    pub causal: bool,
     /// Keep going past a bad line: write {"line", "status": "skipped", "error"} for it.
     #[arg(long)]
     pub skip_bad: bool,
@@ -158,19 +164,166 @@ pub fn run(args: RetargetArgs) -> anyhow::Result<()> {
     });
     let progress = args.input != "-" && std::io::stderr().is_terminal();
     let mut summary = RunSummary::new();
+    if args.input != "-" && !args.causal {
+        let mut lines = Vec::new();
+        let mut line = String::new();
+        loop {
+            let frame = match read_line(&mut reader, &mut line)
+                .with_context(|| format!("reading {input_name}"))?
+            {
+                LineRead::End => break,
+                LineRead::TooLong => Err(FrameError::Json {
+                    message: format!("the line is longer than {MAX_LINE_BYTES} bytes"),
+                }),
+                LineRead::Line => parse_frame(line.trim_end()),
+            };
+            lines.push(frame);
+        }
+        retargeter = run_offline(
+            &args,
+            &model,
+            &map,
+            mode,
+            settings,
+            lines,
+            &mut sink,
+            &mut summary,
+            keypoint_of_tip.as_ref(),
+            &input_name,
+        )?;
+    } else {
+        run_causal(
+            &args,
+            &model,
+            &mut retargeter,
+            &mut reader,
+            &mut sink,
+            &mut summary,
+            keypoint_of_tip.as_ref(),
+            &input_name,
+            progress,
+        )?;
+    }
+    sink.finish()?;
+    if let Some(target) = &args.json {
+        let figures = summary.finish();
+        let report = json!({
+            "model": model.name(),
+            "mode": mode.name(),
+            "method": method.name(),
+            "offline": args.input != "-" && !args.causal,
+            "scale": retargeter.scale(),
+            "translation": retargeter.translation().as_slice(),
+            "figures": figures,
+        });
+        let text = serde_json::to_string_pretty(&report)?;
+        match (target.as_str(), args.out.as_str()) {
+            ("", "-") => eprintln!("{text}"),
+            ("", _) => println!("{text}"),
+            (path, _) => dexhand_report::write_text(Path::new(path), &format!("{text}\n"))
+                .with_context(|| format!("writing {path}"))?,
+        }
+    }
+    Ok(())
+}
+
+/// Retargets the parsed `lines` offline and writes one output line per input line.
+#[allow(clippy::too_many_arguments)]
+fn run_offline(
+    args: &RetargetArgs,
+    model: &dexhand::HandModel,
+    map: &RetargetMap,
+    mode: RetargetMode,
+    settings: RetargetSettings,
+    lines: Vec<Result<HandFrame, FrameError>>,
+    sink: &mut Sink,
+    summary: &mut RunSummary,
+    keypoint_of_tip: Option<&Value>,
+    input_name: &str,
+) -> anyhow::Result<Retargeter> {
+    let mut frames = Vec::with_capacity(lines.len());
+    let mut line_of_frame = Vec::with_capacity(lines.len());
+    // `None`: the line is a frame; `Some`: its error
+    let mut errors: Vec<Option<FrameError>> = Vec::with_capacity(lines.len());
+    for (i, line) in lines.into_iter().enumerate() {
+        match line {
+            Ok(f) => {
+                frames.push(f);
+                line_of_frame.push(i);
+                errors.push(None);
+            }
+            Err(error) => errors.push(Some(error)),
+        }
+    }
+    let start = Instant::now();
+    let run = retarget_offline(
+        model,
+        map,
+        mode,
+        settings,
+        OfflineSettings::default(),
+        &frames,
+    )?;
+    let time_us = start.elapsed().as_secs_f64() * 1e6 / run.steps.len().max(1) as f64;
+    for bad in run.rejected {
+        errors[line_of_frame[bad.frame]] = Some(bad.error);
+    }
+    if let (false, Some((i, Some(error)))) = (
+        args.skip_bad,
+        errors.iter().enumerate().find(|(_, e)| e.is_some()),
+    ) {
+        bail!("{input_name} line {}: {}", i + 1, error);
+    }
+    let mut steps = run.steps.iter();
+    for (i, error) in errors.iter().enumerate() {
+        match error {
+            None => {
+                let Some(step) = steps.next() else { break };
+                summary.add(&run.retargeter, step, time_us);
+                sink.line(&frame_line(
+                    model,
+                    &run.retargeter,
+                    step,
+                    time_us,
+                    keypoint_of_tip,
+                ))?;
+            }
+            Some(error) => {
+                summary.add_bad_frame();
+                sink.line(
+                    &json!({"line": i + 1, "status": "skipped", "error": error.to_string()}),
+                )?;
+            }
+        }
+    }
+    Ok(run.retargeter)
+}
+
+/// Retargets frame by frame, one output line per input line.
+#[allow(clippy::too_many_arguments)]
+fn run_causal(
+    args: &RetargetArgs,
+    model: &dexhand::HandModel,
+    retargeter: &mut Retargeter,
+    reader: &mut dyn BufRead,
+    sink: &mut Sink,
+    summary: &mut RunSummary,
+    keypoint_of_tip: Option<&Value>,
+    input_name: &str,
+    progress: bool,
+) -> anyhow::Result<()> {
     let mut line = String::new();
     let mut number = 0usize;
     loop {
         number += 1;
-        let frame = match read_line(&mut reader, &mut line)
-            .with_context(|| format!("reading {input_name}"))?
-        {
-            LineRead::End => break,
-            LineRead::TooLong => Err(FrameError::Json {
-                message: format!("the line is longer than {MAX_LINE_BYTES} bytes"),
-            }),
-            LineRead::Line => parse_frame(line.trim_end()),
-        };
+        let frame =
+            match read_line(reader, &mut line).with_context(|| format!("reading {input_name}"))? {
+                LineRead::End => break,
+                LineRead::TooLong => Err(FrameError::Json {
+                    message: format!("the line is longer than {MAX_LINE_BYTES} bytes"),
+                }),
+                LineRead::Line => parse_frame(line.trim_end()),
+            };
         let step = frame.and_then(|f| {
             let start = Instant::now();
             retargeter.step(f.t, &f.keypoints)?;
@@ -179,13 +332,13 @@ pub fn run(args: RetargetArgs) -> anyhow::Result<()> {
         match step {
             Ok(time_us) => {
                 let step = retargeter.last();
-                summary.add(&retargeter, step, time_us);
+                summary.add(retargeter, step, time_us);
                 sink.line(&frame_line(
-                    &model,
-                    &retargeter,
+                    model,
+                    retargeter,
                     step,
                     time_us,
-                    keypoint_of_tip.as_ref(),
+                    keypoint_of_tip,
                 ))?;
             }
             Err(error) => {
@@ -208,25 +361,6 @@ pub fn run(args: RetargetArgs) -> anyhow::Result<()> {
     }
     if progress && number > PROGRESS_EVERY {
         eprintln!();
-    }
-    sink.finish()?;
-    if let Some(target) = &args.json {
-        let figures = summary.finish();
-        let report = json!({
-            "model": model.name(),
-            "mode": mode.name(),
-            "method": method.name(),
-            "scale": retargeter.scale(),
-            "translation": retargeter.translation().as_slice(),
-            "figures": figures,
-        });
-        let text = serde_json::to_string_pretty(&report)?;
-        match (target.as_str(), args.out.as_str()) {
-            ("", "-") => eprintln!("{text}"),
-            ("", _) => println!("{text}"),
-            (path, _) => dexhand_report::write_text(Path::new(path), &format!("{text}\n"))
-                .with_context(|| format!("writing {path}"))?,
-        }
     }
     Ok(())
 }

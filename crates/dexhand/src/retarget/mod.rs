@@ -13,6 +13,8 @@
 //! - [`Retargeter`] runs the IK per frame, warm-started from the previous frame, inside the
 //!   frame's reachable box (joint limits, velocity limits times `dt`, the jump bound), with a
 //!   preallocated workspace: [`Retargeter::step`] allocates nothing;
+//! - [`retarget_offline`] retargets a whole recording with look-ahead inside the velocity
+//!   limits (and position mode's transform fitted on the whole run);
 //! - [`parse_frame`] reads one JSON line `{"t": s, "keypoints": [[x, y, z] x 21]}` into a
 //!   [`HandFrame`]; bad input is a [`FrameError`] naming the field, wrapped with its frame
 //!   number in a [`BadFrame`];
@@ -26,6 +28,7 @@ mod human_hand;
 mod keypoint_gate;
 mod map;
 mod mode;
+mod offline;
 mod retargeter;
 mod run_summary;
 
@@ -37,6 +40,7 @@ pub use map::{
     OriginSpec, PinchSettings, ResolvedMap, RetargetMap, TipMap, KEYPOINTS, THUMB_TIP, WRIST,
 };
 pub use mode::{RetargetMode, UnknownMode};
+pub use offline::{retarget_offline, OfflineRun, OfflineSettings};
 pub use retargeter::{RetargetSettings, RetargetStep, Retargeter, MAX_JUMP};
 pub use run_summary::{LargestSpeed, LargestStep, RunFigures, RunSummary, Spread};
 

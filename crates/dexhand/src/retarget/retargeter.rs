@@ -159,6 +159,11 @@ pub struct Retargeter {
     t_prev: Option<f64>,
     frames: usize,
     step: RetargetStep,
+    /// `(n)`: the offline pass's guide trajectory at this frame (see [`Self::step_guided`]).
+    guide: Vec<f64>,
+    /// The guided box's half width as a fraction of the velocity bound; `None` for the
+    /// causal [`Self::step`].
+    guide_slack: Option<f64>,
 }
 
 impl Retargeter {
@@ -217,6 +222,8 @@ impl Retargeter {
             fit_pending,
             t_prev: None,
             frames: 0,
+            guide: vec![0.0; model.dof()],
+            guide_slack: None,
             step: RetargetStep {
                 t: 0.0,
                 q,
@@ -314,6 +321,10 @@ impl Retargeter {
             &mut self.step.targets,
         );
         self.set_targets();
+        if self.guide_slack.is_some() {
+            self.step.q.copy_from_slice(&self.guide);
+            clamp_to_limits(&self.boxed, &mut self.step.q);
+        }
         self.ik.settings.max_iterations = match dt {
             None => self.settings.first_iterations,
             Some(_) => self.settings.iterations,
@@ -345,6 +356,44 @@ impl Retargeter {
         self.t_prev = Some(t);
         self.frames += 1;
         Ok(&self.step)
+    }
+
+    /// Retargets one frame like [`Self::step`], with the box further narrowed to
+    /// `guide +- slack` times each joint's velocity bound (the point of the causal box nearest
+    /// `guide` when the two do not meet) and the IK started from `guide` clamped into it: the
+    /// offline pass's refinement of a look-ahead trajectory (docs/DESIGN.md section 13).
+    pub(super) fn step_guided(
+        &mut self,
+        t: f64,
+        keypoints: &[Vector3<f64>; KEYPOINTS],
+        guide: &[f64],
+        slack: f64,
+    ) -> Result<&RetargetStep, FrameError> {
+        self.guide.copy_from_slice(guide);
+        self.guide_slack = Some(slack);
+        let result = self.step(t, keypoints).map(|_| ());
+        self.guide_slack = None;
+        result.map(|()| &self.step)
+    }
+
+    /// Sets position mode's transform (scale, rotation data -> base, translation) for the
+    /// whole run, replacing the first-frame calibration.
+    pub(super) fn set_transform(
+        &mut self,
+        scale: f64,
+        rotation: &nalgebra::Matrix3<f64>,
+        translation: &Vector3<f64>,
+    ) {
+        self.scale = Some(scale);
+        self.map.rotation = *rotation;
+        self.translation = *translation;
+        self.fit_pending = false;
+    }
+
+    /// Joint `j`'s largest change over `dt` (its velocity bound times `dt`, at most
+    /// `max_jump`).
+    pub(super) fn step_bound(&self, j: usize, dt: f64) -> f64 {
+        (self.speed_bound[j] * dt).min(self.settings.max_jump)
     }
 
     /// Copies the map entries' targets into the IK's targets.
@@ -416,6 +465,11 @@ impl Retargeter {
                 let bound = (self.speed_bound[j] * dt).min(self.settings.max_jump);
                 lo = lo.max(q[j] - bound);
                 hi = hi.min(q[j] + bound);
+                if let Some(slack) = self.guide_slack {
+                    let g = self.guide[j].clamp(lo, hi);
+                    let w = slack * bound;
+                    (lo, hi) = (lo.max(g - w), hi.min(g + w));
+                }
             }
             if let Some(&(_, v)) = self.map.locked.iter().find(|(l, _)| *l == j) {
                 (lo, hi) = (v, v);

@@ -1,0 +1,131 @@
+//! Offline retargeting (look-ahead inside the velocity limits): every bound holds exactly,
+//! the tips are FK of q, and a move faster than the velocity limit is followed more closely
+//! than by the causal tracker.
+
+// the checks index q, the limits and the names by one joint index
+#![allow(clippy::needless_range_loop)]
+
+use dexhand::model::load_model;
+use dexhand::retarget::{
+    builtin_map, retarget_offline, HandFrame, HandPose, HumanHand, OfflineSettings, RetargetMode,
+    RetargetSettings, Retargeter, RunFigures, RunSummary,
+};
+use dexhand::HandModel;
+
+/// Open, then a fist in 3 frames at 30 fps (well past 2 rad/s), held, then open again.
+fn fast_fist() -> Vec<HandFrame> {
+    let hand = HumanHand::new();
+    let (open, fist) = (HandPose::open(), HandPose::fist());
+    (0..60)
+        .map(|i| {
+            let s = match i {
+                0..=19 => 0.0,
+                20..=22 => (i - 19) as f64 / 3.0,
+                23..=39 => 1.0,
+                40..=42 => 1.0 - (i - 39) as f64 / 3.0,
+                _ => 0.0,
+            };
+            HandFrame {
+                t: i as f64 / 30.0,
+                keypoints: hand.keypoints(&open.lerp(&fist, s)),
+            }
+        })
+        .collect()
+}
+
+fn causal(model: &HandModel, mode: RetargetMode, frames: &[HandFrame]) -> RunFigures {
+    let map = builtin_map(model).unwrap();
+    let mut r = Retargeter::new(model, &map, mode, RetargetSettings::default()).unwrap();
+    let mut summary = RunSummary::new();
+    for f in frames {
+        let step = r.step(f.t, &f.keypoints).unwrap().clone();
+        summary.add(&r, &step, 0.0);
+    }
+    summary.finish()
+}
+
+/// The offline run's figures, asserting per frame the joint limits and the velocity bound
+/// exactly and that the tips are FK of q.
+fn offline_checked(model: &HandModel, mode: RetargetMode, frames: &[HandFrame]) -> RunFigures {
+    let map = builtin_map(model).unwrap();
+    let settings = RetargetSettings::default();
+    let run = retarget_offline(
+        model,
+        &map,
+        mode,
+        settings,
+        OfflineSettings::default(),
+        frames,
+    )
+    .unwrap();
+    assert_eq!(run.steps.len(), frames.len());
+    assert!(run.rejected.is_empty());
+    let mut summary = RunSummary::new();
+    let mut data = dexhand::HandData::new(model);
+    for (k, step) in run.steps.iter().enumerate() {
+        summary.add(&run.retargeter, step, 0.0);
+        for (j, v) in step.q.iter().enumerate() {
+            let (lo, hi) = (model.lower()[j], model.upper()[j]);
+            assert!(*v >= lo && *v <= hi, "frame {k}: joint {j} = {v}");
+        }
+        if k > 0 {
+            let prev = &run.steps[k - 1];
+            for j in 0..model.dof() {
+                let d = (step.q[j] - prev.q[j]).abs();
+                let bound = (model.velocity_limits()[j] * (step.t - prev.t)).min(0.3);
+                assert!(d <= bound * (1.0 + 1e-12), "frame {k}: joint {j} moved {d}");
+            }
+        }
+        dexhand::kinematics::forward_kinematics(model, &mut data, &step.q).unwrap();
+        for (i, &tip) in run.retargeter.map().tip.iter().enumerate() {
+            assert!((data.tip_position(tip) - step.tips[i]).norm() < 1e-12);
+        }
+    }
+    summary.finish()
+}
+
+#[test]
+fn offline_keeps_every_bound_and_follows_a_fast_fist_closer_than_the_causal_tracker() {
+    let model = load_model("shadow").unwrap();
+    let frames = fast_fist();
+    let online = causal(&model, RetargetMode::Vector, &frames);
+    let offline = offline_checked(&model, RetargetMode::Vector, &frames);
+    assert_eq!(offline.limit_violations, 0);
+    // the causal tracker reaches the velocity limit on the fast move, so it lags there
+    assert!(online.largest_speed.speed >= 0.999 * online.largest_speed.limit);
+    assert!(
+        offline.vector_angle_error_deg.mean < 0.9 * online.vector_angle_error_deg.mean,
+        "offline {:?} causal {:?}",
+        offline.vector_angle_error_deg,
+        online.vector_angle_error_deg
+    );
+    let online = causal(&model, RetargetMode::Position, &frames);
+    let offline = offline_checked(&model, RetargetMode::Position, &frames);
+    assert!(
+        offline.tip_error_mm.mean < online.tip_error_mm.mean,
+        "offline {:?} causal {:?}",
+        offline.tip_error_mm,
+        online.tip_error_mm
+    );
+}
+
+#[test]
+fn offline_rejects_a_non_increasing_time_and_keeps_the_other_frames() {
+    let model = load_model("shadow").unwrap();
+    let mut frames = fast_fist();
+    frames[10].t = frames[9].t;
+    let map = builtin_map(&model).unwrap();
+    let run = retarget_offline(
+        &model,
+        &map,
+        RetargetMode::Vector,
+        RetargetSettings::default(),
+        OfflineSettings::default(),
+        &frames,
+    )
+    .unwrap();
+    assert_eq!(run.rejected.len(), 1);
+    assert_eq!(run.rejected[0].frame, 10);
+    assert_eq!(run.steps.len(), frames.len() - 1);
+    assert_eq!(run.frame_of_step[10], 11);
+}
