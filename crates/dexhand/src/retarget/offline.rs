@@ -38,6 +38,9 @@ pub struct OfflineSettings {
     pub slack: f64,
     /// Rounds of position mode's whole-run calibration (0: the first-frame one). Default 3.
     pub calibration_rounds: usize,
+    /// The calibration rounds solve every `calibration_stride`-th frame (with twice the
+    /// iterations), which keeps the fit's cost under a pass over all frames. Default 4.
+    pub calibration_stride: usize,
 }
 
 impl Default for OfflineSettings {
@@ -46,6 +49,7 @@ impl Default for OfflineSettings {
             projection_sweeps: 400,
             slack: 0.0,
             calibration_rounds: 3,
+            calibration_stride: 4,
         }
     }
 }
@@ -81,6 +85,10 @@ pub fn retarget_offline(
         velocity_limits: false,
         ..settings
     };
+    let sparse = RetargetSettings {
+        iterations: 2 * settings.iterations,
+        ..free
+    };
     let mut first = Retargeter::new(model, map, mode, free)?;
     let mut rejected = Vec::new();
     let mut accepted = Vec::with_capacity(frames.len());
@@ -103,17 +111,26 @@ pub fn retarget_offline(
                     break;
                 };
                 fit = next;
-                first = Retargeter::new(model, map, mode, free)?;
-                first.set_transform(fit.0, &fit.1, &fit.2);
+                let mut round = Retargeter::new(model, map, mode, sparse)?;
+                round.set_transform(fit.0, &fit.1, &fit.2);
                 free_steps.clear();
-                for &i in &accepted {
+                for &i in accepted.iter().step_by(offline.calibration_stride.max(1)) {
                     let f = &frames[i];
-                    if let Ok(step) = first.step(f.t, &f.keypoints) {
+                    if let Ok(step) = round.step(f.t, &f.keypoints) {
                         free_steps.push(step.clone());
                     }
                 }
             }
             transform = Some(fit);
+            first = Retargeter::new(model, map, mode, free)?;
+            first.set_transform(fit.0, &fit.1, &fit.2);
+            free_steps.clear();
+            for &i in &accepted {
+                let f = &frames[i];
+                if let Ok(step) = first.step(f.t, &f.keypoints) {
+                    free_steps.push(step.clone());
+                }
+            }
         }
     }
     let mut last = Retargeter::new(model, map, mode, settings)?;

@@ -329,22 +329,28 @@ impl Retargeter {
             None => self.settings.first_iterations,
             Some(_) => self.settings.iterations,
         };
-        let solved = self.ik.solve_into(
-            &self.boxed,
-            &self.targets,
-            Some(&self.step.q),
-            &mut self.report,
-        );
-        // the IK rejects only non-finite data, which the checks above exclude: keep the
-        // previous q if it ever does
-        if solved.is_ok() {
-            self.step.q.copy_from_slice(&self.report.q);
-            clamp_to_limits(&self.boxed, &mut self.step.q);
-            self.step.status = self.report.status;
-            self.step.iterations = self.report.iterations;
-        } else {
-            self.step.status = IkStatus::Stalled;
+        if self.guide_slack == Some(0.0) && dt.is_some() {
+            // a zero-width box: the guide clamped into the causal box is the frame's q
+            self.step.status = IkStatus::MaxIterations;
             self.step.iterations = 0;
+        } else {
+            let solved = self.ik.solve_into(
+                &self.boxed,
+                &self.targets,
+                Some(&self.step.q),
+                &mut self.report,
+            );
+            // the IK rejects only non-finite data, which the checks above exclude: keep the
+            // previous q if it ever does
+            if solved.is_ok() {
+                self.step.q.copy_from_slice(&self.report.q);
+                clamp_to_limits(&self.boxed, &mut self.step.q);
+                self.step.status = self.report.status;
+                self.step.iterations = self.report.iterations;
+            } else {
+                self.step.status = IkStatus::Stalled;
+                self.step.iterations = 0;
+            }
         }
         if forward_kinematics(&self.model, &mut self.data, &self.step.q).is_ok() {
             for (i, &tip) in self.map.tip.iter().enumerate() {
