@@ -204,3 +204,28 @@ fn a_mimic_finger_retargets_with_a_toml_map() {
         assert!((q("j3") - (2.0 * q("j2") - 0.05)).abs() < 1e-9);
     }
 }
+
+/// `--plot STEM`: the joint trajectories as a PNG and an SVG, one line per joint.
+#[test]
+fn plot_draws_every_joint_trajectory() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write_frames(dir.path(), "in.jsonl", &generated_lines());
+    let out = dir.path().join("out.jsonl");
+    let stem = dir.path().join("q");
+    dexhand()
+        .args([
+            "retarget", "--model", "shadow", "--input", &input, "--mode", "vector",
+        ])
+        .arg("--out")
+        .arg(&out)
+        .arg("--plot")
+        .arg(&stem)
+        .assert()
+        .success();
+    let png = std::fs::read(stem.with_extension("png")).unwrap();
+    assert!(png.starts_with(b"\x89PNG"), "not a PNG");
+    let svg = std::fs::read_to_string(stem.with_extension("svg")).unwrap();
+    for joint in ["FFJ3", "THJ5", "WRJ1"] {
+        assert!(svg.contains(joint), "{joint} is not in the plot's legend");
+    }
+}

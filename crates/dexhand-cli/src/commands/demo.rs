@@ -80,7 +80,7 @@ pub fn run(args: DemoArgs) -> Result<()> {
         println!("  {:<36} {:>12} {}", m.name, metric_value(m.value), m.unit);
     }
     // retargeting: a human hand's keypoints onto the built-in hand
-    let retarget = super::demo_retarget::run(&args.out.join("retarget"))?;
+    let retarget = super::demo_retarget::run(&args.out.join("retarget"), plots)?;
     let mut overview = Overview::of(&closed, &outputs, &result);
     overview.works.push(retarget.works_line());
     print!("{}", overview.text());

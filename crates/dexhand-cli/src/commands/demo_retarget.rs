@@ -37,10 +37,13 @@ pub struct RetargetDemo {
     pub output: PathBuf,
     /// The command's JSON summary.
     pub summary: Value,
+    /// The joint trajectories' PNG, if drawn.
+    pub plot: Option<PathBuf>,
 }
 
-/// Retargets the demo's keypoints onto the built-in hand (vector mode) into `dir`.
-pub fn run(dir: &Path) -> Result<RetargetDemo> {
+/// Retargets the demo's keypoints onto the built-in hand (vector mode) into `dir`, with the
+/// joint trajectories' plot when `plots`.
+pub fn run(dir: &Path, plots: bool) -> Result<RetargetDemo> {
     let (input, source) = match shipped_frames() {
         Some(path) => (
             path,
@@ -63,7 +66,8 @@ pub fn run(dir: &Path) -> Result<RetargetDemo> {
     };
     let output = dir.join("shadow-vector.jsonl");
     let summary_path = dir.join("summary.json");
-    let argv = [
+    let plot = dir.join("joint_trajectories");
+    let mut argv = vec![
         "retarget".as_ref(),
         "--model".as_ref(),
         "shadow".as_ref(),
@@ -76,6 +80,9 @@ pub fn run(dir: &Path) -> Result<RetargetDemo> {
         "--json".as_ref(),
         summary_path.as_os_str(),
     ];
+    if plots {
+        argv.extend(["--plot".as_ref(), plot.as_os_str()]);
+    }
     let command = RetargetCommand::try_parse_from(argv).context("the demo's retarget arguments")?;
     super::retarget::run(command.args).context("retarget")?;
     let text = std::fs::read_to_string(&summary_path)
@@ -87,6 +94,7 @@ pub fn run(dir: &Path) -> Result<RetargetDemo> {
         input,
         output,
         summary,
+        plot: plots.then(|| plot.with_extension("png")),
     })
 }
 
@@ -123,8 +131,11 @@ impl RetargetDemo {
             p.strip_prefix(out)
                 .map_or_else(|_| p.display().to_string(), |r| r.display().to_string())
         };
+        let plot = self.plot.as_ref().map_or(String::new(), |p| {
+            format!(" ![joint trajectories]({})", relative(p))
+        });
         format!(
-            "\n# Retargeting: a human hand onto the built-in hand\n\nKeypoints: {} (`{}`). Joint frames: `{}`; summary: `{}`. Watch it beside the human hand: `dexhand view {} --keypoints {}`.\n\n```json\n{}\n```\n",
+            "\n# Retargeting: a human hand onto the built-in hand\n\nKeypoints: {} (`{}`). Joint frames: `{}`; summary: `{}`. Watch it beside the human hand: `dexhand view {} --keypoints {}`.{plot}\n\n```json\n{}\n```\n",
             self.source,
             self.input.display(),
             relative(&self.output),

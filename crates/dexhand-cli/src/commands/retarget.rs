@@ -73,6 +73,27 @@ pub struct RetargetArgs {
     /// Keep going past a bad line: write {"line", "status": "skipped", "error"} for it.
     #[arg(long)]
     pub skip_bad: bool,
+    /// Draw every joint's trajectory with its limits into STEM.png and STEM.svg.
+    #[arg(long, value_name = "STEM")]
+    pub plot: Option<PathBuf>,
+}
+
+/// The joint trajectories kept for `--plot`.
+#[derive(Default)]
+struct Trajectory {
+    /// s, per frame.
+    times: Vec<f64>,
+    /// rad, per frame, in the model's joint order.
+    q: Vec<Vec<f64>>,
+}
+
+impl Trajectory {
+    fn push(trajectory: &mut Option<Self>, step: &RetargetStep) {
+        if let Some(t) = trajectory {
+            t.times.push(step.t);
+            t.q.push(step.q.clone());
+        }
+    }
 }
 
 /// Where the frames go.
@@ -164,6 +185,7 @@ pub fn run(args: RetargetArgs) -> anyhow::Result<()> {
     });
     let progress = args.input != "-" && std::io::stderr().is_terminal();
     let mut summary = RunSummary::new();
+    let mut trajectory = args.plot.as_ref().map(|_| Trajectory::default());
     if args.input != "-" && !args.causal {
         let mut lines = Vec::new();
         let mut line = String::new();
@@ -188,6 +210,7 @@ pub fn run(args: RetargetArgs) -> anyhow::Result<()> {
             lines,
             &mut sink,
             &mut summary,
+            &mut trajectory,
             keypoint_of_tip.as_ref(),
             &input_name,
         )?;
@@ -199,12 +222,24 @@ pub fn run(args: RetargetArgs) -> anyhow::Result<()> {
             &mut reader,
             &mut sink,
             &mut summary,
+            &mut trajectory,
             keypoint_of_tip.as_ref(),
             &input_name,
             progress,
         )?;
     }
     sink.finish()?;
+    if let (Some(stem), Some(t)) = (&args.plot, &trajectory) {
+        dexhand_report::joint_trajectories_plot(
+            stem,
+            &t.times,
+            model.joint_names(),
+            &t.q,
+            model.lower(),
+            model.upper(),
+        )
+        .with_context(|| format!("--plot {}", stem.display()))?;
+    }
     if let Some(target) = &args.json {
         let figures = summary.finish();
         let report = json!({
@@ -238,6 +273,7 @@ fn run_offline(
     lines: Vec<Result<HandFrame, FrameError>>,
     sink: &mut Sink,
     summary: &mut RunSummary,
+    trajectory: &mut Option<Trajectory>,
     keypoint_of_tip: Option<&Value>,
     input_name: &str,
 ) -> anyhow::Result<Retargeter> {
@@ -280,6 +316,7 @@ fn run_offline(
             None => {
                 let Some(step) = steps.next() else { break };
                 summary.add(&run.retargeter, step, time_us);
+                Trajectory::push(trajectory, step);
                 sink.line(&frame_line(
                     model,
                     &run.retargeter,
@@ -308,6 +345,7 @@ fn run_causal(
     reader: &mut dyn BufRead,
     sink: &mut Sink,
     summary: &mut RunSummary,
+    trajectory: &mut Option<Trajectory>,
     keypoint_of_tip: Option<&Value>,
     input_name: &str,
     progress: bool,
@@ -333,6 +371,7 @@ fn run_causal(
             Ok(time_us) => {
                 let step = retargeter.last();
                 summary.add(retargeter, step, time_us);
+                Trajectory::push(trajectory, step);
                 sink.line(&frame_line(
                     model,
                     retargeter,
