@@ -159,29 +159,74 @@ unsafe fn combine_avx2(t: &SdlsTriples, rho: &mut [f64], dq: &mut [f64]) -> (u64
 /// Euclidean norm of each row block of `x`, summed. Zero blocks add nothing and skip their
 /// square root: those with `sq = 0`, and, when `touched` gives `x`'s non-zero rows as bits
 /// (`x.len() <= 64`), those it does not touch, without their sums (the same bits either way).
+/// `ordered` says that the blocks are disjoint and ascending: the touched ones are then
+/// found from the bits (a finger's column touches one block of five).
 #[inline(always)]
-fn block_norm_sum(x: &[f64], blocks: &[(usize, usize)], touched: Option<u64>) -> f64 {
-    let mut total = 0.0;
-    for &(s, l) in blocks {
-        if let Some(mask) = touched {
-            let rows = if l == 0 {
-                0
-            } else {
-                (u64::MAX >> (64 - l)) << s
-            };
-            if mask & rows == 0 {
-                continue;
-            }
+fn block_norm_sum(
+    x: &[f64],
+    blocks: &[(usize, usize)],
+    touched: Option<u64>,
+    ordered: bool,
+) -> f64 {
+    let rows_of = |s: usize, l: usize| {
+        if l == 0 {
+            0
+        } else {
+            (u64::MAX >> (64 - l)) << s
         }
+    };
+    let norm = |s: usize, l: usize| {
         let mut sq = 0.0;
         for t in &x[s..s + l] {
             sq += t * t;
         }
-        if sq != 0.0 {
-            total += sq.sqrt();
+        sq
+    };
+    let mut total = 0.0;
+    match touched {
+        Some(mut mask) if ordered => {
+            let mut b = 0;
+            while mask != 0 {
+                let r = mask.trailing_zeros() as usize;
+                while b < blocks.len() && blocks[b].0 + blocks[b].1 <= r {
+                    b += 1;
+                }
+                let Some(&(s, l)) = blocks.get(b) else {
+                    break;
+                };
+                if r < s {
+                    // a row outside every block
+                    mask &= mask - 1;
+                    continue;
+                }
+                let sq = norm(s, l);
+                if sq != 0.0 {
+                    total += sq.sqrt();
+                }
+                mask &= !rows_of(s, l);
+                b += 1;
+            }
+        }
+        _ => {
+            for &(s, l) in blocks {
+                if let Some(mask) = touched {
+                    if mask & rows_of(s, l) == 0 {
+                        continue;
+                    }
+                }
+                let sq = norm(s, l);
+                if sq != 0.0 {
+                    total += sq.sqrt();
+                }
+            }
         }
     }
     total
+}
+
+/// Whether `blocks` are disjoint and ascending (each starts at or after the previous end).
+fn ordered_blocks(blocks: &[(usize, usize)]) -> bool {
+    blocks.windows(2).all(|w| w[0].0 + w[0].1 <= w[1].0)
 }
 
 /// The task that [`combine_rows`] combines the singular triples for.
@@ -226,8 +271,10 @@ pub fn combine_rows(
     let (blocks, gamma_max) = (task.blocks, task.gamma_max);
     let (rho, dq) = (&mut rho[..n], &mut dq[..n]);
     let js = task.jacobian.as_slice();
+    let ordered = ordered_blocks(blocks);
     for (j, (r, col)) in rho.iter_mut().zip(js.chunks_exact(m)).enumerate() {
-        *r = block_norm_sum(col, blocks, rows.column_masks.map(|masks| masks[j]));
+        let touched = rows.column_masks.map(|masks| masks[j]);
+        *r = block_norm_sum(col, blocks, touched, ordered);
     }
     let mut flops = (n * (2 * m + 2 * blocks.len())) as u64;
     #[cfg(target_arch = "x86_64")]
@@ -439,7 +486,7 @@ fn combine(t: &SdlsTriples, rho: &mut [f64], dq: &mut [f64]) -> (u64, usize) {
     let (rho, dq, error) = (&mut rho[..n], &mut dq[..n], &error[..m]);
     // rho_j = sum_l ||J_{l,j}||
     for (r, col) in rho.iter_mut().zip(js.chunks_exact(m)) {
-        *r = block_norm_sum(col, blocks, None);
+        *r = block_norm_sum(col, blocks, None, false);
     }
     flops += (n * (2 * m + 2 * blocks.len())) as u64;
     let smax = sigma[..count].iter().fold(0.0f64, |a, s| a.max(*s));
@@ -453,7 +500,7 @@ fn combine(t: &SdlsTriples, rho: &mut [f64], dq: &mut [f64]) -> (u64, usize) {
         let ui = &us[i * um..i * um + m];
         let vi = &vs[i * vn..i * vn + n];
         let alpha: f64 = ui.iter().zip(error).map(|(a, b)| a * b).sum();
-        let big_n = block_norm_sum(ui, blocks, None);
+        let big_n = block_norm_sum(ui, blocks, None, false);
         // M_i sigma_i = sum_j |v_ji| rho_j and max_j |v_ji|, in one pass
         let mut big_m = 0.0;
         let mut v_inf: f64 = 0.0;

@@ -144,23 +144,22 @@ impl Task {
         for b in &mut self.blocks {
             b.weight = targets.weight(b.tip);
         }
-        // position rows (column-major copy)
+        // position rows (column-major copy), one block at a time: the ranges are checked once
+        // per block, so the loop over the columns has no bounds checks
         {
             let src = data.jacobian_position.as_slice();
             let dst = self.jacobian.as_mut_slice();
-            for j in 0..n {
-                let (s_col, d_col) = (
-                    &src[j * full_m..(j + 1) * full_m],
-                    &mut dst[j * m..(j + 1) * m],
+            for b in &self.blocks {
+                let (w, d, s) = (b.weight, b.start, 3 * b.tip);
+                assert!(
+                    d + 3 <= m && s + 3 <= full_m,
+                    "task rows inside the Jacobians"
                 );
-                for b in &self.blocks {
-                    let w = b.weight;
-                    // one bounds check per 3-row slice, not per entry
-                    let d = &mut d_col[b.start..b.start + 3];
-                    let s = &s_col[3 * b.tip..3 * b.tip + 3];
-                    d[0] = w * s[0];
-                    d[1] = w * s[1];
-                    d[2] = w * s[2];
+                let columns = src.chunks_exact(full_m).zip(dst.chunks_exact_mut(m));
+                for (s_col, d_col) in columns.take(n) {
+                    d_col[d] = w * s_col[s];
+                    d_col[d + 1] = w * s_col[s + 1];
+                    d_col[d + 2] = w * s_col[s + 2];
                 }
             }
         }

@@ -33,30 +33,26 @@ pub fn compute_jacobians(model: &HandModel, data: &mut HandData) {
         (m, n),
         "HandData made for this model"
     );
-    // column-major: tip t's three rows of column j are contiguous
+    // column-major: tip t's three rows of column j are contiguous; only the joints on a
+    // tip's path (its support) give it non-zero entries
     let (jp, jo) = (
         jacobian_position.as_mut_slice(),
         jacobian_orientation.as_mut_slice(),
     );
-    for j in 0..n {
-        let z = joint_axes[j];
-        let revolute = model.kinds[j].is_revolute();
-        let (col_p, col_o) = (&mut jp[j * m..(j + 1) * m], &mut jo[j * m..(j + 1) * m]);
-        for (t, (cp, co)) in col_p
-            .chunks_exact_mut(3)
-            .zip(col_o.chunks_exact_mut(3))
-            .enumerate()
-        {
-            let (lin, ang) = if !model.tip_depends_on(t, j) {
-                (Vector3::zeros(), Vector3::zeros())
-            } else if revolute {
-                let p = tip_poses[t].translation.vector;
+    jp.fill(0.0);
+    jo.fill(0.0);
+    for (t, pose) in tip_poses.iter().enumerate() {
+        let p = pose.translation.vector;
+        for &j in model.support(t) {
+            let z = joint_axes[j];
+            let at = j * m + 3 * t;
+            let (lin, ang) = if model.kinds[j].is_revolute() {
                 (z.cross(&(p - joint_origins[j])), z)
             } else {
                 (z, Vector3::zeros())
             };
-            cp.copy_from_slice(lin.as_slice());
-            co.copy_from_slice(ang.as_slice());
+            jp[at..at + 3].copy_from_slice(lin.as_slice());
+            jo[at..at + 3].copy_from_slice(ang.as_slice());
         }
     }
 }
