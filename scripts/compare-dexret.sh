@@ -41,6 +41,10 @@ PY
 OMP_NUM_THREADS=1 "$python" "$dexret_dir/bench_dexret.py" --traj "$work/traj.npy" --runs "$runs" \
     --urdf-dir "$shared/models/dex-urdf" \
     --cases allegro_vector allegro_position shadow_vector shadow_position > "$work/dexret.jsonl"
+# the same optimiser measured on dexhand's vectors, as shipped and held to dexhand's bounds
+OMP_NUM_THREADS=1 "$python" "$repo/scripts/peer_dexret_limits.py" --traj "$work/traj.npy" \
+    --urdf-dir "$shared/models/dex-urdf" \
+    --cases allegro_vector allegro_position shadow_vector shadow_position > "$work/limited.jsonl"
 
 for case in allegro_vector allegro_position shadow_vector shadow_position; do
     hand="${case%_*}"
@@ -93,4 +97,26 @@ for case, runs in peer.items():
           f"{r['limit_viol_gt_1e-6']} / {ours['limit_violations']} + {off['limit_violations']} | "
           f"{r['raw_jumps_gt_0.3']} / {ours['jumps_over_0_3_rad']} + {off['jumps_over_0_3_rad']} | "
           f"{r['speed_max']:.1f} / {ours['largest_speed']['speed']:.2f} of {ours['largest_speed']['limit']:.2f} |")
+
+print()
+print("Same vectors, same bounds (dex-retargeting's optimiser on dexhand's origin -> fingertip vectors; "
+      "'within the bounds': each frame bounded by the joint limits and the previous solution +- the "
+      "velocity limit x dt, as dexhand's causal tracker):")
+print()
+print("| case | dex-retargeting as shipped (raw) | dex-retargeting within the bounds | its median ms within the bounds | "
+      "its speed / limit, violations > 1e-6 rad within the bounds | dexhand causal / offline / causal without velocity limits |")
+print("|---|---|---|---|---|---|")
+for line in open(f"{work}/limited.jsonl"):
+    d = json.loads(line)
+    case, shipped, limited = d["case"], d["shipped"], d["limited"]
+    ours = json.load(open(f"{work}/{case}.json"))["figures"]
+    free = json.load(open(f"{work}/{case}.free.json"))["figures"]
+    off = json.load(open(f"{work}/{case}.offline.json"))["figures"]
+    if case.endswith("position"):
+        key, ourkey, unit = "tip_err_mm_mean", "tip_error_mm", "mm"
+    else:
+        key, ourkey, unit = "ang_err_deg_mean", "vector_angle_error_deg", "deg"
+    print(f"| {case} | {shipped[key]:.2f} {unit} | {limited[key]:.2f} {unit} | {limited['time_ms_median']:.2f} | "
+          f"{limited['speed_over_limit']:.3f}, {limited['limit_violations']} | "
+          f"{ours[ourkey]['mean']:.2f} / {off[ourkey]['mean']:.2f} / {free[ourkey]['mean']:.2f} {unit} |")
 PY
