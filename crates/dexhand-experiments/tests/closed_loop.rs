@@ -94,6 +94,28 @@ fn correcting_the_unheld_joints_holds_the_thumb() {
 }
 
 #[test]
+fn correcting_only_the_unheld_motors_meets_the_grasp_band() {
+    // With the joint-error integrator in full on the motors whose share of the tip's normal
+    // stiffness is below 0.1 (THJ1, THJ3, THJ4 in the grasp), the others frozen
+    // (docs/BENCHMARKS.md section 11; 10 runs: mean 0.073-0.083 N, largest 0.40-0.41 N,
+    // worst tip 0.083-0.094 N, against 0.11-0.12 N, 0.74-0.75 N and 0.27 N without): in five
+    // runs no contact lost, every tip's mean |F - F*| below 0.10 N and none beyond 0.5 N.
+    let mut settings = LoopScenarioSettings::default();
+    settings.loop_settings.unheld_share_threshold = 0.1;
+    for (i, s) in perturbed_runs_of(LoopScenario::GraspSphere, &settings)
+        .iter()
+        .enumerate()
+    {
+        for f in &s.force {
+            assert_eq!(f.contact_losses, 0, "run {i}: {:?}", s.force);
+            assert!(f.mean_abs_error_n < 0.10, "run {i}: {:?}", s.force);
+        }
+        let max = s.force_max_abs_error_n.unwrap();
+        assert!(max < 0.5, "run {i}: largest |F - F*| {max} N");
+    }
+}
+
+#[test]
 fn the_pushed_sphere_stays_held() {
     // five runs perturbed as in the grasp test: every tip keeps its contact through the push
     // (at most one loss) with a mean |F - F*| below 0.35 N, and the mean over the tips below

@@ -128,6 +128,12 @@ pub struct LoopSettings {
     /// Default false: it holds the grasp's thumb but costs the push contacts
     /// (docs/BENCHMARKS.md section 11).
     pub correct_unheld_joints: bool,
+    /// Under load, a motor whose share of its tip's normal stiffness `r_m^2 / |r|^2` is below
+    /// this gets the whole joint-error integrator, the others stay frozen: only the joints
+    /// the contact does not hold are corrected (docs/DESIGN.md section 12). Default 0 (off);
+    /// 0.1 holds the grasp's thumb but costs the knob and the push (docs/BENCHMARKS.md
+    /// section 11). Range [0, 1]; `correct_unheld_joints` takes precedence.
+    pub unheld_share_threshold: f64,
     /// Outer loop. Default force PID with the Fig. 4.41 gains except the integral gain, 12
     /// deg/(N s) instead of 1.5: here the loop samples at 1 kHz, not over the thesis's 20 ms
     /// link, and with 1.5 the integral takes seconds to cross the sheath-friction band
@@ -164,6 +170,7 @@ impl Default for LoopSettings {
             joint_side: JointSideModel::LinkInertia,
             joint_correction_gain: 20.0,
             correct_unheld_joints: false,
+            unheld_share_threshold: 0.0,
             current: CurrentSmcParams::default(),
             hybrid: HybridMode::Force(ForcePidParams {
                 ki: 12.0,
@@ -233,6 +240,14 @@ impl LoopSettings {
             1e3,
             false,
             "[0, 1e3] 1/s",
+        )?;
+        check(
+            "unheld_share_threshold",
+            self.unheld_share_threshold,
+            0.0,
+            1.0,
+            false,
+            "[0, 1]",
         )?;
         check("force_lever", self.force_lever, 0.0, 1.0, true, "(0, 1] m")?;
         self.contact.validate()?;

@@ -219,7 +219,9 @@ impl ClosedLoop {
             }
         }
         // slow joint-error integrator (backlash and friction dead band): frozen under load, or
-        // with `correct_unheld_joints` acting on the part of a motor the contact does not hold
+        // with `correct_unheld_joints` acting on the part of a motor the contact does not hold,
+        // or in full on a motor whose share is below `unheld_share_threshold`
+        let threshold = model.settings.unheld_share_threshold;
         let k_c = model.settings.joint_correction_gain / model.settings.ik_rate;
         if k_c > 0.0 {
             for m in 0..s.actuated.len() {
@@ -230,6 +232,7 @@ impl ClosedLoop {
                 let free = match (loaded, model.settings.correct_unheld_joints) {
                     (false, _) => 1.0,
                     (true, true) => 1.0 - w.motor_force_share[m],
+                    (true, false) if w.motor_force_share[m] < threshold => 1.0,
                     (true, false) => 0.0,
                 };
                 let joint = s.actuated.states[m].joint_angle;
