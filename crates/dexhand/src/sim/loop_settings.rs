@@ -469,4 +469,28 @@ mod tests {
         let e = toml::from_str::<LoopSettings>(&bad).unwrap_err();
         assert!(e.to_string().contains("nope"), "{e}");
     }
+
+    /// The unheld-motor threshold is a share: outside [0, 1] it is refused, by name.
+    #[test]
+    fn unheld_share_threshold_is_a_share() {
+        for (t, ok) in [
+            (0.0, true),
+            (0.1, true),
+            (1.0, true),
+            (-0.01, false),
+            (1.5, false),
+        ] {
+            let s = LoopSettings {
+                unheld_share_threshold: t,
+                ..LoopSettings::default()
+            };
+            match s.validate() {
+                Ok(()) => assert!(ok, "{t} accepted"),
+                Err(e) => {
+                    assert!(!ok, "{t}: {e}");
+                    assert!(e.to_string().contains("unheld_share_threshold"), "{e}");
+                }
+            }
+        }
+    }
 }
