@@ -5,10 +5,12 @@
 // the checks index q, the limits and the names by one joint index
 #![allow(clippy::needless_range_loop)]
 
+mod common;
+
 use dexhand::model::load_model;
 use dexhand::retarget::{
-    builtin_map, retarget_offline, HandFrame, HandPose, HumanHand, OfflineSettings, RetargetMode,
-    RetargetSettings, Retargeter, RunFigures, RunSummary,
+    builtin_map, parse_frame, retarget_offline, HandFrame, HandPose, HumanHand, OfflineSettings,
+    RetargetMode, RetargetSettings, Retargeter, RunFigures, RunSummary,
 };
 use dexhand::HandModel;
 
@@ -128,4 +130,56 @@ fn offline_rejects_a_non_increasing_time_and_keeps_the_other_frames() {
     assert_eq!(run.rejected[0].frame, 10);
     assert_eq!(run.steps.len(), frames.len() - 1);
     assert_eq!(run.frame_of_step[10], 11);
+}
+
+/// On the shipped recording (with the shared folder): position mode's whole-run transform
+/// brings the mean tip error under the bands below (the first-frame fit of the causal
+/// tracker gives 10.1 mm on Allegro, 8.7 on the Shadow Hand; the earlier whole-run fit,
+/// three plain rounds, 7.6 and 4.3: both fail), with every bound kept, and without shrinking the
+/// hand: the scale stays at least 0.9 times the first-frame fit.
+#[test]
+fn offline_position_mode_fits_the_shipped_recording_without_shrinking_the_hand() {
+    let Some(dir) = common::shared_dir() else {
+        return;
+    };
+    let text =
+        std::fs::read_to_string(dir.join("data/retarget/mediapipe_right_hand.jsonl")).unwrap();
+    let frames: Vec<HandFrame> = text.lines().map(|l| parse_frame(l).unwrap()).collect();
+    for (path, band_mm) in [
+        ("allegro_hand/allegro_hand_right.urdf", 6.5),
+        ("shadow_hand/shadow_hand_right.urdf", 4.25),
+    ] {
+        let file = dir.join("models/dex-urdf").join(path);
+        let model = load_model(file.to_str().unwrap()).unwrap();
+        let offline = offline_checked(&model, RetargetMode::Position, &frames);
+        assert_eq!(offline.limit_violations, 0);
+        assert!(
+            offline.tip_error_mm.mean <= band_mm,
+            "{path}: {:?}",
+            offline.tip_error_mm
+        );
+        let map = builtin_map(&model).unwrap();
+        let mut causal = Retargeter::new(
+            &model,
+            &map,
+            RetargetMode::Position,
+            RetargetSettings::default(),
+        )
+        .unwrap();
+        causal.step(frames[0].t, &frames[0].keypoints).unwrap();
+        let run = retarget_offline(
+            &model,
+            &map,
+            RetargetMode::Position,
+            RetargetSettings::default(),
+            OfflineSettings::default(),
+            &frames,
+        )
+        .unwrap();
+        let (first, whole) = (causal.scale().unwrap(), run.retargeter.scale().unwrap());
+        assert!(
+            whole >= 0.9 * first * (1.0 - 1e-12) && whole <= 2.0 * first,
+            "{path}: scale {whole} against the first frame's {first}"
+        );
+    }
 }

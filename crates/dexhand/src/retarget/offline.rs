@@ -5,51 +5,51 @@
 //! limit. With the whole input known, three passes remove most of that lag:
 //! 1. every frame is solved without the velocity bound (joint limits and the jump bound
 //!    kept): the trajectory the robot would follow if it were fast enough;
-//! 2. per independent joint, that trajectory is projected (L2) onto the velocity-feasible
-//!    set `|q_t - q_{t-1}| <= v dt_t` by Dykstra's alternating projections onto the even
-//!    and the odd frame pairs (each an exact pairwise projection), so a fast move starts
-//!    early and ends late instead of lagging;
+//! 2. per independent joint, that trajectory is projected (L2, exactly, by dynamic
+//!    programming) onto the velocity-feasible set `|q_t - q_{t-1}| <= v dt_t`, so a fast
+//!    move starts early and ends late instead of lagging;
 //! 3. each frame is refined by the IK inside the causal box (joint limits, previous output
 //!    `+- v dt`) narrowed to the projected trajectory `+- slack v dt`, so the limits and the
 //!    velocity bounds hold exactly and the tips are FK of `q`.
 //!
-//! Position mode first fits its similarity transform (scale, rotation, translation) on the
-//! whole run by alternating pass 1 and a Procrustes fit of the reached tips to the
-//! keypoints, instead of the first frame alone.
+//! Position mode first fits its similarity transform (scale, rotation, translation) on a
+//! sample of the run, alternating the IK on the sample and an over-relaxed Procrustes fit
+//! of the reached tips to the keypoints, instead of the first frame alone.
 
-use super::frame_input::{BadFrame, HandFrame};
-use super::map::RetargetMap;
+use super::frame_input::{check_finite, check_keypoints, BadFrame, FrameError, HandFrame};
+use super::map::{ResolvedMap, RetargetMap, KEYPOINTS};
 use super::mode::RetargetMode;
 use super::retargeter::{RetargetSettings, RetargetStep, Retargeter};
 use super::RetargetError;
 use crate::model::HandModel;
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Matrix3, Rotation3, Vector3};
 
 /// Settings of the offline passes.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OfflineSettings {
-    /// Dykstra sweeps of pass 2. Default 400 (the projection's change per sweep is then far
-    /// below the IK's tolerance on 30 fps recordings).
-    pub projection_sweeps: usize,
     /// Pass 3's box half width around the projected trajectory, as a fraction of the
     /// velocity bound per frame. Default 0: the projected trajectory itself (clamped into
     /// the causal box); a wider box lets the per-frame IK pull each frame back towards its
     /// own targets, which undoes part of the look-ahead (docs/BENCHMARKS.md section 17).
     pub slack: f64,
-    /// Rounds of position mode's whole-run calibration (0: the first-frame one). Default 3.
+    /// Rounds of position mode's whole-run calibration (0: the first-frame one). Default 6.
     pub calibration_rounds: usize,
-    /// The calibration rounds solve every `calibration_stride`-th frame (with twice the
-    /// iterations), which keeps the fit's cost under a pass over all frames. Default 4.
+    /// The calibration samples every `calibration_stride`-th frame (tracked once with twice
+    /// the iterations, then re-solved from its last solution each round), which keeps the
+    /// fit's cost under half a pass over all frames. Default 16.
     pub calibration_stride: usize,
+    /// How far each calibration round moves the transform, as a multiple of the Procrustes
+    /// fit's step (over-relaxation; the best round's fit of the sample is kept). Default 3.
+    pub relaxation: f64,
 }
 
 impl Default for OfflineSettings {
     fn default() -> Self {
         Self {
-            projection_sweeps: 400,
             slack: 0.0,
-            calibration_rounds: 3,
-            calibration_stride: 4,
+            calibration_rounds: 6,
+            calibration_stride: 16,
+            relaxation: 3.0,
         }
     }
 }
@@ -85,63 +85,31 @@ pub fn retarget_offline(
         velocity_limits: false,
         ..settings
     };
-    let sparse = RetargetSettings {
-        iterations: 2 * settings.iterations,
-        ..free
-    };
-    let mut first = Retargeter::new(model, map, mode, free)?;
-    let mut rejected = Vec::new();
-    let mut accepted = Vec::with_capacity(frames.len());
-    let mut free_steps = Vec::with_capacity(frames.len());
-    for (i, f) in frames.iter().enumerate() {
-        match first.step(f.t, &f.keypoints) {
-            Ok(step) => {
-                free_steps.push(step.clone());
-                accepted.push(i);
-            }
-            Err(error) => rejected.push(BadFrame { frame: i, error }),
-        }
-    }
+    let (accepted, rejected) = accept(frames);
     let mut transform = None;
     if mode == RetargetMode::Position {
-        if let Some(start) = first.scale() {
-            let mut fit = (start, first.map().rotation, *first.translation());
-            for _ in 0..offline.calibration_rounds {
-                let Some(next) = procrustes(&first, &free_steps, fit, start) else {
-                    break;
-                };
-                fit = next;
-                let mut round = Retargeter::new(model, map, mode, sparse)?;
-                round.set_transform(fit.0, &fit.1, &fit.2);
-                free_steps.clear();
-                for &i in accepted.iter().step_by(offline.calibration_stride.max(1)) {
-                    let f = &frames[i];
-                    if let Ok(step) = round.step(f.t, &f.keypoints) {
-                        free_steps.push(step.clone());
-                    }
-                }
-            }
-            transform = Some(fit);
-            first = Retargeter::new(model, map, mode, free)?;
-            first.set_transform(fit.0, &fit.1, &fit.2);
-            free_steps.clear();
-            for &i in &accepted {
-                let f = &frames[i];
-                if let Ok(step) = first.step(f.t, &f.keypoints) {
-                    free_steps.push(step.clone());
-                }
-            }
+        transform = calibrate(model, map, free, &offline, frames, &accepted)?;
+    }
+    let mut first = Retargeter::new(model, map, mode, free)?;
+    if let Some((s, r, c)) = transform {
+        first.set_transform(s, &r, &c);
+    }
+    let mut free_steps = Vec::with_capacity(accepted.len());
+    for &i in &accepted {
+        let f = &frames[i];
+        // `accept` checks what `step` checks
+        if let Ok(step) = first.step(f.t, &f.keypoints) {
+            free_steps.push(step.clone());
         }
     }
     let mut last = Retargeter::new(model, map, mode, settings)?;
     if let Some((s, r, c)) = transform {
         last.set_transform(s, &r, &c);
     }
-    let guide = project(&last, model, &free_steps, offline.projection_sweeps);
+    let guide = project(&last, model, &free_steps);
     let mut steps = Vec::with_capacity(accepted.len());
     for (k, &i) in accepted.iter().enumerate() {
         let f = &frames[i];
-        // the frames were accepted by pass 1, which checks the same things
         if let Ok(step) = last.step_guided(f.t, &f.keypoints, &guide[k], offline.slack) {
             steps.push(step.clone());
         }
@@ -154,22 +122,135 @@ pub fn retarget_offline(
     })
 }
 
-/// Pass 2: each independent joint's trajectory of `steps` projected onto
-/// `|q_t - q_{t-1}| <= bound_t` by `sweeps` Dykstra sweeps over the even and the odd pairs.
-fn project(
-    bounded: &Retargeter,
+/// The frames [`Retargeter::step`] accepts (finite, in bounds, `t` after the last accepted
+/// frame's) and the others with their errors.
+fn accept(frames: &[HandFrame]) -> (Vec<usize>, Vec<BadFrame>) {
+    let (mut accepted, mut rejected) = (Vec::with_capacity(frames.len()), Vec::new());
+    let mut previous: Option<f64> = None;
+    for (i, f) in frames.iter().enumerate() {
+        let checked = check_finite("t", f.t, f64::MAX)
+            .and_then(|()| check_keypoints(&f.keypoints))
+            .and_then(|()| match previous.filter(|p| !(f.t > *p)) {
+                Some(previous) => Err(FrameError::NotIncreasing { t: f.t, previous }),
+                None => Ok(()),
+            });
+        match checked {
+            Ok(()) => {
+                accepted.push(i);
+                previous = Some(f.t);
+            }
+            Err(error) => rejected.push(BadFrame { frame: i, error }),
+        }
+    }
+    (accepted, rejected)
+}
+
+/// The smallest whole-run scale, as a fraction of the first-frame fit (docs/DESIGN.md
+/// section 13).
+const MIN_SCALE: f64 = 0.9;
+
+/// A similarity transform: scale, rotation data -> base, translation.
+type Similarity = (f64, Matrix3<f64>, Vector3<f64>);
+
+/// Position mode's whole-run transform (docs/DESIGN.md section 13): every
+/// `calibration_stride`-th accepted frame is tracked once (the first-frame fit, then twice
+/// the iterations, no velocity bound), then each round refits the transform to the sample
+/// (a robust Procrustes fit, over-relaxed) and re-solves every sample frame from its last
+/// solution with `iterations` steps. `None` when the map fixes the scale.
+fn calibrate(
     model: &HandModel,
-    steps: &[RetargetStep],
-    sweeps: usize,
-) -> Vec<Vec<f64>> {
+    map: &RetargetMap,
+    free: RetargetSettings,
+    offline: &OfflineSettings,
+    frames: &[HandFrame],
+    accepted: &[usize],
+) -> Result<Option<Similarity>, RetargetError> {
+    let sparse = RetargetSettings {
+        iterations: 2 * free.iterations,
+        ..free
+    };
+    let mut round = Retargeter::new(model, map, RetargetMode::Position, sparse)?;
+    let sample: Vec<usize> = accepted
+        .iter()
+        .step_by(offline.calibration_stride.max(1))
+        .copied()
+        .collect();
+    let mut q = Vec::with_capacity(sample.len());
+    let mut tips = Vec::with_capacity(sample.len());
+    for &i in &sample {
+        let f = &frames[i];
+        if let Ok(step) = round.step(f.t, &f.keypoints) {
+            q.push(step.q.clone());
+            tips.push(step.tips.clone());
+        }
+    }
+    let Some(start) = round.scale() else {
+        return Ok(None);
+    };
+    if round.map().position_scale.is_some() {
+        return Ok(None);
+    }
+    let mut fit = (start, round.map().rotation, *round.translation());
+    let keypoints = |k: usize| &frames[sample[k]].keypoints;
+    let (mut best, mut best_error) = (fit, sample_error(round.map(), &tips, keypoints, fit));
+    for _ in 0..offline.calibration_rounds {
+        let Some(next) = procrustes(
+            round.map(),
+            &tips,
+            keypoints,
+            fit,
+            start,
+            offline.relaxation,
+        ) else {
+            break;
+        };
+        fit = next;
+        round.set_transform(fit.0, &fit.1, &fit.2);
+        for (k, (q, tips)) in q.iter_mut().zip(&mut tips).enumerate() {
+            round.solve_at(keypoints(k), q, free.iterations, tips);
+        }
+        // the over-relaxed rounds are not monotone: keep the best fit of the sample
+        let error = sample_error(round.map(), &tips, keypoints, fit);
+        if error < best_error {
+            (best, best_error) = (fit, error);
+        }
+    }
+    Ok(Some(best))
+}
+
+/// The sample's mean tip distance to its targets under `fit`.
+fn sample_error<'a>(
+    map: &ResolvedMap,
+    tips: &[Vec<Vector3<f64>>],
+    keypoints: impl Fn(usize) -> &'a [Vector3<f64>; KEYPOINTS],
+    (s, r, c): Similarity,
+) -> f64 {
+    let (mut sum, mut count) = (0.0, 0.0);
+    for (t, reached) in tips.iter().enumerate() {
+        for (p, &i) in reached.iter().zip(&map.keypoint) {
+            sum += (p - c - s * (r * keypoints(t)[i])).norm();
+            count += 1.0;
+        }
+    }
+    if count > 0.0 {
+        sum / count
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// Pass 2: each independent joint's trajectory of `steps` projected (L2, exactly) onto
+/// `|q_t - q_{t-1}| <= bound_t` by [`project_joint`].
+fn project(bounded: &Retargeter, model: &HandModel, steps: &[RetargetStep]) -> Vec<Vec<f64>> {
     let mut out: Vec<Vec<f64>> = steps.iter().map(|s| s.q.clone()).collect();
     let n = steps.len();
     if n < 2 {
         return out;
     }
     let width: Vec<f64> = (1..n).map(|t| steps[t].t - steps[t - 1].t).collect();
-    let (mut y, mut p, mut r) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let (mut y, mut x) = (vec![0.0; n], vec![0.0; n]);
     let mut bound = vec![0.0; n - 1];
+    let mut work = Projection::with_capacity(n);
     for &j in model.independent_joints() {
         for (b, &dt) in bound.iter_mut().zip(&width) {
             *b = bounded.step_bound(j, dt);
@@ -177,67 +258,122 @@ fn project(
         for (t, s) in steps.iter().enumerate() {
             y[t] = s.q[j];
         }
-        p.fill(0.0);
-        r.fill(0.0);
-        for _ in 0..sweeps {
-            // y + p projected onto the even pairs, then the result + r onto the odd ones
-            for t in 0..n {
-                p[t] += y[t];
-            }
-            y.copy_from_slice(&p);
-            project_pairs(&mut y, &bound, 0);
-            for t in 0..n {
-                p[t] -= y[t];
-                r[t] += y[t];
-            }
-            y.copy_from_slice(&r);
-            project_pairs(&mut y, &bound, 1);
-            for t in 0..n {
-                r[t] -= y[t];
-            }
-        }
+        work.project(&y, &bound, &mut x);
         for (t, q) in out.iter_mut().enumerate() {
-            q[j] = y[t];
+            q[j] = x[t];
         }
     }
     out
 }
 
-/// Projects `x` onto `|x_{t+1} - x_t| <= bound_t` for the pairs `(t, t + 1)`, `t = first,
-/// first + 2, ...` (disjoint pairs, each moved symmetrically towards its mean).
-fn project_pairs(x: &mut [f64], bound: &[f64], first: usize) {
-    let mut t = first;
-    while t + 1 < x.len() {
-        let d = x[t + 1] - x[t];
-        let excess = (d.abs() - bound[t]).max(0.0) * 0.5 * d.signum();
-        x[t] += excess;
-        x[t + 1] -= excess;
-        t += 2;
+/// The buffers of [`Projection::project`].
+struct Projection {
+    /// Knots left of the current piece, `(position - left_shift, slope jump)`, the nearest
+    /// last.
+    left: Vec<(f64, f64)>,
+    /// Knots right of the current piece, `(position - right_shift, slope jump)`, the nearest
+    /// last.
+    right: Vec<(f64, f64)>,
+    /// Each frame's minimiser of its cost-to-come.
+    minimiser: Vec<f64>,
+}
+
+impl Projection {
+    fn with_capacity(n: usize) -> Self {
+        Self {
+            left: Vec::with_capacity(2 * n),
+            right: Vec::with_capacity(2 * n),
+            minimiser: Vec::with_capacity(n),
+        }
+    }
+
+    /// Writes into `x` the L2 projection of `y` onto `|x_{t+1} - x_t| <= bound_t`, exactly,
+    /// by dynamic programming: the cost-to-come `F_t(x) = (x - y_t)^2 + min_{|x - x'| <=
+    /// b_{t-1}} F_{t-1}(x')` is convex and piecewise quadratic, so its derivative is kept as
+    /// knots (slope jumps) on two stacks around its zero `m_t`; the window minimum shifts the
+    /// knots left of `m_t` by `-b` and those right of it by `+b` (a shift per stack) and
+    /// inserts a flat piece, and the new zero is found by walking knots across from the old
+    /// one. Then `x_last = m_last`, `x_t = clamp(m_t, x_{t+1} -+ b_t)`. O(frames) for
+    /// trajectories whose zero moves across few knots per frame.
+    fn project(&mut self, y: &[f64], bound: &[f64], x: &mut [f64]) {
+        let n = y.len();
+        self.left.clear();
+        self.right.clear();
+        self.minimiser.clear();
+        let (mut left_shift, mut right_shift) = (0.0, 0.0);
+        let (mut m, mut slope) = (y[0], 2.0);
+        self.minimiser.push(m);
+        for t in 1..n {
+            let b = bound[t - 1];
+            left_shift -= b;
+            right_shift += b;
+            self.left.push((m - b - left_shift, -slope));
+            self.right.push((m + b - right_shift, slope));
+            // the derivative on the current piece: `v` at `a`, slope `slope` (flat between
+            // the two new knots, plus 2 (x - y_t))
+            let (mut a, mut v) = (m, 2.0 * (m - y[t]));
+            slope = 2.0;
+            loop {
+                if let Some(&(p, jump)) = self.left.last() {
+                    let p = p + left_shift;
+                    let at = v + slope * (p - a);
+                    if at > 0.0 {
+                        self.left.pop();
+                        self.right.push((p - right_shift, jump));
+                        (a, v, slope) = (p, at, slope - jump);
+                        continue;
+                    }
+                }
+                if let Some(&(p, jump)) = self.right.last() {
+                    let p = p + right_shift;
+                    let at = v + slope * (p - a);
+                    if at < 0.0 {
+                        self.right.pop();
+                        self.left.push((p - left_shift, jump));
+                        (a, v, slope) = (p, at, slope + jump);
+                        continue;
+                    }
+                }
+                break;
+            }
+            m = a - v / slope;
+            self.minimiser.push(m);
+        }
+        x[n - 1] = self.minimiser[n - 1];
+        for t in (0..n - 1).rev() {
+            x[t] = self.minimiser[t].clamp(x[t + 1] - bound[t], x[t + 1] + bound[t]);
+        }
     }
 }
 
-/// One Procrustes fit (Umeyama's similarity) of the reached tips to the keypoints over the
-/// run: `min_{s,R,c} sum |p - c - s R k|^2`, with each keypoint `k` recovered from its
-/// target under the current transform. The scale stays within a factor 2 of `start`.
-fn procrustes(
-    retargeter: &Retargeter,
-    steps: &[RetargetStep],
-    (scale, rotation, translation): (f64, Matrix3<f64>, Vector3<f64>),
+/// One Procrustes fit (Umeyama's similarity) of the reached tips `tips` to the keypoints of
+/// their sample frames, `min_{s,R,c} sum |p - c - s R k|^2`, then moved `relaxation` times
+/// the step from `current` (over-relaxed: the reached tips follow the targets only in part,
+/// so plain alternation creeps). The scale stays in `[MIN_SCALE, 2]` times `start` (the
+/// first-frame fit): the fit's slope of reached on targeted tips is below 1 where targets
+/// are out of reach, so repeated fits would shrink the hand's motion without bound.
+fn procrustes<'a>(
+    map: &ResolvedMap,
+    tips: &[Vec<Vector3<f64>>],
+    keypoints: impl Fn(usize) -> &'a [Vector3<f64>; KEYPOINTS],
+    (scale, rotation, translation): Similarity,
     start: f64,
-) -> Option<(f64, Matrix3<f64>, Vector3<f64>)> {
-    let back = rotation.transpose() / scale;
+    relaxation: f64,
+) -> Option<Similarity> {
+    if map.is_empty() || tips.is_empty() {
+        return None;
+    }
+    let keypoints = &keypoints;
     let pairs = || {
-        steps.iter().flat_map(move |s| {
-            s.tips
+        tips.iter().enumerate().flat_map(move |(t, reached)| {
+            let kp = keypoints(t);
+            reached
                 .iter()
-                .zip(&s.targets)
-                .map(move |(p, target)| (*p, back * (target - translation)))
+                .zip(&map.keypoint)
+                .map(move |(p, &i)| (*p, kp[i]))
         })
     };
     let count = pairs().count() as f64;
-    if count < 3.0 || retargeter.map().is_empty() {
-        return None;
-    }
     let (mut p_mean, mut k_mean) = (Vector3::zeros(), Vector3::zeros());
     for (p, k) in pairs() {
         p_mean += p / count;
@@ -248,7 +384,7 @@ fn procrustes(
         cov += (p - p_mean) * (k - k_mean).transpose();
         var += (k - k_mean).norm_squared();
     }
-    if var <= 1e-12 {
+    if count < 3.0 || var <= 1e-12 {
         return None;
     }
     let svd = cov.svd(true, true);
@@ -261,7 +397,77 @@ fn procrustes(
     let sign = Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, d));
     let r = u * sign * v_t;
     let trace = svd.singular_values[0] + svd.singular_values[1] + d * svd.singular_values[2];
-    let s = (trace / var).clamp(0.5 * start, 2.0 * start);
+    let s = trace / var;
     let c = p_mean - s * r * k_mean;
-    (s.is_finite() && c.iter().all(|x| x.is_finite())).then_some((s, r, c))
+    // the rotation moves by a power of the step's rotation
+    let step = Rotation3::from_matrix_unchecked(r * rotation.transpose());
+    let r = (step.powf(relaxation) * Rotation3::from_matrix_unchecked(rotation)).into_inner();
+    let s = (scale + relaxation * (s - scale)).clamp(MIN_SCALE * start, 2.0 * start);
+    let c = translation + relaxation * (c - translation);
+    (s.is_finite() && c.iter().all(|x| x.is_finite()) && r.iter().all(|x| x.is_finite()))
+        .then_some((s, r, c))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Projection;
+
+    /// The projection by Dykstra's alternating projections onto the even and the odd pairs
+    /// (slow but plainly right), as the reference.
+    fn dykstra(y: &[f64], bound: &[f64], sweeps: usize) -> Vec<f64> {
+        let mut x = y.to_vec();
+        let mut e = vec![0.0; bound.len()];
+        for _ in 0..sweeps {
+            for first in [0, 1] {
+                let mut t = first;
+                while t + 1 < x.len() {
+                    let (a, b) = (x[t] - e[t], x[t + 1] + e[t]);
+                    let d = b - a;
+                    let excess = (d.abs() - bound[t]).max(0.0) * 0.5 * d.signum();
+                    (x[t], x[t + 1], e[t]) = (a + excess, b - excess, excess);
+                    t += 2;
+                }
+            }
+        }
+        x
+    }
+
+    #[test]
+    fn the_projection_is_feasible_and_equals_dykstras_limit() {
+        let mut rng = crate::random::SplitMix64::new(7);
+        for case in 0..20 {
+            let n = 5 + 3 * case;
+            // a random walk with fast moves, and bounds that bind on many frames
+            let mut y = vec![0.0; n];
+            for t in 1..n {
+                y[t] = y[t - 1] + 0.4 * (rng.uniform() - 0.5) + if t % 9 == 0 { 0.5 } else { 0.0 };
+            }
+            let bound: Vec<f64> = (1..n).map(|_| 0.02 + 0.1 * rng.uniform()).collect();
+            let mut x = vec![0.0; n];
+            Projection::with_capacity(n).project(&y, &bound, &mut x);
+            for t in 0..n - 1 {
+                assert!((x[t + 1] - x[t]).abs() <= bound[t] * (1.0 + 1e-12) + 1e-15);
+            }
+            let reference = dykstra(&y, &bound, 50_000);
+            for t in 0..n {
+                assert!(
+                    (x[t] - reference[t]).abs() < 1e-6,
+                    "case {case} frame {t}: {} vs {}",
+                    x[t],
+                    reference[t]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_feasible_trajectory_is_its_own_projection() {
+        let y: Vec<f64> = (0..50).map(|t| (t as f64 * 0.1).sin()).collect();
+        let bound = vec![0.2; 49];
+        let mut x = vec![0.0; 50];
+        Projection::with_capacity(50).project(&y, &bound, &mut x);
+        for t in 0..50 {
+            assert!((x[t] - y[t]).abs() < 1e-12);
+        }
+    }
 }

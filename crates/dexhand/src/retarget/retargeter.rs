@@ -396,6 +396,43 @@ impl Retargeter {
         self.fit_pending = false;
     }
 
+    /// Solves the targets of keypoints `k` (no gate, no velocity bound: the joint ranges,
+    /// held joints held) from `q` with at most `iterations` steps, overwriting `q` and writing
+    /// the tips into `tips`: position mode's whole-run calibration re-solves its sample frames
+    /// from their last solution this way (docs/DESIGN.md section 13). Needs the scale known.
+    pub(super) fn solve_at(
+        &mut self,
+        k: &[Vector3<f64>; KEYPOINTS],
+        q: &mut [f64],
+        iterations: usize,
+        tips: &mut [Vector3<f64>],
+    ) {
+        let Some(scale) = self.scale else { return };
+        self.narrow_box(None);
+        self.mode.targets(
+            &self.map,
+            scale,
+            &self.translation,
+            k,
+            &mut self.step.targets,
+        );
+        self.set_targets();
+        self.ik.settings.max_iterations = iterations;
+        if self
+            .ik
+            .solve_into(&self.boxed, &self.targets, Some(q), &mut self.report)
+            .is_ok()
+        {
+            q.copy_from_slice(&self.report.q);
+            clamp_to_limits(&self.boxed, q);
+        }
+        if forward_kinematics(&self.model, &mut self.data, q).is_ok() {
+            for (i, &tip) in self.map.tip.iter().enumerate() {
+                tips[i] = self.data.tip_position(tip);
+            }
+        }
+    }
+
     /// Joint `j`'s largest change over `dt` (its velocity bound times `dt`, at most
     /// `max_jump`).
     pub(super) fn step_bound(&self, j: usize, dt: f64) -> f64 {
