@@ -155,8 +155,9 @@ type Similarity = (f64, Matrix3<f64>, Vector3<f64>);
 /// Position mode's whole-run transform (docs/DESIGN.md section 13): every
 /// `calibration_stride`-th accepted frame is tracked once (the first-frame fit, then twice
 /// the iterations, no velocity bound), then each round refits the transform to the sample
-/// (a robust Procrustes fit, over-relaxed) and re-solves every sample frame from its last
-/// solution with `iterations` steps. `None` when the map fixes the scale.
+/// (a Procrustes fit, over-relaxed; the scale kept in `[MIN_SCALE, 2]` times the first-frame
+/// fit) and re-solves every sample frame from its last solution with `iterations` steps.
+/// `None` when the map fixes the scale.
 fn calibrate(
     model: &HandModel,
     map: &RetargetMap,
