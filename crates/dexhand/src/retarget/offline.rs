@@ -8,6 +8,9 @@
 //! 2. per independent joint, that trajectory is projected (L2, exactly, by dynamic
 //!    programming) onto the velocity-feasible set `|q_t - q_{t-1}| <= v dt_t`, so a fast
 //!    move starts early and ends late instead of lagging;
+//!    then a few projected gradient steps on the whole trajectory's tip error move it
+//!    towards the best velocity-feasible trajectory for the tips, not only the nearest in
+//!    joint space;
 //! 3. each frame is refined by the IK inside the causal box (joint limits, previous output
 //!    `+- v dt`) narrowed to the projected trajectory `+- slack v dt`, so the limits and the
 //!    velocity bounds hold exactly and the tips are FK of `q`.
@@ -21,6 +24,7 @@ use super::map::{ResolvedMap, RetargetMap, KEYPOINTS};
 use super::mode::RetargetMode;
 use super::retargeter::{RetargetSettings, RetargetStep, Retargeter};
 use super::RetargetError;
+use crate::kinematics::{compute_jacobians, forward_kinematics};
 use crate::model::HandModel;
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
@@ -38,6 +42,12 @@ pub struct OfflineSettings {
     /// the iterations, then re-solved from its last solution each round), which keeps the
     /// fit's cost under half a pass over all frames. Default 16.
     pub calibration_stride: usize,
+    /// Projected gradient steps on the whole trajectory's tip error after pass 2 (0: pass
+    /// 2's projection itself). Default 4.
+    pub refine_iterations: usize,
+    /// Their step, as a fraction of each joint's Gauss-Newton step (halved after a step
+    /// that raised the error). Default 0.5.
+    pub refine_step: f64,
     /// How far each calibration round moves the transform, as a multiple of the Procrustes
     /// fit's step (over-relaxation; the best round's fit of the sample is kept). Default 3.
     pub relaxation: f64,
@@ -50,6 +60,8 @@ impl Default for OfflineSettings {
             calibration_rounds: 6,
             calibration_stride: 16,
             relaxation: 3.0,
+            refine_iterations: 4,
+            refine_step: 0.5,
         }
     }
 }
@@ -106,7 +118,15 @@ pub fn retarget_offline(
     if let Some((s, r, c)) = transform {
         last.set_transform(s, &r, &c);
     }
-    let guide = project(&last, model, &free_steps);
+    let mut guide = project(&last, model, &free_steps);
+    refine(
+        &last,
+        model,
+        &free_steps,
+        &mut guide,
+        offline.refine_iterations,
+        offline.refine_step,
+    );
     let mut steps = Vec::with_capacity(accepted.len());
     for (k, &i) in accepted.iter().enumerate() {
         let f = &frames[i];
@@ -243,12 +263,24 @@ fn sample_error<'a>(
 /// Pass 2: each independent joint's trajectory of `steps` projected (L2, exactly) onto
 /// `|q_t - q_{t-1}| <= bound_t` by [`project_joint`].
 fn project(bounded: &Retargeter, model: &HandModel, steps: &[RetargetStep]) -> Vec<Vec<f64>> {
-    let mut out: Vec<Vec<f64>> = steps.iter().map(|s| s.q.clone()).collect();
-    let n = steps.len();
+    let times: Vec<f64> = steps.iter().map(|s| s.t).collect();
+    let qs: Vec<Vec<f64>> = steps.iter().map(|s| s.q.clone()).collect();
+    project_q(bounded, model, &times, &qs)
+}
+
+/// [`project`] of the trajectory `qs` at `times`.
+fn project_q(
+    bounded: &Retargeter,
+    model: &HandModel,
+    times: &[f64],
+    qs: &[Vec<f64>],
+) -> Vec<Vec<f64>> {
+    let mut out: Vec<Vec<f64>> = qs.to_vec();
+    let n = qs.len();
     if n < 2 {
         return out;
     }
-    let width: Vec<f64> = (1..n).map(|t| steps[t].t - steps[t - 1].t).collect();
+    let width: Vec<f64> = (1..n).map(|t| times[t] - times[t - 1]).collect();
     let (mut y, mut x) = (vec![0.0; n], vec![0.0; n]);
     let mut bound = vec![0.0; n - 1];
     let mut work = Projection::with_capacity(n);
@@ -256,8 +288,8 @@ fn project(bounded: &Retargeter, model: &HandModel, steps: &[RetargetStep]) -> V
         for (b, &dt) in bound.iter_mut().zip(&width) {
             *b = bounded.step_bound(j, dt);
         }
-        for (t, s) in steps.iter().enumerate() {
-            y[t] = s.q[j];
+        for (t, q) in qs.iter().enumerate() {
+            y[t] = q[j];
         }
         work.project(&y, &bound, &mut x);
         for (t, q) in out.iter_mut().enumerate() {
@@ -265,6 +297,94 @@ fn project(bounded: &Retargeter, model: &HandModel, steps: &[RetargetStep]) -> V
         }
     }
     out
+}
+
+/// Pass 2b: `iterations` projected gradient steps on the whole trajectory's tip error
+/// `sum_t sum_i |p*_ti - p_i(q_t)|^2` inside the velocity-feasible set, from pass 2's
+/// projection (docs/DESIGN.md section 13). Each step moves every joint along its gradient
+/// `sum_i J_ij . e_ti`, scaled by `step` over its mean squared Jacobian column (a per-joint
+/// metric, so the exact projection of pass 2 is still the metric's projection), clamps into
+/// the joint limits and projects; a step that raises the error is undone and `step` halved.
+fn refine(
+    bounded: &Retargeter,
+    model: &HandModel,
+    steps: &[RetargetStep],
+    guide: &mut Vec<Vec<f64>>,
+    iterations: usize,
+    mut step: f64,
+) {
+    let n = steps.len();
+    if n < 2 || iterations == 0 {
+        return;
+    }
+    let times: Vec<f64> = steps.iter().map(|s| s.t).collect();
+    let mut data = crate::data::HandData::new(model);
+    let map = bounded.map();
+    let (lower, upper) = (model.coupled_lower(), model.coupled_upper());
+    let free: Vec<usize> = model
+        .independent_joints()
+        .iter()
+        .copied()
+        .filter(|j| !map.locked.iter().any(|(l, _)| l == j))
+        .collect();
+    let mut grad = vec![vec![0.0; model.dof()]; n];
+    let mut diag = vec![0.0; model.dof()];
+    let mut previous: Option<(f64, Vec<Vec<f64>>)> = None;
+    let mut taken = 0;
+    while taken <= iterations {
+        diag.fill(0.0);
+        let mut error = 0.0;
+        for (k, q) in guide.iter().enumerate() {
+            grad[k].fill(0.0);
+            if forward_kinematics(model, &mut data, q).is_err() {
+                continue;
+            }
+            compute_jacobians(model, &mut data);
+            for (i, &tip) in map.tip.iter().enumerate() {
+                let e = steps[k].targets[i] - data.tip_position(tip);
+                error += e.norm_squared();
+                for &j in &free {
+                    let mut column = column(&data, tip, j);
+                    for &(f, m) in model.followers(j) {
+                        column += m * self::column(&data, tip, f);
+                    }
+                    grad[k][j] += column.dot(&e);
+                    diag[j] += column.norm_squared();
+                }
+            }
+        }
+        taken += 1;
+        if let Some((before, last)) = previous.take() {
+            if error > before {
+                // undo the step that raised the error, and halve the step
+                *guide = last;
+                step *= 0.5;
+                previous = None;
+                continue;
+            }
+        }
+        if taken > iterations {
+            // the last evaluation only checks the last step
+            break;
+        }
+        let mut y = guide.clone();
+        for (k, q) in y.iter_mut().enumerate() {
+            for &j in &free {
+                if diag[j] > 1e-12 {
+                    let moved = q[j] + step * n as f64 * grad[k][j] / diag[j];
+                    q[j] = moved.clamp(lower[j], upper[j]);
+                }
+            }
+        }
+        let next = project_q(bounded, model, &times, &y);
+        previous = Some((error, std::mem::replace(guide, next)));
+    }
+}
+
+/// Rows of tip `tip`, column `j` of the position Jacobian.
+fn column(data: &crate::data::HandData, tip: usize, j: usize) -> Vector3<f64> {
+    let c = data.jacobian_position.column(j);
+    Vector3::new(c[3 * tip], c[3 * tip + 1], c[3 * tip + 2])
 }
 
 /// The buffers of [`Projection::project`].
