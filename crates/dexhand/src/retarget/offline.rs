@@ -42,8 +42,8 @@ pub struct OfflineSettings {
     /// the iterations, then re-solved from its last solution each round), which keeps the
     /// fit's cost under half a pass over all frames. Default 16.
     pub calibration_stride: usize,
-    /// Projected gradient steps on the whole trajectory's tip error after pass 2 (0: pass
-    /// 2's projection itself). Default 4.
+    /// Projected gradient steps tried on the whole trajectory's tip error after pass 2 (0:
+    /// pass 2's projection itself). Default 4.
     pub refine_iterations: usize,
     /// Their step, as a fraction of each joint's Gauss-Newton step (halved after a step
     /// that raised the error). Default 0.5.
@@ -304,7 +304,8 @@ fn project_q(
 /// projection (docs/DESIGN.md section 13). Each step moves every joint along its gradient
 /// `sum_i J_ij . e_ti`, scaled by `step` over its mean squared Jacobian column (a per-joint
 /// metric, so the exact projection of pass 2 is still the metric's projection), clamps into
-/// the joint limits and projects; a step that raises the error is undone and `step` halved.
+/// the joint limits and projects; a step that would raise the error is not taken and `step`
+/// is halved.
 fn refine(
     bounded: &Retargeter,
     model: &HandModel,
@@ -327,57 +328,91 @@ fn refine(
         .copied()
         .filter(|j| !map.locked.iter().any(|(l, _)| l == j))
         .collect();
-    let mut grad = vec![vec![0.0; model.dof()]; n];
-    let mut diag = vec![0.0; model.dof()];
-    let mut previous: Option<(f64, Vec<Vec<f64>>)> = None;
-    let mut taken = 0;
-    while taken <= iterations {
-        diag.fill(0.0);
-        let mut error = 0.0;
-        for (k, q) in guide.iter().enumerate() {
-            grad[k].fill(0.0);
-            if forward_kinematics(model, &mut data, q).is_err() {
-                continue;
-            }
-            compute_jacobians(model, &mut data);
-            for (i, &tip) in map.tip.iter().enumerate() {
-                let e = steps[k].targets[i] - data.tip_position(tip);
-                error += e.norm_squared();
-                for &j in &free {
-                    let mut column = column(&data, tip, j);
-                    for &(f, m) in model.followers(j) {
-                        column += m * self::column(&data, tip, f);
-                    }
-                    grad[k][j] += column.dot(&e);
-                    diag[j] += column.norm_squared();
-                }
-            }
-        }
-        taken += 1;
-        if let Some((before, last)) = previous.take() {
-            if error > before {
-                // undo the step that raised the error, and halve the step
-                *guide = last;
-                step *= 0.5;
-                previous = None;
-                continue;
-            }
-        }
-        if taken > iterations {
-            // the last evaluation only checks the last step
-            break;
-        }
-        let mut y = guide.clone();
+    let mut gradient = Gradient::new(n, model.dof());
+    let mut trial_gradient = Gradient::new(n, model.dof());
+    let mut error = gradient.evaluate(model, map, &free, steps, guide, &mut data, true);
+    let mut y = guide.clone();
+    for it in 0..iterations {
         for (k, q) in y.iter_mut().enumerate() {
+            q.copy_from_slice(&guide[k]);
             for &j in &free {
-                if diag[j] > 1e-12 {
-                    let moved = q[j] + step * n as f64 * grad[k][j] / diag[j];
+                if gradient.diag[j] > 1e-12 {
+                    let moved = q[j] + step * gradient.rows[k][j] / gradient.diag[j];
                     q[j] = moved.clamp(lower[j], upper[j]);
                 }
             }
         }
-        let next = project_q(bounded, model, &times, &y);
-        previous = Some((error, std::mem::replace(guide, next)));
+        let trial = project_q(bounded, model, &times, &y);
+        // the last trial needs only its error
+        let last = it + 1 == iterations;
+        let trial_error =
+            trial_gradient.evaluate(model, map, &free, steps, &trial, &mut data, !last);
+        if trial_error > error {
+            step *= 0.5;
+            continue;
+        }
+        *guide = trial;
+        error = trial_error;
+        std::mem::swap(&mut gradient, &mut trial_gradient);
+    }
+}
+
+/// The trajectory's tip error gradient per frame and joint, and each joint's mean squared
+/// Jacobian column over the frames.
+struct Gradient {
+    rows: Vec<Vec<f64>>,
+    diag: Vec<f64>,
+}
+
+impl Gradient {
+    fn new(n: usize, dof: usize) -> Self {
+        Self {
+            rows: vec![vec![0.0; dof]; n],
+            diag: vec![0.0; dof],
+        }
+    }
+
+    /// Returns `sum |p* - p(q)|^2` over the trajectory `qs`, and with `with_gradient`
+    /// writes the gradient rows and the diagonal.
+    #[allow(clippy::too_many_arguments)]
+    fn evaluate(
+        &mut self,
+        model: &HandModel,
+        map: &ResolvedMap,
+        free: &[usize],
+        steps: &[RetargetStep],
+        qs: &[Vec<f64>],
+        data: &mut crate::data::HandData,
+        with_gradient: bool,
+    ) -> f64 {
+        let n = qs.len() as f64;
+        self.diag.fill(0.0);
+        let mut error = 0.0;
+        for (k, q) in qs.iter().enumerate() {
+            self.rows[k].fill(0.0);
+            if forward_kinematics(model, data, q).is_err() {
+                return f64::INFINITY;
+            }
+            if with_gradient {
+                compute_jacobians(model, data);
+            }
+            for (i, &tip) in map.tip.iter().enumerate() {
+                let e = steps[k].targets[i] - data.tip_position(tip);
+                error += e.norm_squared();
+                if !with_gradient {
+                    continue;
+                }
+                for &j in free {
+                    let mut c = column(data, tip, j);
+                    for &(f, m) in model.followers(j) {
+                        c += m * column(data, tip, f);
+                    }
+                    self.rows[k][j] += c.dot(&e);
+                    self.diag[j] += c.norm_squared() / n;
+                }
+            }
+        }
+        error
     }
 }
 
