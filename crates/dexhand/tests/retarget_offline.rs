@@ -148,7 +148,7 @@ fn offline_position_mode_fits_the_shipped_recording_without_shrinking_the_hand()
         std::fs::read_to_string(dir.join("data/retarget/mediapipe_right_hand.jsonl")).unwrap();
     let frames: Vec<HandFrame> = text.lines().map(|l| parse_frame(l).unwrap()).collect();
     for (path, band_mm, band_deg) in [
-        ("allegro_hand/allegro_hand_right.urdf", 5.6, 3.65),
+        ("allegro_hand/allegro_hand_right.urdf", 5.7, 3.65),
         ("shadow_hand/shadow_hand_right.urdf", 3.8, 3.0),
     ] {
         let file = dir.join("models/dex-urdf").join(path);

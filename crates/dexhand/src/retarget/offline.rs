@@ -43,7 +43,7 @@ pub struct OfflineSettings {
     /// fit's cost under half a pass over all frames. Default 16.
     pub calibration_stride: usize,
     /// Projected gradient steps tried on the whole trajectory's tip error after pass 2 (0:
-    /// pass 2's projection itself). Default 4.
+    /// pass 2's projection itself). Default 2.
     pub refine_iterations: usize,
     /// Their step, as a fraction of each joint's Gauss-Newton step (halved after a step
     /// that raised the error). Default 0.5.
@@ -60,7 +60,7 @@ impl Default for OfflineSettings {
             calibration_rounds: 6,
             calibration_stride: 16,
             relaxation: 3.0,
-            refine_iterations: 4,
+            refine_iterations: 2,
             refine_step: 0.5,
         }
     }
