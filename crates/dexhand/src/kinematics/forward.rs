@@ -22,8 +22,12 @@ pub fn forward_kinematics(
     q: &[f64],
 ) -> Result<(), InputError> {
     super::configuration::check_configuration(model, q)?;
+    // the previous joint's pose, kept at hand: it is the parent of most joints (a finger's
+    // chain), and reading it back from `joint_poses` right after storing it stalls the load
+    let mut previous = model.base;
     for (i, &qi) in q.iter().enumerate() {
         let parent = match model.parents[i] {
+            Some(p) if p + 1 == i => previous,
             Some(p) => data.joint_poses[p],
             None => model.base,
         };
@@ -45,6 +49,7 @@ pub fn forward_kinematics(
         data.joint_axes[i] = pose.rotation * model.kinds[i].axis().into_inner();
         data.joint_origins[i] = pose.translation.vector;
         data.joint_poses[i] = pose;
+        previous = pose;
         data.q[i] = qi;
     }
     for t in 0..model.n_tips() {

@@ -58,34 +58,70 @@ pub(crate) unsafe fn store_unchecked(x: &mut [f64], at: usize, v: __m256d) {
 #[target_feature(enable = "avx2")]
 #[inline]
 pub(crate) unsafe fn nonzero_mask(col: &[f64]) -> u64 {
+    // SAFETY: the caller's contract
+    unsafe { masks::<false>(col).0 }
+}
+
+/// [`nonzero_mask`], and whether every entry of `col` is finite (from the same loads:
+/// `x * 0` is zero for a finite `x` and NaN otherwise, and the NaNs survive an OR).
+///
+/// # Safety
+/// As [`load`].
+#[target_feature(enable = "avx2")]
+#[inline]
+pub(crate) unsafe fn nonzero_mask_finite(col: &[f64]) -> (u64, bool) {
+    // SAFETY: the caller's contract
+    unsafe { masks::<true>(col) }
+}
+
+/// [`nonzero_mask`] and, if `FINITE`, the finiteness of `col` (else `true`).
+///
+/// # Safety
+/// As [`load`].
+#[inline(always)]
+unsafe fn masks<const FINITE: bool>(col: &[f64]) -> (u64, bool) {
     debug_assert!(col.len() <= 64);
     let zero = _mm256_setzero_pd();
     let n = col.len();
     let (mut mask, mut r) = (0u64, 0);
+    // SAFETY (every block): AVX support is the caller's contract
+    let mut bad = zero;
+    let mut check = |x: __m256d| {
+        if FINITE {
+            bad = unsafe { _mm256_or_pd(bad, _mm256_mul_pd(x, zero)) };
+        }
+        x
+    };
     while r + LANES <= n {
-        // SAFETY: AVX support is the caller's contract
-        let nz = unsafe { _mm256_cmp_pd::<_CMP_NEQ_UQ>(load(col, r), zero) };
-        mask |= (_mm256_movemask_pd(nz) as u64) << r;
+        let x = check(unsafe { load(col, r) });
+        let nz = unsafe { _mm256_cmp_pd::<_CMP_NEQ_UQ>(x, zero) };
+        mask |= (unsafe { _mm256_movemask_pd(nz) } as u64) << r;
         r += LANES;
     }
+    let mut finite = true;
     if r < n && n >= LANES {
         // the last four entries: rows n - 4..n, of which the top n - r are new
-        // SAFETY: AVX support is the caller's contract
-        let nz = unsafe { _mm256_cmp_pd::<_CMP_NEQ_UQ>(load(col, n - LANES), zero) };
-        mask |= ((_mm256_movemask_pd(nz) as u64) >> (LANES - (n - r))) << r;
+        let x = check(unsafe { load(col, n - LANES) });
+        let nz = unsafe { _mm256_cmp_pd::<_CMP_NEQ_UQ>(x, zero) };
+        mask |= ((unsafe { _mm256_movemask_pd(nz) } as u64) >> (LANES - (n - r))) << r;
     } else {
         for (t, &x) in col.iter().enumerate().skip(r) {
             mask |= u64::from(x != 0.0) << t;
+            finite &= x.is_finite();
         }
     }
-    mask
+    if FINITE {
+        finite &= unsafe { _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_UNORD_Q>(bad, bad)) } == 0;
+    }
+    (mask, finite)
 }
 
 #[cfg(test)]
 mod tests {
-    use super::nonzero_mask;
+    use super::{nonzero_mask, nonzero_mask_finite};
 
-    /// Whole and partial last chunks give the scalar test's bits: NaN counts, `-0.0` not.
+    /// Whole and partial last chunks give the scalar test's bits: NaN counts, `-0.0` not; the
+    /// finiteness flag sees NaN and infinities anywhere, the overlapping last chunk included.
     #[test]
     fn nonzero_mask_equals_the_scalar_test() {
         if !crate::linalg::simd_available() {
@@ -103,6 +139,17 @@ mod tests {
                     .fold(0u64, |m, (r, &x)| m | u64::from(x != 0.0) << r);
                 // SAFETY: AVX2 is available (checked above)
                 assert_eq!(unsafe { nonzero_mask(&col) }, want, "{col:?}");
+                let finite = col.iter().all(|x| x.is_finite());
+                // SAFETY: as above
+                assert_eq!(unsafe { nonzero_mask_finite(&col) }, (want, finite));
+                for bad in [f64::INFINITY, f64::NEG_INFINITY] {
+                    let mut with = col.clone();
+                    if let Some(x) = with.last_mut() {
+                        *x = bad;
+                        // SAFETY: as above
+                        assert!(!unsafe { nonzero_mask_finite(&with) }.1, "{with:?}");
+                    }
+                }
             }
         }
     }

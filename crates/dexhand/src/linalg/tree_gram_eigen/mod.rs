@@ -106,8 +106,8 @@ pub struct TreeGramEigen {
     diff: Vec<f64>,
     /// `(m)`: Gu-Eisenstat's recomputed weights.
     zhat: Vec<f64>,
-    /// `(2 mp)`: two eigenvectors of the update in the kept coordinates (the SIMD path makes
-    /// two at a time).
+    /// `(2 mp)`: an eigenvector of the update in the kept coordinates (portable path), or
+    /// every vector's `1 / ||y_i||` (the AVX2 path, which keeps `y_i` in `diff`).
     y: Vec<f64>,
     flops: u64,
 }
@@ -184,11 +184,17 @@ impl TreeGramEigen {
                 got: j.shape(),
             });
         }
-        if !all_finite(j.as_slice()) {
+        // the AVX2 classification of the columns checks their entries as it reads them
+        let checked_later = self.simd && m <= 64;
+        if !checked_later && !all_finite(j.as_slice()) {
             return Err(LinalgError::NotConverged);
         }
         if !self.set_blocks(blocks) {
-            return Ok(false);
+            return if all_finite(j.as_slice()) {
+                Ok(false)
+            } else {
+                Err(LinalgError::NotConverged)
+            };
         }
         if self.column_rows.len() != j.ncols() {
             self.column_rows = vec![0; j.ncols()];
@@ -219,6 +225,7 @@ impl TreeGramEigen {
         self.shared.clear();
         let js = j.as_slice();
         let mut flops = 0u64;
+        let mut finite = true;
         for c in 0..n {
             let col = &js[c * m..(c + 1) * m];
             // the blocks this column touches, as bits (-0.0 counts as zero): from the
@@ -227,7 +234,8 @@ impl TreeGramEigen {
             if m <= 64 {
                 // the blocks tile the rows in order: a column is private exactly when its
                 // first and last non-zero rows are in one block
-                let rows = self.nonzero_rows(col);
+                let (rows, col_finite) = self.nonzero_rows(col);
+                finite &= col_finite;
                 self.column_rows[c] = rows;
                 if rows != 0 {
                     let first = self.block_of_row[rows.trailing_zeros() as usize];
@@ -242,12 +250,19 @@ impl TreeGramEigen {
             self.column_block[c] = NOT_PRIVATE;
             if touched.count_ones() > 1 {
                 if self.shared.len() == MAX_SHARED {
-                    return Ok(false);
+                    return if all_finite(js) {
+                        Ok(false)
+                    } else {
+                        Err(LinalgError::NotConverged)
+                    };
                 }
                 self.shared.push(c);
             } else if touched != 0 {
                 self.column_block[c] = touched.trailing_zeros();
             }
+        }
+        if !finite {
+            return Err(LinalgError::NotConverged);
         }
         // each block's Gram matrix over its private columns, in column order (3 x 3 blocks
         // in registers)
@@ -305,12 +320,24 @@ impl TreeGramEigen {
                     .copy_from_slice(&blk.vectors[q * l..(q + 1) * l]);
             }
         }
-        // the shared columns, one rank-one update each
+        // the shared columns, one rank-one update each; the first one's E is block-diagonal,
+        // so its `z` skips the chunks of zeros outside each column's block (adding `0 * w`
+        // to a sum of products changes nothing: the same bits)
         for t in 0..self.shared.len() {
             let c = self.shared[t];
             self.w[..m].copy_from_slice(&js[c * m..(c + 1) * m]);
+            let first = t == 0;
             for (i, zi) in self.z.iter_mut().enumerate() {
-                *zi = dot_lanes(&self.e[i * mp..(i + 1) * mp], &self.w);
+                let (lo, hi) = if first {
+                    let blk = &self.blocks[self.block_of_row[i] as usize];
+                    (
+                        blk.start / LANES * LANES,
+                        (blk.start + blk.len).div_ceil(LANES) * LANES,
+                    )
+                } else {
+                    (0, mp)
+                };
+                *zi = dot_lanes(&self.e[i * mp + lo..i * mp + hi], &self.w[lo..hi]);
             }
             flops += (2 * m * m) as u64;
             flops += self.rank_one_update();
@@ -334,19 +361,23 @@ impl TreeGramEigen {
 }
 
 impl TreeGramEigen {
-    /// The non-zero entries of `col` (at most 64) as bits: NaN counts, `-0.0` does not.
+    /// The non-zero entries of `col` (at most 64) as bits (NaN counts, `-0.0` does not), and
+    /// whether they are all finite (the AVX2 path; the portable one checks `J` beforehand and
+    /// says `true`).
     #[inline(always)]
-    fn nonzero_rows(&self, col: &[f64]) -> u64 {
+    fn nonzero_rows(&self, col: &[f64]) -> (u64, bool) {
         #[cfg(target_arch = "x86_64")]
         {
             if self.simd {
                 // SAFETY: `simd` is only set when the CPU supports AVX2
-                return unsafe { crate::linalg::simd::nonzero_mask(col) };
+                return unsafe { crate::linalg::simd::nonzero_mask_finite(col) };
             }
         }
-        col.iter()
+        let mask = col
+            .iter()
             .enumerate()
-            .fold(0, |mask, (r, &x)| mask | u64::from(x != 0.0) << r)
+            .fold(0, |mask, (r, &x)| mask | u64::from(x != 0.0) << r);
+        (mask, true)
     }
 }
 

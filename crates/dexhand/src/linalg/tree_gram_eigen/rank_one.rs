@@ -195,8 +195,8 @@ mod avx2 {
 
     #[target_feature(enable = "avx2,fma")]
     pub(super) unsafe fn update_vectors(t: &mut TreeGramEigen, k: usize) {
-        // the loads and stores below: `dk`, `zhat` at chunks below kp; `diff` and `e_next` at
-        // `i mp + at` with i < k and at < mp; `y` at `p mp + at`, p < 2
+        // the loads and stores below: `dk`, `zhat` and `y` at chunks below kp; `diff` and
+        // `e_next` at `i mp + at` with i < k and at < mp
         assert!(k <= t.dim() && t.mp % (4 * LANES) == 0);
         assert!(t.sec.dk.len() >= k.div_ceil(LANES) * LANES && t.zhat.len() >= t.mp);
         assert!(t.diff.len() >= k * t.mp && t.e_next.len() >= k * t.mp && t.y.len() >= 2 * t.mp);
@@ -228,16 +228,19 @@ mod avx2 {
             // norms need no mask
             let magnitude = _mm256_castsi256_pd(_mm256_set1_epi64x(i64::MAX));
             for at in (0..kp).step_by(LANES) {
-                let mut z = [0.0; LANES];
-                for (l, x) in z.iter_mut().enumerate() {
+                // built in registers (scalar stores read back by a vector load would stall)
+                let z = |l: usize| {
                     if at + l < k {
-                        *x = t.zs[t.kept[at + l]];
+                        t.zs[t.kept[at + l]]
+                    } else {
+                        0.0
                     }
-                }
+                };
+                let z = _mm256_set_pd(z(3), z(2), z(1), z(0));
                 let z2 = _mm256_max_pd(load_unchecked(&t.zhat, at), _mm256_setzero_pd());
                 let r = _mm256_or_pd(
                     _mm256_and_pd(magnitude, _mm256_sqrt_pd(z2)),
-                    _mm256_andnot_pd(magnitude, _mm256_loadu_pd(z.as_ptr())),
+                    _mm256_andnot_pd(magnitude, z),
                 );
                 // the padding lanes: zero (their z is zero, but -0.0 or NaN must not pass)
                 let a = at as f64;
@@ -245,33 +248,58 @@ mod avx2 {
                 let real = _mm256_cmp_pd::<_CMP_LT_OQ>(idx, _mm256_set1_pd(k as f64));
                 store_unchecked(&mut t.zhat, at, _mm256_and_pd(real, r));
             }
+            // y_i = zhat / diff_i in place of diff_i, and every vector's scale
+            // 1 / ||y_i|| before the products: the norms of four vectors are summed across
+            // lanes together (the same sums, `(h0 + h1) + (h2 + h3)`) and take one square
+            // root and one division, so their latencies overlap instead of delaying each
+            // vector's products in turn
+            let zero = _mm256_setzero_pd();
+            for i0 in (0..kp).step_by(LANES) {
+                let mut n2 = [zero; LANES];
+                for (p, n) in n2.iter_mut().enumerate() {
+                    let i = i0 + p;
+                    if i >= k {
+                        break;
+                    }
+                    for at in (0..kp).step_by(LANES) {
+                        let y = _mm256_div_pd(
+                            load_unchecked(&t.zhat, at),
+                            load_unchecked(&t.diff, i * mp + at),
+                        );
+                        store_unchecked(&mut t.diff, i * mp + at, y);
+                        *n = _mm256_fmadd_pd(y, y, *n);
+                    }
+                }
+                let s01 = _mm256_add_pd(
+                    _mm256_unpacklo_pd(n2[0], n2[1]),
+                    _mm256_unpackhi_pd(n2[0], n2[1]),
+                );
+                let s23 = _mm256_add_pd(
+                    _mm256_unpacklo_pd(n2[2], n2[3]),
+                    _mm256_unpackhi_pd(n2[2], n2[3]),
+                );
+                let norm2 = _mm256_add_pd(
+                    _mm256_permute2f128_pd::<0x20>(s01, s23),
+                    _mm256_permute2f128_pd::<0x31>(s01, s23),
+                );
+                // rows past k: 1 / 0, never read
+                store_unchecked(&mut t.y, i0, _mm256_div_pd(one, _mm256_sqrt_pd(norm2)));
+            }
             // two eigenvectors at a time: each column chunk of E is loaded once for both
             let e = t.e.as_ptr();
             let mut i = 0;
             while i < k {
                 let pair = (k - i).min(2);
-                let mut scale = [0.0; 2];
-                for (p, sc) in scale.iter_mut().enumerate().take(pair) {
-                    let mut n2 = _mm256_setzero_pd();
-                    for at in (0..kp).step_by(LANES) {
-                        let y = _mm256_div_pd(
-                            load_unchecked(&t.zhat, at),
-                            load_unchecked(&t.diff, (i + p) * mp + at),
-                        );
-                        store_unchecked(&mut t.y, p * mp + at, y);
-                        n2 = _mm256_fmadd_pd(y, y, n2);
-                    }
-                    let mut h = [0.0; LANES];
-                    _mm256_storeu_pd(h.as_mut_ptr(), n2);
-                    *sc = 1.0 / ((h[0] + h[1]) + (h[2] + h[3])).sqrt();
-                }
+                // a last single vector is paired with itself (the copy is not stored)
+                let rows = [i * mp, (i + pair - 1) * mp];
+                let scale = [t.y[i], t.y[i + pair - 1]];
                 // four row chunks per column: independent accumulators, so the FMA latency
                 // chain is k long (mp is a multiple of 4 LANES)
                 for at in (0..mp).step_by(4 * LANES) {
                     let mut acc = [[_mm256_setzero_pd(); 4]; 2];
                     for jx in 0..k {
-                        let w0 = _mm256_set1_pd(t.y[jx] * scale[0]);
-                        let w1 = _mm256_set1_pd(t.y[mp + jx] * scale[1]);
+                        let w0 = _mm256_set1_pd(t.diff[rows[0] + jx] * scale[0]);
+                        let w1 = _mm256_set1_pd(t.diff[rows[1] + jx] * scale[1]);
                         let col = t.cols[jx] + at;
                         debug_assert!(col + 4 * LANES <= t.e.len());
                         // SAFETY: `cols[jx]` is a column offset (a multiple of mp below
