@@ -149,7 +149,25 @@ impl Task {
         {
             let src = data.jacobian_position.as_slice();
             let dst = self.jacobian.as_mut_slice();
-            for b in &self.blocks {
+            // every tip targeted in order with position rows only (the whole hand's usual
+            // task): each column is the source column, weighted by blocks, in one pass
+            let in_order = m == full_m
+                && self
+                    .blocks
+                    .iter()
+                    .enumerate()
+                    .all(|(i, b)| b.tip == i && b.start == 3 * i);
+            if in_order {
+                let columns = src.chunks_exact(full_m).zip(dst.chunks_exact_mut(m));
+                for (s_col, d_col) in columns.take(n) {
+                    let rows = s_col.chunks_exact(3).zip(d_col.chunks_exact_mut(3));
+                    for ((s3, d3), b) in rows.zip(&self.blocks) {
+                        let w = b.weight;
+                        d3.copy_from_slice(&[w * s3[0], w * s3[1], w * s3[2]]);
+                    }
+                }
+            }
+            for b in self.blocks.iter().filter(|_| !in_order) {
                 let (w, d, s) = (b.weight, b.start, 3 * b.tip);
                 assert!(
                     d + 3 <= m && s + 3 <= full_m,

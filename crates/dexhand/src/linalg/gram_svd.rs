@@ -450,7 +450,13 @@ mod avx2 {
         for at in (0..scale.len()).step_by(LANES) {
             let mut v = [0.0; LANES];
             let n = k.saturating_sub(at).min(LANES);
-            v[..n].copy_from_slice(&values[at..at + n]);
+            // a whole chunk is read as it is (scalar stores read back by the vector load
+            // below would stall it)
+            if n == LANES {
+                v = super::lanes(&values[at..]);
+            } else {
+                v[..n].copy_from_slice(&values[at..at + n]);
+            }
             // SAFETY (the block): AVX2 is the caller's contract; `v` and the chunk of
             // `scale` hold four values
             unsafe {

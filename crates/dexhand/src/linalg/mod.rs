@@ -58,6 +58,26 @@ pub(crate) fn all_finite(x: &[f64]) -> bool {
     acc.iter().all(|a| *a == 0.0) && rest.iter().all(|v| v.is_finite())
 }
 
+/// `dst.copy_from_slice(src)` for the short copies of the kernels (a few to a few dozen
+/// values): fixed-size moves of whole [`LANES`]-chunks and of the rest, where
+/// `copy_from_slice` of a length known only at run time calls `memcpy`.
+#[inline(always)]
+pub(crate) fn copy_short(dst: &mut [f64], src: &[f64]) {
+    assert_eq!(dst.len(), src.len(), "copy_short: equal lengths");
+    let mut d = dst.chunks_exact_mut(LANES);
+    let mut s = src.chunks_exact(LANES);
+    for (d4, s4) in (&mut d).zip(&mut s) {
+        d4.copy_from_slice(&lanes(s4));
+    }
+    let (d, s) = (d.into_remainder(), s.remainder());
+    match d.len() {
+        1 => d.copy_from_slice(&[s[0]]),
+        2 => d.copy_from_slice(&[s[0], s[1]]),
+        3 => d.copy_from_slice(&[s[0], s[1], s[2]]),
+        _ => {}
+    }
+}
+
 /// A [`LANES`]-chunk as an array (loaded at once, so that the compiler may use one vector
 /// load; the chunk iterators guarantee the length).
 #[inline(always)]

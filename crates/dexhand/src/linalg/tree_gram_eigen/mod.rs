@@ -42,7 +42,7 @@ mod sort;
 mod tests;
 
 use super::secular::SecularRoots;
-use super::{all_finite, LinalgError, LANES};
+use super::{all_finite, copy_short, LinalgError, LANES};
 use blocks::BlockWork;
 use nalgebra::DMatrix;
 use sort::sort_indices_descending;
@@ -316,8 +316,10 @@ impl TreeGramEigen {
             let (s, l) = (blk.start, blk.len);
             for q in 0..l {
                 self.d[s + q] = blk.values[q];
-                self.e[(s + q) * mp + s..(s + q) * mp + s + l]
-                    .copy_from_slice(&blk.vectors[q * l..(q + 1) * l]);
+                copy_short(
+                    &mut self.e[(s + q) * mp + s..(s + q) * mp + s + l],
+                    &blk.vectors[q * l..(q + 1) * l],
+                );
             }
         }
         // the shared columns, one rank-one update each; the first one's E is block-diagonal,
@@ -325,7 +327,7 @@ impl TreeGramEigen {
         // to a sum of products changes nothing: the same bits)
         for t in 0..self.shared.len() {
             let c = self.shared[t];
-            self.w[..m].copy_from_slice(&js[c * m..(c + 1) * m]);
+            copy_short(&mut self.w[..m], &js[c * m..(c + 1) * m]);
             let first = t == 0;
             for (i, zi) in self.z.iter_mut().enumerate() {
                 let (lo, hi) = if first {
@@ -351,9 +353,10 @@ impl TreeGramEigen {
         sort_indices_descending(&mut self.order, &self.d);
         for (dst, &src) in self.order.iter().enumerate() {
             self.values[dst] = self.d[src];
-            self.vectors
-                .column_mut(dst)
-                .copy_from_slice(&self.e[src * mp..src * mp + m]);
+            copy_short(
+                &mut self.vectors.as_mut_slice()[dst * m..(dst + 1) * m],
+                &self.e[src * mp..src * mp + m],
+            );
         }
         self.flops = flops;
         Ok(true)

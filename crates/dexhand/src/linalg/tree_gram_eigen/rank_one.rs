@@ -4,7 +4,7 @@
 
 use super::sort::sort_indices;
 use super::TreeGramEigen;
-use crate::linalg::{lanes, LANES};
+use crate::linalg::{copy_short, lanes, LANES};
 
 impl TreeGramEigen {
     /// Replaces the decomposition `(d, E)` of `A` by that of `A + w w^T`, with `z = E^T w` in
@@ -89,7 +89,10 @@ impl TreeGramEigen {
         for s in 0..m {
             if self.deflated[s] {
                 let src = self.order[s] * mp;
-                self.e_next[col * mp..(col + 1) * mp].copy_from_slice(&self.e[src..src + mp]);
+                copy_short(
+                    &mut self.e_next[col * mp..(col + 1) * mp],
+                    &self.e[src..src + mp],
+                );
                 self.d_next[col] = self.ds[s];
                 col += 1;
             }
