@@ -22,6 +22,17 @@ pub fn forward_kinematics(
     q: &[f64],
 ) -> Result<(), InputError> {
     super::configuration::check_configuration(model, q)?;
+    // every angle's sine and cosine first (up to SINCOS_AHEAD joints): the library calls run
+    // back to back, and the products below have no call in their midst to spill around
+    let ahead = q.len() <= SINCOS_AHEAD;
+    let mut sin_cos = [(0.0, 1.0); SINCOS_AHEAD];
+    if ahead {
+        for ((sc, &qi), kind) in sin_cos.iter_mut().zip(q).zip(&model.kinds) {
+            if is_z_revolute(kind) {
+                *sc = qi.sin_cos();
+            }
+        }
+    }
     // the previous joint's pose, kept at hand: it is the parent of most joints (a finger's
     // chain), and reading it back from `joint_poses` right after storing it stalls the load
     let mut previous = model.base;
@@ -33,9 +44,9 @@ pub fn forward_kinematics(
         };
         let fixed = parent * model.placements[i];
         let pose = match model.kinds[i] {
-            JointKind::Revolute { axis } if axis.x == 0.0 && axis.y == 0.0 && axis.z == 1.0 => {
+            ref kind if is_z_revolute(kind) => {
                 // z axis (every DH joint): R Rz(q) mixes the first two columns only
-                let (s, c) = qi.sin_cos();
+                let (s, c) = if ahead { sin_cos[i] } else { qi.sin_cos() };
                 let r = fixed.rotation.matrix();
                 let (c0, c1) = (r.column(0).into_owned(), r.column(1).into_owned());
                 let mut m = *r;
@@ -60,4 +71,13 @@ pub fn forward_kinematics(
         data.tip_poses[t] = parent * model.tip_offsets[t];
     }
     Ok(())
+}
+
+/// The most joints whose `sin_cos` [`forward_kinematics`] takes ahead, on the stack.
+const SINCOS_AHEAD: usize = 32;
+
+/// A revolute joint about its frame's z axis (every DH joint).
+#[inline(always)]
+fn is_z_revolute(kind: &JointKind) -> bool {
+    matches!(kind, JointKind::Revolute { axis } if axis.x == 0.0 && axis.y == 0.0 && axis.z == 1.0)
 }
