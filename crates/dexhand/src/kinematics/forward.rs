@@ -22,16 +22,31 @@ pub fn forward_kinematics(
     q: &[f64],
 ) -> Result<(), InputError> {
     super::configuration::check_configuration(model, q)?;
+    // every angle's sine and cosine first (up to SINCOS_AHEAD joints): the library calls run
+    // back to back, and the products below have no call in their midst to spill around
+    let ahead = q.len() <= SINCOS_AHEAD;
+    let mut sin_cos = [(0.0, 1.0); SINCOS_AHEAD];
+    if ahead {
+        for ((sc, &qi), kind) in sin_cos.iter_mut().zip(q).zip(&model.kinds) {
+            if is_z_revolute(kind) {
+                *sc = qi.sin_cos();
+            }
+        }
+    }
+    // the previous joint's pose, kept at hand: it is the parent of most joints (a finger's
+    // chain), and reading it back from `joint_poses` right after storing it stalls the load
+    let mut previous = model.base;
     for (i, &qi) in q.iter().enumerate() {
         let parent = match model.parents[i] {
+            Some(p) if p + 1 == i => previous,
             Some(p) => data.joint_poses[p],
             None => model.base,
         };
         let fixed = parent * model.placements[i];
         let pose = match model.kinds[i] {
-            JointKind::Revolute { axis } if axis.x == 0.0 && axis.y == 0.0 && axis.z == 1.0 => {
+            ref kind if is_z_revolute(kind) => {
                 // z axis (every DH joint): R Rz(q) mixes the first two columns only
-                let (s, c) = qi.sin_cos();
+                let (s, c) = if ahead { sin_cos[i] } else { qi.sin_cos() };
                 let r = fixed.rotation.matrix();
                 let (c0, c1) = (r.column(0).into_owned(), r.column(1).into_owned());
                 let mut m = *r;
@@ -45,6 +60,7 @@ pub fn forward_kinematics(
         data.joint_axes[i] = pose.rotation * model.kinds[i].axis().into_inner();
         data.joint_origins[i] = pose.translation.vector;
         data.joint_poses[i] = pose;
+        previous = pose;
         data.q[i] = qi;
     }
     for t in 0..model.n_tips() {
@@ -55,4 +71,13 @@ pub fn forward_kinematics(
         data.tip_poses[t] = parent * model.tip_offsets[t];
     }
     Ok(())
+}
+
+/// The most joints whose `sin_cos` [`forward_kinematics`] takes ahead, on the stack.
+const SINCOS_AHEAD: usize = 32;
+
+/// A revolute joint about its frame's z axis (every DH joint).
+#[inline(always)]
+fn is_z_revolute(kind: &JointKind) -> bool {
+    matches!(kind, JointKind::Revolute { axis } if axis.x == 0.0 && axis.y == 0.0 && axis.z == 1.0)
 }
