@@ -24,7 +24,7 @@ use super::map::{ResolvedMap, RetargetMap, KEYPOINTS};
 use super::mode::RetargetMode;
 use super::retargeter::{RetargetSettings, RetargetStep, Retargeter};
 use super::RetargetError;
-use crate::kinematics::{compute_jacobians, forward_kinematics};
+use crate::kinematics::forward_kinematics;
 use crate::model::HandModel;
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
@@ -301,11 +301,12 @@ fn project_q(
 
 /// Pass 2b: `iterations` projected gradient steps on the whole trajectory's tip error
 /// `sum_t sum_i |p*_ti - p_i(q_t)|^2` inside the velocity-feasible set, from pass 2's
-/// projection (docs/DESIGN.md section 13). Each step moves every joint along its gradient
-/// `sum_i J_ij . e_ti`, scaled by `step` over its mean squared Jacobian column (a per-joint
-/// metric, so the exact projection of pass 2 is still the metric's projection), clamps into
-/// the joint limits and projects; a step that would raise the error is not taken and `step`
-/// is halved.
+/// projection (docs/DESIGN.md section 13). Each step moves every joint of every frame along
+/// its gradient `sum_i J_tij . e_ti`, scaled by `step` over that frame's squared Jacobian
+/// column (a diagonal Gauss-Newton step, the column floored at a tenth of its mean over the
+/// frames), clamps into the joint limits and projects; a step that would raise the error is
+/// not taken and `step` is halved. The Jacobian columns are those of the joints on each
+/// tip's path only, from the FK's joint axes and origins.
 fn refine(
     bounded: &Retargeter,
     model: &HandModel,
@@ -322,38 +323,103 @@ fn refine(
     let mut data = crate::data::HandData::new(model);
     let map = bounded.map();
     let (lower, upper) = (model.coupled_lower(), model.coupled_upper());
-    let free: Vec<usize> = model
-        .independent_joints()
-        .iter()
-        .copied()
-        .filter(|j| !map.locked.iter().any(|(l, _)| l == j))
-        .collect();
+    let paths = TipPaths::new(model, map);
     let mut gradient = Gradient::new(n, model.dof());
     let mut trial_gradient = Gradient::new(n, model.dof());
-    let mut error = gradient.evaluate(model, map, &free, steps, guide, &mut data, true);
+    let mut error = gradient.evaluate(model, &paths, steps, guide, &mut data, true);
     let mut y = guide.clone();
     for it in 0..iterations {
         for (k, q) in y.iter_mut().enumerate() {
             q.copy_from_slice(&guide[k]);
-            for &j in &free {
+            for &j in &paths.free {
                 if gradient.diag[j] > 1e-12 {
                     let moved = q[j] + step * gradient.rows[k][j] / gradient.diag[j];
                     q[j] = moved.clamp(lower[j], upper[j]);
                 }
             }
         }
-        let trial = project_q(bounded, model, &times, &y);
+        let mut trial = project_q(bounded, model, &times, &y);
+        for q in &mut trial {
+            crate::kinematics::derive_followers(model, q);
+        }
         // the last trial needs only its error
         let last = it + 1 == iterations;
-        let trial_error =
-            trial_gradient.evaluate(model, map, &free, steps, &trial, &mut data, !last);
+        let trial_error = trial_gradient.evaluate(model, &paths, steps, &trial, &mut data, !last);
         if trial_error > error {
             step *= 0.5;
             continue;
         }
         *guide = trial;
         error = trial_error;
+
         std::mem::swap(&mut gradient, &mut trial_gradient);
+    }
+}
+
+/// Per mapped tip, the free independent joints that move it, each with the joints on the
+/// tip's path whose columns make its column (itself, its followers with their multipliers).
+struct TipPaths {
+    /// The independent joints not locked by the map.
+    free: Vec<usize>,
+    /// Per map entry: its tip and its range in `joints`.
+    tips: Vec<(usize, std::ops::Range<usize>)>,
+    /// `(free joint, its range in `parts`)`.
+    joints: Vec<(usize, std::ops::Range<usize>)>,
+    /// `(joint on the path, multiplier)`.
+    parts: Vec<(usize, f64)>,
+}
+
+impl TipPaths {
+    fn new(model: &HandModel, map: &ResolvedMap) -> Self {
+        let free: Vec<usize> = model
+            .independent_joints()
+            .iter()
+            .copied()
+            .filter(|j| !map.locked.iter().any(|(l, _)| l == j))
+            .collect();
+        let (mut tips, mut joints, mut parts) = (Vec::new(), Vec::new(), Vec::new());
+        for &tip in &map.tip {
+            let support = model.support(tip);
+            let first = joints.len();
+            for &j in &free {
+                let begin = parts.len();
+                let own = std::iter::once((j, 1.0)).chain(model.followers(j).iter().copied());
+                parts.extend(own.filter(|(k, _)| support.contains(k)));
+                if parts.len() > begin {
+                    joints.push((j, begin..parts.len()));
+                }
+            }
+            tips.push((tip, first..joints.len()));
+        }
+        Self {
+            free,
+            tips,
+            joints,
+            parts,
+        }
+    }
+}
+
+impl TipPaths {
+    /// The Jacobian column (joint's followers folded in) at tip position `p` of the joint
+    /// whose parts are `parts`, from the last FK's joint axes and origins.
+    fn column(
+        &self,
+        model: &HandModel,
+        data: &crate::data::HandData,
+        p: Vector3<f64>,
+        parts: std::ops::Range<usize>,
+    ) -> Vector3<f64> {
+        let mut c = Vector3::zeros();
+        for &(f, m) in &self.parts[parts] {
+            let z = data.joint_axes[f];
+            c += m * if model.kinds[f].is_revolute() {
+                z.cross(&(p - data.joint_origins[f]))
+            } else {
+                z
+            };
+        }
+        c
     }
 }
 
@@ -374,12 +440,10 @@ impl Gradient {
 
     /// Returns `sum |p* - p(q)|^2` over the trajectory `qs`, and with `with_gradient`
     /// writes the gradient rows and the diagonal.
-    #[allow(clippy::too_many_arguments)]
     fn evaluate(
         &mut self,
         model: &HandModel,
-        map: &ResolvedMap,
-        free: &[usize],
+        paths: &TipPaths,
         steps: &[RetargetStep],
         qs: &[Vec<f64>],
         data: &mut crate::data::HandData,
@@ -389,37 +453,29 @@ impl Gradient {
         self.diag.fill(0.0);
         let mut error = 0.0;
         for (k, q) in qs.iter().enumerate() {
-            self.rows[k].fill(0.0);
             if forward_kinematics(model, data, q).is_err() {
                 return f64::INFINITY;
             }
+            let row = &mut self.rows[k];
             if with_gradient {
-                compute_jacobians(model, data);
+                row.fill(0.0);
             }
-            for (i, &tip) in map.tip.iter().enumerate() {
-                let e = steps[k].targets[i] - data.tip_position(tip);
+            for (i, (tip, range)) in paths.tips.iter().enumerate() {
+                let p = data.tip_position(*tip);
+                let e = steps[k].targets[i] - p;
                 error += e.norm_squared();
                 if !with_gradient {
                     continue;
                 }
-                for &j in free {
-                    let mut c = column(data, tip, j);
-                    for &(f, m) in model.followers(j) {
-                        c += m * column(data, tip, f);
-                    }
-                    self.rows[k][j] += c.dot(&e);
-                    self.diag[j] += c.norm_squared() / n;
+                for (j, parts) in &paths.joints[range.clone()] {
+                    let c = paths.column(model, data, p, parts.clone());
+                    row[*j] += c.dot(&e);
+                    self.diag[*j] += c.norm_squared() / n;
                 }
             }
         }
         error
     }
-}
-
-/// Rows of tip `tip`, column `j` of the position Jacobian.
-fn column(data: &crate::data::HandData, tip: usize, j: usize) -> Vector3<f64> {
-    let c = data.jacobian_position.column(j);
-    Vector3::new(c[3 * tip], c[3 * tip + 1], c[3 * tip + 2])
 }
 
 /// The buffers of [`Projection::project`].
@@ -566,7 +622,43 @@ fn procrustes<'a>(
 
 #[cfg(test)]
 mod tests {
-    use super::Projection;
+    use super::{Projection, TipPaths};
+
+    /// The gradient's columns on the tips' paths are the whole-hand Jacobian's, followers
+    /// folded, and every other column of a mapped tip is zero.
+    #[test]
+    fn the_path_columns_equal_the_folded_whole_hand_jacobian() {
+        use crate::kinematics::{compute_jacobians, fold_followers, forward_kinematics};
+        for name in ["shadow", "thesis"] {
+            let model = crate::model::load_model(name).unwrap();
+            let map = super::super::builtin_map(&model).unwrap();
+            let map = super::ResolvedMap::resolve(&map, &model).unwrap();
+            let paths = TipPaths::new(&model, &map);
+            let mut data = crate::data::HandData::new(&model);
+            let mut rng = crate::random::SplitMix64::new(3);
+            let mut q: Vec<f64> = (0..model.dof())
+                .map(|j| model.lower()[j] + rng.uniform() * (model.upper()[j] - model.lower()[j]))
+                .collect();
+            crate::kinematics::derive_followers(&model, &mut q);
+            forward_kinematics(&model, &mut data, &q).unwrap();
+            compute_jacobians(&model, &mut data);
+            let mut full = data.jacobian_position.clone();
+            fold_followers(&model, &mut full);
+            for (tip, range) in &paths.tips {
+                let p = data.tip_position(*tip);
+                let listed: Vec<usize> = paths.joints[range.clone()].iter().map(|x| x.0).collect();
+                for &j in &paths.free {
+                    let want = full.fixed_view::<3, 1>(3 * tip, j).into_owned();
+                    let got = match paths.joints[range.clone()].iter().find(|x| x.0 == j) {
+                        Some((_, parts)) => paths.column(&model, &data, p, parts.clone()),
+                        None => nalgebra::Vector3::zeros(),
+                    };
+                    assert!((got - want).norm() < 1e-12, "{name} tip {tip} joint {j}");
+                    assert!(listed.contains(&j) || want.norm() == 0.0);
+                }
+            }
+        }
+    }
 
     /// The projection by Dykstra's alternating projections onto the even and the odd pairs
     /// (slow but plainly right), as the reference.

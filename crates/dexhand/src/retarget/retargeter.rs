@@ -329,8 +329,9 @@ impl Retargeter {
             None => self.settings.first_iterations,
             Some(_) => self.settings.iterations,
         };
-        if self.guide_slack == Some(0.0) && dt.is_some() {
-            // a zero-width box: the guide clamped into the causal box is the frame's q
+        if self.guide_slack == Some(0.0) {
+            // a zero-width box (the first frame's too): the guide clamped into the causal box
+            // is the frame's q
             self.step.status = IkStatus::MaxIterations;
             self.step.iterations = 0;
         } else {
