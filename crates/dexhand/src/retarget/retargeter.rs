@@ -312,15 +312,8 @@ impl Retargeter {
             self.fit_transform(&k);
         }
         let scale = self.scale.unwrap_or(scale);
-        let k = self.gate.accepted();
-        self.mode.targets(
-            &self.map,
-            scale,
-            &self.translation,
-            k,
-            &mut self.step.targets,
-        );
-        self.set_targets();
+        let k = *self.gate.accepted();
+        self.set_targets(scale, &k);
         if self.guide_slack.is_some() {
             self.step.q.copy_from_slice(&self.guide);
             clamp_to_limits(&self.boxed, &mut self.step.q);
@@ -410,14 +403,7 @@ impl Retargeter {
     ) {
         let Some(scale) = self.scale else { return };
         self.narrow_box(None);
-        self.mode.targets(
-            &self.map,
-            scale,
-            &self.translation,
-            k,
-            &mut self.step.targets,
-        );
-        self.set_targets();
+        self.set_targets(scale, k);
         self.ik.settings.max_iterations = iterations;
         if self
             .ik
@@ -440,8 +426,15 @@ impl Retargeter {
         (self.speed_bound[j] * dt).min(self.settings.max_jump)
     }
 
-    /// Copies the map entries' targets into the IK's targets.
-    fn set_targets(&mut self) {
+    /// The mode's targets of keypoints `k` at `scale`, copied into the IK's targets.
+    fn set_targets(&mut self, scale: f64, k: &[Vector3<f64>; KEYPOINTS]) {
+        self.mode.targets(
+            &self.map,
+            scale,
+            &self.translation,
+            k,
+            &mut self.step.targets,
+        );
         for (i, &tip) in self.map.tip.iter().enumerate() {
             let p = self.step.targets[i];
             let name = &self.model.tip_names()[tip];
@@ -463,9 +456,7 @@ impl Retargeter {
         let n = self.map.len() as f64;
         for _ in 0..self.settings.calibration_rounds {
             let s = self.scale.unwrap_or(start);
-            self.mode
-                .targets(&self.map, s, &self.translation, k, &mut self.step.targets);
-            self.set_targets();
+            self.set_targets(s, k);
             let solved = self.ik.solve_into(
                 &self.boxed,
                 &self.targets,
