@@ -55,19 +55,29 @@ fn grasp_reaches_and_holds_the_sphere() {
     // rounding level (here: the slow joint-error gain times 1 + i 1e-12) gives other
     // contact transients (`dexhand run NAME --ensemble N`; the ensembles are in
     // docs/BENCHMARKS.md section 11). So the band is stated on five such runs: in every run,
-    // over the hold (from 1.4 s), no contact lost, the mean |F - F*| below 0.13 N, no error
-    // beyond 0.8 N, every grasping tip's mean force within 0.3 N of the 1 N reference.
+    // over the hold (from 1.4 s), no contact lost, every tip's mean |F - F*| below 0.10 N
+    // and its mean force within 0.3 N of the 1 N reference, no error beyond 0.6 N (10 runs:
+    // worst tip 0.080-0.082 N, largest 0.44-0.54 N; 0.27 N and 0.74 N with the thumb's play
+    // left to the force loop, `compensate_play_on_redundant_chains = false`).
     for (i, s) in perturbed_runs(LoopScenario::GraspSphere).iter().enumerate() {
         for f in &s.force {
             assert!((f.mean_n - 1.0).abs() < 0.3, "run {i}: {:?}", s.force);
+            assert!(f.mean_abs_error_n < 0.10, "run {i}: {:?}", s.force);
             assert_eq!(f.contact_losses, 0, "run {i}: {:?}", s.force);
         }
-        let mean = s.force_mean_abs_error_n.unwrap();
-        assert!(mean < 0.13, "run {i}: mean |F - F*| {mean} N");
         let max = s.force_max_abs_error_n.unwrap();
-        assert!(max < 0.8, "run {i}: largest |F - F*| {max} N");
+        assert!(max < 0.6, "run {i}: largest |F - F*| {max} N");
         assert!(s.max_coupling_violation_rad <= 1e-12);
     }
+}
+
+/// The loop settings before the play compensation (docs/DESIGN.md section 12): the
+/// joint-error integrator on `ref - joint`, frozen under load on every chain.
+fn settings_before_play_compensation() -> LoopScenarioSettings {
+    let mut settings = LoopScenarioSettings::default();
+    settings.loop_settings.correction_excludes_lag = false;
+    settings.loop_settings.compensate_play_on_redundant_chains = false;
+    settings
 }
 
 #[test]
@@ -77,7 +87,7 @@ fn correcting_the_unheld_joints_holds_the_thumb() {
     // (docs/BENCHMARKS.md section 11; 10 runs: mean 0.088-0.098 N, largest 0.34-0.38 N,
     // against 0.11-0.12 N and 0.74-0.75 N without): in five runs no contact lost, the mean
     // |F - F*| below 0.10 N and none beyond 0.45 N.
-    let mut settings = LoopScenarioSettings::default();
+    let mut settings = settings_before_play_compensation();
     settings.loop_settings.correct_unheld_joints = true;
     for (i, s) in perturbed_runs_of(LoopScenario::GraspSphere, &settings)
         .iter()
@@ -100,7 +110,7 @@ fn correcting_only_the_unheld_motors_meets_the_grasp_band() {
     // (docs/BENCHMARKS.md section 11; 10 runs: mean 0.073-0.083 N, largest 0.40-0.41 N,
     // worst tip 0.083-0.094 N, against 0.11-0.12 N, 0.74-0.75 N and 0.27 N without): in five
     // runs no contact lost, every tip's mean |F - F*| below 0.10 N and none beyond 0.5 N.
-    let mut settings = LoopScenarioSettings::default();
+    let mut settings = settings_before_play_compensation();
     settings.loop_settings.unheld_share_threshold = 0.1;
     for (i, s) in perturbed_runs_of(LoopScenario::GraspSphere, &settings)
         .iter()
@@ -118,31 +128,29 @@ fn correcting_only_the_unheld_motors_meets_the_grasp_band() {
 #[test]
 fn the_pushed_sphere_stays_held() {
     // five runs perturbed as in the grasp test: every tip keeps its contact through the push
-    // (at most one loss) with a mean |F - F*| below 0.35 N, and the mean over the tips below
-    // 0.2 N
+    // (at most one loss) with a mean |F - F*| below 0.2 N, and the mean over the tips below
+    // 0.15 N (10 runs: worst tip 0.13-0.22 N, three runs with one loss; 0.19-0.30 N before
+    // the play compensation)
     for (i, s) in perturbed_runs(LoopScenario::SpherePush).iter().enumerate() {
         for f in &s.force {
             assert!(f.contact_losses <= 1, "run {i}: {:?}", s.force);
-            assert!(f.mean_abs_error_n < 0.35, "run {i}: {:?}", s.force);
+            assert!(f.mean_abs_error_n < 0.2, "run {i}: {:?}", s.force);
         }
         let mean = s.force_mean_abs_error_n.unwrap();
-        assert!(mean < 0.2, "run {i}: mean |F - F*| {mean} N");
+        assert!(mean < 0.15, "run {i}: mean |F - F*| {mean} N");
     }
 }
 
 #[test]
 fn knob_turns_by_the_asked_angle_with_regrasps() {
     // stated band, over five runs perturbed as in the grasp test (ensembles: docs/BENCHMARKS.md
-    // section 11, 0.0..+2.2 deg over 10 runs): the released knob never short of the asked
-    // angle by more than 0.0175 rad (1 deg), never past it by more than 0.045 rad (2.6 deg),
-    // the median within 0.025 rad (1.4 deg), each with a re-grasp
+    // section 11, -0.1..+1.9 deg over 10 runs): the released knob within 0.035 rad (2 deg) of
+    // the asked angle in every run, the median within 0.0175 rad (1 deg), each with a
+    // re-grasp
     let mut errors = Vec::new();
     for (i, s) in perturbed_runs(LoopScenario::KnobTurn).iter().enumerate() {
         let err = s.knob_angle_error_rad.unwrap();
-        assert!(
-            (-0.0175..0.045).contains(&err),
-            "run {i}: knob error {err} rad"
-        );
+        assert!(err.abs() < 0.035, "run {i}: knob error {err} rad");
         assert!(
             s.knob_strokes.unwrap() >= 2,
             "run {i}: a re-grasp was needed"
@@ -151,7 +159,7 @@ fn knob_turns_by_the_asked_angle_with_regrasps() {
         errors.push(err.abs());
     }
     let median = median_of_five(errors);
-    assert!(median < 0.025, "median knob error {median} rad");
+    assert!(median < 0.0175, "median knob error {median} rad");
 }
 
 fn sphere_data(center: Vector3<f64>) -> (dexhand::HandModel, HandData, Object, ContactParams) {

@@ -1,7 +1,8 @@
 //! `knob-turn-closed`: FF and MF stroke the rim of a knob on a fixed axle (a wheel whose axis
 //! is parallel to the flexion axes) to turn it by `knob_angle`: touch, press, stroke while
 //! pressing, release, return, re-grasp, until the knob's measured angle, once released, is
-//! at the goal (a short one gets a correction stroke aimed past it by the last release loss).
+//! at the goal (a short one gets a correction stroke aimed off it by the last release loss,
+//! with its sign).
 //!
 //! The knob is placed under the fingertip pads of a flexed posture of the model (FK), so the
 //! contact points are reachable by construction.
@@ -48,9 +49,10 @@ pub struct KnobTurn {
     /// Knob angle when the current stroke ended, rad.
     knob_at_stroke_end: f64,
     /// Knob angle lost between a stroke's end and the fingers' lift-off, rad, measured on
-    /// the last stroke (0 before the first): the tips overrun the end, then relax back while
-    /// the load ramps down and drag the knob with them. A stroke aims at
-    /// `goal + release_loss`.
+    /// the last stroke (0 before the first), with its sign: the tips overrun the end, then
+    /// relax back while the load ramps down and drag the knob with them (a loss), or, with
+    /// their play compensated, carry it on (a gain, negative). A stroke aims at
+    /// `goal + release_loss` (docs/DESIGN.md section 12).
     release_loss: f64,
     /// Sweep rate of a stroke, rad/s.
     rate: f64,
@@ -275,7 +277,7 @@ impl KnobTurn {
                 self.radius_now = self.rho + (pre - self.rho) * smooth(tau / LIFT);
                 if tau >= LIFT {
                     // closed on the released angle: the fingers are off, the knob at rest
-                    self.release_loss = (self.knob_at_stroke_end - knob_angle).max(0.0);
+                    self.release_loss = self.knob_at_stroke_end - knob_angle;
                     let next = if knob_angle >= self.goal - GOAL_TOLERANCE {
                         self.done_at = Some(t);
                         KnobPhase::Done

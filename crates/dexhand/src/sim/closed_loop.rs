@@ -181,6 +181,9 @@ pub(super) struct LoopWorkspace {
     /// `(n_motors)`: each motor's share `r_m^2 / |r|^2` of its tip's inward motor row (0 for a
     /// motor whose tip is not at the object), for the joint-error integrator.
     pub(super) motor_force_share: Vec<f64>,
+    /// `(n_motors)`: the motor's tip has more motors than its contact point's 3 coordinates
+    /// (the thumb), for the play compensation under load.
+    pub(super) motor_on_redundant_chain: Vec<bool>,
 }
 
 /// The whole hand in one loop: the model, the state and the workspace, and the stages that
@@ -247,6 +250,12 @@ impl ClosedLoop {
         }
         let substeps = settings.substeps();
         let contact_dt = settings.plant_dt * settings.contact_every as f64;
+        let motor_on_redundant_chain = (0..m)
+            .map(|k| match actuated.motors[k].tip {
+                Some(t) => actuated.motors.iter().filter(|x| x.tip == Some(t)).count() > 3,
+                None => false,
+            })
+            .collect();
         let mut motor_ref = vec![0.0; m];
         actuated.motor_references(&q_ref, &mut motor_ref);
         Ok(Self {
@@ -291,6 +300,7 @@ impl ClosedLoop {
                 joint_row: vec![0.0; n],
                 motor_row: vec![0.0; m],
                 motor_force_share: vec![0.0; m],
+                motor_on_redundant_chain,
             },
             model: LoopModel {
                 hand: model,

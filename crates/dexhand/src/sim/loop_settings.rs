@@ -117,10 +117,12 @@ pub struct LoopSettings {
     #[serde(with = "remote::CurrentSmc")]
     pub current: CurrentSmcParams,
     /// Gain of the joint-error integrator added to each motor reference, 1/s:
-    /// `c += k (ref - joint) / ik_rate` at the IK rate, clamped to +-0.1 rad, frozen while the
-    /// motor's fingertip is loaded (contact or `F* > 0`, where the force loop owns the
-    /// error). It removes the backlash offset and the friction dead band of the gearbox-fed
-    /// SMC. Default 20 (50 ms). Range [0, 1e3]; 0 disables it.
+    /// `c += k (ref - joint) / ik_rate` at the IK rate (less the position loop's lag, with
+    /// [`Self::correction_excludes_lag`]), clamped to +-0.1 rad, frozen while the motor's
+    /// fingertip is loaded (contact or `F* > 0`, where the force loop owns the error) but on
+    /// a redundant chain ([`Self::compensate_play_on_redundant_chains`]). It removes the
+    /// backlash offset and the friction dead band of the gearbox-fed SMC. Default 20 (50 ms).
+    /// Range [0, 1e3]; 0 disables it.
     pub joint_correction_gain: f64,
     /// Under load, the joint-error integrator acts on the part of each motor its tip's contact
     /// does not hold, `1 - r_m^2 / |r|^2` of the tip's inward motor row `r` (a joint with no
@@ -134,6 +136,20 @@ pub struct LoopSettings {
     /// 0.1 holds the grasp's thumb but costs the knob and the push (docs/BENCHMARKS.md
     /// section 11). Range [0, 1]; `correct_unheld_joints` takes precedence.
     pub unheld_share_threshold: f64,
+    /// The joint-error integrator integrates `ref - joint` less the position loop's lag
+    /// behind its commanded angle `ref + c + offset` (the outer loop's offset), which leaves
+    /// `theta - joint - c - offset`, `theta` the fed-back angle ([`Self::position_feedback`]):
+    /// it corrects the play and a held offset, not the lag `w*/lambda` behind a moving
+    /// reference, which is gone once the reference stops and would otherwise stay in the
+    /// correction, frozen under a contact (docs/DESIGN.md section 12). Default true.
+    pub correction_excludes_lag: bool,
+    /// Under load, on a redundant chain (more motors than the 3 coordinates of its contact
+    /// point, the thumb), the correction keeps following the measured play, `c -> theta -
+    /// joint`: the contact does not fix such a chain's joints, and a joint that crosses its
+    /// play is carried back at once instead of by the force loop's integral. The force
+    /// loop's offset is not in it, so it does not fight the force loop (docs/DESIGN.md
+    /// section 12). Default true; the two settings above take precedence.
+    pub compensate_play_on_redundant_chains: bool,
     /// Outer loop. Default force PID with the Fig. 4.41 gains except the integral gain, 12
     /// deg/(N s) instead of 1.5: here the loop samples at 1 kHz, not over the thesis's 20 ms
     /// link, and with 1.5 the integral takes seconds to cross the sheath-friction band
@@ -171,6 +187,8 @@ impl Default for LoopSettings {
             joint_correction_gain: 20.0,
             correct_unheld_joints: false,
             unheld_share_threshold: 0.0,
+            correction_excludes_lag: true,
+            compensate_play_on_redundant_chains: true,
             current: CurrentSmcParams::default(),
             hybrid: HybridMode::Force(ForcePidParams {
                 ki: 12.0,

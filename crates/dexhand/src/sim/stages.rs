@@ -220,24 +220,40 @@ impl ClosedLoop {
         }
         // slow joint-error integrator (backlash and friction dead band): frozen under load, or
         // with `correct_unheld_joints` acting on the part of a motor the contact does not hold,
-        // or in full on a motor whose share is below `unheld_share_threshold`
-        let threshold = model.settings.unheld_share_threshold;
-        let k_c = model.settings.joint_correction_gain / model.settings.ik_rate;
+        // or in full on a motor whose share is below `unheld_share_threshold`, or following
+        // the play on a redundant chain (`compensate_play_on_redundant_chains`)
+        let settings = &model.settings;
+        let threshold = settings.unheld_share_threshold;
+        let k_c = settings.joint_correction_gain / settings.ik_rate;
         if k_c > 0.0 {
             for m in 0..s.actuated.len() {
                 let loaded = match s.actuated.motors[m].tip {
                     Some(t) => s.contacts[t].active || s.force_ref[t] > 0.0,
                     None => false,
                 };
-                let free = match (loaded, model.settings.correct_unheld_joints) {
-                    (false, _) => 1.0,
-                    (true, true) => 1.0 - w.motor_force_share[m],
-                    (true, false) if w.motor_force_share[m] < threshold => 1.0,
+                let a = &s.actuated.states[m];
+                // the play between the fed-back angle and the joint (none with joint feedback)
+                let play_now = match settings.position_feedback {
+                    PositionFeedback::Gearbox => a.angle - a.joint_angle,
+                    PositionFeedback::Joint => 0.0,
+                };
+                let e = if settings.correction_excludes_lag {
+                    // ref - joint less the position loop's lag (ref + c + offset - fed back):
+                    // the play and the offset not yet corrected
+                    play_now - s.motor_correction[m] - s.offset[m]
+                } else {
+                    s.motor_ref[m] - a.joint_angle
+                };
+                let play =
+                    settings.compensate_play_on_redundant_chains && w.motor_on_redundant_chain[m];
+                let step = match (loaded, settings.correct_unheld_joints) {
+                    (false, _) => k_c * e,
+                    (true, true) => k_c * (1.0 - w.motor_force_share[m]) * e,
+                    (true, false) if w.motor_force_share[m] < threshold => k_c * e,
+                    (true, false) if play => k_c * (play_now - s.motor_correction[m]),
                     (true, false) => 0.0,
                 };
-                let joint = s.actuated.states[m].joint_angle;
-                let e = s.motor_ref[m] - joint;
-                s.motor_correction[m] = (s.motor_correction[m] + k_c * free * e).clamp(-0.1, 0.1);
+                s.motor_correction[m] = (s.motor_correction[m] + step).clamp(-0.1, 0.1);
                 s.motor_ref[m] += s.motor_correction[m];
             }
         }
