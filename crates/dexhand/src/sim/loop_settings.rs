@@ -128,13 +128,14 @@ pub struct LoopSettings {
     /// does not hold, `1 - r_m^2 / |r|^2` of the tip's inward motor row `r` (a joint with no
     /// lever on the normal force otherwise floats in its backlash; docs/DESIGN.md section 12).
     /// Default false: it holds the grasp's thumb but costs the push contacts
-    /// (docs/BENCHMARKS.md section 11).
+    /// (docs/BENCHMARKS.md section 11, measured before the play compensation).
     pub correct_unheld_joints: bool,
     /// Under load, a motor whose share of its tip's normal stiffness `r_m^2 / |r|^2` is below
     /// this gets the whole joint-error integrator, the others stay frozen: only the joints
     /// the contact does not hold are corrected (docs/DESIGN.md section 12). Default 0 (off);
     /// 0.1 holds the grasp's thumb but costs the knob and the push (docs/BENCHMARKS.md
-    /// section 11). Range [0, 1]; `correct_unheld_joints` takes precedence.
+    /// section 11, measured before the play compensation). Range [0, 1];
+    /// `correct_unheld_joints` takes precedence.
     pub unheld_share_threshold: f64,
     /// The joint-error integrator integrates `ref - joint` less the position loop's lag
     /// behind its commanded angle `ref + c + offset` (the outer loop's offset), which leaves
