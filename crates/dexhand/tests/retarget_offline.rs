@@ -132,13 +132,14 @@ fn offline_rejects_a_non_increasing_time_and_keeps_the_other_frames() {
     assert_eq!(run.frame_of_step[10], 11);
 }
 
-/// On the shipped recording (with the shared folder): position mode's whole-run transform and
-/// the trajectory's gradient steps bring the mean tip error under the bands below (the
-/// causal tracker gives 10.1 mm on Allegro, 8.7 on the Shadow Hand; the earlier offline run,
-/// three plain calibration rounds and the joint-space projection alone, 7.6 and 4.3: both
-/// fail), and vector mode's angle error under its bands (earlier 3.77 and 3.21 deg), with
-/// every bound kept, and without shrinking the hand: the scale stays at least 0.9 times the
-/// first-frame fit.
+/// On the shipped recording (with the shared folder): position mode's whole-run transform,
+/// pass 1 anchored at the calibration's sample solutions and the trajectory's gradient steps
+/// bring the mean tip error under the bands below: Allegro within the 5 mm (the
+/// causal tracker gives 10.1 mm on Allegro, 8.7 on the Shadow Hand; the offline run without
+/// the anchors 5.6 and 3.7, an earlier one with three plain calibration rounds and the
+/// joint-space projection alone 7.6 and 4.3), and vector mode's angle error under its bands
+/// (earlier 3.77 and 3.21 deg), with every bound kept, and without shrinking the hand: the
+/// scale stays at least 0.9 times the first-frame fit.
 #[test]
 fn offline_position_mode_fits_the_shipped_recording_without_shrinking_the_hand() {
     let Some(dir) = common::shared_dir() else {
@@ -148,8 +149,8 @@ fn offline_position_mode_fits_the_shipped_recording_without_shrinking_the_hand()
         std::fs::read_to_string(dir.join("data/retarget/mediapipe_right_hand.jsonl")).unwrap();
     let frames: Vec<HandFrame> = text.lines().map(|l| parse_frame(l).unwrap()).collect();
     for (path, band_mm, band_deg) in [
-        ("allegro_hand/allegro_hand_right.urdf", 5.7, 3.65),
-        ("shadow_hand/shadow_hand_right.urdf", 3.8, 3.0),
+        ("allegro_hand/allegro_hand_right.urdf", 5.0, 3.65),
+        ("shadow_hand/shadow_hand_right.urdf", 3.75, 3.0),
     ] {
         let file = dir.join("models/dex-urdf").join(path);
         let model = load_model(file.to_str().unwrap()).unwrap();

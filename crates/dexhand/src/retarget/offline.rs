@@ -17,7 +17,8 @@
 //!
 //! Position mode first fits its similarity transform (scale, rotation, translation) on a
 //! sample of the run, alternating the IK on the sample and an over-relaxed Procrustes fit
-//! of the reached tips to the keypoints, instead of the first frame alone.
+//! of the reached tips to the keypoints, instead of the first frame alone; the sample's
+//! solutions under the kept fit then anchor pass 1 at their frames.
 
 use super::frame_input::{check_finite, check_keypoints, BadFrame, FrameError, HandFrame};
 use super::map::{ResolvedMap, RetargetMap, KEYPOINTS};
@@ -43,8 +44,15 @@ pub struct OfflineSettings {
     /// fit's cost under half a pass over all frames. Default 16.
     pub calibration_stride: usize,
     /// Projected gradient steps tried on the whole trajectory's tip error after pass 2 (0:
-    /// pass 2's projection itself). Default 2.
+    /// pass 2's projection itself), vector and pinch modes. Default 2.
     pub refine_iterations: usize,
+    /// The same in position mode. Default 4: its anchored pass 1 runs fewer IK iterations,
+    /// and a step costs less than an IK iteration (docs/DESIGN.md section 13).
+    pub position_refine_iterations: usize,
+    /// How many fewer IK iterations per frame than the retargeter's `iterations` (at least
+    /// 1 is kept) position mode's pass 1 runs, its tracking re-seated every
+    /// `calibration_stride` frames by the calibration's sample solutions. Default 1.
+    pub anchored_iteration_saving: usize,
     /// Their step, as a fraction of each joint's Gauss-Newton step (halved after a step
     /// that raised the error). Default 0.5.
     pub refine_step: f64,
@@ -61,6 +69,8 @@ impl Default for OfflineSettings {
             calibration_stride: 16,
             relaxation: 3.0,
             refine_iterations: 2,
+            position_refine_iterations: 4,
+            anchored_iteration_saving: 1,
             refine_step: 0.5,
         }
     }
@@ -98,19 +108,46 @@ pub fn retarget_offline(
         ..settings
     };
     let (accepted, rejected) = accept(frames);
-    let mut transform = None;
+    let mut calibration = None;
     if mode == RetargetMode::Position {
-        transform = calibrate(model, map, free, &offline, frames, &accepted)?;
+        calibration = calibrate(model, map, free, &offline, frames, &accepted)?;
     }
-    let mut first = Retargeter::new(model, map, mode, free)?;
+    let transform = calibration.as_ref().map(|c| c.transform);
+    let pass1 = match &calibration {
+        Some(_) => RetargetSettings {
+            iterations: free
+                .iterations
+                .saturating_sub(offline.anchored_iteration_saving)
+                .max(1),
+            ..free
+        },
+        None => free,
+    };
+    let refine_iterations = match mode {
+        RetargetMode::Position => offline.position_refine_iterations,
+        _ => offline.refine_iterations,
+    };
+    let mut first = Retargeter::new(model, map, mode, pass1)?;
     if let Some((s, r, c)) = transform {
         first.set_transform(s, &r, &c);
     }
+    let mut anchors = calibration.map(|c| c.anchors).unwrap_or_default();
+    anchors.reverse();
     let mut free_steps = Vec::with_capacity(accepted.len());
-    for &i in &accepted {
+    for (k, &i) in accepted.iter().enumerate() {
         let f = &frames[i];
+        // a sample frame takes the calibration's solution (clamped into pass 1's box: the
+        // limits and the jump bound) instead of an IK solve
+        let step = match anchors.last() {
+            Some((at, q)) if *at == k => {
+                let step = first.step_guided(f.t, &f.keypoints, q, 0.0);
+                anchors.pop();
+                step
+            }
+            _ => first.step(f.t, &f.keypoints),
+        };
         // `accept` checks what `step` checks
-        if let Ok(step) = first.step(f.t, &f.keypoints) {
+        if let Ok(step) = step {
             free_steps.push(step.clone());
         }
     }
@@ -124,7 +161,7 @@ pub fn retarget_offline(
         model,
         &free_steps,
         &mut guide,
-        offline.refine_iterations,
+        refine_iterations,
         offline.refine_step,
     );
     let mut steps = Vec::with_capacity(accepted.len());
@@ -172,12 +209,25 @@ const MIN_SCALE: f64 = 0.9;
 /// A similarity transform: scale, rotation data -> base, translation.
 type Similarity = (f64, Matrix3<f64>, Vector3<f64>);
 
+/// Position mode's whole-run calibration: the transform kept, and the sample's solutions
+/// under it, each with its frame's index into the accepted frames, in order.
+struct Calibration {
+    transform: Similarity,
+    anchors: Vec<(usize, Vec<f64>)>,
+    /// m: the sample's mean tip distance to its targets under the kept transform (the tests
+    /// check the anchors against it).
+    #[cfg_attr(not(test), allow(dead_code))]
+    error: f64,
+}
+
 /// Position mode's whole-run transform (docs/DESIGN.md section 13): every
 /// `calibration_stride`-th accepted frame is tracked once (the first-frame fit, then twice
 /// the iterations, no velocity bound), then each round refits the transform to the sample
 /// (a Procrustes fit, over-relaxed; the scale kept in `[MIN_SCALE, 2]` times the first-frame
 /// fit) and re-solves every sample frame from its last solution with `iterations` steps.
-/// `None` when the map fixes the scale.
+/// `None` when the map fixes the scale. The sample's solutions of the round kept are
+/// returned with it: they had many more iterations (and a continuation over the rounds'
+/// transforms) than pass 1's warm-started tracking gives a frame.
 fn calibrate(
     model: &HandModel,
     map: &RetargetMap,
@@ -185,21 +235,24 @@ fn calibrate(
     offline: &OfflineSettings,
     frames: &[HandFrame],
     accepted: &[usize],
-) -> Result<Option<Similarity>, RetargetError> {
+) -> Result<Option<Calibration>, RetargetError> {
     let sparse = RetargetSettings {
         iterations: 2 * free.iterations,
         ..free
     };
     let mut round = Retargeter::new(model, map, RetargetMode::Position, sparse)?;
-    let sample: Vec<usize> = accepted
+    // (index into `accepted`, index into `frames`)
+    let sample: Vec<(usize, usize)> = accepted
         .iter()
-        .step_by(offline.calibration_stride.max(1))
         .copied()
+        .enumerate()
+        .step_by(offline.calibration_stride.max(1))
         .collect();
     let mut q = Vec::with_capacity(sample.len());
     let mut tips = Vec::with_capacity(sample.len());
-    for &i in &sample {
+    for &(_, i) in &sample {
         let f = &frames[i];
+        // `accept` checks what `step` checks: every sample frame has its solution
         if let Ok(step) = round.step(f.t, &f.keypoints) {
             q.push(step.q.clone());
             tips.push(step.tips.clone());
@@ -212,8 +265,9 @@ fn calibrate(
         return Ok(None);
     }
     let mut fit = (start, round.map().rotation, *round.translation());
-    let keypoints = |k: usize| &frames[sample[k]].keypoints;
+    let keypoints = |k: usize| &frames[sample[k].1].keypoints;
     let (mut best, mut best_error) = (fit, sample_error(round.map(), &tips, keypoints, fit));
+    let mut best_q = q.clone();
     for _ in 0..offline.calibration_rounds {
         let Some(next) = procrustes(
             round.map(),
@@ -234,9 +288,15 @@ fn calibrate(
         let error = sample_error(round.map(), &tips, keypoints, fit);
         if error < best_error {
             (best, best_error) = (fit, error);
+            best_q.clone_from(&q);
         }
     }
-    Ok(Some(best))
+    let anchors = sample.iter().map(|s| s.0).zip(best_q).collect();
+    Ok(Some(Calibration {
+        transform: best,
+        anchors,
+        error: best_error,
+    }))
 }
 
 /// The sample's mean tip distance to its targets under `fit`.
@@ -623,6 +683,60 @@ fn procrustes<'a>(
 #[cfg(test)]
 mod tests {
     use super::{Projection, TipPaths};
+
+    /// The anchors are the sample's solutions of the round kept (not of the last round):
+    /// at every `calibration_stride`-th accepted frame, inside the limits, and their tips
+    /// under the kept transform give the kept round's sample error; the kept fit is no
+    /// worse than the first-frame fit it starts from.
+    #[test]
+    fn the_anchors_are_the_kept_rounds_sample_solutions() {
+        use super::super::{HumanHand, RetargetMode, RetargetSettings, Retargeter};
+        let model = crate::model::load_model("shadow").unwrap();
+        let map = super::super::builtin_map(&model).unwrap();
+        let frames = HumanHand::new().open_fist_pinch(30.0, 1.5);
+        let free = RetargetSettings {
+            velocity_limits: false,
+            ..RetargetSettings::default()
+        };
+        let offline = super::OfflineSettings::default();
+        let (accepted, _) = super::accept(&frames);
+        let c = super::calibrate(&model, &map, free, &offline, &frames, &accepted)
+            .unwrap()
+            .unwrap();
+        let stride = offline.calibration_stride;
+        assert_eq!(c.anchors.len(), accepted.len().div_ceil(stride));
+        let mut r = Retargeter::new(&model, &map, RetargetMode::Position, free).unwrap();
+        r.step(frames[0].t, &frames[0].keypoints).unwrap();
+        let first = (r.scale().unwrap(), r.map().rotation, *r.translation());
+        let (mut data, mut tips) = (crate::data::HandData::new(&model), Vec::new());
+        for (k, (at, q)) in c.anchors.iter().enumerate() {
+            assert_eq!(*at, k * stride);
+            for (j, v) in q.iter().enumerate() {
+                assert!(*v >= model.lower()[j] && *v <= model.upper()[j]);
+            }
+            crate::kinematics::forward_kinematics(&model, &mut data, q).unwrap();
+            tips.push(r.map().tip.iter().map(|&t| data.tip_position(t)).collect());
+        }
+        let keypoints = |k: usize| &frames[accepted[k * stride]].keypoints;
+        let error = super::sample_error(r.map(), &tips, keypoints, c.transform);
+        assert!((error - c.error).abs() < 1e-12, "{error} vs {}", c.error);
+        // the first-frame fit with the sample tracked once is the rounds' starting point
+        let mut tracked = Vec::new();
+        let sparse = RetargetSettings {
+            iterations: 2 * free.iterations,
+            ..free
+        };
+        let mut t = Retargeter::new(&model, &map, RetargetMode::Position, sparse).unwrap();
+        for &i in accepted.iter().step_by(stride) {
+            tracked.push(
+                t.step(frames[i].t, &frames[i].keypoints)
+                    .unwrap()
+                    .tips
+                    .clone(),
+            );
+        }
+        assert!(c.error <= super::sample_error(r.map(), &tracked, keypoints, first));
+    }
 
     /// The gradient's columns on the tips' paths are the whole-hand Jacobian's, followers
     /// folded, and every other column of a mapped tip is zero.
