@@ -17,7 +17,8 @@
 //!
 //! Position mode first fits its similarity transform (scale, rotation, translation) on a
 //! sample of the run, alternating the IK on the sample and an over-relaxed Procrustes fit
-//! of the reached tips to the keypoints, instead of the first frame alone.
+//! of the reached tips to the keypoints, instead of the first frame alone; the sample's
+//! solutions under the kept fit then anchor pass 1 at their frames.
 
 use super::frame_input::{check_finite, check_keypoints, BadFrame, FrameError, HandFrame};
 use super::map::{ResolvedMap, RetargetMap, KEYPOINTS};
@@ -43,8 +44,15 @@ pub struct OfflineSettings {
     /// fit's cost under half a pass over all frames. Default 16.
     pub calibration_stride: usize,
     /// Projected gradient steps tried on the whole trajectory's tip error after pass 2 (0:
-    /// pass 2's projection itself). Default 2.
+    /// pass 2's projection itself), vector and pinch modes. Default 2.
     pub refine_iterations: usize,
+    /// The same in position mode. Default 4: its anchored pass 1 runs fewer IK iterations,
+    /// and a step costs less than an IK iteration (docs/DESIGN.md section 13).
+    pub position_refine_iterations: usize,
+    /// How many fewer IK iterations per frame than the retargeter's `iterations` (at least
+    /// 1 is kept) position mode's pass 1 runs, its tracking re-seated every
+    /// `calibration_stride` frames by the calibration's sample solutions. Default 1.
+    pub anchored_iteration_saving: usize,
     /// Their step, as a fraction of each joint's Gauss-Newton step (halved after a step
     /// that raised the error). Default 0.5.
     pub refine_step: f64,
@@ -61,6 +69,8 @@ impl Default for OfflineSettings {
             calibration_stride: 16,
             relaxation: 3.0,
             refine_iterations: 2,
+            position_refine_iterations: 4,
+            anchored_iteration_saving: 1,
             refine_step: 0.5,
         }
     }
@@ -98,19 +108,46 @@ pub fn retarget_offline(
         ..settings
     };
     let (accepted, rejected) = accept(frames);
-    let mut transform = None;
+    let mut calibration = None;
     if mode == RetargetMode::Position {
-        transform = calibrate(model, map, free, &offline, frames, &accepted)?;
+        calibration = calibrate(model, map, free, &offline, frames, &accepted)?;
     }
-    let mut first = Retargeter::new(model, map, mode, free)?;
+    let transform = calibration.as_ref().map(|c| c.transform);
+    let pass1 = match &calibration {
+        Some(_) => RetargetSettings {
+            iterations: free
+                .iterations
+                .saturating_sub(offline.anchored_iteration_saving)
+                .max(1),
+            ..free
+        },
+        None => free,
+    };
+    let refine_iterations = match mode {
+        RetargetMode::Position => offline.position_refine_iterations,
+        _ => offline.refine_iterations,
+    };
+    let mut first = Retargeter::new(model, map, mode, pass1)?;
     if let Some((s, r, c)) = transform {
         first.set_transform(s, &r, &c);
     }
+    let mut anchors = calibration.map(|c| c.anchors).unwrap_or_default();
+    anchors.reverse();
     let mut free_steps = Vec::with_capacity(accepted.len());
-    for &i in &accepted {
+    for (k, &i) in accepted.iter().enumerate() {
         let f = &frames[i];
+        // a sample frame takes the calibration's solution (clamped into pass 1's box: the
+        // limits and the jump bound) instead of an IK solve
+        let step = match anchors.last() {
+            Some((at, q)) if *at == k => {
+                let step = first.step_guided(f.t, &f.keypoints, q, 0.0);
+                anchors.pop();
+                step
+            }
+            _ => first.step(f.t, &f.keypoints),
+        };
         // `accept` checks what `step` checks
-        if let Ok(step) = first.step(f.t, &f.keypoints) {
+        if let Ok(step) = step {
             free_steps.push(step.clone());
         }
     }
@@ -124,7 +161,7 @@ pub fn retarget_offline(
         model,
         &free_steps,
         &mut guide,
-        offline.refine_iterations,
+        refine_iterations,
         offline.refine_step,
     );
     let mut steps = Vec::with_capacity(accepted.len());
@@ -172,12 +209,25 @@ const MIN_SCALE: f64 = 0.9;
 /// A similarity transform: scale, rotation data -> base, translation.
 type Similarity = (f64, Matrix3<f64>, Vector3<f64>);
 
+/// Position mode's whole-run calibration: the transform kept, and the sample's solutions
+/// under it, each with its frame's index into the accepted frames, in order.
+struct Calibration {
+    transform: Similarity,
+    anchors: Vec<(usize, Vec<f64>)>,
+    /// m: the sample's mean tip distance to its targets under the kept transform (the tests
+    /// check the anchors against it).
+    #[cfg_attr(not(test), allow(dead_code))]
+    error: f64,
+}
+
 /// Position mode's whole-run transform (docs/DESIGN.md section 13): every
 /// `calibration_stride`-th accepted frame is tracked once (the first-frame fit, then twice
 /// the iterations, no velocity bound), then each round refits the transform to the sample
 /// (a Procrustes fit, over-relaxed; the scale kept in `[MIN_SCALE, 2]` times the first-frame
 /// fit) and re-solves every sample frame from its last solution with `iterations` steps.
-/// `None` when the map fixes the scale.
+/// `None` when the map fixes the scale. The sample's solutions of the round kept are
+/// returned with it: they had many more iterations (and a continuation over the rounds'
+/// transforms) than pass 1's warm-started tracking gives a frame.
 fn calibrate(
     model: &HandModel,
     map: &RetargetMap,
@@ -185,21 +235,24 @@ fn calibrate(
     offline: &OfflineSettings,
     frames: &[HandFrame],
     accepted: &[usize],
-) -> Result<Option<Similarity>, RetargetError> {
+) -> Result<Option<Calibration>, RetargetError> {
     let sparse = RetargetSettings {
         iterations: 2 * free.iterations,
         ..free
     };
     let mut round = Retargeter::new(model, map, RetargetMode::Position, sparse)?;
-    let sample: Vec<usize> = accepted
+    // (index into `accepted`, index into `frames`)
+    let sample: Vec<(usize, usize)> = accepted
         .iter()
-        .step_by(offline.calibration_stride.max(1))
         .copied()
+        .enumerate()
+        .step_by(offline.calibration_stride.max(1))
         .collect();
     let mut q = Vec::with_capacity(sample.len());
     let mut tips = Vec::with_capacity(sample.len());
-    for &i in &sample {
+    for &(_, i) in &sample {
         let f = &frames[i];
+        // `accept` checks what `step` checks: every sample frame has its solution
         if let Ok(step) = round.step(f.t, &f.keypoints) {
             q.push(step.q.clone());
             tips.push(step.tips.clone());
@@ -212,8 +265,9 @@ fn calibrate(
         return Ok(None);
     }
     let mut fit = (start, round.map().rotation, *round.translation());
-    let keypoints = |k: usize| &frames[sample[k]].keypoints;
+    let keypoints = |k: usize| &frames[sample[k].1].keypoints;
     let (mut best, mut best_error) = (fit, sample_error(round.map(), &tips, keypoints, fit));
+    let mut best_q = q.clone();
     for _ in 0..offline.calibration_rounds {
         let Some(next) = procrustes(
             round.map(),
@@ -234,9 +288,15 @@ fn calibrate(
         let error = sample_error(round.map(), &tips, keypoints, fit);
         if error < best_error {
             (best, best_error) = (fit, error);
+            best_q.clone_from(&q);
         }
     }
-    Ok(Some(best))
+    let anchors = sample.iter().map(|s| s.0).zip(best_q).collect();
+    Ok(Some(Calibration {
+        transform: best,
+        anchors,
+        error: best_error,
+    }))
 }
 
 /// The sample's mean tip distance to its targets under `fit`.
@@ -621,101 +681,5 @@ fn procrustes<'a>(
 }
 
 #[cfg(test)]
-mod tests {
-    use super::{Projection, TipPaths};
-
-    /// The gradient's columns on the tips' paths are the whole-hand Jacobian's, followers
-    /// folded, and every other column of a mapped tip is zero.
-    #[test]
-    fn the_path_columns_equal_the_folded_whole_hand_jacobian() {
-        use crate::kinematics::{compute_jacobians, fold_followers, forward_kinematics};
-        for name in ["shadow", "thesis"] {
-            let model = crate::model::load_model(name).unwrap();
-            let map = super::super::builtin_map(&model).unwrap();
-            let map = super::ResolvedMap::resolve(&map, &model).unwrap();
-            let paths = TipPaths::new(&model, &map);
-            let mut data = crate::data::HandData::new(&model);
-            let mut rng = crate::random::SplitMix64::new(3);
-            let mut q: Vec<f64> = (0..model.dof())
-                .map(|j| model.lower()[j] + rng.uniform() * (model.upper()[j] - model.lower()[j]))
-                .collect();
-            crate::kinematics::derive_followers(&model, &mut q);
-            forward_kinematics(&model, &mut data, &q).unwrap();
-            compute_jacobians(&model, &mut data);
-            let mut full = data.jacobian_position.clone();
-            fold_followers(&model, &mut full);
-            for (tip, range) in &paths.tips {
-                let p = data.tip_position(*tip);
-                let listed: Vec<usize> = paths.joints[range.clone()].iter().map(|x| x.0).collect();
-                for &j in &paths.free {
-                    let want = full.fixed_view::<3, 1>(3 * tip, j).into_owned();
-                    let got = match paths.joints[range.clone()].iter().find(|x| x.0 == j) {
-                        Some((_, parts)) => paths.column(&model, &data, p, parts.clone()),
-                        None => nalgebra::Vector3::zeros(),
-                    };
-                    assert!((got - want).norm() < 1e-12, "{name} tip {tip} joint {j}");
-                    assert!(listed.contains(&j) || want.norm() == 0.0);
-                }
-            }
-        }
-    }
-
-    /// The projection by Dykstra's alternating projections onto the even and the odd pairs
-    /// (slow but plainly right), as the reference.
-    fn dykstra(y: &[f64], bound: &[f64], sweeps: usize) -> Vec<f64> {
-        let mut x = y.to_vec();
-        let mut e = vec![0.0; bound.len()];
-        for _ in 0..sweeps {
-            for first in [0, 1] {
-                let mut t = first;
-                while t + 1 < x.len() {
-                    let (a, b) = (x[t] - e[t], x[t + 1] + e[t]);
-                    let d = b - a;
-                    let excess = (d.abs() - bound[t]).max(0.0) * 0.5 * d.signum();
-                    (x[t], x[t + 1], e[t]) = (a + excess, b - excess, excess);
-                    t += 2;
-                }
-            }
-        }
-        x
-    }
-
-    #[test]
-    fn the_projection_is_feasible_and_equals_dykstras_limit() {
-        let mut rng = crate::random::SplitMix64::new(7);
-        for case in 0..20 {
-            let n = 5 + 3 * case;
-            // a random walk with fast moves, and bounds that bind on many frames
-            let mut y = vec![0.0; n];
-            for t in 1..n {
-                y[t] = y[t - 1] + 0.4 * (rng.uniform() - 0.5) + if t % 9 == 0 { 0.5 } else { 0.0 };
-            }
-            let bound: Vec<f64> = (1..n).map(|_| 0.02 + 0.1 * rng.uniform()).collect();
-            let mut x = vec![0.0; n];
-            Projection::with_capacity(n).project(&y, &bound, &mut x);
-            for t in 0..n - 1 {
-                assert!((x[t + 1] - x[t]).abs() <= bound[t] * (1.0 + 1e-12) + 1e-15);
-            }
-            let reference = dykstra(&y, &bound, 50_000);
-            for t in 0..n {
-                assert!(
-                    (x[t] - reference[t]).abs() < 1e-6,
-                    "case {case} frame {t}: {} vs {}",
-                    x[t],
-                    reference[t]
-                );
-            }
-        }
-    }
-
-    #[test]
-    fn a_feasible_trajectory_is_its_own_projection() {
-        let y: Vec<f64> = (0..50).map(|t| (t as f64 * 0.1).sin()).collect();
-        let bound = vec![0.2; 49];
-        let mut x = vec![0.0; 50];
-        Projection::with_capacity(50).project(&y, &bound, &mut x);
-        for t in 0..50 {
-            assert!((x[t] - y[t]).abs() < 1e-12);
-        }
-    }
-}
+#[path = "offline_tests.rs"]
+mod tests;
