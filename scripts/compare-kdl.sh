@@ -4,6 +4,7 @@
 #
 #   scripts/compare-kdl.sh [ROUNDS]        # default 3 rounds; writes out/kdl-compare.json
 #   STEP_CONTROL=thesis scripts/compare-kdl.sh   # dexhand's solves with the fixed clamps
+#   DEX=/path/to/dexhand scripts/compare-kdl.sh 5  # a prebuilt binary, no cargo build
 #
 # Needs the shared folder beside the checkout (or $DEXHAND_SHARED) and Debian's
 # liborocos-kdl-dev (installed here with apt-get when run as root). Each round measures
@@ -33,8 +34,11 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cp -r "$HARNESS" "$work/kdl" && chmod -R u+w "$work/kdl"
 make -s -C "$work/kdl" >/dev/null
-cargo build --release -q
-DEX=target/release/dexhand
+# DEX=PATH runs a prebuilt dexhand binary instead (to alternate two builds in one session)
+if [ -z "${DEX:-}" ]; then
+  cargo build --release -q
+  DEX=target/release/dexhand
+fi
 $DEX problems --count 1000 --seed 1 --out "$work/problems.jsonl"
 for r in $(seq "$ROUNDS"); do
   echo "round $r/$ROUNDS" >&2
