@@ -144,7 +144,7 @@ fn the_pushed_sphere_stays_held() {
 #[test]
 fn knob_turns_by_the_asked_angle_with_regrasps() {
     // stated band, over five runs perturbed as in the grasp test (ensembles: docs/BENCHMARKS.md
-    // section 11, -0.1..+1.9 deg over 10 runs): the released knob within 0.035 rad (2 deg) of
+    // section 11, -0.1..+2.1 deg over 10 runs): the released knob within 0.035 rad (2 deg) of
     // the asked angle in every run, the median within 0.0175 rad (1 deg), each with a
     // re-grasp
     let mut errors = Vec::new();
@@ -156,6 +156,31 @@ fn knob_turns_by_the_asked_angle_with_regrasps() {
             "run {i}: a re-grasp was needed"
         );
         assert!(s.max_coupling_violation_rad <= 1e-12);
+        errors.push(err.abs());
+    }
+    let median = median_of_five(errors);
+    assert!(median < 0.0175, "median knob error {median} rad");
+}
+
+#[test]
+fn knob_reaches_a_goal_within_one_stroke_by_correction_strokes() {
+    // 20 deg is less than one stroke (25 deg): the first stroke has no measured carry to aim
+    // by, so it ends short and correction strokes finish (a single full stroke overshot by
+    // about 2 deg). Band over five perturbed runs (10 runs: docs/BENCHMARKS.md section 11,
+    // -0.1..+2.3 deg): every run within 0.044 rad (2.5 deg), the median within 0.0175 rad
+    // (1 deg), none with a single stroke
+    let settings = LoopScenarioSettings {
+        knob_angle: 20f64.to_radians(),
+        ..LoopScenarioSettings::default()
+    };
+    let mut errors = Vec::new();
+    for (i, s) in perturbed_runs_of(LoopScenario::KnobTurn, &settings)
+        .iter()
+        .enumerate()
+    {
+        let err = s.knob_angle_error_rad.unwrap();
+        assert!(err.abs() < 0.044, "run {i}: knob error {err} rad");
+        assert!(s.knob_strokes.unwrap() >= 2, "run {i}: one stroke");
         errors.push(err.abs());
     }
     let median = median_of_five(errors);

@@ -1,8 +1,9 @@
 //! `knob-turn-closed`: FF and MF stroke the rim of a knob on a fixed axle (a wheel whose axis
 //! is parallel to the flexion axes) to turn it by `knob_angle`: touch, press, stroke while
 //! pressing, release, return, re-grasp, until the knob's measured angle, once released, is
-//! at the goal (a short one gets a correction stroke aimed off it by the last release loss,
-//! with its sign).
+//! at the goal (a short one gets a correction stroke). Each stroke slows down near its aim and
+//! ends short of the goal by the largest knob carry after a stroke's end measured so far; the
+//! first, with none measured, ends half the slow zone short (docs/DESIGN.md section 12).
 //!
 //! The knob is placed under the fingertip pads of a flexed posture of the model (FK), so the
 //! contact points are reachable by construction.
@@ -48,14 +49,15 @@ pub struct KnobTurn {
     knob_at_stroke: f64,
     /// Knob angle when the current stroke ended, rad.
     knob_at_stroke_end: f64,
-    /// Knob angle lost between a stroke's end and the fingers' lift-off, rad, measured on
-    /// the last stroke (0 before the first), with its sign: the tips overrun the end, then
-    /// relax back while the load ramps down and drag the knob with them (a loss), or, with
-    /// their play compensated, carry it on (a gain, negative). A stroke aims at
-    /// `goal + release_loss` (docs/DESIGN.md section 12).
-    release_loss: f64,
+    /// Largest knob turn between a stroke's end and the fingers' lift-off measured so far,
+    /// rad, with its sign (`None` before the first stroke's): the tips carry the knob on
+    /// (positive) or relax back and drag it with them (negative). A stroke aims at
+    /// `goal - carry` (docs/DESIGN.md section 12).
+    carry: Option<f64>,
     /// Sweep rate of a stroke, rad/s.
     rate: f64,
+    /// Time of the stroke's last tick, s (the sweep is integrated: it slows near the aim).
+    last_t: f64,
     /// Normal force per tip while pressing and stroking, N.
     force: f64,
     /// The current phase, entered at `phase_t0` (s).
@@ -95,6 +97,11 @@ const KNOB_SWEEP: f64 = 30.0 * std::f64::consts::PI / 180.0;
 const UNLOAD: f64 = 0.12;
 /// Lift off the rim to the clearance, s.
 const LIFT: f64 = 0.12;
+/// Remaining knob turn to the aim over which a stroke's sweep rate falls in proportion, rad;
+/// the first stroke, with no carry measured, aims half of it short of the goal.
+const SLOW_ZONE: f64 = 10.0 * std::f64::consts::PI / 180.0;
+/// Least fraction of the sweep rate in the slow zone.
+const SLOW_RATE: f64 = 0.15;
 /// The knob's released angle counts as the goal within this, rad; short of it a correction
 /// stroke follows (the strokes only turn the knob forward, so an overshoot ends the task).
 const GOAL_TOLERANCE: f64 = 0.25 * std::f64::consts::PI / 180.0;
@@ -178,8 +185,9 @@ impl KnobTurn {
             sweep: KNOB_SWEEP,
             knob_at_stroke: 0.0,
             knob_at_stroke_end: 0.0,
-            release_loss: 0.0,
+            carry: None,
             rate: s.stroke_rate,
+            last_t: 0.0,
             force: s.grasp_force,
             phase: KnobPhase::Approach,
             phase_t0: 0.0,
@@ -246,20 +254,24 @@ impl KnobTurn {
             }
             KnobPhase::Press => {
                 f = self.force * smooth(tau / PRESS);
-                if knob_angle >= self.goal + self.release_loss {
+                if knob_angle >= self.aim() {
                     // pressing alone (fingers landing with a tangential speed) finished it
                     self.end_stroke(state);
                     self.enter(KnobPhase::Unload, t);
                 } else if tau >= PRESS {
                     self.enter(KnobPhase::Stroke, t);
+                    self.last_t = t;
                     self.knob_at_stroke = knob_angle;
                     self.strokes += 1;
                 }
             }
             KnobPhase::Stroke => {
                 f = self.force;
-                self.phi = (self.phi0 + self.rate * tau).min(phi_start + self.sweep);
-                if knob_angle >= self.goal + self.release_loss
+                let remaining = self.aim() - knob_angle;
+                let rate = self.rate * (remaining / SLOW_ZONE).clamp(SLOW_RATE, 1.0);
+                self.phi = (self.phi + rate * (t - self.last_t)).min(phi_start + self.sweep);
+                self.last_t = t;
+                if remaining <= 0.0
                     || knob_angle >= self.knob_at_stroke + self.stroke
                     || self.phi >= phi_start + self.sweep
                 {
@@ -277,7 +289,10 @@ impl KnobTurn {
                 self.radius_now = self.rho + (pre - self.rho) * smooth(tau / LIFT);
                 if tau >= LIFT {
                     // closed on the released angle: the fingers are off, the knob at rest
-                    self.release_loss = self.knob_at_stroke_end - knob_angle;
+                    // the largest carry: the last stroke's was measured to underestimate the
+                    // next (docs/BENCHMARKS.md section 11)
+                    let carry = knob_angle - self.knob_at_stroke_end;
+                    self.carry = Some(self.carry.map_or(carry, |c| c.max(carry)));
                     let next = if knob_angle >= self.goal - GOAL_TOLERANCE {
                         self.done_at = Some(t);
                         KnobPhase::Done
@@ -300,6 +315,12 @@ impl KnobTurn {
             targets[tip] = self.point(k, self.phi, self.radius_now);
         }
         self.write_forces(forces, f);
+    }
+
+    /// The knob angle a stroke ends at: the goal less the largest carry measured, or half
+    /// the slow zone before any.
+    fn aim(&self) -> f64 {
+        self.goal - self.carry.unwrap_or(0.5 * SLOW_ZONE)
     }
 
     /// Ends a stroke where the fingers are: the tips lag their targets under the contact
