@@ -1,12 +1,10 @@
 //! `knob-turn-closed`: FF and MF stroke the rim of a knob on a fixed axle (a wheel whose axis
 //! is parallel to the flexion axes) to turn it by `knob_angle`: touch, press, stroke while
-//! pressing, release, return, re-grasp, until the knob's measured angle, once released, is
-//! at the goal (a short one gets a correction stroke). Each stroke slows down near its aim and
-//! ends short of the goal by the largest knob carry after a stroke's end measured so far; the
-//! first, with none measured, ends half the slow zone short (docs/DESIGN.md section 12).
-//!
-//! The knob is placed under the fingertip pads of a flexed posture of the model (FK), so the
-//! contact points are reachable by construction.
+//! pressing, release, return (with a run-up), re-grasp, until the knob's measured angle, once
+//! released, is at the goal (a short one gets a correction stroke). Each stroke slows down
+//! near its aim and ends short of the goal by the largest knob carry after a stroke's end
+//! measured so far; the first, with none measured, ends half the slow zone short
+//! (docs/DESIGN.md section 12).
 
 use super::planner::{Evaluation, KnobOutcome, Plan, Planner};
 use super::posture::{
@@ -100,6 +98,10 @@ const LIFT: f64 = 0.12;
 /// Remaining knob turn to the aim over which a stroke's sweep rate falls in proportion, rad;
 /// the first stroke, with no carry measured, aims half of it short of the goal.
 const SLOW_ZONE: f64 = 10.0 * std::f64::consts::PI / 180.0;
+/// Sweep by which a return goes past the stroke's start, rad; the touch then sweeps the tips
+/// forward onto it while they land, so they meet the knob moving the stroke's way (touching
+/// at the return's end dragged the knob back by 1-15 deg; docs/DESIGN.md section 12).
+const RUN_UP: f64 = 8.0 * std::f64::consts::PI / 180.0;
 /// Least fraction of the sweep rate in the slow zone.
 const SLOW_RATE: f64 = 0.15;
 /// The knob's released angle counts as the goal within this, rad; short of it a correction
@@ -248,6 +250,8 @@ impl KnobTurn {
             }
             KnobPhase::Touch => {
                 self.radius_now = pre + (self.rho - pre) * smooth(tau / TOUCH);
+                // after a return, the run-up: the tips land moving in the stroke's direction
+                self.phi = self.phi0 + (phi_start - self.phi0) * smooth(tau / TOUCH);
                 if tau >= TOUCH {
                     self.enter(KnobPhase::Press, t);
                 }
@@ -303,8 +307,9 @@ impl KnobTurn {
                 }
             }
             KnobPhase::Return => {
-                let dur = ((self.phi0 - phi_start).abs() / (2.0 * self.rate)).max(0.1);
-                self.phi = self.phi0 + (phi_start - self.phi0) * smooth(tau / dur);
+                let to = phi_start - RUN_UP;
+                let dur = ((self.phi0 - to).abs() / (2.0 * self.rate)).max(0.1);
+                self.phi = self.phi0 + (to - self.phi0) * smooth(tau / dur);
                 if tau >= dur {
                     self.enter(KnobPhase::Touch, t);
                 }
