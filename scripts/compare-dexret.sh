@@ -10,7 +10,8 @@
 #   DEXRET_DIR      the harness folder with bench_dexret.py (default: $DEXHAND_SHARED/peers/dex_retargeting)
 #   PEER_PYTHON     a Python with dex_retargeting, torch and numpy (default: python3)
 #   DEXHAND         the dexhand binary (default: target/release/dexhand, built if absent)
-#   RUNS            dex-retargeting runs per case (default 2)
+#   RUNS            dex-retargeting runs per case, and dexhand offline runs (default 2; the
+#                   best of each is compared)
 set -euo pipefail
 repo="$(cd "$(dirname "$0")/.." && pwd)"
 shared="${DEXHAND_SHARED:-$repo/../shared}"
@@ -56,12 +57,18 @@ for case in allegro_vector allegro_position shadow_vector shadow_position; do
         --mode "$mode" --causal --json "$work/$case.json"
     "$dexhand" retarget --model "$model" --input "$work/traj.jsonl" --out "$work/$case.offline.jsonl" \
         --mode "$mode" --json "$work/$case.offline.json"
+    # the offline run's time is one whole-run figure: repeated as the peer's runs are, the
+    # best of them taken as the peer's best median is
+    for k in $(seq 2 "$runs"); do
+        "$dexhand" retarget --model "$model" --input "$work/traj.jsonl" --out "$work/$case.offline.jsonl" \
+            --mode "$mode" --json "$work/$case.offline.$k.json"
+    done
     "$dexhand" retarget --model "$model" --input "$work/traj.jsonl" --out "$work/$case.free.jsonl" \
         --mode "$mode" --causal --no-velocity-limits --json "$work/$case.free.json"
 done
 
 "$python" - "$work" <<'PY'
-import json, sys
+import glob, json, sys
 work = sys.argv[1]
 peer = {}
 for line in open(f"{work}/dexret.jsonl"):
@@ -77,6 +84,9 @@ for case, runs in peer.items():
     ours = json.load(open(f"{work}/{case}.json"))["figures"]
     free = json.load(open(f"{work}/{case}.free.json"))["figures"]
     off = json.load(open(f"{work}/{case}.offline.json"))["figures"]
+    off_us = min([off["time_us"]["mean"]] + [
+        json.load(open(f))["figures"]["time_us"]["mean"]
+        for f in sorted(glob.glob(f"{work}/{case}.offline.*.json"))])
     med = min(r["time_ms_median"] for r in runs)
     mean = min(r["time_ms_mean"] for r in runs)
     r = runs[0]
@@ -93,7 +103,7 @@ for case, runs in peer.items():
     t = ours["time_us"]
     print(f"| {case} | {med:.2f} / {mean:.2f} | {t['median']:.1f} / {t['p95']:.1f} / {t['mean']:.1f} | "
           f"{t['median'] / 1e3 / med:.4f} | {theirs} | {mine} | "
-          f"{off['time_us']['mean']:.1f}, {off['time_us']['mean'] / 1e3 / med:.4f} | "
+          f"{off_us:.1f}, {off_us / 1e3 / med:.4f} | "
           f"{r['limit_viol_gt_1e-6']} / {ours['limit_violations']} + {off['limit_violations']} | "
           f"{r['raw_jumps_gt_0.3']} / {ours['jumps_over_0_3_rad']} + {off['jumps_over_0_3_rad']} | "
           f"{r['speed_max']:.1f} / {ours['largest_speed']['speed']:.2f} of {ours['largest_speed']['limit']:.2f} |")
