@@ -88,8 +88,16 @@ pub(crate) fn commit(tmp: &Path, path: &Path) -> Result<(), ReportError> {
 }
 
 /// Writes `bytes` to `path` atomically (temporary file in the same directory, flushed and
-/// synced, then renamed). Creates the parent directory if needed.
+/// synced, then renamed). Creates the parent directory if needed. A device or pipe
+/// (`/dev/null`, a FIFO) is written in place: renaming over it would replace it.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ReportError> {
+    if fs::metadata(path).is_ok_and(|m| !m.is_file() && !m.is_dir()) {
+        return fs::OpenOptions::new()
+            .write(true)
+            .open(path)
+            .and_then(|mut f| f.write_all(bytes))
+            .map_err(io_err(path));
+    }
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         fs::create_dir_all(dir).map_err(io_err(dir))?;
     }
@@ -199,6 +207,29 @@ mod tests {
         assert_eq!(s, "t,y\n0,1\n0.5,-2.25\n");
         assert!(csv_string(&["t"], &[vec![0.0], vec![1.0]]).is_err());
         assert!(csv_string(&["t", "y"], &[vec![0.0], vec![1.0, 2.0]]).is_err());
+    }
+
+    #[test]
+    fn a_pipe_is_written_in_place_not_replaced() {
+        use std::os::unix::fs::FileTypeExt;
+        let dir = tempfile::tempdir().unwrap();
+        let fifo = dir.path().join("pipe");
+        if !std::process::Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .is_ok_and(|s| s.success())
+        {
+            eprintln!("skipped: no mkfifo on this machine");
+            return;
+        }
+        let reader = std::thread::spawn({
+            let fifo = fifo.clone();
+            move || fs::read(fifo)
+        });
+        write_text(&fifo, "line\n").unwrap();
+        // a rename over it would leave a regular file (and the reader blocked: not joined then)
+        assert!(fs::metadata(&fifo).unwrap().file_type().is_fifo());
+        assert_eq!(reader.join().unwrap().unwrap(), b"line\n");
     }
 
     #[test]
