@@ -5,6 +5,9 @@
 //! near its aim and ends short of the goal by the largest knob carry after a stroke's end
 //! measured so far; the first, with none measured, ends half the slow zone short
 //! (docs/DESIGN.md section 12).
+//!
+//! The knob is placed under the fingertip pads of a flexed posture of the model (FK), so the
+//! contact points are reachable by construction.
 
 use super::planner::{Evaluation, KnobOutcome, Plan, Planner};
 use super::posture::{
