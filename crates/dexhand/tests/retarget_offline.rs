@@ -139,7 +139,8 @@ fn offline_rejects_a_non_increasing_time_and_keeps_the_other_frames() {
 /// the anchors 5.6 and 3.7, an earlier one with three plain calibration rounds and the
 /// joint-space projection alone 7.6 and 4.3), and vector mode's angle error under its bands
 /// (earlier 3.77 and 3.21 deg), with every bound kept, and without shrinking the hand: the
-/// scale stays at least 0.9 times the first-frame fit.
+/// scale stays at least 0.85 times the first-frame fit (its bound is the lower of 0.76
+/// times the bone-length scale and 0.9 times the first-frame fit).
 #[test]
 fn offline_position_mode_fits_the_shipped_recording_without_shrinking_the_hand() {
     let Some(dir) = common::shared_dir() else {
@@ -187,8 +188,65 @@ fn offline_position_mode_fits_the_shipped_recording_without_shrinking_the_hand()
         .unwrap();
         let (first, whole) = (causal.scale().unwrap(), run.retargeter.scale().unwrap());
         assert!(
-            whole >= 0.9 * first * (1.0 - 1e-12) && whole <= 2.0 * first,
+            whole >= 0.85 * first && whole <= 2.0 * first,
             "{path}: scale {whole} against the first frame's {first}"
         );
+    }
+}
+
+/// Position mode's 5 mm does not hang on which frames the calibration samples: the
+/// generated hand (built-in Shadow Hand, and Allegro with the shared folder) and the
+/// shipped recording (with the shared folder) stay under it at every sample stride from 8
+/// to 32. The calibration that kept its best over-relaxed round by the sample's error gave
+/// Allegro 4.6-11.0 mm and the Shadow Hand 3.7-12.3 mm over these strides on the shipped
+/// frames (docs/BENCHMARKS.md section 17).
+#[test]
+fn position_mode_stays_under_5_mm_at_every_calibration_stride() {
+    let shadow = load_model("shadow").unwrap();
+    let generated = HumanHand::new().open_fist_pinch(30.0, 1.5);
+    let mut cases = vec![(shadow.clone(), generated.clone())];
+    if let Some(dir) = common::shared_dir() {
+        let text =
+            std::fs::read_to_string(dir.join("data/retarget/mediapipe_right_hand.jsonl")).unwrap();
+        let shipped: Vec<HandFrame> = text.lines().map(|l| parse_frame(l).unwrap()).collect();
+        let file = dir.join("models/dex-urdf/allegro_hand/allegro_hand_right.urdf");
+        let allegro = load_model(file.to_str().unwrap()).unwrap();
+        cases.push((allegro.clone(), generated));
+        cases.push((shadow, shipped.clone()));
+        cases.push((allegro, shipped));
+    }
+    for (model, frames) in &cases {
+        let map = builtin_map(model).unwrap();
+        for stride in (8..=32).step_by(4) {
+            let offline = OfflineSettings {
+                calibration_stride: stride,
+                ..OfflineSettings::default()
+            };
+            let run = retarget_offline(
+                model,
+                &map,
+                RetargetMode::Position,
+                RetargetSettings::default(),
+                offline,
+                frames,
+            )
+            .unwrap();
+            let mut summary = RunSummary::new();
+            for step in &run.steps {
+                summary.add(&run.retargeter, step, 0.0);
+            }
+            let figures = summary.finish();
+            assert_eq!(
+                (figures.limit_violations, figures.jumps_over_0_3_rad),
+                (0, 0)
+            );
+            assert!(
+                figures.tip_error_mm.mean <= 5.0,
+                "{} frames {} stride {stride}: {:?}",
+                model.name(),
+                frames.len(),
+                figures.tip_error_mm
+            );
+        }
     }
 }

@@ -16,14 +16,14 @@
 //!    velocity bounds hold exactly and the tips are FK of `q`.
 //!
 //! Position mode first fits its similarity transform (scale, rotation, translation) on a
-//! sample of the run, alternating the IK on the sample and an over-relaxed Procrustes fit
-//! of the reached tips to the keypoints, instead of the first frame alone; the sample's
-//! solutions under the kept fit then anchor pass 1 at their frames.
+//! sample of the run, alternating the IK on the sample and an over-relaxed, safeguarded
+//! Procrustes fit of the reached tips to the keypoints, instead of the first frame alone;
+//! the sample's solutions under the kept fit then anchor pass 1 at their frames.
 
 use super::frame_input::{check_finite, check_keypoints, BadFrame, FrameError, HandFrame};
 use super::map::{ResolvedMap, RetargetMap, KEYPOINTS};
 use super::mode::RetargetMode;
-use super::retargeter::{RetargetSettings, RetargetStep, Retargeter};
+use super::retargeter::{calibrated_scale, RetargetSettings, RetargetStep, Retargeter};
 use super::RetargetError;
 use crate::kinematics::forward_kinematics;
 use crate::model::HandModel;
@@ -37,8 +37,12 @@ pub struct OfflineSettings {
     /// the causal box); a wider box lets the per-frame IK pull each frame back towards its
     /// own targets, which undoes part of the look-ahead (docs/BENCHMARKS.md section 17).
     pub slack: f64,
-    /// Rounds of position mode's whole-run calibration (0: the first-frame one). Default 6.
+    /// Rounds of position mode's whole-run calibration (0: the first-frame one). Default 10.
     pub calibration_rounds: usize,
+    /// IK iterations per sample frame and round (from its last solution). Default 2: more
+    /// rounds of fewer iterations converge further for less (10 x 2 against the earlier 6
+    /// x 4; docs/DESIGN.md section 13).
+    pub calibration_iterations: usize,
     /// The calibration samples every `calibration_stride`-th frame (tracked once with twice
     /// the iterations, then re-solved from its last solution each round), which keeps the
     /// fit's cost under half a pass over all frames. Default 16.
@@ -57,7 +61,8 @@ pub struct OfflineSettings {
     /// that raised the error). Default 0.5.
     pub refine_step: f64,
     /// How far each calibration round moves the transform, as a multiple of the Procrustes
-    /// fit's step (over-relaxation; the best round's fit of the sample is kept). Default 3.
+    /// fit's step (over-relaxation). A round that raises the sample's error is undone and
+    /// the relaxation halved (not below 1). Default 1.5.
     pub relaxation: f64,
 }
 
@@ -65,9 +70,10 @@ impl Default for OfflineSettings {
     fn default() -> Self {
         Self {
             slack: 0.0,
-            calibration_rounds: 6,
+            calibration_rounds: 10,
+            calibration_iterations: 2,
             calibration_stride: 16,
-            relaxation: 3.0,
+            relaxation: 1.5,
             refine_iterations: 2,
             position_refine_iterations: 4,
             anchored_iteration_saving: 1,
@@ -202,9 +208,12 @@ fn accept(frames: &[HandFrame]) -> (Vec<usize>, Vec<BadFrame>) {
     (accepted, rejected)
 }
 
-/// The smallest whole-run scale, as a fraction of the first-frame fit (docs/DESIGN.md
-/// section 13).
-const MIN_SCALE: f64 = 0.9;
+/// The whole-run scale's lower bound: the lower of these fractions of the bone-length
+/// scale (the robot's open finger lengths over the human's, averaged over the sample: it
+/// does not depend on the pose, so not on which frame comes first) and of the first-frame
+/// fit (which adapts to a hand whose open tips sit unlike a human's); docs/DESIGN.md
+/// section 13.
+const MIN_SCALE: (f64, f64) = (0.76, 0.9);
 
 /// A similarity transform: scale, rotation data -> base, translation.
 type Similarity = (f64, Matrix3<f64>, Vector3<f64>);
@@ -223,11 +232,14 @@ struct Calibration {
 /// Position mode's whole-run transform (docs/DESIGN.md section 13): every
 /// `calibration_stride`-th accepted frame is tracked once (the first-frame fit, then twice
 /// the iterations, no velocity bound), then each round refits the transform to the sample
-/// (a Procrustes fit, over-relaxed; the scale kept in `[MIN_SCALE, 2]` times the first-frame
-/// fit) and re-solves every sample frame from its last solution with `iterations` steps.
-/// `None` when the map fixes the scale. The sample's solutions of the round kept are
-/// returned with it: they had many more iterations (and a continuation over the rounds'
-/// transforms) than pass 1's warm-started tracking gives a frame.
+/// (a Procrustes fit, over-relaxed; the scale at least [`MIN_SCALE`]'s bound and at most twice
+/// the first-frame fit) and re-solves every sample frame from its last solution with
+/// `calibration_iterations` steps. A round that raises the sample's error is undone (the
+/// best round's transform and solutions restored) and the relaxation halved, so the rounds
+/// descend instead of oscillating. `None` when the map fixes the scale. The sample's
+/// solutions of the round kept are returned with it: they had many more iterations (and a
+/// continuation over the rounds' transforms) than pass 1's warm-started tracking gives a
+/// frame.
 fn calibrate(
     model: &HandModel,
     map: &RetargetMap,
@@ -266,29 +278,34 @@ fn calibrate(
     }
     let mut fit = (start, round.map().rotation, *round.translation());
     let keypoints = |k: usize| &frames[sample[k].1].keypoints;
+    let bone = (0..tips.len())
+        .map(|k| calibrated_scale(round.map(), keypoints(k)))
+        .sum::<f64>()
+        / tips.len().max(1) as f64;
+    let bounds = ((MIN_SCALE.0 * bone).min(MIN_SCALE.1 * start), 2.0 * start);
     let (mut best, mut best_error) = (fit, sample_error(round.map(), &tips, keypoints, fit));
-    let mut best_q = q.clone();
+    let (mut best_q, mut best_tips) = (q.clone(), tips.clone());
+    let mut relaxation = offline.relaxation;
     for _ in 0..offline.calibration_rounds {
-        let Some(next) = procrustes(
-            round.map(),
-            &tips,
-            keypoints,
-            fit,
-            start,
-            offline.relaxation,
-        ) else {
+        let Some(next) = procrustes(round.map(), &tips, keypoints, fit, bounds, relaxation) else {
             break;
         };
         fit = next;
         round.set_transform(fit.0, &fit.1, &fit.2);
         for (k, (q, tips)) in q.iter_mut().zip(&mut tips).enumerate() {
-            round.solve_at(keypoints(k), q, free.iterations, tips);
+            round.solve_at(keypoints(k), q, offline.calibration_iterations, tips);
         }
-        // the over-relaxed rounds are not monotone: keep the best fit of the sample
         let error = sample_error(round.map(), &tips, keypoints, fit);
         if error < best_error {
             (best, best_error) = (fit, error);
             best_q.clone_from(&q);
+            best_tips.clone_from(&tips);
+        } else {
+            // an over-relaxed step overshot: back to the best fit, with a shorter step
+            fit = best;
+            q.clone_from(&best_q);
+            tips.clone_from(&best_tips);
+            relaxation = (0.5 * relaxation).max(1.0);
         }
     }
     let anchors = sample.iter().map(|s| s.0).zip(best_q).collect();
@@ -621,15 +638,15 @@ impl Projection {
 /// One Procrustes fit (Umeyama's similarity) of the reached tips `tips` to the keypoints of
 /// their sample frames, `min_{s,R,c} sum |p - c - s R k|^2`, then moved `relaxation` times
 /// the step from `current` (over-relaxed: the reached tips follow the targets only in part,
-/// so plain alternation creeps). The scale stays in `[MIN_SCALE, 2]` times `start` (the
-/// first-frame fit): the fit's slope of reached on targeted tips is below 1 where targets
-/// are out of reach, so repeated fits would shrink the hand's motion without bound.
+/// so plain alternation creeps). The scale stays in `bounds`: the fit's slope of reached on
+/// targeted tips is below 1 where targets are out of reach, so repeated fits would shrink
+/// the hand's motion without bound.
 fn procrustes<'a>(
     map: &ResolvedMap,
     tips: &[Vec<Vector3<f64>>],
     keypoints: impl Fn(usize) -> &'a [Vector3<f64>; KEYPOINTS],
     (scale, rotation, translation): Similarity,
-    start: f64,
+    bounds: (f64, f64),
     relaxation: f64,
 ) -> Option<Similarity> {
     if map.is_empty() || tips.is_empty() {
@@ -674,7 +691,7 @@ fn procrustes<'a>(
     // the rotation moves by a power of the step's rotation
     let step = Rotation3::from_matrix_unchecked(r * rotation.transpose());
     let r = (step.powf(relaxation) * Rotation3::from_matrix_unchecked(rotation)).into_inner();
-    let s = (scale + relaxation * (s - scale)).clamp(MIN_SCALE * start, 2.0 * start);
+    let s = (scale + relaxation * (s - scale)).clamp(bounds.0, bounds.1);
     let c = translation + relaxation * (c - translation);
     (s.is_finite() && c.iter().all(|x| x.is_finite()) && r.iter().all(|x| x.is_finite()))
         .then_some((s, r, c))

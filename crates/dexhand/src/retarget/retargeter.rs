@@ -531,7 +531,7 @@ fn set_range(boxed: &mut HandModel, j: usize, lo: f64, hi: f64) {
 /// The position scale calibrated on one frame: the robot's open-hand origin-to-tip lengths
 /// over the human's finger chain lengths (pose-invariant, so any first frame serves), summed
 /// over the map's entries.
-fn calibrated_scale(map: &ResolvedMap, k: &[Vector3<f64>; KEYPOINTS]) -> f64 {
+pub(super) fn calibrated_scale(map: &ResolvedMap, k: &[Vector3<f64>; KEYPOINTS]) -> f64 {
     let robot: f64 = map.open_lengths.iter().sum();
     let human: f64 = map.keypoint.iter().map(|&kp| chain_length(k, kp)).sum();
     if human > 1e-6 && robot > 0.0 {
