@@ -300,6 +300,9 @@ fn calibrate(
             (best, best_error) = (fit, error);
             best_q.clone_from(&q);
             best_tips.clone_from(&tips);
+        } else if relaxation <= 1.0 {
+            // a plain step from the best fit again would repeat this round exactly
+            break;
         } else {
             // an over-relaxed step overshot: back to the best fit, with a shorter step
             fit = best;
