@@ -5,7 +5,7 @@ use dexhand::data::HandData;
 use dexhand::kinematics::forward_kinematics;
 use dexhand::model::builtin::shadow_hand;
 use dexhand::sim::stages::tangential_target;
-use dexhand::sim::{ClosedLoop, LoopSettings, ObjectSpec, Sphere};
+use dexhand::sim::{ClosedLoop, LoopSettings, ObjectSpec, Sphere, TangentialHold, MOTOR_NAMES};
 use nalgebra::Vector3;
 
 #[test]
@@ -77,4 +77,63 @@ fn a_tip_in_force_control_keeps_its_reference_along_the_normal() {
     // without the selection the position task pushes the reference into the object
     let (normal, _) = reference_motion(false);
     assert!(normal < -1e-3, "moved {normal} m along the normal");
+}
+
+/// The tangential error (m) of the commanded tip, the references plus a force-loop offset of
+/// 0.05 rad held on FFJ3, after 200 IK stages towards the tip's start with 1 N asked.
+fn commanded_tangential_error(hold: TangentialHold) -> f64 {
+    let model = shadow_hand();
+    let mut q0 = vec![0.0; model.dof()];
+    for (name, v) in [("FFJ3", 0.6), ("FFJ2", 0.4), ("FFJ1", 0.4)] {
+        q0[model.joint_index(name).unwrap()] = v;
+    }
+    let mut data = HandData::new(&model);
+    forward_kinematics(&model, &mut data, &q0).unwrap();
+    let tip = 0;
+    let p0 = data.tip_position(tip);
+    let normal = Vector3::new(0.0, 1.0, 0.0);
+    let radius = 0.03;
+    let sphere = Sphere {
+        center: (p0 - normal * radius).into(),
+        radius,
+        mount: None,
+    };
+    let settings = LoopSettings {
+        tangential_hold: hold,
+        ..LoopSettings::default()
+    };
+    let mut lp = ClosedLoop::new(model.clone(), settings, ObjectSpec::Sphere(sphere), &q0).unwrap();
+    let nt = model.n_tips();
+    let targets: Vec<Vector3<f64>> = (0..nt).map(|t| data.tip_position(t)).collect();
+    let mut forces = vec![0.0; nt];
+    forces[tip] = 1.0;
+    let motor = MOTOR_NAMES.iter().position(|&m| m == "FFJ3").unwrap();
+    let joint = model.joint_index("FFJ3").unwrap();
+    lp.state.offset[motor] = 0.05;
+    for _ in 0..200 {
+        lp.set_targets(&targets, &forces).unwrap();
+        lp.ik_stage().unwrap();
+    }
+    let mut q = lp.state.q_ref.clone();
+    q[joint] += 0.05;
+    forward_kinematics(&model, &mut data, &q).unwrap();
+    let e = data.tip_position(tip) - p0;
+    (e - normal * normal.dot(&e)).norm()
+}
+
+#[test]
+fn the_commanded_hold_cancels_the_offsets_motion_along_the_surface() {
+    // without the hold the references stay on the target and the offset moves the tip
+    let off = commanded_tangential_error(TangentialHold::Off);
+    assert!(
+        off > 3e-3,
+        "the offset moved the commanded tip only {off} m"
+    );
+    // the IK's one iteration per tick and the free-split projection leave a residual (1.2 of
+    // 3.7 mm here); a hold that tracked the references' tip would leave the whole motion
+    let held = commanded_tangential_error(TangentialHold::Commanded);
+    assert!(
+        held < 0.5 * off,
+        "held {held} m against {off} m without the hold"
+    );
 }

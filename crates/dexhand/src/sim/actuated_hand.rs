@@ -637,6 +637,21 @@ impl ActuatedHand {
         }
     }
 
+    /// Adds to `q` (`(24)` rad) the joint motion of small motor motions `dm` (`(20)` rad): a
+    /// pair's `dJ0` moves `J1` by `s dJ0` and `J2` by `(1 - s) dJ0` (the row map above).
+    pub fn add_joint_motion(&self, dm: &[f64], q: &mut [f64]) {
+        for (m, spec) in self.motors.iter().enumerate() {
+            match spec.drive {
+                Drive::Single { joint } => q[joint] += dm[m],
+                Drive::Coupled { distal, middle } => {
+                    let s = self.split_ratio[m];
+                    q[distal] += s * dm[m];
+                    q[middle] += (1.0 - s) * dm[m];
+                }
+            }
+        }
+    }
+
     /// Advances motor `m` by one fine step with the voltage `u` (V) and the load torque held
     /// over the step (N m, positive opposing positive motion).
     #[inline]

@@ -167,6 +167,15 @@ pub(super) struct LoopWorkspace {
     pub(super) ik_report: IkReport,
     /// FK of the IK's seed, for the hybrid task's tangential targets (`ik_stage`).
     pub(super) seed_data: HandData,
+    /// FK of the held configuration, for the tangential hold (`ik_stage`).
+    pub(super) held_data: HandData,
+    /// `(n)` rad: the held configuration (`ik_stage`).
+    pub(super) q_held: Vec<f64>,
+    /// `(20)` rad: the motors' motion from their references to the held tip (`ik_stage`).
+    pub(super) motor_motion: Vec<f64>,
+    /// `(n_tips)` m: the measured tangential hold's integral, added to the IK targets of the
+    /// loaded tips (`ik_stage`).
+    pub(super) tip_hold: Vec<Vector3<f64>>,
     /// `(20)` per-motor cascades (their integrators and samplers), stepped by
     /// `controller_step`.
     pub(super) cascades: Vec<Cascade>,
@@ -294,6 +303,10 @@ impl ClosedLoop {
                 ik_targets,
                 ik_report: IkReport::empty(),
                 seed_data: HandData::new(&model),
+                held_data: HandData::new(&model),
+                q_held: vec![0.0; n],
+                motor_motion: vec![0.0; m],
+                tip_hold: vec![Vector3::zeros(); nt],
                 cascades,
                 split_stiffness: vec![0.0; m],
                 split_damping: vec![0.0; m],

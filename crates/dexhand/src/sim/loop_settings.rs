@@ -1,5 +1,5 @@
 //! Settings of the closed loop ([`LoopSettings`]) and its choices ([`HybridMode`], [`IkSeed`],
-//! [`PositionFeedback`]).
+//! [`PositionFeedback`], [`TangentialHold`]).
 //!
 //! The settings are plain data with documented defaults and a [`LoopSettings::validate`]; they
 //! serialise to and from TOML-like tables (serde, unknown keys refused), so that settings files
@@ -57,6 +57,24 @@ pub enum PositionFeedback {
     Gearbox,
 }
 
+/// Which tip the IK holds on the planner's target in the tangent plane while the tip is
+/// loaded (contact or `F* > 0`; docs/DESIGN.md section 12). The force loop's offsets are added
+/// to the motors' position references after the IK, and they and the contact's load move the
+/// tip along the surface as well as into it; the normal stays the force loop's.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TangentialHold {
+    /// The references' tip (the IK's seed) is tracked; the offsets' motion is not seen.
+    Off,
+    /// Where the joints rest: the references plus the motors' offsets and joint-error
+    /// corrections less the measured play. The IK target is moved by the opposite of that
+    /// tip's tangential motion beyond the references'.
+    Commanded,
+    /// The measured tip: the integral of its tangential error at
+    /// [`LoopSettings::tangential_hold_gain`] is added to the target.
+    Measured,
+}
+
 /// The joint side of each motor's backlash in the loop (docs/DESIGN.md section 12).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -100,6 +118,18 @@ pub struct LoopSettings {
     /// (`F*/k` inside the surface) that the force loop corrects, which holds the grasp and the
     /// push better than the selection (docs/BENCHMARKS.md section 11).
     pub hybrid_selection: bool,
+    /// The tip held tangentially on the target while loaded (contact or `F* > 0`). Default
+    /// [`TangentialHold::Off`]: neither hold kept the knob's press from dragging it back, and
+    /// both cost the grasp and the push (docs/BENCHMARKS.md section 15). Needs
+    /// [`IkSeed::Reference`].
+    pub tangential_hold: TangentialHold,
+    /// Integral gain of [`TangentialHold::Measured`], 1/s. Default 30. Range [0, 1e3].
+    pub tangential_hold_gain: f64,
+    /// A free tip's IK target is moved by the opposite of the motion of the force loop's
+    /// offsets that the joint-error integrator's clamp leaves (a held offset beyond it), so
+    /// a knob's return is performed. Default false (docs/BENCHMARKS.md section 15). Needs
+    /// [`IkSeed::Reference`].
+    pub hold_free_offsets: bool,
     /// Actuator/controller (fine) step, s. Default 2e-5. Range [1e-6, 1e-3]; the IK period must
     /// be an integer multiple of it.
     pub plant_dt: f64,
@@ -180,6 +210,9 @@ impl Default for LoopSettings {
             ik_dx_max: 3.5e-3,
             limit_reference_speed: true,
             hybrid_selection: false,
+            tangential_hold: TangentialHold::Off,
+            tangential_hold_gain: 30.0,
+            hold_free_offsets: false,
             plant_dt: 2e-5,
             contact_every: 2,
             position: PositionSmcParams::default(),
@@ -269,6 +302,20 @@ impl LoopSettings {
             "[0, 1]",
         )?;
         check("force_lever", self.force_lever, 0.0, 1.0, true, "(0, 1] m")?;
+        check(
+            "tangential_hold_gain",
+            self.tangential_hold_gain,
+            0.0,
+            1e3,
+            false,
+            "[0, 1e3] 1/s",
+        )?;
+        if (self.tangential_hold != TangentialHold::Off || self.hold_free_offsets)
+            && self.ik_seed != IkSeed::Reference
+        {
+            let cond = "off with a measured IK seed";
+            return Err(OutOfRange::condition("tangential_hold", 1.0, cond).into());
+        }
         self.contact.validate()?;
         self.actuation.validate()
     }
@@ -510,6 +557,30 @@ mod tests {
                     assert!(e.to_string().contains("unheld_share_threshold"), "{e}");
                 }
             }
+        }
+    }
+
+    /// A tangential hold moves the IK target from the references' tip, which a measured seed
+    /// does not start from: the combination is refused, by name.
+    #[test]
+    fn a_tangential_hold_needs_the_reference_seed() {
+        for (hold, free) in [
+            (TangentialHold::Commanded, false),
+            (TangentialHold::Off, true),
+        ] {
+            let s = LoopSettings {
+                tangential_hold: hold,
+                hold_free_offsets: free,
+                ik_seed: IkSeed::Measured,
+                ..LoopSettings::default()
+            };
+            let e = s.validate().unwrap_err();
+            assert!(e.to_string().contains("tangential_hold"), "{e}");
+            let s = LoopSettings {
+                ik_seed: IkSeed::Reference,
+                ..s
+            };
+            assert!(s.validate().is_ok());
         }
     }
 }

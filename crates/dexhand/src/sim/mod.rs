@@ -44,7 +44,9 @@ pub use actuated_hand::{
 };
 pub use closed_loop::{ClosedLoop, IkTick, LoopModel, LoopState};
 pub use fingertip_contact::{ContactParams, TipContact};
-pub use loop_settings::{HybridMode, IkSeed, JointSideModel, LoopSettings, PositionFeedback};
+pub use loop_settings::{
+    HybridMode, IkSeed, JointSideModel, LoopSettings, PositionFeedback, TangentialHold,
+};
 pub use object::{Knob, Mount, Object, ObjectSpec, Sphere};
 pub use stage_timer::{Stage, StageStat, StageTimer};
 

@@ -54,13 +54,16 @@
 use super::actuated_hand::Drive;
 use super::closed_loop::{ClosedLoop, IkTick};
 use super::fingertip_contact::{compute_contacts, joint_load_torques, object_wrench};
-use super::loop_settings::{IkSeed, PositionFeedback};
+use super::loop_settings::{IkSeed, PositionFeedback, TangentialHold};
 use super::stage_timer::Stage;
 use super::{check, SimError};
 use crate::control::{CascadeReference, Measurement};
 use crate::kinematics::{compute_jacobians, forward_kinematics};
 use nalgebra::Vector3;
 use std::time::Instant;
+
+/// Largest joint-error correction of a motor, rad (the clamp of the integrator).
+const CORRECTION_LIMIT: f64 = 0.1;
 
 /// The factor in (0, 1] that keeps the step from `from` to `to` within the velocity limits
 /// over one period: `min(1, min_j v_j T / |to_j - from_j|)`. The whole step is scaled, so its
@@ -90,6 +93,13 @@ pub fn tangential_target(
     normal: &Vector3<f64>,
 ) -> Vector3<f64> {
     target - normal * normal.dot(&(target - held))
+}
+
+/// The part of `v` in the tangent plane of the unit normal `n`, `(I - n n^T) v`: for the
+/// tangential hold, the held tip's motion beyond the references' tip that the IK target
+/// takes away ([`super::TangentialHold`], docs/DESIGN.md section 12).
+pub fn tangential_part(v: &Vector3<f64>, n: &Vector3<f64>) -> Vector3<f64> {
+    v - n * n.dot(v)
 }
 
 impl ClosedLoop {
@@ -128,21 +138,81 @@ impl ClosedLoop {
             IkSeed::Reference => &s.q_ref,
             IkSeed::Measured => &s.q,
         };
-        if model.settings.hybrid_selection && s.force_ref.iter().any(|&f| f > 0.0) {
+        let settings = &model.settings;
+        let hold = settings.tangential_hold;
+        let nt = model.hand.n_tips();
+        let loaded = |t: usize| s.force_ref[t] > 0.0 || s.contacts[t].active;
+        let hybrid = settings.hybrid_selection && s.force_ref.iter().any(|&f| f > 0.0);
+        let any_loaded = (0..nt).any(loaded);
+        let commanded = hold == TangentialHold::Commanded && any_loaded;
+        let measured = hold == TangentialHold::Measured;
+        let free = settings.hold_free_offsets;
+        if hybrid || commanded || measured || free {
             forward_kinematics(&model.hand, &mut w.seed_data, seed)?;
-            let k = model.settings.contact.stiffness;
-            for t in 0..model.hand.n_tips() {
-                let f = s.force_ref[t];
-                if f <= 0.0 {
-                    continue;
+            if commanded || free {
+                // each motor's motion beyond its reference where its joint rests (the play
+                // off, the position loop's lag not in it)
+                for (m, a) in s.actuated.states.iter().enumerate() {
+                    let play = match settings.position_feedback {
+                        PositionFeedback::Gearbox => a.angle - a.joint_angle,
+                        PositionFeedback::Joint => 0.0,
+                    };
+                    let off = s.offset[m];
+                    w.motor_motion[m] = match s.actuated.motors[m].tip {
+                        Some(t) if loaded(t) && commanded => off + s.motor_correction[m] - play,
+                        Some(t) if loaded(t) => 0.0,
+                        // free: the offset the integrator's clamp leaves (its rest is
+                        // `play - offset` within the clamp)
+                        _ if free => {
+                            off + (play - off).clamp(-CORRECTION_LIMIT, CORRECTION_LIMIT) - play
+                        }
+                        _ => 0.0,
+                    };
                 }
-                let Some(surface) = s.object.surface(&s.data.tip_position(t)) else {
-                    continue;
+                w.q_held.copy_from_slice(seed);
+                s.actuated.add_joint_motion(&w.motor_motion, &mut w.q_held);
+                forward_kinematics(&model.hand, &mut w.held_data, &w.q_held)?;
+            }
+            let k = settings.contact.stiffness;
+            let gain = settings.tangential_hold_gain / settings.ik_rate;
+            for t in 0..nt {
+                let f = s.force_ref[t];
+                let surface = if loaded(t) {
+                    s.object.surface(&s.data.tip_position(t))
+                } else {
+                    None
                 };
-                // the seed's tip, pressed further in by this tick's change of F*/k
-                let held =
-                    w.seed_data.tip_position(t) - surface.normal * ((f - s.force_ref_last[t]) / k);
-                let p = tangential_target(&s.tip_targets[t], &held, &surface.normal);
+                let p = match surface {
+                    Some(surface) => {
+                        let n = surface.normal;
+                        let mut p = s.tip_targets[t];
+                        if hybrid && f > 0.0 {
+                            // the seed's tip, pressed further in by this tick's change of F*/k
+                            let kept =
+                                w.seed_data.tip_position(t) - n * ((f - s.force_ref_last[t]) / k);
+                            p = tangential_target(&p, &kept, &n);
+                        }
+                        if commanded {
+                            let moved = w.held_data.tip_position(t) - w.seed_data.tip_position(t);
+                            p -= tangential_part(&moved, &n);
+                        }
+                        if measured {
+                            let lag = s.tip_targets[t] - s.data.tip_position(t);
+                            let shift = w.tip_hold[t] + tangential_part(&lag, &n) * gain;
+                            w.tip_hold[t] = tangential_part(&shift, &n);
+                            p += w.tip_hold[t];
+                        }
+                        p
+                    }
+                    None => {
+                        w.tip_hold[t] = Vector3::zeros();
+                        if !free {
+                            continue;
+                        }
+                        s.tip_targets[t]
+                            - (w.held_data.tip_position(t) - w.seed_data.tip_position(t))
+                    }
+                };
                 w.ik_targets
                     .set(&model.hand, &model.hand.tip_names()[t], [p.x, p.y, p.z])?;
             }
@@ -253,7 +323,8 @@ impl ClosedLoop {
                     (true, false) if play => k_c * (play_now - s.motor_correction[m]),
                     (true, false) => 0.0,
                 };
-                s.motor_correction[m] = (s.motor_correction[m] + step).clamp(-0.1, 0.1);
+                s.motor_correction[m] =
+                    (s.motor_correction[m] + step).clamp(-CORRECTION_LIMIT, CORRECTION_LIMIT);
                 s.motor_ref[m] += s.motor_correction[m];
             }
         }
