@@ -173,9 +173,6 @@ pub(super) struct LoopWorkspace {
     pub(super) q_held: Vec<f64>,
     /// `(20)` rad: the motors' motion from their references to the held tip (`ik_stage`).
     pub(super) motor_motion: Vec<f64>,
-    /// `(n_tips)` m: the measured tangential hold's integral, added to the IK targets of the
-    /// loaded tips (`ik_stage`).
-    pub(super) tip_hold: Vec<Vector3<f64>>,
     /// `(20)` per-motor cascades (their integrators and samplers), stepped by
     /// `controller_step`.
     pub(super) cascades: Vec<Cascade>,
@@ -306,7 +303,6 @@ impl ClosedLoop {
                 held_data: HandData::new(&model),
                 q_held: vec![0.0; n],
                 motor_motion: vec![0.0; m],
-                tip_hold: vec![Vector3::zeros(); nt],
                 cascades,
                 split_stiffness: vec![0.0; m],
                 split_damping: vec![0.0; m],

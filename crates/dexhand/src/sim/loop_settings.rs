@@ -70,8 +70,9 @@ pub enum TangentialHold {
     /// corrections less the measured play. The IK target is moved by the opposite of that
     /// tip's tangential motion beyond the references'.
     Commanded,
-    /// The measured tip: the integral of its tangential error at
-    /// [`LoopSettings::tangential_hold_gain`] is added to the target.
+    /// The measured tip: the target leads by its tangential lag behind the target times
+    /// [`LoopSettings::tangential_hold_gain`] (a proportional correction: an integral of
+    /// it slung the free knob; docs/BENCHMARKS.md section 15).
     Measured,
 }
 
@@ -123,7 +124,7 @@ pub struct LoopSettings {
     /// both cost the grasp and the push (docs/BENCHMARKS.md section 15). Needs
     /// [`IkSeed::Reference`].
     pub tangential_hold: TangentialHold,
-    /// Integral gain of [`TangentialHold::Measured`], 1/s. Default 30. Range [0, 1e3].
+    /// Gain of [`TangentialHold::Measured`] (m per m of lag). Default 0.5. Range [0, 10].
     pub tangential_hold_gain: f64,
     /// A free tip's IK target is moved by the opposite of the motion of the force loop's
     /// offsets that the joint-error integrator's clamp leaves (a held offset beyond it), so
@@ -211,7 +212,7 @@ impl Default for LoopSettings {
             limit_reference_speed: true,
             hybrid_selection: false,
             tangential_hold: TangentialHold::Off,
-            tangential_hold_gain: 30.0,
+            tangential_hold_gain: 0.5,
             hold_free_offsets: false,
             plant_dt: 2e-5,
             contact_every: 2,
@@ -306,9 +307,9 @@ impl LoopSettings {
             "tangential_hold_gain",
             self.tangential_hold_gain,
             0.0,
-            1e3,
+            10.0,
             false,
-            "[0, 1e3] 1/s",
+            "[0, 10]",
         )?;
         if (self.tangential_hold != TangentialHold::Off || self.hold_free_offsets)
             && self.ik_seed != IkSeed::Reference

@@ -174,7 +174,7 @@ impl ClosedLoop {
                 forward_kinematics(&model.hand, &mut w.held_data, &w.q_held)?;
             }
             let k = settings.contact.stiffness;
-            let gain = settings.tangential_hold_gain / settings.ik_rate;
+            let gain = settings.tangential_hold_gain;
             for t in 0..nt {
                 let f = s.force_ref[t];
                 let surface = if loaded(t) {
@@ -197,15 +197,13 @@ impl ClosedLoop {
                             p -= tangential_part(&moved, &n);
                         }
                         if measured {
+                            // the target leads by a share of the measured tip's lag
                             let lag = s.tip_targets[t] - s.data.tip_position(t);
-                            let shift = w.tip_hold[t] + tangential_part(&lag, &n) * gain;
-                            w.tip_hold[t] = tangential_part(&shift, &n);
-                            p += w.tip_hold[t];
+                            p += tangential_part(&lag, &n) * gain;
                         }
                         p
                     }
                     None => {
-                        w.tip_hold[t] = Vector3::zeros();
                         if !free {
                             continue;
                         }
