@@ -137,3 +137,67 @@ fn the_commanded_hold_cancels_the_offsets_motion_along_the_surface() {
         "held {held} m against {off} m without the hold"
     );
 }
+
+/// Under load the tangential correction moves the first finger's motors only across its
+/// inward motor row (the force loop's direction): returns (the step's component along the
+/// row, the step's norm), rad, over one tick after 50 pressing 1 N on a sphere.
+fn correction_step_under_load(correct_tangential_under_load: bool) -> (f64, f64) {
+    let model = shadow_hand();
+    let mut q0 = vec![0.0; model.dof()];
+    for (name, v) in [("FFJ3", 0.6), ("FFJ2", 0.4), ("FFJ1", 0.4)] {
+        q0[model.joint_index(name).unwrap()] = v;
+    }
+    let mut data = HandData::new(&model);
+    forward_kinematics(&model, &mut data, &q0).unwrap();
+    let p0 = data.tip_position(0);
+    let normal = Vector3::new(0.0, 1.0, 0.0);
+    let radius = 0.03;
+    let sphere = Sphere {
+        center: (p0 - normal * (radius - 1e-3)).into(),
+        radius,
+        mount: None,
+    };
+    let settings = LoopSettings {
+        correct_tangential_under_load,
+        ..LoopSettings::default()
+    };
+    let mut lp = ClosedLoop::new(model.clone(), settings, ObjectSpec::Sphere(sphere), &q0).unwrap();
+    let nt = model.n_tips();
+    let targets: Vec<Vector3<f64>> = (0..nt).map(|t| data.tip_position(t)).collect();
+    let mut forces = vec![0.0; nt];
+    forces[0] = 1.0;
+    for _ in 0..50 {
+        lp.set_targets(&targets, &forces).unwrap();
+        lp.tick().unwrap();
+    }
+    let ff: Vec<usize> = ["FFJ4", "FFJ3", "FFJ0"]
+        .iter()
+        .map(|n| MOTOR_NAMES.iter().position(|m| m == n).unwrap())
+        .collect();
+    let before: Vec<f64> = ff.iter().map(|&m| lp.state.motor_correction[m]).collect();
+    lp.set_targets(&targets, &forces).unwrap();
+    lp.tick().unwrap();
+    let step: Vec<f64> = ff
+        .iter()
+        .zip(&before)
+        .map(|(&m, b)| lp.state.motor_correction[m] - b)
+        .collect();
+    let row: Vec<f64> = ff.iter().map(|&m| lp.state.motor_force_weight[m]).collect();
+    let row_norm = row.iter().map(|r| r * r).sum::<f64>().sqrt();
+    let along = row.iter().zip(&step).map(|(r, d)| r * d).sum::<f64>() / row_norm;
+    let norm = step.iter().map(|d| d * d).sum::<f64>().sqrt();
+    (along, norm)
+}
+
+#[test]
+fn the_tangential_correction_leaves_the_force_loops_direction_alone() {
+    // frozen under load by default
+    let (_, norm) = correction_step_under_load(false);
+    assert_eq!(norm, 0.0);
+    let (along, norm) = correction_step_under_load(true);
+    assert!(norm > 1e-7, "no correction under load ({norm} rad)");
+    assert!(
+        along.abs() <= 1e-9 * norm,
+        "{along} rad along the row of {norm}"
+    );
+}

@@ -187,6 +187,11 @@ pub(super) struct LoopWorkspace {
     /// `(n_motors)`: each motor's share `r_m^2 / |r|^2` of its tip's inward motor row (0 for a
     /// motor whose tip is not at the object), for the joint-error integrator.
     pub(super) motor_force_share: Vec<f64>,
+    /// `(20)` rad: each motor's joint error for the integrator, and its play (`reference_stage`).
+    pub(super) joint_error: Vec<f64>,
+    pub(super) play: Vec<f64>,
+    /// `(n_tips)` rad: the joint error's component along each tip's unit inward motor row.
+    pub(super) tip_error_row: Vec<f64>,
     /// `(n_motors)`: the motor's tip has more motors than its contact point's 3 coordinates
     /// (the thumb), for the play compensation under load.
     pub(super) motor_on_redundant_chain: Vec<bool>,
@@ -310,6 +315,9 @@ impl ClosedLoop {
                 motor_row: vec![0.0; m],
                 motor_force_share: vec![0.0; m],
                 motor_on_redundant_chain,
+                joint_error: vec![0.0; m],
+                play: vec![0.0; m],
+                tip_error_row: vec![0.0; nt],
             },
             model: LoopModel {
                 hand: model,

@@ -182,6 +182,12 @@ pub struct LoopSettings {
     /// loop's offset is not in it, so it does not fight the force loop (docs/DESIGN.md
     /// section 12). Default true; the two settings above take precedence.
     pub compensate_play_on_redundant_chains: bool,
+    /// Under load, where the joint-error integrator is otherwise frozen, it acts on the part
+    /// of the joint error that moves the tip within its contact's tangent plane: the error
+    /// less its component along the tip's inward motor row (the force loop's direction), so
+    /// the play and friction of the loaded joints no longer carry the tip along the surface
+    /// (docs/DESIGN.md section 12). Default false.
+    pub correct_tangential_under_load: bool,
     /// Outer loop. Default force PID with the Fig. 4.41 gains except the integral gain, 12
     /// deg/(N s) instead of 1.5: here the loop samples at 1 kHz, not over the thesis's 20 ms
     /// link, and with 1.5 the integral takes seconds to cross the sheath-friction band
@@ -224,6 +230,7 @@ impl Default for LoopSettings {
             unheld_share_threshold: 0.0,
             correction_excludes_lag: true,
             compensate_play_on_redundant_chains: true,
+            correct_tangential_under_load: false,
             current: CurrentSmcParams::default(),
             hybrid: HybridMode::Force(ForcePidParams {
                 ki: 12.0,

@@ -294,31 +294,52 @@ impl ClosedLoop {
         let threshold = settings.unheld_share_threshold;
         let k_c = settings.joint_correction_gain / settings.ik_rate;
         if k_c > 0.0 {
+            w.tip_error_row.fill(0.0);
             for m in 0..s.actuated.len() {
-                let loaded = match s.actuated.motors[m].tip {
-                    Some(t) => s.contacts[t].active || s.force_ref[t] > 0.0,
-                    None => false,
-                };
                 let a = &s.actuated.states[m];
                 // the play between the fed-back angle and the joint (none with joint feedback)
                 let play_now = match settings.position_feedback {
                     PositionFeedback::Gearbox => a.angle - a.joint_angle,
                     PositionFeedback::Joint => 0.0,
                 };
-                let e = if settings.correction_excludes_lag {
+                w.play[m] = play_now;
+                w.joint_error[m] = if settings.correction_excludes_lag {
                     // ref - joint less the position loop's lag (ref + c + offset - fed back):
                     // the play and the offset not yet corrected
                     play_now - s.motor_correction[m] - s.offset[m]
                 } else {
                     s.motor_ref[m] - a.joint_angle
                 };
+                if let Some(t) = s.actuated.motors[m].tip {
+                    // the error's component along the tip's unit inward motor row
+                    let u = w.motor_force_share[m]
+                        .sqrt()
+                        .copysign(s.motor_force_weight[m]);
+                    w.tip_error_row[t] += u * w.joint_error[m];
+                }
+            }
+            for m in 0..s.actuated.len() {
+                let (loaded, along) = match s.actuated.motors[m].tip {
+                    Some(t) => (
+                        s.contacts[t].active || s.force_ref[t] > 0.0,
+                        w.motor_force_share[m]
+                            .sqrt()
+                            .copysign(s.motor_force_weight[m])
+                            * w.tip_error_row[t],
+                    ),
+                    None => (false, 0.0),
+                };
+                let e = w.joint_error[m];
+                let play_now = w.play[m];
                 let play =
                     settings.compensate_play_on_redundant_chains && w.motor_on_redundant_chain[m];
+                let tangential = settings.correct_tangential_under_load;
                 let step = match (loaded, settings.correct_unheld_joints) {
                     (false, _) => k_c * e,
                     (true, true) => k_c * (1.0 - w.motor_force_share[m]) * e,
                     (true, false) if w.motor_force_share[m] < threshold => k_c * e,
                     (true, false) if play => k_c * (play_now - s.motor_correction[m]),
+                    (true, false) if tangential => k_c * (e - along),
                     (true, false) => 0.0,
                 };
                 s.motor_correction[m] =
