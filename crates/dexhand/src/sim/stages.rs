@@ -6,7 +6,8 @@
 //!    fingertip-centre targets and normal-force references `F*` (N) per tip;
 //! 2. [`ClosedLoop::ik_stage`]: `ik_iterations` iterations of the whole-hand IK, warm-started
 //!    from the joint references (or the measured joints, [`IkSeed`]), a tip in force control
-//!    tracked in its contact's tangent plane only ([`tangential_target`]); the step from the last
+//!    tracked in its contact's tangent plane only ([`tangential_target`]), optionally held
+//!    there on the commanded or measured tip ([`super::TangentialHold`]); the step from the last
 //!    references is scaled so that no joint reference moves faster than the model's velocity
 //!    limit ([`speed_scale`], docs/DESIGN.md section 10); the result is projected onto the free
 //!    split of each pair (`J1 = J2`), which is what the motors hold in free motion (see
