@@ -167,6 +167,12 @@ pub(super) struct LoopWorkspace {
     pub(super) ik_report: IkReport,
     /// FK of the IK's seed, for the hybrid task's tangential targets (`ik_stage`).
     pub(super) seed_data: HandData,
+    /// FK of the held configuration, for the tangential hold (`ik_stage`).
+    pub(super) held_data: HandData,
+    /// `(n)` rad: the held configuration (`ik_stage`).
+    pub(super) q_held: Vec<f64>,
+    /// `(20)` rad: the motors' motion from their references to the held tip (`ik_stage`).
+    pub(super) motor_motion: Vec<f64>,
     /// `(20)` per-motor cascades (their integrators and samplers), stepped by
     /// `controller_step`.
     pub(super) cascades: Vec<Cascade>,
@@ -181,6 +187,11 @@ pub(super) struct LoopWorkspace {
     /// `(n_motors)`: each motor's share `r_m^2 / |r|^2` of its tip's inward motor row (0 for a
     /// motor whose tip is not at the object), for the joint-error integrator.
     pub(super) motor_force_share: Vec<f64>,
+    /// `(20)` rad: each motor's joint error for the integrator, and its play (`reference_stage`).
+    pub(super) joint_error: Vec<f64>,
+    pub(super) play: Vec<f64>,
+    /// `(n_tips)` rad: the joint error's component along each tip's unit inward motor row.
+    pub(super) tip_error_row: Vec<f64>,
     /// `(n_motors)`: the motor's tip has more motors than its contact point's 3 coordinates
     /// (the thumb), for the play compensation under load.
     pub(super) motor_on_redundant_chain: Vec<bool>,
@@ -294,6 +305,9 @@ impl ClosedLoop {
                 ik_targets,
                 ik_report: IkReport::empty(),
                 seed_data: HandData::new(&model),
+                held_data: HandData::new(&model),
+                q_held: vec![0.0; n],
+                motor_motion: vec![0.0; m],
                 cascades,
                 split_stiffness: vec![0.0; m],
                 split_damping: vec![0.0; m],
@@ -301,6 +315,9 @@ impl ClosedLoop {
                 motor_row: vec![0.0; m],
                 motor_force_share: vec![0.0; m],
                 motor_on_redundant_chain,
+                joint_error: vec![0.0; m],
+                play: vec![0.0; m],
+                tip_error_row: vec![0.0; nt],
             },
             model: LoopModel {
                 hand: model,
