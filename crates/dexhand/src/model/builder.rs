@@ -179,8 +179,9 @@ impl HandBuilder {
     /// [`ModelError`] for an empty model, duplicate or unknown names, a parent that does not
     /// precede its child, a zero or non-finite axis, placements that are not finite rigid
     /// motions or that translate by more than [`MAX_LENGTH`], invalid limits or limits beyond
-    /// [`MAX_COORDINATE`], an invalid coupling (see [`super::mimic`] for the mimic checks), or a model beyond [`MAX_JOINTS`], [`MAX_TIPS`]
-    /// or [`MAX_TIP_JOINT_PAIRS`]. The work is linear in the number of joints and tips.
+    /// [`MAX_COORDINATE`], an invalid coupling (the mimic checks of the `mimic` module), or a
+    /// model beyond [`MAX_JOINTS`], [`MAX_TIPS`] or [`MAX_TIP_JOINT_PAIRS`]. The work is
+    /// linear in the number of joints and tips.
     pub fn build(self) -> Result<HandModel, ModelError> {
         if self.joints.is_empty() {
             return Err(ModelError::Empty("joint"));
