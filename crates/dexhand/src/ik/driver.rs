@@ -8,6 +8,7 @@ use super::{
 };
 use crate::data::HandData;
 use crate::error::InputError;
+use crate::kinematics::jacobian::compute_jacobians_on_supports;
 use crate::kinematics::{
     check_configuration, check_mimics, compute_jacobians, derive_followers, forward_kinematics,
     wrap_continuous, MIMIC_TOLERANCE,
@@ -130,6 +131,12 @@ pub struct IkSolve {
     active: Vec<bool>,
     /// `(n)`: the joints a restart moves (those of the tips not yet within tolerance).
     restart_joints: Vec<bool>,
+    /// The tips' supports of the model this driver was made for, concatenated: while every
+    /// call has had these, the Jacobians' entries off them in `data` and `saved` are the zeros
+    /// of [`HandData::new`] and are not filled again.
+    supports: Vec<usize>,
+    /// Whether `data` and `saved` have only seen models with `supports`.
+    zeros_kept: bool,
 }
 
 impl IkSolve {
@@ -160,7 +167,30 @@ impl IkSolve {
             task: Task::new(n),
             active: vec![true; n],
             restart_joints: vec![true; n],
+            supports: (0..model.n_tips())
+                .flat_map(|t| model.support(t).iter().copied())
+                .collect(),
+            zeros_kept: true,
         })
+    }
+
+    /// [`compute_jacobians`] into `data`, without filling the entries off the supports while
+    /// they are known to be zero (docs/DESIGN.md section 2).
+    fn jacobians(&mut self, model: &HandModel) {
+        if self.zeros_kept {
+            let mut at = 0;
+            self.zeros_kept = (0..model.n_tips()).all(|t| {
+                let s = model.support(t);
+                let same = self.supports.get(at..at + s.len()) == Some(s);
+                at += s.len();
+                same
+            }) && at == self.supports.len();
+        }
+        if self.zeros_kept {
+            compute_jacobians_on_supports(model, &mut self.data);
+        } else {
+            compute_jacobians(model, &mut self.data);
+        }
     }
 
     /// The method.
@@ -337,7 +367,7 @@ impl IkSolve {
                 break;
             }
             if !restored {
-                compute_jacobians(model, &mut self.data);
+                self.jacobians(model);
             }
             let clamps = match &region {
                 Some(region) => IkSettings {
@@ -449,7 +479,7 @@ impl IkSolve {
         self.task.prepare(model, targets);
         self.q.copy_from_slice(q);
         forward_kinematics(model, &mut self.data, &self.q)?;
-        compute_jacobians(model, &mut self.data);
+        self.jacobians(model);
         let settings = self.settings;
         let info = self.step(model, targets, &settings)?;
         for j in 0..q.len() {

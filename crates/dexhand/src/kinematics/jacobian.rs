@@ -14,6 +14,18 @@ use nalgebra::{DMatrix, Vector3};
 /// in every block: this is the whole-hand Jacobian (15 x 24 for the Shadow Hand's positions).
 /// Allocation-free.
 pub fn compute_jacobians(model: &HandModel, data: &mut HandData) {
+    jacobians(model, data, true);
+}
+
+/// [`compute_jacobians`] without zeroing the entries off the tips' supports first: for a
+/// `data` whose entries there are zero already (only ever written by these two functions
+/// for models with `model`'s supports). The same values, without the two matrices' fill.
+pub(crate) fn compute_jacobians_on_supports(model: &HandModel, data: &mut HandData) {
+    jacobians(model, data, false);
+}
+
+#[inline(always)]
+fn jacobians(model: &HandModel, data: &mut HandData, zero: bool) {
     let (n, m) = (model.dof(), 3 * model.n_tips());
     let HandData {
         tip_poses,
@@ -39,8 +51,10 @@ pub fn compute_jacobians(model: &HandModel, data: &mut HandData) {
         jacobian_position.as_mut_slice(),
         jacobian_orientation.as_mut_slice(),
     );
-    jp.fill(0.0);
-    jo.fill(0.0);
+    if zero {
+        jp.fill(0.0);
+        jo.fill(0.0);
+    }
     for (t, pose) in tip_poses.iter().enumerate() {
         let p = pose.translation.vector;
         for &j in model.support(t) {
