@@ -213,10 +213,9 @@ mod avx2 {
                 let a = at as f64;
                 let idx = _mm256_set_pd(a + 3.0, a + 2.0, a + 1.0, a);
                 let mut z4 = one;
-                for i in 0..k {
-                    let o = _mm256_set1_pd(sec.org[i]);
-                    let tau = _mm256_set1_pd(sec.tau[i]);
-                    let di = _mm256_set1_pd(sec.dk[i]);
+                let roots = sec.org[..k].iter().zip(&sec.tau[..k]).zip(&sec.dk[..k]);
+                for (i, ((&o, &tau), &di)) in roots.enumerate() {
+                    let (o, tau, di) = (_mm256_set1_pd(o), _mm256_set1_pd(tau), _mm256_set1_pd(di));
                     let x = _mm256_sub_pd(_mm256_sub_pd(d4, o), tau);
                     store_unchecked(&mut t.diff, i * mp + at, x);
                     let ratio = _mm256_div_pd(x, _mm256_sub_pd(d4, di));
@@ -296,14 +295,18 @@ mod avx2 {
                 // a last single vector is paired with itself (the copy is not stored)
                 let rows = [i * mp, (i + pair - 1) * mp];
                 let scale = [t.y[i], t.y[i + pair - 1]];
+                // the two vectors' y and the kept columns' offsets (sliced once: no bounds
+                // checks in the loop)
+                let (y0, y1) = (&t.diff[rows[0]..rows[0] + k], &t.diff[rows[1]..rows[1] + k]);
+                let cols = &t.cols[..k];
                 // four row chunks per column: independent accumulators, so the FMA latency
                 // chain is k long (mp is a multiple of 4 LANES)
                 for at in (0..mp).step_by(4 * LANES) {
                     let mut acc = [[_mm256_setzero_pd(); 4]; 2];
-                    for jx in 0..k {
-                        let w0 = _mm256_set1_pd(t.diff[rows[0] + jx] * scale[0]);
-                        let w1 = _mm256_set1_pd(t.diff[rows[1] + jx] * scale[1]);
-                        let col = t.cols[jx] + at;
+                    for ((&a, &b), &c) in y0.iter().zip(y1).zip(cols) {
+                        let w0 = _mm256_set1_pd(a * scale[0]);
+                        let w1 = _mm256_set1_pd(b * scale[1]);
+                        let col = c + at;
                         debug_assert!(col + 4 * LANES <= t.e.len());
                         // SAFETY: `cols[jx]` is a column offset (a multiple of mp below
                         // m mp) and at + 16 <= mp, so the 16 values are inside `e`
