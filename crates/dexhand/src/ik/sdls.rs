@@ -159,14 +159,15 @@ unsafe fn combine_avx2(t: &SdlsTriples, rho: &mut [f64], dq: &mut [f64]) -> (u64
 /// Euclidean norm of each row block of `x`, summed. Zero blocks add nothing and skip their
 /// square root: those with `sq = 0`, and, when `touched` gives `x`'s non-zero rows as bits
 /// (`x.len() <= 64`), those it does not touch, without their sums (the same bits either way).
-/// `ordered` says that the blocks are disjoint and ascending: the touched ones are then
-/// found from the bits (a finger's column touches one block of five).
+/// `block_at` (for disjoint ascending blocks, [`block_of_rows`]) gives each row's block: the
+/// touched ones are then found from the bits, in ascending order (a finger's column touches
+/// one block of five).
 #[inline(always)]
 fn block_norm_sum(
     x: &[f64],
     blocks: &[(usize, usize)],
     touched: Option<u64>,
-    ordered: bool,
+    block_at: Option<&[u8; 64]>,
 ) -> f64 {
     let rows_of = |s: usize, l: usize| {
         if l == 0 {
@@ -183,28 +184,20 @@ fn block_norm_sum(
         sq
     };
     let mut total = 0.0;
-    match touched {
-        Some(mut mask) if ordered => {
-            let mut b = 0;
+    match (touched, block_at) {
+        (Some(mut mask), Some(block_at)) => {
             while mask != 0 {
                 let r = mask.trailing_zeros() as usize;
-                while b < blocks.len() && blocks[b].0 + blocks[b].1 <= r {
-                    b += 1;
-                }
-                let Some(&(s, l)) = blocks.get(b) else {
-                    break;
-                };
-                if r < s {
+                let Some(&(s, l)) = blocks.get(usize::from(block_at[r])) else {
                     // a row outside every block
                     mask &= mask - 1;
                     continue;
-                }
+                };
                 let sq = norm(s, l);
                 if sq != 0.0 {
                     total += sq.sqrt();
                 }
                 mask &= !rows_of(s, l);
-                b += 1;
             }
         }
         _ => {
@@ -224,9 +217,19 @@ fn block_norm_sum(
     total
 }
 
-/// Whether `blocks` are disjoint and ascending (each starts at or after the previous end).
-fn ordered_blocks(blocks: &[(usize, usize)]) -> bool {
-    blocks.windows(2).all(|w| w[0].0 + w[0].1 <= w[1].0)
+/// Each row's block (`u8::MAX` for rows in none, and for every row when the blocks are not
+/// disjoint and ascending, more than 255 or past row 64: `None`).
+fn block_of_rows(blocks: &[(usize, usize)]) -> Option<[u8; 64]> {
+    let ordered = blocks.windows(2).all(|w| w[0].0 + w[0].1 <= w[1].0);
+    let fits = blocks.len() < usize::from(u8::MAX) && blocks.iter().all(|&(s, l)| s + l <= 64);
+    if !(ordered && fits) {
+        return None;
+    }
+    let mut at = [u8::MAX; 64];
+    for (b, &(s, l)) in blocks.iter().enumerate() {
+        at[s..s + l].fill(b as u8);
+    }
+    Some(at)
 }
 
 /// The task that [`combine_rows`] combines the singular triples for.
@@ -271,10 +274,10 @@ pub fn combine_rows(
     let (blocks, gamma_max) = (task.blocks, task.gamma_max);
     let (rho, dq) = (&mut rho[..n], &mut dq[..n]);
     let js = task.jacobian.as_slice();
-    let ordered = ordered_blocks(blocks);
+    let block_at = rows.column_masks.and_then(|_| block_of_rows(blocks));
     for (j, (r, col)) in rho.iter_mut().zip(js.chunks_exact(m)).enumerate() {
         let touched = rows.column_masks.map(|masks| masks[j]);
-        *r = block_norm_sum(col, blocks, touched, ordered);
+        *r = block_norm_sum(col, blocks, touched, block_at.as_ref());
     }
     let mut flops = (n * (2 * m + 2 * blocks.len())) as u64;
     #[cfg(target_arch = "x86_64")]
@@ -486,7 +489,7 @@ fn combine(t: &SdlsTriples, rho: &mut [f64], dq: &mut [f64]) -> (u64, usize) {
     let (rho, dq, error) = (&mut rho[..n], &mut dq[..n], &error[..m]);
     // rho_j = sum_l ||J_{l,j}||
     for (r, col) in rho.iter_mut().zip(js.chunks_exact(m)) {
-        *r = block_norm_sum(col, blocks, None, false);
+        *r = block_norm_sum(col, blocks, None, None);
     }
     flops += (n * (2 * m + 2 * blocks.len())) as u64;
     let smax = sigma[..count].iter().fold(0.0f64, |a, s| a.max(*s));
@@ -500,7 +503,7 @@ fn combine(t: &SdlsTriples, rho: &mut [f64], dq: &mut [f64]) -> (u64, usize) {
         let ui = &us[i * um..i * um + m];
         let vi = &vs[i * vn..i * vn + n];
         let alpha: f64 = ui.iter().zip(error).map(|(a, b)| a * b).sum();
-        let big_n = block_norm_sum(ui, blocks, None, false);
+        let big_n = block_norm_sum(ui, blocks, None, None);
         // M_i sigma_i = sum_j |v_ji| rho_j and max_j |v_ji|, in one pass
         let mut big_m = 0.0;
         let mut v_inf: f64 = 0.0;
