@@ -201,6 +201,18 @@ mod avx2 {
     /// The CPU must support AVX2.
     #[target_feature(enable = "avx2")]
     pub(super) unsafe fn frames(model: &HandModel, data: &mut HandData, q: &[f64]) {
+        // one check of every length, for none in the loops
+        let (n, tips) = (q.len(), model.n_tips());
+        assert!(
+            n <= SINCOS_AHEAD
+                && [model.parents.len(), model.placements.len()]
+                    .iter()
+                    .all(|&l| l == n)
+        );
+        assert!(model.kinds.len() == n && data.q.len() == n && data.joint_poses.len() == n);
+        assert!(data.joint_axes.len() == n && data.joint_origins.len() == n);
+        assert!(model.tip_parents.len() == tips && model.tip_offsets.len() == tips);
+        assert!(data.tip_poses.len() == tips);
         let mut sin_cos = [(0.0, 1.0); SINCOS_AHEAD];
         for (sc, &qi) in sin_cos.iter_mut().zip(q) {
             *sc = qi.sin_cos();

@@ -390,7 +390,7 @@ fn far_side_portable(
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
     use super::LANES;
-    use crate::linalg::simd::{load, nonzero_mask, store};
+    use crate::linalg::simd::{load_unchecked, nonzero_mask, store, store_unchecked};
     use std::arch::x86_64::*;
 
     /// `masks` are each column's non-zero rows: found here, or given (`known`).
@@ -493,19 +493,26 @@ mod avx2 {
         us: &mut [f64],
     ) {
         let kp = scale.len();
-        assert!(k <= kp && u.len() >= m * k && us.len() >= m * kp);
-        let mut i = 0;
-        while i + LANES <= k {
+        assert!(k <= kp && kp % LANES == 0 && u.len() >= m * k && us.len() >= m * kp);
+        let zero = _mm256_setzero_pd();
+        for i in (0..k).step_by(LANES) {
+            // a last partial tile: the columns past k are zero, as their scale (the padding
+            // lanes get `0 * 0`, the zero they hold)
+            let cols = (k - i).min(LANES);
             // SAFETY (all blocks): AVX2 is the caller's contract; the indices are bounded by
-            // the assert above
+            // the assert above (columns below k of m rows, row chunks below kp)
             unsafe {
-                let sc = load(scale, i);
+                let sc = load_unchecked(scale, i);
+                let column = |q: usize, r: usize| {
+                    if q < cols {
+                        load_unchecked(u, (i + q) * m + r)
+                    } else {
+                        zero
+                    }
+                };
                 let mut r = 0;
                 while r + LANES <= m {
-                    let c0 = load(u, i * m + r);
-                    let c1 = load(u, (i + 1) * m + r);
-                    let c2 = load(u, (i + 2) * m + r);
-                    let c3 = load(u, (i + 3) * m + r);
+                    let (c0, c1, c2, c3) = (column(0, r), column(1, r), column(2, r), column(3, r));
                     let t0 = _mm256_unpacklo_pd(c0, c1);
                     let t1 = _mm256_unpackhi_pd(c0, c1);
                     let t2 = _mm256_unpacklo_pd(c2, c3);
@@ -514,27 +521,17 @@ mod avx2 {
                     let r1 = _mm256_permute2f128_pd::<0x20>(t1, t3);
                     let r2 = _mm256_permute2f128_pd::<0x31>(t0, t2);
                     let r3 = _mm256_permute2f128_pd::<0x31>(t1, t3);
-                    store(us, r * kp + i, _mm256_mul_pd(r0, sc));
-                    store(us, (r + 1) * kp + i, _mm256_mul_pd(r1, sc));
-                    store(us, (r + 2) * kp + i, _mm256_mul_pd(r2, sc));
-                    store(us, (r + 3) * kp + i, _mm256_mul_pd(r3, sc));
+                    store_unchecked(us, r * kp + i, _mm256_mul_pd(r0, sc));
+                    store_unchecked(us, (r + 1) * kp + i, _mm256_mul_pd(r1, sc));
+                    store_unchecked(us, (r + 2) * kp + i, _mm256_mul_pd(r2, sc));
+                    store_unchecked(us, (r + 3) * kp + i, _mm256_mul_pd(r3, sc));
                     r += LANES;
                 }
                 for r in r..m {
-                    let x = _mm256_set_pd(
-                        u[(i + 3) * m + r],
-                        u[(i + 2) * m + r],
-                        u[(i + 1) * m + r],
-                        u[i * m + r],
-                    );
-                    store(us, r * kp + i, _mm256_mul_pd(x, sc));
+                    let entry = |q: usize| if q < cols { u[(i + q) * m + r] } else { 0.0 };
+                    let x = _mm256_set_pd(entry(3), entry(2), entry(1), entry(0));
+                    store_unchecked(us, r * kp + i, _mm256_mul_pd(x, sc));
                 }
-            }
-            i += LANES;
-        }
-        for i in i..k {
-            for r in 0..m {
-                us[r * kp + i] = u[i * m + r] * scale[i];
             }
         }
     }
@@ -549,19 +546,26 @@ mod avx2 {
         vt: &mut [f64],
     ) -> u64 {
         let kp = C * LANES;
+        // the rows read below: r < m, so `us` rows below m and entries of `col`
+        assert!(m <= 64 && us.len() >= m * kp);
+        let rows = if m == 64 { u64::MAX } else { (1 << m) - 1 };
         let mut flops = 0;
         for ((col, out), &mask) in js.chunks_exact(m).zip(vt.chunks_exact_mut(kp)).zip(masks) {
             // SAFETY (all blocks): AVX2, POPCNT and BMI1 are the caller's contract
             flops += 2 * (m as u64) * u64::from(mask.count_ones());
             let mut acc = [_mm256_setzero_pd(); C];
-            let mut bits = mask;
+            let mut bits = mask & rows;
             while bits != 0 {
                 let r = bits.trailing_zeros() as usize;
                 bits &= bits - 1;
-                let row = &us[r * kp..(r + 1) * kp];
-                let x = _mm256_set1_pd(col[r]);
+                // SAFETY: r < m (the assert above)
+                let (row, x) = unsafe { (us.as_ptr().add(r * kp), *col.get_unchecked(r)) };
+                let x = _mm256_set1_pd(x);
                 for (c, a) in acc.iter_mut().enumerate() {
-                    *a = unsafe { _mm256_add_pd(*a, _mm256_mul_pd(load(row, c * LANES), x)) };
+                    // SAFETY: row r's chunk c is inside `us` (c < C, kp = C LANES)
+                    *a = unsafe {
+                        _mm256_add_pd(*a, _mm256_mul_pd(_mm256_loadu_pd(row.add(c * LANES)), x))
+                    };
                 }
             }
             for (c, a) in acc.iter().enumerate() {
