@@ -226,6 +226,11 @@ impl TreeGramEigen {
         let js = j.as_slice();
         let mut flops = 0u64;
         let mut finite = true;
+        // the 3-row blocks' Gram matrices are summed in this pass, column by column (the
+        // others after it)
+        for blk in &mut self.blocks {
+            blk.gram.fill(0.0);
+        }
         for c in 0..n {
             let col = &js[c * m..(c + 1) * m];
             // the blocks this column touches, as bits (-0.0 counts as zero): from the
@@ -258,38 +263,32 @@ impl TreeGramEigen {
                 }
                 self.shared.push(c);
             } else if touched != 0 {
-                self.column_block[c] = touched.trailing_zeros();
+                let b = touched.trailing_zeros();
+                self.column_block[c] = b;
+                let blk = &mut self.blocks[b as usize];
+                if blk.len == 3 {
+                    let (x, g) = (&col[blk.start..blk.start + 3], &mut blk.gram[..9]);
+                    g[0] += x[0] * x[0];
+                    g[1] += x[1] * x[0];
+                    g[2] += x[2] * x[0];
+                    g[4] += x[1] * x[1];
+                    g[5] += x[2] * x[1];
+                    g[8] += x[2] * x[2];
+                    flops += 12;
+                }
             }
         }
         if !finite {
             return Err(LinalgError::NotConverged);
         }
-        // each block's Gram matrix over its private columns, in column order (3 x 3 blocks
-        // in registers)
+        // each other block's Gram matrix over its private columns, in column order
         for (b, blk) in self.blocks.iter_mut().enumerate() {
             let (s, l) = (blk.start, blk.len);
             let columns = self.column_block.iter().enumerate();
             let mine = columns
                 .filter(|(_, &owner)| owner == b as u32)
                 .map(|(c, _)| c);
-            if l == 3 {
-                let mut g = [0.0; 6];
-                for c in mine {
-                    let x = &js[c * m + s..c * m + s + 3];
-                    g[0] += x[0] * x[0];
-                    g[1] += x[1] * x[0];
-                    g[2] += x[2] * x[0];
-                    g[3] += x[1] * x[1];
-                    g[4] += x[2] * x[1];
-                    g[5] += x[2] * x[2];
-                    flops += 12;
-                }
-                blk.gram.fill(0.0);
-                let [g00, g10, g20, g11, g21, g22] = g;
-                (blk.gram[0], blk.gram[1], blk.gram[2]) = (g00, g10, g20);
-                (blk.gram[4], blk.gram[5], blk.gram[8]) = (g11, g21, g22);
-            } else {
-                blk.gram.fill(0.0);
+            if l != 3 {
                 for c in mine {
                     let x = &js[c * m + s..c * m + s + l];
                     for q in 0..l {
