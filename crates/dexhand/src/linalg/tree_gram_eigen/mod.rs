@@ -328,6 +328,14 @@ impl TreeGramEigen {
             let c = self.shared[t];
             copy_short(&mut self.w[..m], &js[c * m..(c + 1) * m]);
             let first = t == 0;
+            #[cfg(target_arch = "x86_64")]
+            if self.simd {
+                // SAFETY: `simd` is only set when the CPU supports AVX2
+                unsafe { dots4(&self.e, mp, &self.w, &mut self.z) };
+                flops += (2 * m * m) as u64;
+                flops += self.rank_one_update();
+                continue;
+            }
             for (i, zi) in self.z.iter_mut().enumerate() {
                 let (lo, hi) = if first {
                     let blk = &self.blocks[self.block_of_row[i] as usize];
@@ -380,6 +388,58 @@ impl TreeGramEigen {
             .enumerate()
             .fold(0, |mask, (r, &x)| mask | u64::from(x != 0.0) << r);
         (mask, true)
+    }
+}
+
+/// `z[i] = dot_lanes(e[i mp..(i + 1) mp], w[..mp])` for every `i < z.len()`, four columns at
+/// a time in AVX2 registers: each column's lane sums in chunk order (a multiply, then an add),
+/// and the four columns' `(a0 + a1) + (a2 + a3)` added across lanes together, so the same bits
+/// as [`dot_lanes`] (over the whole column: the first update's chunks of zeros outside a
+/// column's block add `+-0` to sums that are never `-0.0`, which changes nothing), without a
+/// horizontal sum per column.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn dots4(e: &[f64], mp: usize, w: &[f64], z: &mut [f64]) {
+    use std::arch::x86_64::*;
+    let m = z.len();
+    assert!(mp % LANES == 0 && e.len() >= m * mp && w.len() >= mp);
+    let mut i = 0;
+    while i + 4 <= m {
+        let mut acc = [_mm256_setzero_pd(); 4];
+        for at in (0..mp).step_by(LANES) {
+            // SAFETY (the block): AVX2 is the caller's contract; columns i..i + 4 of mp rows
+            // are inside `e` (the assert above), chunk `at` inside `w`
+            unsafe {
+                let wv = _mm256_loadu_pd(w.as_ptr().add(at));
+                for (q, a) in acc.iter_mut().enumerate() {
+                    let x = _mm256_loadu_pd(e.as_ptr().add((i + q) * mp + at));
+                    *a = _mm256_add_pd(*a, _mm256_mul_pd(x, wv));
+                }
+            }
+        }
+        // (a0 + a1, b0 + b1, a2 + a3, b2 + b3) and the same of c and d, then the halves
+        let s01 = _mm256_add_pd(
+            _mm256_unpacklo_pd(acc[0], acc[1]),
+            _mm256_unpackhi_pd(acc[0], acc[1]),
+        );
+        let s23 = _mm256_add_pd(
+            _mm256_unpacklo_pd(acc[2], acc[3]),
+            _mm256_unpackhi_pd(acc[2], acc[3]),
+        );
+        let sum = _mm256_add_pd(
+            _mm256_permute2f128_pd::<0x20>(s01, s23),
+            _mm256_permute2f128_pd::<0x31>(s01, s23),
+        );
+        let out = &mut z[i..i + 4];
+        // SAFETY: `out` holds four values
+        unsafe { _mm256_storeu_pd(out.as_mut_ptr(), sum) };
+        i += 4;
+    }
+    for (i, zi) in z.iter_mut().enumerate().skip(i) {
+        *zi = dot_lanes(&e[i * mp..(i + 1) * mp], &w[..mp]);
     }
 }
 
