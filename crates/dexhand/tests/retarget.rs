@@ -60,7 +60,11 @@ fn run_checked(
         }
         dexhand::kinematics::forward_kinematics(model, &mut data, &step.q).unwrap();
         for (i, &tip) in r.map().tip.iter().enumerate() {
-            assert!((data.tip_position(tip) - step.tips[i]).norm() < 1e-12);
+            assert_eq!(
+                data.tip_position(tip),
+                step.tips[i],
+                "tips are FK of q, exactly"
+            );
         }
         t_prev = f.t;
         qs.push(step.q.clone());

@@ -80,7 +80,11 @@ fn offline_checked(model: &HandModel, mode: RetargetMode, frames: &[HandFrame]) 
         }
         dexhand::kinematics::forward_kinematics(model, &mut data, &step.q).unwrap();
         for (i, &tip) in run.retargeter.map().tip.iter().enumerate() {
-            assert!((data.tip_position(tip) - step.tips[i]).norm() < 1e-12);
+            assert_eq!(
+                data.tip_position(tip),
+                step.tips[i],
+                "tips are FK of q, exactly"
+            );
         }
     }
     summary.finish()

@@ -137,43 +137,56 @@ pub fn retarget_offline(
     if let Some((s, r, c)) = transform {
         first.set_transform(s, &r, &c);
     }
-    let mut anchors = calibration.map(|c| c.anchors).unwrap_or_default();
+    let (mut anchors, mut anchor_tips) = calibration
+        .map(|c| (c.anchors, c.anchor_tips))
+        .unwrap_or_default();
     anchors.reverse();
-    let mut free_steps = Vec::with_capacity(accepted.len());
+    anchor_tips.reverse();
+    let dof = model.dof();
+    let mut free = Trajectory::with_capacity(accepted.len(), dof, first.map().len());
     for (k, &i) in accepted.iter().enumerate() {
         let f = &frames[i];
         // a sample frame takes the calibration's solution (clamped into pass 1's box: the
         // limits and the jump bound) instead of an IK solve
         let step = match anchors.last() {
             Some((at, q)) if *at == k => {
-                let step = first.step_guided(f.t, &f.keypoints, q, 0.0);
+                let tips = anchor_tips.last().map(|p| p.as_slice());
+                let step = first.step_guided(f.t, &f.keypoints, q, 0.0, tips);
                 anchors.pop();
+                anchor_tips.pop();
                 step
             }
             _ => first.step(f.t, &f.keypoints),
         };
         // `accept` checks what `step` checks
         if let Ok(step) = step {
-            free_steps.push(step.clone());
+            free.push(step);
         }
     }
     let mut last = Retargeter::new(model, map, mode, settings)?;
     if let Some((s, r, c)) = transform {
         last.set_transform(s, &r, &c);
     }
-    let mut guide = project(&last, model, &free_steps);
-    refine(
+    let mut projector = Projector::new(&free.times);
+    let mut guide = vec![0.0; free.q.len()];
+    projector.project_into(&last, model, &free.q, &mut guide);
+    let guide_tips = refine(
         &last,
         model,
-        &free_steps,
+        &free,
+        &mut projector,
         &mut guide,
         refine_iterations,
         offline.refine_step,
     );
+    let n_map = last.map().len();
     let mut steps = Vec::with_capacity(accepted.len());
     for (k, &i) in accepted.iter().enumerate() {
         let f = &frames[i];
-        if let Ok(step) = last.step_guided(f.t, &f.keypoints, &guide[k], offline.slack) {
+        let tips = guide_tips.as_ref().map(|p| &p[k * n_map..(k + 1) * n_map]);
+        let q = &guide[k * dof..(k + 1) * dof];
+        let step = last.step_guided(f.t, &f.keypoints, q, offline.slack, tips);
+        if let Ok(step) = step {
             steps.push(step.clone());
         }
     }
@@ -223,6 +236,8 @@ type Similarity = (f64, Matrix3<f64>, Vector3<f64>);
 struct Calibration {
     transform: Similarity,
     anchors: Vec<(usize, Vec<f64>)>,
+    /// Per anchor, its mapped tips' FK.
+    anchor_tips: Vec<Vec<Vector3<f64>>>,
     /// m: the sample's mean tip distance to its targets under the kept transform (the tests
     /// check the anchors against it).
     #[cfg_attr(not(test), allow(dead_code))]
@@ -315,6 +330,7 @@ fn calibrate(
     Ok(Some(Calibration {
         transform: best,
         anchors,
+        anchor_tips: best_tips,
         error: best_error,
     }))
 }
@@ -340,86 +356,132 @@ fn sample_error<'a>(
     }
 }
 
-/// Pass 2: each independent joint's trajectory of `steps` projected (L2, exactly) onto
-/// `|q_t - q_{t-1}| <= bound_t` by [`project_joint`].
-fn project(bounded: &Retargeter, model: &HandModel, steps: &[RetargetStep]) -> Vec<Vec<f64>> {
-    let times: Vec<f64> = steps.iter().map(|s| s.t).collect();
-    let qs: Vec<Vec<f64>> = steps.iter().map(|s| s.q.clone()).collect();
-    project_q(bounded, model, &times, &qs)
+/// Pass 1's trajectory: per frame its time, `q` and targets, in flat buffers (frame-major).
+struct Trajectory {
+    times: Vec<f64>,
+    /// `(n x dof)`.
+    q: Vec<f64>,
+    /// `(n x n_map)`.
+    targets: Vec<Vector3<f64>>,
 }
 
-/// [`project`] of the trajectory `qs` at `times`.
-fn project_q(
-    bounded: &Retargeter,
-    model: &HandModel,
-    times: &[f64],
-    qs: &[Vec<f64>],
-) -> Vec<Vec<f64>> {
-    let mut out: Vec<Vec<f64>> = qs.to_vec();
-    let n = qs.len();
-    if n < 2 {
-        return out;
-    }
-    let width: Vec<f64> = (1..n).map(|t| times[t] - times[t - 1]).collect();
-    let (mut y, mut x) = (vec![0.0; n], vec![0.0; n]);
-    let mut bound = vec![0.0; n - 1];
-    let mut work = Projection::with_capacity(n);
-    for &j in model.independent_joints() {
-        for (b, &dt) in bound.iter_mut().zip(&width) {
-            *b = bounded.step_bound(j, dt);
-        }
-        for (t, q) in qs.iter().enumerate() {
-            y[t] = q[j];
-        }
-        work.project(&y, &bound, &mut x);
-        for (t, q) in out.iter_mut().enumerate() {
-            q[j] = x[t];
+impl Trajectory {
+    fn with_capacity(n: usize, dof: usize, n_map: usize) -> Self {
+        Self {
+            times: Vec::with_capacity(n),
+            q: Vec::with_capacity(n * dof),
+            targets: Vec::with_capacity(n * n_map),
         }
     }
-    out
+
+    fn push(&mut self, step: &RetargetStep) {
+        self.times.push(step.t);
+        self.q.extend_from_slice(&step.q);
+        self.targets.extend_from_slice(&step.targets);
+    }
+}
+
+/// Pass 2's projection (see [`Projector::project_into`]) with its buffers, for one
+/// trajectory length, reused over the gradient steps' rounds.
+struct Projector {
+    /// `(n - 1)` s: the frames' time steps.
+    width: Vec<f64>,
+    /// `(n - 1)`: one joint's bound per time step.
+    bound: Vec<f64>,
+    /// `(n)`: one joint's trajectory, and its projection.
+    y: Vec<f64>,
+    x: Vec<f64>,
+    work: Projection,
+}
+
+impl Projector {
+    fn new(times: &[f64]) -> Self {
+        let n = times.len();
+        Self {
+            width: times.windows(2).map(|w| w[1] - w[0]).collect(),
+            bound: vec![0.0; n.saturating_sub(1)],
+            y: vec![0.0; n],
+            x: vec![0.0; n],
+            work: Projection::with_capacity(n),
+        }
+    }
+
+    /// Writes into `out` the trajectory `q` (`(n x dof)`, frame-major) with each independent
+    /// joint's trajectory projected (L2, exactly) onto `|q_t - q_{t-1}| <= bound_t` by
+    /// [`Projection::project`] (the other coordinates copied).
+    fn project_into(
+        &mut self,
+        bounded: &Retargeter,
+        model: &HandModel,
+        q: &[f64],
+        out: &mut [f64],
+    ) {
+        let n = self.y.len();
+        out.copy_from_slice(q);
+        if n < 2 {
+            return;
+        }
+        let dof = model.dof();
+        for &j in model.independent_joints() {
+            for (b, &dt) in self.bound.iter_mut().zip(&self.width) {
+                *b = bounded.step_bound(j, dt);
+            }
+            for (y, q) in self.y.iter_mut().zip(q.chunks_exact(dof)) {
+                *y = q[j];
+            }
+            self.work.project(&self.y, &self.bound, &mut self.x);
+            for (o, &x) in out.chunks_exact_mut(dof).zip(&self.x) {
+                o[j] = x;
+            }
+        }
+    }
 }
 
 /// Pass 2b: `iterations` projected gradient steps on the whole trajectory's tip error
 /// `sum_t sum_i |p*_ti - p_i(q_t)|^2` inside the velocity-feasible set, from pass 2's
-/// projection (docs/DESIGN.md section 13). Each step moves every joint of every frame along
+/// projection `guide` (docs/DESIGN.md section 13). Each step moves every joint of every frame along
 /// its gradient `sum_i J_tij . e_ti`, scaled by `step` over that frame's squared Jacobian
 /// column (a diagonal Gauss-Newton step, the column floored at a tenth of its mean over the
 /// frames), clamps into the joint limits and projects; a step that would raise the error is
 /// not taken and `step` is halved. The Jacobian columns are those of the joints on each
-/// tip's path only, from the FK's joint axes and origins.
+/// tip's path only, from the FK's joint axes and origins. Returns the mapped tips' FK of
+/// the final `guide`, `(n_map)` per frame, when it evaluated them.
+#[allow(clippy::too_many_arguments)]
 fn refine(
     bounded: &Retargeter,
     model: &HandModel,
-    steps: &[RetargetStep],
-    guide: &mut Vec<Vec<f64>>,
+    steps: &Trajectory,
+    projector: &mut Projector,
+    guide: &mut Vec<f64>,
     iterations: usize,
     mut step: f64,
-) {
-    let n = steps.len();
+) -> Option<Vec<Vector3<f64>>> {
+    let n = steps.times.len();
+    let dof = model.dof();
     if n < 2 || iterations == 0 {
-        return;
+        return None;
     }
-    let times: Vec<f64> = steps.iter().map(|s| s.t).collect();
     let mut data = crate::data::HandData::new(model);
     let map = bounded.map();
     let (lower, upper) = (model.coupled_lower(), model.coupled_upper());
     let paths = TipPaths::new(model, map);
-    let mut gradient = Gradient::new(n, model.dof());
-    let mut trial_gradient = Gradient::new(n, model.dof());
+    let mut gradient = Gradient::new(n, model.dof(), map.len());
+    let mut trial_gradient = Gradient::new(n, model.dof(), map.len());
     let mut error = gradient.evaluate(model, &paths, steps, guide, &mut data, true);
     let mut y = guide.clone();
+    let mut trial = guide.clone();
     for it in 0..iterations {
-        for (k, q) in y.iter_mut().enumerate() {
-            q.copy_from_slice(&guide[k]);
+        y.copy_from_slice(guide);
+        for (q, row) in y.chunks_exact_mut(dof).zip(gradient.rows.chunks_exact(dof)) {
             for &j in &paths.free {
                 if gradient.diag[j] > 1e-12 {
-                    let moved = q[j] + step * gradient.rows[k][j] / gradient.diag[j];
+                    let moved = q[j] + step * row[j] / gradient.diag[j];
                     q[j] = moved.clamp(lower[j], upper[j]);
                 }
             }
         }
-        let mut trial = project_q(bounded, model, &times, &y);
-        for q in &mut trial {
+        projector.project_into(bounded, model, &y, &mut trial);
+        for q in trial.chunks_exact_mut(dof) {
             crate::kinematics::derive_followers(model, q);
         }
         // the last trial needs only its error
@@ -429,11 +491,12 @@ fn refine(
             step *= 0.5;
             continue;
         }
-        *guide = trial;
+        std::mem::swap(guide, &mut trial);
         error = trial_error;
 
         std::mem::swap(&mut gradient, &mut trial_gradient);
     }
+    gradient.complete.then_some(gradient.tips)
 }
 
 /// Per mapped tip, the free independent joints that move it, each with the joints on the
@@ -506,15 +569,22 @@ impl TipPaths {
 /// The trajectory's tip error gradient per frame and joint, and each joint's mean squared
 /// Jacobian column over the frames.
 struct Gradient {
-    rows: Vec<Vec<f64>>,
+    /// `(n x dof)`, frame-major.
+    rows: Vec<f64>,
     diag: Vec<f64>,
+    /// `(n x n_map)`: the mapped tips' FK per frame, frame-major.
+    tips: Vec<Vector3<f64>>,
+    /// Whether the last evaluation reached every frame (else `tips` is partly stale).
+    complete: bool,
 }
 
 impl Gradient {
-    fn new(n: usize, dof: usize) -> Self {
+    fn new(n: usize, dof: usize, n_map: usize) -> Self {
         Self {
-            rows: vec![vec![0.0; dof]; n],
+            rows: vec![0.0; n * dof],
             diag: vec![0.0; dof],
+            tips: vec![Vector3::zeros(); n * n_map],
+            complete: false,
         }
     }
 
@@ -524,25 +594,32 @@ impl Gradient {
         &mut self,
         model: &HandModel,
         paths: &TipPaths,
-        steps: &[RetargetStep],
-        qs: &[Vec<f64>],
+        steps: &Trajectory,
+        qs: &[f64],
         data: &mut crate::data::HandData,
         with_gradient: bool,
     ) -> f64 {
-        let n = qs.len() as f64;
+        let dof = model.dof();
+        let n = steps.times.len() as f64;
+        let n_map = paths.tips.len();
         self.diag.fill(0.0);
+        self.complete = false;
         let mut error = 0.0;
-        for (k, q) in qs.iter().enumerate() {
+        for (k, (q, row)) in qs
+            .chunks_exact(dof)
+            .zip(self.rows.chunks_exact_mut(dof))
+            .enumerate()
+        {
             if forward_kinematics(model, data, q).is_err() {
                 return f64::INFINITY;
             }
-            let row = &mut self.rows[k];
             if with_gradient {
                 row.fill(0.0);
             }
             for (i, (tip, range)) in paths.tips.iter().enumerate() {
                 let p = data.tip_position(*tip);
-                let e = steps[k].targets[i] - p;
+                self.tips[k * n_map + i] = p;
+                let e = steps.targets[k * n_map + i] - p;
                 error += e.norm_squared();
                 if !with_gradient {
                     continue;
@@ -554,6 +631,7 @@ impl Gradient {
                 }
             }
         }
+        self.complete = true;
         error
     }
 }

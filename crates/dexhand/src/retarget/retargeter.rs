@@ -164,6 +164,9 @@ pub struct Retargeter {
     /// The guided box's half width as a fraction of the velocity bound; `None` for the
     /// causal [`Self::step`].
     guide_slack: Option<f64>,
+    /// `(n_map)`: the mapped tips' FK of `guide`, when `guide_tips_known`.
+    guide_tips: Vec<Vector3<f64>>,
+    guide_tips_known: bool,
 }
 
 impl Retargeter {
@@ -224,6 +227,8 @@ impl Retargeter {
             frames: 0,
             guide: vec![0.0; model.dof()],
             guide_slack: None,
+            guide_tips: vec![Vector3::zeros(); n_map],
+            guide_tips_known: false,
             step: RetargetStep {
                 t: 0.0,
                 q,
@@ -314,9 +319,17 @@ impl Retargeter {
         let scale = self.scale.unwrap_or(scale);
         let k = *self.gate.accepted();
         self.set_targets(scale, &k);
+        // the guide's tips (FK of the guide) serve when the clamp kept the guide
+        let mut tips_known = false;
         if self.guide_slack.is_some() {
             self.step.q.copy_from_slice(&self.guide);
             clamp_to_limits(&self.boxed, &mut self.step.q);
+            if self.guide_slack == Some(0.0) && self.guide_tips_known {
+                tips_known = same_bits(&self.step.q, &self.guide);
+                if tips_known {
+                    self.step.tips.copy_from_slice(&self.guide_tips);
+                }
+            }
         }
         self.ik.settings.max_iterations = match dt {
             None => self.settings.first_iterations,
@@ -341,15 +354,18 @@ impl Retargeter {
                 clamp_to_limits(&self.boxed, &mut self.step.q);
                 self.step.status = self.report.status;
                 self.step.iterations = self.report.iterations;
+                // the IK's last FK is usually of its reported q: reuse it when it is of this q
+                tips_known = same_bits(&self.step.q, &self.ik.data().q);
+                if tips_known {
+                    copy_tips(&self.map, self.ik.data(), &mut self.step.tips);
+                }
             } else {
                 self.step.status = IkStatus::Stalled;
                 self.step.iterations = 0;
             }
         }
-        if forward_kinematics(&self.model, &mut self.data, &self.step.q).is_ok() {
-            for (i, &tip) in self.map.tip.iter().enumerate() {
-                self.step.tips[i] = self.data.tip_position(tip);
-            }
+        if !tips_known && forward_kinematics(&self.model, &mut self.data, &self.step.q).is_ok() {
+            copy_tips(&self.map, &self.data, &mut self.step.tips);
         }
         self.step.t = t;
         self.step.held = held;
@@ -362,17 +378,26 @@ impl Retargeter {
     /// `guide +- slack` times each joint's velocity bound (the point of the causal box nearest
     /// `guide` when the two do not meet) and the IK started from `guide` clamped into it: the
     /// offline pass's refinement of a look-ahead trajectory (docs/DESIGN.md section 13).
+    /// `tips`, if given, are the mapped tips' FK of `guide` (map order): with `slack` 0, a
+    /// frame whose guide the causal box keeps takes them instead of an FK.
     pub(super) fn step_guided(
         &mut self,
         t: f64,
         keypoints: &[Vector3<f64>; KEYPOINTS],
         guide: &[f64],
         slack: f64,
+        tips: Option<&[Vector3<f64>]>,
     ) -> Result<&RetargetStep, FrameError> {
         self.guide.copy_from_slice(guide);
         self.guide_slack = Some(slack);
+        self.guide_tips_known = false;
+        if let Some(tips) = tips.filter(|tips| tips.len() == self.guide_tips.len()) {
+            self.guide_tips.copy_from_slice(tips);
+            self.guide_tips_known = true;
+        }
         let result = self.step(t, keypoints).map(|_| ());
         self.guide_slack = None;
+        self.guide_tips_known = false;
         result.map(|()| &self.step)
     }
 
@@ -405,6 +430,7 @@ impl Retargeter {
         self.narrow_box(None);
         self.set_targets(scale, k);
         self.ik.settings.max_iterations = iterations;
+        let mut tips_known = false;
         if self
             .ik
             .solve_into(&self.boxed, &self.targets, Some(q), &mut self.report)
@@ -412,11 +438,13 @@ impl Retargeter {
         {
             q.copy_from_slice(&self.report.q);
             clamp_to_limits(&self.boxed, q);
-        }
-        if forward_kinematics(&self.model, &mut self.data, q).is_ok() {
-            for (i, &tip) in self.map.tip.iter().enumerate() {
-                tips[i] = self.data.tip_position(tip);
+            tips_known = same_bits(q, &self.ik.data().q);
+            if tips_known {
+                copy_tips(&self.map, self.ik.data(), tips);
             }
+        }
+        if !tips_known && forward_kinematics(&self.model, &mut self.data, q).is_ok() {
+            copy_tips(&self.map, &self.data, tips);
         }
     }
 
@@ -517,6 +545,18 @@ impl Retargeter {
                 }
             }
         }
+    }
+}
+
+/// Whether `a` and `b` hold the same bits (so the same FK).
+fn same_bits(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+}
+
+/// The mapped tips' positions in `data` (an FK's), in map order.
+fn copy_tips(map: &ResolvedMap, data: &HandData, tips: &mut [Vector3<f64>]) {
+    for (p, &tip) in tips.iter_mut().zip(&map.tip) {
+        *p = data.tip_position(tip);
     }
 }
 
