@@ -410,7 +410,18 @@ impl IkSolve {
         if s.report_last_iterate && status == IkStatus::MaxIterations {
             self.best_q.copy_from_slice(&self.q);
         }
-        forward_kinematics(model, &mut self.data, &self.best_q)?;
+        // the frames at the best iterate: those of the last evaluation when it was that iterate
+        // (bit for bit the same `q`, so the same frames), else a fresh FK
+        let evaluated = self.data.q.len() == self.best_q.len()
+            && self
+                .data
+                .q
+                .iter()
+                .zip(&self.best_q)
+                .all(|(a, b)| a.to_bits() == b.to_bits());
+        if !evaluated {
+            forward_kinematics(model, &mut self.data, &self.best_q)?;
+        }
         let (max_error, _) = self.tip_errors(targets);
         report.tip_errors.clear();
         report
