@@ -21,10 +21,22 @@ fn the_selection_removes_only_the_normal_component() {
     assert!((tangential_target(&t2, &held, &n) - t2).norm() < 1e-15);
 }
 
-/// The fingertip reference's displacement after `ticks` IK stages towards a target 3 mm into
-/// a sphere touching the first finger and 2 mm along its surface, holding 1 N: (along the
-/// normal, along the tangent), m.
-fn reference_motion(hybrid_selection: bool) -> (f64, f64) {
+/// The built-in hand with its first finger flexed (FFJ3 0.6, FFJ2 and FFJ1 0.4 rad) against a
+/// 30 mm sphere on the finger's palmar side (normal +y), the sphere's surface `depth` m inside
+/// the tip: the loop with `settings`, its start's kinematics and the unloaded tip targets.
+struct FlexedFinger {
+    model: dexhand::model::HandModel,
+    data: HandData,
+    /// the first finger's tip at the start, m
+    p0: Vector3<f64>,
+    normal: Vector3<f64>,
+    lp: ClosedLoop,
+    targets: Vec<Vector3<f64>>,
+    /// 1 N on the first finger, none elsewhere
+    forces: Vec<f64>,
+}
+
+fn flexed_finger(settings: LoopSettings, depth: f64) -> FlexedFinger {
     let model = shadow_hand();
     let mut q0 = vec![0.0; model.dof()];
     for (name, v) in [("FFJ3", 0.6), ("FFJ2", 0.4), ("FFJ1", 0.4)] {
@@ -32,26 +44,49 @@ fn reference_motion(hybrid_selection: bool) -> (f64, f64) {
     }
     let mut data = HandData::new(&model);
     forward_kinematics(&model, &mut data, &q0).unwrap();
-    let tip = 0;
-    let p0 = data.tip_position(tip);
-    // the sphere's surface normal at the tip: along the finger's palmar side
+    let p0 = data.tip_position(0);
     let normal = Vector3::new(0.0, 1.0, 0.0);
-    let tangent = Vector3::new(1.0, 0.0, 0.0);
     let radius = 0.03;
     let sphere = Sphere {
-        center: (p0 - normal * radius).into(),
+        center: (p0 - normal * (radius - depth)).into(),
         radius,
         mount: None,
     };
+    let lp = ClosedLoop::new(model.clone(), settings, ObjectSpec::Sphere(sphere), &q0).unwrap();
+    let nt = model.n_tips();
+    let targets: Vec<Vector3<f64>> = (0..nt).map(|t| data.tip_position(t)).collect();
+    let mut forces = vec![0.0; nt];
+    forces[0] = 1.0;
+    FlexedFinger {
+        model,
+        data,
+        p0,
+        normal,
+        lp,
+        targets,
+        forces,
+    }
+}
+
+/// The fingertip reference's displacement after `ticks` IK stages towards a target 3 mm into
+/// a sphere touching the first finger and 2 mm along its surface, holding 1 N: (along the
+/// normal, along the tangent), m.
+fn reference_motion(hybrid_selection: bool) -> (f64, f64) {
     let settings = LoopSettings {
         hybrid_selection,
         ..LoopSettings::default()
     };
-    let mut lp = ClosedLoop::new(model.clone(), settings, ObjectSpec::Sphere(sphere), &q0).unwrap();
-    let nt = model.n_tips();
-    let mut targets: Vec<Vector3<f64>> = (0..nt).map(|t| data.tip_position(t)).collect();
-    let mut forces = vec![0.0; nt];
-    forces[tip] = 1.0;
+    let FlexedFinger {
+        model,
+        mut data,
+        p0,
+        normal,
+        mut lp,
+        mut targets,
+        forces,
+    } = flexed_finger(settings, 0.0);
+    let tip = 0;
+    let tangent = Vector3::new(1.0, 0.0, 0.0);
     // one tick at the current tip: the force reference's feed-forward step is taken
     lp.set_targets(&targets, &forces).unwrap();
     lp.ik_stage().unwrap();
@@ -82,31 +117,20 @@ fn a_tip_in_force_control_keeps_its_reference_along_the_normal() {
 /// The tangential error (m) of the commanded tip, the references plus a force-loop offset of
 /// 0.05 rad held on FFJ3, after 200 IK stages towards the tip's start with 1 N asked.
 fn commanded_tangential_error(hold: TangentialHold) -> f64 {
-    let model = shadow_hand();
-    let mut q0 = vec![0.0; model.dof()];
-    for (name, v) in [("FFJ3", 0.6), ("FFJ2", 0.4), ("FFJ1", 0.4)] {
-        q0[model.joint_index(name).unwrap()] = v;
-    }
-    let mut data = HandData::new(&model);
-    forward_kinematics(&model, &mut data, &q0).unwrap();
-    let tip = 0;
-    let p0 = data.tip_position(tip);
-    let normal = Vector3::new(0.0, 1.0, 0.0);
-    let radius = 0.03;
-    let sphere = Sphere {
-        center: (p0 - normal * radius).into(),
-        radius,
-        mount: None,
-    };
     let settings = LoopSettings {
         tangential_hold: hold,
         ..LoopSettings::default()
     };
-    let mut lp = ClosedLoop::new(model.clone(), settings, ObjectSpec::Sphere(sphere), &q0).unwrap();
-    let nt = model.n_tips();
-    let targets: Vec<Vector3<f64>> = (0..nt).map(|t| data.tip_position(t)).collect();
-    let mut forces = vec![0.0; nt];
-    forces[tip] = 1.0;
+    let FlexedFinger {
+        model,
+        mut data,
+        p0,
+        normal,
+        mut lp,
+        targets,
+        forces,
+    } = flexed_finger(settings, 0.0);
+    let tip = 0;
     let motor = MOTOR_NAMES.iter().position(|&m| m == "FFJ3").unwrap();
     let joint = model.joint_index("FFJ3").unwrap();
     lp.state.offset[motor] = 0.05;
@@ -142,30 +166,16 @@ fn the_commanded_hold_cancels_the_offsets_motion_along_the_surface() {
 /// inward motor row (the force loop's direction): returns (the step's component along the
 /// row, the step's norm), rad, over one tick after 50 pressing 1 N on a sphere.
 fn correction_step_under_load(correct_tangential_under_load: bool) -> (f64, f64) {
-    let model = shadow_hand();
-    let mut q0 = vec![0.0; model.dof()];
-    for (name, v) in [("FFJ3", 0.6), ("FFJ2", 0.4), ("FFJ1", 0.4)] {
-        q0[model.joint_index(name).unwrap()] = v;
-    }
-    let mut data = HandData::new(&model);
-    forward_kinematics(&model, &mut data, &q0).unwrap();
-    let p0 = data.tip_position(0);
-    let normal = Vector3::new(0.0, 1.0, 0.0);
-    let radius = 0.03;
-    let sphere = Sphere {
-        center: (p0 - normal * (radius - 1e-3)).into(),
-        radius,
-        mount: None,
-    };
     let settings = LoopSettings {
         correct_tangential_under_load,
         ..LoopSettings::default()
     };
-    let mut lp = ClosedLoop::new(model.clone(), settings, ObjectSpec::Sphere(sphere), &q0).unwrap();
-    let nt = model.n_tips();
-    let targets: Vec<Vector3<f64>> = (0..nt).map(|t| data.tip_position(t)).collect();
-    let mut forces = vec![0.0; nt];
-    forces[0] = 1.0;
+    let FlexedFinger {
+        mut lp,
+        targets,
+        forces,
+        ..
+    } = flexed_finger(settings, 1e-3);
     for _ in 0..50 {
         lp.set_targets(&targets, &forces).unwrap();
         lp.tick().unwrap();
