@@ -15,13 +15,35 @@ use nalgebra::{IsometryMatrix3, Rotation3, Translation3};
 ///
 /// # Errors
 /// [`InputError::WrongLength`] if `q.len() != model.dof()`, [`InputError::NotFinite`] for a NaN
-/// or infinite entry (named by joint). `data` is unchanged on error.
+/// or infinite entry (named by joint), or a `data` made for a model with other joint or tip
+/// counts. `data` is unchanged on error.
 pub fn forward_kinematics(
     model: &HandModel,
     data: &mut HandData,
     q: &[f64],
 ) -> Result<(), InputError> {
     super::configuration::check_configuration(model, q)?;
+    // a workspace made for another model is refused, not indexed out of bounds
+    for (what, expected, got) in [
+        (
+            "kinematic workspace's joints",
+            model.dof(),
+            data.joint_poses.len(),
+        ),
+        (
+            "kinematic workspace's fingertips",
+            model.n_tips(),
+            data.tip_poses.len(),
+        ),
+    ] {
+        if got != expected {
+            return Err(InputError::WrongLength {
+                what,
+                expected,
+                got,
+            });
+        }
+    }
     #[cfg(target_arch = "x86_64")]
     {
         if q.len() <= SINCOS_AHEAD
@@ -301,5 +323,22 @@ mod tests {
             };
             assert_eq!(bits(&a), bits(&b), "case {case}");
         }
+    }
+
+    /// A workspace made for another model is a typed error, and the workspace is untouched.
+    #[test]
+    fn a_workspace_of_another_model_is_refused() {
+        let hand = crate::model::builtin::shadow_hand();
+        let finger = crate::model::builtin::by_name("thesis-ff")
+            .unwrap()
+            .unwrap();
+        let mut data = HandData::new(&finger);
+        let before = data.q.clone();
+        let err = forward_kinematics(&hand, &mut data, &vec![0.0; hand.dof()]).unwrap_err();
+        assert!(
+            matches!(err, InputError::WrongLength { expected, got, .. } if expected == hand.dof() && got == finger.dof()),
+            "{err}"
+        );
+        assert_eq!(data.q, before);
     }
 }

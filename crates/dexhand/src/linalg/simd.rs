@@ -49,6 +49,31 @@ pub(crate) unsafe fn store_unchecked(x: &mut [f64], at: usize, v: __m256d) {
     unsafe { _mm256_storeu_pd(x.as_mut_ptr().add(at), v) }
 }
 
+/// The lane sums of four vectors at once: lane `i` of the result is `(a_i0 + a_i1) + (a_i2 +
+/// a_i3)` of `a[i]`, the order of a horizontal sum per vector, with the four done together.
+///
+/// # Safety
+/// As [`load`].
+#[inline(always)]
+pub(crate) unsafe fn lane_sums4(a: &[__m256d; LANES]) -> __m256d {
+    // SAFETY: AVX support is the caller's contract
+    unsafe {
+        // (a0 + a1, b0 + b1, a2 + a3, b2 + b3) and the same of c and d, then the halves
+        let s01 = _mm256_add_pd(
+            _mm256_unpacklo_pd(a[0], a[1]),
+            _mm256_unpackhi_pd(a[0], a[1]),
+        );
+        let s23 = _mm256_add_pd(
+            _mm256_unpacklo_pd(a[2], a[3]),
+            _mm256_unpackhi_pd(a[2], a[3]),
+        );
+        _mm256_add_pd(
+            _mm256_permute2f128_pd::<0x20>(s01, s23),
+            _mm256_permute2f128_pd::<0x31>(s01, s23),
+        )
+    }
+}
+
 /// The non-zero entries of `col` (at most 64) as a bit mask, four per compare (NaN counts,
 /// `-0.0` does not); a partial last chunk is read as the four entries that end the column
 /// (when there are four), its bits shifted into place.

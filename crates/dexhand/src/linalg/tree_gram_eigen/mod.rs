@@ -403,6 +403,7 @@ impl TreeGramEigen {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn dots4(e: &[f64], mp: usize, w: &[f64], z: &mut [f64]) {
+    use crate::linalg::simd::lane_sums4;
     use std::arch::x86_64::*;
     let m = z.len();
     assert!(mp % LANES == 0 && e.len() >= m * mp && w.len() >= mp);
@@ -420,19 +421,7 @@ unsafe fn dots4(e: &[f64], mp: usize, w: &[f64], z: &mut [f64]) {
                 }
             }
         }
-        // (a0 + a1, b0 + b1, a2 + a3, b2 + b3) and the same of c and d, then the halves
-        let s01 = _mm256_add_pd(
-            _mm256_unpacklo_pd(acc[0], acc[1]),
-            _mm256_unpackhi_pd(acc[0], acc[1]),
-        );
-        let s23 = _mm256_add_pd(
-            _mm256_unpacklo_pd(acc[2], acc[3]),
-            _mm256_unpackhi_pd(acc[2], acc[3]),
-        );
-        let sum = _mm256_add_pd(
-            _mm256_permute2f128_pd::<0x20>(s01, s23),
-            _mm256_permute2f128_pd::<0x31>(s01, s23),
-        );
+        let sum = lane_sums4(&acc);
         let out = &mut z[i..i + 4];
         // SAFETY: `out` holds four values
         unsafe { _mm256_storeu_pd(out.as_mut_ptr(), sum) };

@@ -192,7 +192,7 @@ fn clearly_apart(zp: f64, zq: f64, gap: f64, tol: f64) -> bool {
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
     use super::TreeGramEigen;
-    use crate::linalg::simd::{load_unchecked, store_unchecked};
+    use crate::linalg::simd::{lane_sums4, load_unchecked, store_unchecked};
     use crate::linalg::LANES;
     use std::arch::x86_64::*;
 
@@ -272,18 +272,7 @@ mod avx2 {
                         *n = _mm256_fmadd_pd(y, y, *n);
                     }
                 }
-                let s01 = _mm256_add_pd(
-                    _mm256_unpacklo_pd(n2[0], n2[1]),
-                    _mm256_unpackhi_pd(n2[0], n2[1]),
-                );
-                let s23 = _mm256_add_pd(
-                    _mm256_unpacklo_pd(n2[2], n2[3]),
-                    _mm256_unpackhi_pd(n2[2], n2[3]),
-                );
-                let norm2 = _mm256_add_pd(
-                    _mm256_permute2f128_pd::<0x20>(s01, s23),
-                    _mm256_permute2f128_pd::<0x31>(s01, s23),
-                );
+                let norm2 = lane_sums4(&n2);
                 // rows past k: 1 / 0, never read
                 store_unchecked(&mut t.y, i0, _mm256_div_pd(one, _mm256_sqrt_pd(norm2)));
             }
